@@ -1,0 +1,372 @@
+//! The static back-end: Rust source with fixed-size `nalgebra` matrices, specialised to the
+//! structure of each model (structural zeros dropped, symmetric entries written once,
+//! trigonometric factors computed once per function).
+
+use proc_macro2::{Literal, TokenStream};
+use quote::{format_ident, quote};
+
+use crate::error::Error;
+use crate::ir::{Param, ParamKind};
+use crate::symbolic::{Monomial, PolyMatrix, Var};
+use crate::technique::SymbolicModel;
+
+/// Options of the emitter.
+#[derive(Debug, Clone, Default)]
+pub struct EmitOptions {
+    /// Shown in the `@generated` header (e.g. `specs/secaflex.toml`).
+    pub source_name: String,
+    /// If set, the file ends with `name! { (module, n, n-1, n-2, inputs, outputs) … }` so that
+    /// the host crate can register every model with its sizes.
+    pub callback_macro: Option<String>,
+}
+
+fn lit(x: f64) -> Literal {
+    Literal::f64_unsuffixed(x)
+}
+
+fn param_ident(p: &Param) -> proc_macro2::Ident {
+    format_ident!("{}", p.ident)
+}
+
+fn trig_idents(p: &Param) -> (proc_macro2::Ident, proc_macro2::Ident) {
+    (
+        format_ident!("s_{}", p.ident),
+        format_ident!("c_{}", p.ident),
+    )
+}
+
+fn monomial_tokens(m: &Monomial, params: &[Param]) -> Vec<TokenStream> {
+    let mut factors = Vec::new();
+    for &(v, pow) in &m.0 {
+        let f = match v {
+            Var::Param(id) => {
+                let i = param_ident(&params[id.0]);
+                quote!(p.#i)
+            }
+            Var::Cos(id) => {
+                let (_, c) = trig_idents(&params[id.0]);
+                quote!(#c)
+            }
+            Var::Sin(id) => {
+                let (s, _) = trig_idents(&params[id.0]);
+                quote!(#s)
+            }
+        };
+        for _ in 0..pow {
+            factors.push(f.clone());
+        }
+    }
+    factors
+}
+
+/// `c0 * p.a + c1 * p.b * c_theta2 - …` for one entry.
+fn poly_tokens(poly: &crate::symbolic::Poly, params: &[Param]) -> TokenStream {
+    let mut out = TokenStream::new();
+    for (i, (m, c)) in poly.terms().enumerate() {
+        let mut factors = monomial_tokens(m, params);
+        let mag = c.abs();
+        if mag != 1.0 || factors.is_empty() {
+            let l = lit(mag);
+            factors.insert(0, quote!(#l));
+        }
+        let mut term = TokenStream::new();
+        for (k, f) in factors.into_iter().enumerate() {
+            if k > 0 {
+                term.extend(quote!(*));
+            }
+            term.extend(f);
+        }
+        out.extend(match (i, c < 0.0) {
+            (0, false) => term,
+            (0, true) => quote!(-#term),
+            (_, false) => quote!(+ #term),
+            (_, true) => quote!(- #term),
+        });
+    }
+    out
+}
+
+fn uses_angle(m: &PolyMatrix) -> Vec<usize> {
+    let mut ids: Vec<usize> = m
+        .data
+        .iter()
+        .flat_map(|p| p.terms().flat_map(|(mo, _)| mo.0.iter().map(|(v, _)| *v)))
+        .filter_map(|v| match v {
+            Var::Cos(id) | Var::Sin(id) => Some(id.0),
+            Var::Param(_) => None,
+        })
+        .collect();
+    ids.sort_unstable();
+    ids.dedup();
+    ids
+}
+
+fn matrix_fn(
+    name: &str,
+    doc: &str,
+    m: &PolyMatrix,
+    symmetric: bool,
+    row_names: &[String],
+    col_names: &[String],
+    params: &[Param],
+) -> TokenStream {
+    let fname = format_ident!("{name}");
+    let (r, c) = (m.rows, m.cols);
+    let trig: Vec<TokenStream> = uses_angle(m)
+        .into_iter()
+        .map(|id| {
+            let p = &params[id];
+            let (s, cn) = trig_idents(p);
+            let i = param_ident(p);
+            quote!(let (#s, #cn) = p.#i.sin_cos();)
+        })
+        .collect();
+    let mut stmts = Vec::new();
+    for i in 0..r {
+        for j in 0..c {
+            let e = m.get(i, j);
+            if e.is_zero() {
+                continue;
+            }
+            if symmetric && j < i {
+                continue;
+            }
+            let doc_line = format!(" {} × {}", row_names[i], col_names[j]);
+            let val = poly_tokens(e, params);
+            let (li, lj) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
+            stmts.push(quote! {
+                #[doc = #doc_line]
+                m[(#li, #lj)] = #val;
+            });
+            if symmetric && j > i {
+                stmts.push(quote! { m[(#lj, #li)] = m[(#li, #lj)]; });
+            }
+        }
+    }
+    let (rl, cl) = (Literal::usize_unsuffixed(r), Literal::usize_unsuffixed(c));
+    let unused = if stmts.is_empty() {
+        quote!(let _ = p;)
+    } else {
+        quote!()
+    };
+    let mutability = if stmts.is_empty() {
+        quote!()
+    } else {
+        quote!(mut)
+    };
+    quote! {
+        #[doc = #doc]
+        #[inline]
+        pub fn #fname(p: &Params) -> SMatrix<f64, #rl, #cl> {
+            #unused
+            #(#trig)*
+            let #mutability m = SMatrix::<f64, #rl, #cl>::zeros();
+            #(#stmts)*
+            m
+        }
+    }
+}
+
+fn params_tokens(params: &[Param], arm: &str, source: &str) -> TokenStream {
+    let n = Literal::usize_unsuffixed(params.len());
+    let fields = params.iter().map(|p| {
+        let i = param_ident(p);
+        let shown = if p.kind == ParamKind::Angle {
+            format!("{} deg", p.default.to_degrees())
+        } else {
+            format!("{} {}", p.default, p.kind.unit())
+        };
+        let doc = format!(
+            " `{}`: {}, {} (spec: {shown}).",
+            p.name,
+            p.doc,
+            p.kind.unit()
+        );
+        quote! { #[doc = #doc] pub #i: f64, }
+    });
+    let defaults = params.iter().map(|p| {
+        let i = param_ident(p);
+        let v = lit(p.default);
+        quote!(#i: #v,)
+    });
+    let names = params.iter().map(|p| p.name.as_str());
+    let gets = params.iter().map(|p| {
+        let i = param_ident(p);
+        let nm = p.name.as_str();
+        quote!(#nm => Some(self.#i),)
+    });
+    let sets = params.iter().map(|p| {
+        let i = param_ident(p);
+        let nm = p.name.as_str();
+        quote!(#nm => self.#i = value,)
+    });
+    let values = params.iter().map(|p| {
+        let i = param_ident(p);
+        quote!(self.#i)
+    });
+    let doc = format!(
+        " Runtime parameters of the `{arm}` models, SI units; `Default` is the spec ({source})."
+    );
+    quote! {
+        #[doc = #doc]
+        #[derive(Debug, Clone, Copy, PartialEq)]
+        pub struct Params { #(#fields)* }
+
+        impl Default for Params {
+            fn default() -> Self { Params { #(#defaults)* } }
+        }
+
+        impl Params {
+            /// Dotted names of the parameters, in declaration order (as `--set` takes them).
+            pub const NAMES: [&'static str; #n] = [#(#names),*];
+
+            /// The value of a parameter by its dotted name.
+            pub fn get(&self, name: &str) -> Option<f64> {
+                match name { #(#gets)* _ => None }
+            }
+
+            /// Sets a parameter by its dotted name; false if there is no such parameter.
+            pub fn set(&mut self, name: &str, value: f64) -> bool {
+                match name { #(#sets)* _ => return false }
+                true
+            }
+
+            /// All values in declaration order.
+            pub fn values(&self) -> [f64; #n] { [#(#values),*] }
+        }
+    }
+}
+
+fn model_tokens(model: &SymbolicModel) -> TokenStream {
+    let m = format_ident!("{}", model.name);
+    let n = model.n_dof();
+    let nl = Literal::usize_unsuffixed(n);
+    let nu = Literal::usize_unsuffixed(model.inputs.len());
+    let ny = Literal::usize_unsuffixed(model.outputs.len());
+    let coords = &model.coordinates;
+    let inputs = &model.inputs;
+    let outputs: Vec<&str> = model.outputs.iter().map(|o| o.name.as_str()).collect();
+    let rates = model.outputs.iter().map(|o| o.kind.is_rate());
+    let jc = model
+        .joint_coordinates
+        .iter()
+        .map(|&j| Literal::usize_unsuffixed(j));
+    let njc = Literal::usize_unsuffixed(model.joint_coordinates.len());
+    let ps = &model.params;
+    let out_names: Vec<String> = outputs.iter().map(|s| s.to_string()).collect();
+    let mass = matrix_fn(
+        "mass",
+        " Mass matrix M, kg m² (SI per coordinate).",
+        &model.mass,
+        true,
+        coords,
+        coords,
+        ps,
+    );
+    let stiff = matrix_fn(
+        "stiffness",
+        " Stiffness matrix K, N m/rad.",
+        &model.stiffness,
+        true,
+        coords,
+        coords,
+        ps,
+    );
+    let input = matrix_fn(
+        "input",
+        " Input matrix B: joint torques to generalised forces.",
+        &model.input,
+        false,
+        coords,
+        inputs,
+        ps,
+    );
+    let output = matrix_fn(
+        "output",
+        " Output matrix C: angles read by each sensor (applied to q̇ for rate sensors).",
+        &model.output,
+        false,
+        &out_names,
+        coords,
+        ps,
+    );
+    let doc = format!(
+        " Model `{}` of `{}`: technique `{}`{}, {n} degrees of freedom.",
+        model.name,
+        model.arm,
+        model.technique.name(),
+        match model.technique {
+            crate::ir::Technique::Fictitious { springs } =>
+                format!(" with {springs} spring(s) per link"),
+        }
+    );
+    let tech = model.technique.name();
+    let options = match model.technique {
+        crate::ir::Technique::Fictitious { springs } => Literal::usize_unsuffixed(springs),
+    };
+    quote! {
+        #[doc = #doc]
+        pub mod #m {
+            use super::Params;
+            use nalgebra::SMatrix;
+
+            /// Technique name.
+            pub const TECHNIQUE: &str = #tech;
+            /// Technique option: springs, modes or elements per link.
+            pub const PER_LINK: usize = #options;
+            /// Degrees of freedom.
+            pub const N_DOF: usize = #nl;
+            /// Number of inputs.
+            pub const N_INPUTS: usize = #nu;
+            /// Number of outputs.
+            pub const N_OUTPUTS: usize = #ny;
+            /// Generalised coordinates.
+            pub const COORDINATES: [&str; #nl] = [#(#coords),*];
+            /// Inputs.
+            pub const INPUTS: [&str; #nu] = [#(#inputs),*];
+            /// Outputs.
+            pub const OUTPUTS: [&str; #ny] = [#(#outputs),*];
+            /// For each output, true if it reads a rate (C applied to q̇).
+            pub const OUTPUT_IS_RATE: [bool; #ny] = [#(#rates),*];
+            /// Coordinate of each actuated joint.
+            pub const JOINT_COORDINATES: [usize; #njc] = [#(#jc),*];
+
+            #mass
+            #stiff
+            #input
+            #output
+        }
+    }
+}
+
+/// Emits the Rust source for a set of models of one arm. Deterministic: same input, same bytes.
+pub fn emit(
+    models: &[SymbolicModel],
+    params: &[Param],
+    arm: &str,
+    opts: &EmitOptions,
+) -> Result<String, Error> {
+    let mut items = params_tokens(params, arm, &opts.source_name);
+    for m in models {
+        items.extend(model_tokens(m));
+    }
+    if let Some(cb) = &opts.callback_macro {
+        let cb = format_ident!("{cb}");
+        let entries = models.iter().map(|m| {
+            let name = format_ident!("{}", m.name);
+            let n = m.n_dof();
+            let sz = |k: usize| Literal::usize_unsuffixed(k);
+            let (n0, n1, n2) = (sz(n), sz(n.saturating_sub(1)), sz(n.saturating_sub(2)));
+            let (nu, ny) = (sz(m.inputs.len()), sz(m.outputs.len()));
+            quote!((#name, #n0, #n1, #n2, #nu, #ny))
+        });
+        items.extend(quote! { #cb! { #(#entries)* } });
+    }
+    let file: syn::File = syn::parse2(items)
+        .map_err(|e| Error::Request(format!("internal: generated code does not parse: {e}")))?;
+    let body = prettyplease::unparse(&file);
+    Ok(format!(
+        "// @generated by modelgen from {}; do not edit.\n// Regenerate by editing the spec and rebuilding.\n\n{body}",
+        opts.source_name
+    ))
+}

@@ -1,0 +1,94 @@
+//! The dynamic back-end: the same matrices as the generated code, as `DMatrix`, for any spec
+//! file at runtime.
+
+use nalgebra::DMatrix;
+
+use crate::error::Error;
+use crate::ir::Param;
+use crate::symbolic::PolyMatrix;
+use crate::technique::SymbolicModel;
+
+/// Values of the runtime parameters of a model, by name.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ParamValues {
+    names: Vec<String>,
+    values: Vec<f64>,
+}
+
+impl ParamValues {
+    /// The spec's defaults.
+    pub fn defaults(params: &[Param]) -> Self {
+        ParamValues {
+            names: params.iter().map(|p| p.name.clone()).collect(),
+            values: params.iter().map(|p| p.default).collect(),
+        }
+    }
+
+    /// Sets a parameter by its dotted name.
+    pub fn set(&mut self, name: &str, value: f64) -> Result<(), Error> {
+        match self.names.iter().position(|n| n == name) {
+            Some(i) => {
+                self.values[i] = value;
+                Ok(())
+            }
+            None => Err(Error::Request(format!(
+                "unknown parameter {name:?}; parameters are: {}",
+                self.names.join(", ")
+            ))),
+        }
+    }
+
+    /// The value of a parameter by its dotted name.
+    pub fn get(&self, name: &str) -> Option<f64> {
+        self.names
+            .iter()
+            .position(|n| n == name)
+            .map(|i| self.values[i])
+    }
+
+    /// Values in declaration order.
+    pub fn as_slice(&self) -> &[f64] {
+        &self.values
+    }
+
+    /// Names in declaration order.
+    pub fn names(&self) -> &[String] {
+        &self.names
+    }
+}
+
+/// M, K, B, C evaluated at given parameter values.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Matrices {
+    /// Mass matrix.
+    pub mass: DMatrix<f64>,
+    /// Stiffness matrix.
+    pub stiffness: DMatrix<f64>,
+    /// Input matrix.
+    pub input: DMatrix<f64>,
+    /// Output matrix.
+    pub output: DMatrix<f64>,
+}
+
+/// Evaluates a polynomial matrix.
+pub fn eval_matrix(m: &PolyMatrix, x: &[f64]) -> DMatrix<f64> {
+    DMatrix::from_fn(m.rows, m.cols, |i, j| m.get(i, j).eval(x))
+}
+
+impl SymbolicModel {
+    /// Evaluates M, K, B, C.
+    pub fn evaluate(&self, p: &ParamValues) -> Matrices {
+        let x = p.as_slice();
+        Matrices {
+            mass: eval_matrix(&self.mass, x),
+            stiffness: eval_matrix(&self.stiffness, x),
+            input: eval_matrix(&self.input, x),
+            output: eval_matrix(&self.output, x),
+        }
+    }
+
+    /// The spec's default parameter values.
+    pub fn default_params(&self) -> ParamValues {
+        ParamValues::defaults(&self.params)
+    }
+}

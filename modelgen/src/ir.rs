@@ -1,0 +1,231 @@
+//! The checked model of an arm: SI units, references resolved, every value that a parametric
+//! study may vary turned into a named runtime parameter with the spec's value as default.
+
+use std::path::PathBuf;
+
+/// Index of a runtime parameter in [`Arm::params`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct ParamId(pub usize);
+
+/// What kind of quantity a parameter is (drives its unit and how it enters the equations).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ParamKind {
+    /// A mass, kg.
+    Mass,
+    /// A rotary inertia, kg m².
+    Inertia,
+    /// A bending stiffness EI, N m².
+    BendingStiffness,
+    /// A rotational stiffness, N m/rad.
+    Stiffness,
+    /// A gear ratio (dimensionless).
+    GearRatio,
+    /// A configuration angle, rad (enters through its cosine and sine).
+    Angle,
+}
+
+impl ParamKind {
+    /// SI unit, for docs and messages.
+    pub fn unit(self) -> &'static str {
+        match self {
+            ParamKind::Mass => "kg",
+            ParamKind::Inertia => "kg m²",
+            ParamKind::BendingStiffness => "N m²",
+            ParamKind::Stiffness => "N m/rad",
+            ParamKind::GearRatio => "1",
+            ParamKind::Angle => "rad",
+        }
+    }
+}
+
+/// A runtime parameter of the generated and evaluated models.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Param {
+    /// Dotted name, as used by `--set` (`link1.ei`, `payload.mass`, `theta2`).
+    pub name: String,
+    /// Rust field name (`link1_ei`).
+    pub ident: String,
+    /// Default value from the spec, SI.
+    pub default: f64,
+    /// Kind and unit.
+    pub kind: ParamKind,
+    /// One-line description.
+    pub doc: String,
+}
+
+/// A rigid yoke along a link axis.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Yoke {
+    /// Length, m.
+    pub length: f64,
+    /// Centre of mass from the yoke's inner end, m.
+    pub com: f64,
+    /// Mass parameter.
+    pub mass: ParamId,
+    /// Inertia parameter (about its centre of mass).
+    pub inertia: ParamId,
+}
+
+/// A link: root yoke, beam, tip yoke.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Link {
+    /// Name.
+    pub name: String,
+    /// Flexible length, m.
+    pub length: f64,
+    /// Bending stiffness parameter.
+    pub ei: ParamId,
+    /// Mass of the flexible part (uniform along it).
+    pub mass: ParamId,
+    /// Root yoke, if any.
+    pub root_yoke: Option<Yoke>,
+    /// Tip yoke, if any.
+    pub tip_yoke: Option<Yoke>,
+}
+
+impl Link {
+    /// Abscissa of the beam root in the link frame, m.
+    pub fn beam_start(&self) -> f64 {
+        self.root_yoke.as_ref().map_or(0.0, |y| y.length)
+    }
+    /// Abscissa of the beam tip in the link frame, m.
+    pub fn beam_end(&self) -> f64 {
+        self.beam_start() + self.length
+    }
+    /// Joint-to-joint (or joint-to-end) length, m.
+    pub fn total_length(&self) -> f64 {
+        self.beam_end() + self.tip_yoke.as_ref().map_or(0.0, |y| y.length)
+    }
+}
+
+/// An actuated joint with its geared drive.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Joint {
+    /// Name.
+    pub name: String,
+    /// Gear ratio parameter.
+    pub gear_ratio: ParamId,
+    /// Total motor-side inertia (rotor + tachometer + wave generator) parameter.
+    pub motor_inertia: ParamId,
+    /// Gear stiffness parameter, if finite.
+    pub gear_stiffness: Option<ParamId>,
+    /// Torquemeter stiffness parameter, if finite.
+    pub torquemeter_stiffness: Option<ParamId>,
+    /// +1 or -1.
+    pub rotor_direction: f64,
+    /// Configuration-angle parameter (joints 2 and beyond).
+    pub angle: Option<ParamId>,
+}
+
+/// A local rigid body.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Body {
+    /// Name.
+    pub name: String,
+    /// Index of the link it is fixed to.
+    pub link: usize,
+    /// Centre of mass in the link frame, m.
+    pub position: [f64; 2],
+    /// Mass parameter.
+    pub mass: ParamId,
+    /// Inertia parameter (about its centre of mass).
+    pub inertia: ParamId,
+}
+
+/// What a sensor measures.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SensorKind {
+    /// Joint angle θk (link side when the joint is rigid).
+    Encoder {
+        /// Joint index.
+        joint: usize,
+    },
+    /// Joint rate θ̇k.
+    Tachometer {
+        /// Joint index.
+        joint: usize,
+    },
+    /// Absolute angular rate of the distal end of a link.
+    Gyrometer {
+        /// Link index.
+        link: usize,
+    },
+}
+
+impl SensorKind {
+    /// True when the sensor reads a rate (the C row then applies to q̇).
+    pub fn is_rate(self) -> bool {
+        !matches!(self, SensorKind::Encoder { .. })
+    }
+}
+
+/// A sensor: one output row.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sensor {
+    /// Output name.
+    pub name: String,
+    /// What it measures.
+    pub kind: SensorKind,
+}
+
+/// A modelling technique and its options.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum Technique {
+    /// Fictitious joints (lumped springs), `springs` per link (paper §2.2.2).
+    Fictitious {
+        /// Springs per link, ≥ 1.
+        springs: usize,
+    },
+}
+
+impl Technique {
+    /// Name used in the CLI and the JSON (`fictitious`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Technique::Fictitious { .. } => "fictitious",
+        }
+    }
+}
+
+/// A model to generate at build time.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelRequest {
+    /// Module name.
+    pub name: String,
+    /// Technique and options.
+    pub technique: Technique,
+}
+
+/// A checked arm.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Arm {
+    /// Arm name (a Rust identifier).
+    pub name: String,
+    /// The spec file it came from.
+    pub file: PathBuf,
+    /// Links from the base outwards.
+    pub links: Vec<Link>,
+    /// Joints: joint k drives link k.
+    pub joints: Vec<Joint>,
+    /// Local bodies.
+    pub bodies: Vec<Body>,
+    /// Sensors, in output order.
+    pub sensors: Vec<Sensor>,
+    /// Models to generate.
+    pub models: Vec<ModelRequest>,
+    /// Runtime parameters, in declaration order.
+    pub params: Vec<Param>,
+}
+
+impl Arm {
+    /// The parameter with a dotted name.
+    pub fn param(&self, name: &str) -> Option<ParamId> {
+        self.params.iter().position(|p| p.name == name).map(ParamId)
+    }
+
+    /// Default values of all parameters.
+    pub fn defaults(&self) -> Vec<f64> {
+        self.params.iter().map(|p| p.default).collect()
+    }
+}

@@ -1,0 +1,134 @@
+//! # modelgen
+//!
+//! Reads a declarative spec of a planar flexible manipulator (`specs/*.toml`), checks it,
+//! derives the linear model `M q̈ + D q̇ + K q = B u`, `y = C q` of each requested technique
+//! symbolically (entries are polynomials in the runtime parameters and in cos θ, sin θ of the
+//! configuration angles), and hands that one derivation to two back-ends:
+//!
+//! - [`emit`]: Rust source with fixed-size `nalgebra` matrices (called from a `build.rs`);
+//! - [`eval`]: the same matrices as `DMatrix` at runtime, from any spec file.
+//!
+//! ```text
+//! spec.toml ─parse─▶ Spec ─check─▶ Arm ─derive─▶ SymbolicModel ─┬─emit─▶ Rust source
+//!                                                                └─eval─▶ DMatrix
+//! ```
+
+#![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
+
+pub mod check;
+pub mod emit;
+pub mod error;
+pub mod eval;
+pub mod ir;
+pub mod spec;
+pub mod symbolic;
+pub mod technique;
+
+use std::path::{Path, PathBuf};
+
+pub use check::{parse_file, parse_str};
+pub use error::Error;
+pub use eval::{Matrices, ParamValues};
+pub use ir::{Arm, Technique};
+pub use technique::{derive, SymbolicModel};
+
+/// Code-generation configuration, in the manner of `prost-build`: build it, then
+/// [`Config::generate`] to a `String` or [`Config::write_to_out_dir`] from a build script.
+#[derive(Debug, Clone)]
+pub struct Config {
+    spec: PathBuf,
+    display: Option<String>,
+    callback: Option<String>,
+}
+
+impl Config {
+    /// Generates the models listed in the spec file `spec`.
+    pub fn new(spec: impl AsRef<Path>) -> Self {
+        Config {
+            spec: spec.as_ref().to_path_buf(),
+            display: None,
+            callback: None,
+        }
+    }
+
+    /// The name shown for the spec in messages and in the `@generated` header (default: the
+    /// path as given). Build scripts pass the path relative to the workspace root so that the
+    /// output does not depend on where the checkout lives.
+    pub fn display_name(mut self, name: impl Into<String>) -> Self {
+        self.display = Some(name.into());
+        self
+    }
+
+    /// Ends the output with `name! { (module, n, n − 1, n − 2, inputs, outputs) … }`.
+    pub fn callback_macro(mut self, name: impl Into<String>) -> Self {
+        self.callback = Some(name.into());
+        self
+    }
+
+    fn shown(&self) -> String {
+        self.display
+            .clone()
+            .unwrap_or_else(|| self.spec.display().to_string())
+    }
+
+    /// Reads and checks the spec.
+    pub fn arm(&self) -> Result<Arm, Error> {
+        let text = std::fs::read_to_string(&self.spec).map_err(|e| Error::Io {
+            file: PathBuf::from(self.shown()),
+            message: e.to_string(),
+        })?;
+        parse_str(self.shown(), &text)
+    }
+
+    /// Generates the source of all models listed in the spec.
+    pub fn generate(&self) -> Result<String, Error> {
+        let arm = self.arm()?;
+        generate_arm(&arm, &self.shown(), self.callback.clone())
+    }
+
+    /// From a build script: writes `$OUT_DIR/<arm>.rs` (only if its content changed), prints
+    /// `cargo:rerun-if-changed` for the spec, and returns the path written.
+    pub fn write_to_out_dir(&self) -> Result<PathBuf, Error> {
+        println!("cargo:rerun-if-changed={}", self.spec.display());
+        let arm = self.arm()?;
+        let code = generate_arm(&arm, &self.shown(), self.callback.clone())?;
+        let out = std::env::var_os("OUT_DIR")
+            .map(PathBuf::from)
+            .ok_or_else(|| {
+                Error::Request(
+                    "OUT_DIR is not set: call write_to_out_dir from a build script".into(),
+                )
+            })?;
+        let path = out.join(format!("{}.rs", arm.name));
+        let same = std::fs::read_to_string(&path).is_ok_and(|old| old == code);
+        if !same {
+            std::fs::write(&path, code).map_err(|e| Error::Io {
+                file: path.clone(),
+                message: e.to_string(),
+            })?;
+        }
+        Ok(path)
+    }
+}
+
+/// Derives and emits every model the arm's spec asks for.
+pub fn generate_arm(
+    arm: &Arm,
+    source_name: &str,
+    callback: Option<String>,
+) -> Result<String, Error> {
+    let models = arm
+        .models
+        .iter()
+        .map(|m| derive(arm, &m.name, m.technique))
+        .collect::<Result<Vec<_>, _>>()?;
+    emit::emit(
+        &models,
+        &arm.params,
+        &arm.name,
+        &emit::EmitOptions {
+            source_name: source_name.to_string(),
+            callback_macro: callback,
+        },
+    )
+}

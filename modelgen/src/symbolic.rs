@@ -1,0 +1,306 @@
+//! Polynomials in the runtime parameters and in the cosines and sines of the configuration
+//! angles: the common currency of the derivation, read by both the emitter and the evaluator.
+//!
+//! Kinetic energy is linear in masses and inertias and potential energy linear in stiffnesses,
+//! so every entry of M, K, B, C is a short sum `coefficient × monomial`; the trigonometric
+//! factors are kept reduced with `sin² = 1 − cos²`.
+
+use std::collections::BTreeMap;
+
+use crate::ir::ParamId;
+
+/// A variable of a monomial.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Var {
+    /// A runtime parameter itself.
+    Param(ParamId),
+    /// The cosine of an angle parameter.
+    Cos(ParamId),
+    /// The sine of an angle parameter.
+    Sin(ParamId),
+}
+
+/// A product of variables with positive integer powers, sorted by variable.
+#[derive(Debug, Clone, Default, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct Monomial(pub Vec<(Var, u32)>);
+
+impl Monomial {
+    /// The empty product, 1.
+    pub fn one() -> Self {
+        Monomial(Vec::new())
+    }
+
+    fn mul(&self, other: &Monomial) -> Monomial {
+        let mut out: BTreeMap<Var, u32> = self.0.iter().copied().collect();
+        for &(v, p) in &other.0 {
+            *out.entry(v).or_insert(0) += p;
+        }
+        Monomial(out.into_iter().collect())
+    }
+
+    /// Value of the monomial for parameter values `x` (angles in rad).
+    pub fn eval(&self, x: &[f64]) -> f64 {
+        self.0
+            .iter()
+            .map(|&(v, p)| {
+                let base = match v {
+                    Var::Param(id) => x[id.0],
+                    Var::Cos(id) => x[id.0].cos(),
+                    Var::Sin(id) => x[id.0].sin(),
+                };
+                base.powi(p as i32)
+            })
+            .product()
+    }
+}
+
+/// A polynomial: monomials with real coefficients.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Poly(pub BTreeMap<Monomial, f64>);
+
+impl Poly {
+    /// The zero polynomial.
+    pub fn zero() -> Self {
+        Poly::default()
+    }
+
+    /// A constant.
+    pub fn constant(c: f64) -> Self {
+        let mut p = Poly::zero();
+        if c != 0.0 {
+            p.0.insert(Monomial::one(), c);
+        }
+        p
+    }
+
+    /// A single variable.
+    pub fn var(v: Var) -> Self {
+        Poly(BTreeMap::from([(Monomial(vec![(v, 1)]), 1.0)]))
+    }
+
+    /// A parameter.
+    pub fn param(id: ParamId) -> Self {
+        Poly::var(Var::Param(id))
+    }
+
+    /// True if no term is left.
+    pub fn is_zero(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    /// `self + other`.
+    pub fn add(&self, other: &Poly) -> Poly {
+        let mut out = self.clone();
+        out.add_assign(other);
+        out
+    }
+
+    /// `self += other`.
+    pub fn add_assign(&mut self, other: &Poly) {
+        for (m, c) in &other.0 {
+            *self.0.entry(m.clone()).or_insert(0.0) += c;
+        }
+        self.0.retain(|_, c| *c != 0.0);
+    }
+
+    /// `self - other`.
+    pub fn sub(&self, other: &Poly) -> Poly {
+        self.add(&other.scale(-1.0))
+    }
+
+    /// `c · self`.
+    pub fn scale(&self, c: f64) -> Poly {
+        if c == 0.0 {
+            return Poly::zero();
+        }
+        Poly(self.0.iter().map(|(m, k)| (m.clone(), k * c)).collect())
+    }
+
+    /// `self · other`, with `sin² θ` reduced to `1 − cos² θ`.
+    pub fn mul(&self, other: &Poly) -> Poly {
+        let mut out = Poly::zero();
+        for (ma, ca) in &self.0 {
+            for (mb, cb) in &other.0 {
+                out.add_term(ma.mul(mb), ca * cb);
+            }
+        }
+        out
+    }
+
+    fn add_term(&mut self, m: Monomial, c: f64) {
+        // Reduce sin^p with p >= 2: sin^p = sin^(p-2) (1 - cos^2).
+        if let Some(pos) =
+            m.0.iter()
+                .position(|&(v, p)| matches!(v, Var::Sin(_)) && p >= 2)
+        {
+            let (v, p) = m.0[pos];
+            let Var::Sin(id) = v else { unreachable!() };
+            let mut lower = m.0.clone();
+            if p == 2 {
+                lower.remove(pos);
+            } else {
+                lower[pos].1 = p - 2;
+            }
+            let lower = Monomial(lower);
+            let cos2 = Monomial(vec![(Var::Cos(id), 2)]);
+            self.add_term(lower.clone(), c);
+            self.add_term(lower.mul(&cos2), -c);
+            return;
+        }
+        let e = self.0.entry(m).or_insert(0.0);
+        *e += c;
+        if *e == 0.0 {
+            self.0.retain(|_, c| *c != 0.0);
+        }
+    }
+
+    /// Drops the terms whose coefficient is below `rel` times the largest one: the round-off
+    /// left when trigonometric terms cancel exactly in theory.
+    pub fn prune(&mut self, rel: f64) {
+        let max = self.0.values().fold(0.0f64, |a, c| a.max(c.abs()));
+        self.0.retain(|_, c| c.abs() > rel * max);
+    }
+
+    /// Value for parameter values `x`.
+    pub fn eval(&self, x: &[f64]) -> f64 {
+        self.0.iter().fold(0.0, |acc, (m, c)| acc + c * m.eval(x))
+    }
+
+    /// Terms in a deterministic order.
+    pub fn terms(&self) -> impl Iterator<Item = (&Monomial, f64)> {
+        self.0.iter().map(|(m, c)| (m, *c))
+    }
+}
+
+/// A planar vector of polynomials.
+pub type Vec2 = [Poly; 2];
+
+/// A planar rotation matrix of polynomials.
+pub type Rot2 = [[Poly; 2]; 2];
+
+/// Constant vector.
+pub fn vec2(x: f64, y: f64) -> Vec2 {
+    [Poly::constant(x), Poly::constant(y)]
+}
+
+/// Identity rotation.
+pub fn rot_identity() -> Rot2 {
+    [
+        [Poly::constant(1.0), Poly::zero()],
+        [Poly::zero(), Poly::constant(1.0)],
+    ]
+}
+
+/// Rotation by the angle parameter `id`.
+pub fn rot_angle(id: ParamId) -> Rot2 {
+    let c = Poly::var(Var::Cos(id));
+    let s = Poly::var(Var::Sin(id));
+    [[c.clone(), s.scale(-1.0)], [s, c]]
+}
+
+/// `a · b` for rotations.
+pub fn rot_mul(a: &Rot2, b: &Rot2) -> Rot2 {
+    let e = |i: usize, j: usize| a[i][0].mul(&b[0][j]).add(&a[i][1].mul(&b[1][j]));
+    [[e(0, 0), e(0, 1)], [e(1, 0), e(1, 1)]]
+}
+
+/// `r · v`.
+pub fn rot_apply(r: &Rot2, v: &Vec2) -> Vec2 {
+    [
+        r[0][0].mul(&v[0]).add(&r[0][1].mul(&v[1])),
+        r[1][0].mul(&v[0]).add(&r[1][1].mul(&v[1])),
+    ]
+}
+
+/// `a + b`.
+pub fn vadd(a: &Vec2, b: &Vec2) -> Vec2 {
+    [a[0].add(&b[0]), a[1].add(&b[1])]
+}
+
+/// `a − b`.
+pub fn vsub(a: &Vec2, b: &Vec2) -> Vec2 {
+    [a[0].sub(&b[0]), a[1].sub(&b[1])]
+}
+
+/// `a · b` (dot product).
+pub fn vdot(a: &Vec2, b: &Vec2) -> Poly {
+    a[0].mul(&b[0]).add(&a[1].mul(&b[1]))
+}
+
+/// A dense matrix of polynomials, row-major.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PolyMatrix {
+    /// Rows.
+    pub rows: usize,
+    /// Columns.
+    pub cols: usize,
+    /// Entries, row-major.
+    pub data: Vec<Poly>,
+}
+
+impl PolyMatrix {
+    /// All zeros.
+    pub fn zeros(rows: usize, cols: usize) -> Self {
+        PolyMatrix {
+            rows,
+            cols,
+            data: vec![Poly::zero(); rows * cols],
+        }
+    }
+
+    /// Entry `(i, j)`.
+    pub fn get(&self, i: usize, j: usize) -> &Poly {
+        &self.data[i * self.cols + j]
+    }
+
+    /// Mutable entry `(i, j)`.
+    pub fn get_mut(&mut self, i: usize, j: usize) -> &mut Poly {
+        &mut self.data[i * self.cols + j]
+    }
+
+    /// Adds `p` to entry `(i, j)`.
+    pub fn add_to(&mut self, i: usize, j: usize, p: &Poly) {
+        self.get_mut(i, j).add_assign(p);
+    }
+
+    /// True if the matrix equals its transpose term by term.
+    pub fn is_symmetric(&self) -> bool {
+        self.rows == self.cols
+            && (0..self.rows).all(|i| (0..i).all(|j| self.get(i, j) == self.get(j, i)))
+    }
+
+    /// Prunes every entry (see [`Poly::prune`]).
+    pub fn prune(&mut self, rel: f64) {
+        for p in &mut self.data {
+            p.prune(rel);
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rotation_norm_is_exactly_one() {
+        // |R v|² must reduce to |v|² with no trigonometric term left.
+        let id = ParamId(0);
+        let r = rot_mul(&rot_angle(id), &rot_identity());
+        let v = rot_apply(&r, &vec2(0.3, -1.7));
+        let mut n = vdot(&v, &v);
+        n.prune(1e-12);
+        assert_eq!(n.0.len(), 1, "{n:?}");
+        assert!((n.eval(&[0.7]) - (0.09 + 2.89)).abs() < 1e-14);
+    }
+
+    #[test]
+    fn eval_matches_direct_formula() {
+        let a = ParamId(0);
+        let m = ParamId(1);
+        let p = Poly::param(m)
+            .mul(&Poly::var(Var::Cos(a)))
+            .add(&Poly::constant(2.0));
+        let x = [0.4, 3.0];
+        assert!((p.eval(&x) - (3.0 * 0.4f64.cos() + 2.0)).abs() < 1e-15);
+    }
+}

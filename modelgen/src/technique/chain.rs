@@ -1,0 +1,110 @@
+//! Kinetic energy of a planar serial chain of rigid bodies joined by revolute joints, in
+//! relative coordinates, linearised about a configuration. Shared by the techniques whose
+//! kinematics is a chain of rigid pieces (fictitious joints; rotor terms for all).
+//!
+//! With axis `a` at position `p_a` and bodies of mass `m`, inertia `I` (about their centre of
+//! mass) at `r`, moved by the axes `0 .. moved_by`, the mass matrix is
+//!
+//! `M_ab = Σ_{bodies moved by a and b} m (r − p_a)·(r − p_b) + I`
+//!
+//! evaluated with suffix sums over bodies (`Σ m`, `Σ m r`, `Σ m r·r + I`) so that it costs
+//! O(n²) polynomial operations for n axes.
+
+use crate::symbolic::{vadd, vdot, Poly, PolyMatrix, Vec2};
+
+/// A rigid body of the chain.
+#[derive(Debug, Clone)]
+pub struct ChainBody {
+    /// Mass, kg.
+    pub mass: Poly,
+    /// Inertia about the centre of mass, kg m².
+    pub inertia: Poly,
+    /// Centre of mass, in the base frame at the linearisation configuration.
+    pub com: Vec2,
+    /// Number of axes (in kinematic order) that move this body: axes `0 .. moved_by`.
+    pub moved_by: usize,
+}
+
+/// A geared rotor: inertia `J` spinning at `direction · N · q̇_axis` relative to a carrier
+/// moved by the axes `0 .. carried_by`.
+#[derive(Debug, Clone)]
+pub struct ChainRotor {
+    /// Motor-side inertia J.
+    pub inertia: Poly,
+    /// Signed gear ratio `direction · N`.
+    pub ratio: Poly,
+    /// Kinematic index of the driven axis.
+    pub axis: usize,
+    /// Axes moving the carrier.
+    pub carried_by: usize,
+}
+
+/// A chain: axes in kinematic order, each mapped to a model coordinate.
+#[derive(Debug, Clone, Default)]
+pub struct Chain {
+    /// Position of each axis (kinematic order).
+    pub axes: Vec<Vec2>,
+    /// Model coordinate index of each axis.
+    pub coordinate: Vec<usize>,
+    /// Bodies.
+    pub bodies: Vec<ChainBody>,
+    /// Rotors.
+    pub rotors: Vec<ChainRotor>,
+}
+
+impl Chain {
+    /// Adds the mass matrix of the chain to `m` (indexed by model coordinates).
+    pub fn add_mass_matrix(&self, m: &mut PolyMatrix) {
+        let n = self.axes.len();
+        // Suffix sums over bodies moved by axis k (moved_by > k).
+        let mut s_m = vec![Poly::zero(); n + 1];
+        let mut s_r: Vec<Vec2> = vec![[Poly::zero(), Poly::zero()]; n + 1];
+        let mut s_rr = vec![Poly::zero(); n + 1];
+        for b in &self.bodies {
+            let k = b.moved_by.min(n);
+            if k == 0 {
+                continue;
+            }
+            s_m[k - 1].add_assign(&b.mass);
+            let mr = [b.mass.mul(&b.com[0]), b.mass.mul(&b.com[1])];
+            s_r[k - 1] = vadd(&s_r[k - 1], &mr);
+            s_rr[k - 1].add_assign(&vdot(&mr, &b.com).add(&b.inertia));
+        }
+        for k in (0..n).rev() {
+            let (m_next, r_next, rr_next) =
+                (s_m[k + 1].clone(), s_r[k + 1].clone(), s_rr[k + 1].clone());
+            s_m[k].add_assign(&m_next);
+            s_r[k] = vadd(&s_r[k], &r_next);
+            s_rr[k].add_assign(&rr_next);
+        }
+        for a in 0..n {
+            for b in a..n {
+                // Bodies moved by both a and b are those with moved_by > b.
+                let pa = &self.axes[a];
+                let pb = &self.axes[b];
+                let term = s_rr[b]
+                    .sub(&vdot(&s_r[b], &vadd(pa, pb)))
+                    .add(&s_m[b].mul(&vdot(pa, pb)));
+                let (i, j) = (self.coordinate[a], self.coordinate[b]);
+                m.add_to(i, j, &term);
+                if i != j {
+                    m.add_to(j, i, &term);
+                }
+            }
+        }
+        for r in &self.rotors {
+            // ½ J (Σ_{a < carried_by} q̇_a + ratio · q̇_axis)²
+            for a in 0..r.carried_by {
+                for b in 0..r.carried_by {
+                    m.add_to(self.coordinate[a], self.coordinate[b], &r.inertia);
+                }
+                let c = r.inertia.mul(&r.ratio);
+                let (i, j) = (self.coordinate[a], self.coordinate[r.axis]);
+                m.add_to(i, j, &c);
+                m.add_to(j, i, &c);
+            }
+            let d = self.coordinate[r.axis];
+            m.add_to(d, d, &r.inertia.mul(&r.ratio).mul(&r.ratio));
+        }
+    }
+}

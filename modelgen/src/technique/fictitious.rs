@@ -1,0 +1,182 @@
+//! Fictitious joints (paper §2.2.2): each flexible length `l` is cut into rigid pieces by `n`
+//! torsion springs at `(2k − 1)/(2n) · l`, `k = 1 … n`, each of stiffness `n · EI / l`. The
+//! pieces carry the beam's mass as uniform slender bars (mass `μ·len`, inertia `μ·len³/12`
+//! about their centre); yokes and local bodies ride on the piece they sit on; rotor k turns at
+//! `N θ̇k` relative to the body carrying it (the base for rotor 1, the last piece of link k−1
+//! otherwise — DESIGN.md §2).
+//!
+//! Coordinates: the real joint angles θ1 … θL first, then the spring angles of link 1, link 2 …
+//! (all relative). Inputs: joint torques on θk. Outputs: encoders read θk, gyrometers the sum
+//! of all angles up to the distal end of their link.
+
+use super::chain::{Chain, ChainBody, ChainRotor};
+use super::{Output, SymbolicModel};
+use crate::error::Error;
+use crate::ir::{Arm, SensorKind, Technique};
+use crate::symbolic::{
+    rot_angle, rot_apply, rot_identity, rot_mul, vadd, vec2, Poly, PolyMatrix, Rot2, Vec2,
+};
+
+/// Relative threshold below which a coefficient left by an exact trigonometric cancellation is
+/// dropped (see [`Poly::prune`]).
+pub const PRUNE: f64 = 1e-12;
+
+/// Spring abscissae along the flexible length, as fractions of it.
+pub fn spring_fractions(n: usize) -> Vec<f64> {
+    (1..=n)
+        .map(|k| (2 * k - 1) as f64 / (2 * n) as f64)
+        .collect()
+}
+
+/// Derives the fictitious-joints model with `springs` springs per link.
+pub fn derive(arm: &Arm, name: &str, springs: usize) -> Result<SymbolicModel, Error> {
+    if springs == 0 {
+        return Err(Error::Request(
+            "the fictitious technique needs at least 1 spring per link".into(),
+        ));
+    }
+    let n_links = arm.links.len();
+    let n_dof = n_links * (1 + springs);
+    let joint_coord = |l: usize| l;
+    let spring_coord = |l: usize, k: usize| n_links + l * springs + k;
+
+    let mut coordinates = vec![String::new(); n_dof];
+    let mut chain = Chain::default();
+    let mut stiffness = PolyMatrix::zeros(n_dof, n_dof);
+    // Kinematic prefix length at the distal end of each link (for gyrometers).
+    let mut tip_prefix = Vec::new();
+
+    let mut origin: Vec2 = vec2(0.0, 0.0);
+    let mut rot: Rot2 = rot_identity();
+    for (l, link) in arm.links.iter().enumerate() {
+        let joint = &arm.joints[l];
+        if let Some(angle) = joint.angle {
+            rot = rot_mul(&rot, &rot_angle(angle));
+        }
+        let at = |x: f64, y: f64| vadd(&origin, &rot_apply(&rot, &vec2(x, y)));
+        coordinates[joint_coord(l)] = format!("theta{}", l + 1);
+
+        // Rotor of joint l, carried by whatever moves the joint's stator.
+        let axis = chain.axes.len();
+        chain.rotors.push(ChainRotor {
+            inertia: Poly::param(joint.motor_inertia),
+            ratio: Poly::param(joint.gear_ratio).scale(joint.rotor_direction),
+            axis,
+            carried_by: axis,
+        });
+        chain.axes.push(at(0.0, 0.0));
+        chain.coordinate.push(joint_coord(l));
+        let root_prefix = chain.axes.len();
+
+        let a = link.beam_start();
+        let len = link.length;
+        let cuts: Vec<f64> = spring_fractions(springs)
+            .iter()
+            .map(|f| a + f * len)
+            .collect();
+        // Prefix after the springs at abscissae <= x.
+        let prefix_at = |x: f64| root_prefix + cuts.iter().filter(|&&c| c <= x).count();
+
+        let mut bounds = vec![a];
+        bounds.extend(&cuts);
+        bounds.push(a + len);
+        for p in 0..=springs {
+            if p > 0 {
+                let k = p - 1;
+                coordinates[spring_coord(l, k)] = format!("{}.spring{}", link.name, k + 1);
+                chain.axes.push(at(cuts[k], 0.0));
+                chain.coordinate.push(spring_coord(l, k));
+                let kc = springs as f64 / len;
+                stiffness.add_to(
+                    spring_coord(l, k),
+                    spring_coord(l, k),
+                    &Poly::param(link.ei).scale(kc),
+                );
+            }
+            let (x0, x1) = (bounds[p], bounds[p + 1]);
+            let piece = x1 - x0;
+            let frac = piece / len;
+            chain.bodies.push(ChainBody {
+                mass: Poly::param(link.mass).scale(frac),
+                inertia: Poly::param(link.mass).scale(frac * piece * piece / 12.0),
+                com: at(0.5 * (x0 + x1), 0.0),
+                moved_by: chain.axes.len(),
+            });
+        }
+        if let Some(y) = &link.root_yoke {
+            chain.bodies.push(ChainBody {
+                mass: Poly::param(y.mass),
+                inertia: Poly::param(y.inertia),
+                com: at(y.com, 0.0),
+                moved_by: root_prefix,
+            });
+        }
+        if let Some(y) = &link.tip_yoke {
+            chain.bodies.push(ChainBody {
+                mass: Poly::param(y.mass),
+                inertia: Poly::param(y.inertia),
+                com: at(link.beam_end() + y.com, 0.0),
+                moved_by: chain.axes.len(),
+            });
+        }
+        for b in arm.bodies.iter().filter(|b| b.link == l) {
+            chain.bodies.push(ChainBody {
+                mass: Poly::param(b.mass),
+                inertia: Poly::param(b.inertia),
+                com: at(b.position[0], b.position[1]),
+                moved_by: prefix_at(b.position[0]),
+            });
+        }
+        tip_prefix.push(chain.axes.len());
+        origin = at(link.total_length(), 0.0);
+    }
+
+    let mut mass = PolyMatrix::zeros(n_dof, n_dof);
+    chain.add_mass_matrix(&mut mass);
+    mass.prune(PRUNE);
+
+    let inputs: Vec<String> = arm
+        .joints
+        .iter()
+        .map(|j| format!("{}.torque", j.name))
+        .collect();
+    let mut input = PolyMatrix::zeros(n_dof, arm.joints.len());
+    for l in 0..n_links {
+        input.add_to(joint_coord(l), l, &Poly::constant(1.0));
+    }
+
+    let mut output = PolyMatrix::zeros(arm.sensors.len(), n_dof);
+    let mut outputs = Vec::new();
+    for (r, s) in arm.sensors.iter().enumerate() {
+        match s.kind {
+            SensorKind::Encoder { joint } | SensorKind::Tachometer { joint } => {
+                output.add_to(r, joint_coord(joint), &Poly::constant(1.0));
+            }
+            SensorKind::Gyrometer { link } => {
+                for a in 0..tip_prefix[link] {
+                    output.add_to(r, chain.coordinate[a], &Poly::constant(1.0));
+                }
+            }
+        }
+        outputs.push(Output {
+            name: s.name.clone(),
+            kind: s.kind,
+        });
+    }
+
+    Ok(SymbolicModel {
+        name: name.to_string(),
+        arm: arm.name.clone(),
+        source: arm.file.clone(),
+        technique: Technique::Fictitious { springs },
+        coordinates,
+        joint_coordinates: (0..n_links).map(joint_coord).collect(),
+        inputs,
+        outputs,
+        params: arm.params.clone(),
+        mass,
+        stiffness,
+        input,
+        output,
+    })
+}
