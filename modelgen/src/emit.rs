@@ -86,19 +86,25 @@ fn poly_tokens(poly: &crate::symbolic::Poly, params: &[Param]) -> TokenStream {
     out
 }
 
-fn uses_angle(m: &PolyMatrix) -> Vec<usize> {
-    let mut ids: Vec<usize> = m
-        .data
-        .iter()
-        .flat_map(|p| p.terms().flat_map(|(mo, _)| mo.0.iter().map(|(v, _)| *v)))
-        .filter_map(|v| match v {
-            Var::Cos(id) | Var::Sin(id) => Some(id.0),
-            Var::Param(_) => None,
-        })
-        .collect();
-    ids.sort_unstable();
-    ids.dedup();
-    ids
+/// The angle parameters whose sine or cosine an entry uses: `(id, uses_sin, uses_cos)`.
+fn uses_angle(m: &PolyMatrix) -> Vec<(usize, bool, bool)> {
+    let mut out: Vec<(usize, bool, bool)> = Vec::new();
+    for v in m.data.iter().flat_map(|p| p.terms().flat_map(|(mo, _)| mo.0.iter().map(|(v, _)| *v))) {
+        let (id, sin) = match v {
+            Var::Sin(id) => (id.0, true),
+            Var::Cos(id) => (id.0, false),
+            Var::Param(_) => continue,
+        };
+        match out.iter_mut().find(|e| e.0 == id) {
+            Some(e) => {
+                e.1 |= sin;
+                e.2 |= !sin;
+            }
+            None => out.push((id, sin, !sin)),
+        }
+    }
+    out.sort_unstable();
+    out
 }
 
 fn matrix_fn(
@@ -114,11 +120,15 @@ fn matrix_fn(
     let (r, c) = (m.rows, m.cols);
     let trig: Vec<TokenStream> = uses_angle(m)
         .into_iter()
-        .map(|id| {
+        .map(|(id, sin, cos)| {
             let p = &params[id];
             let (s, cn) = trig_idents(p);
             let i = param_ident(p);
-            quote!(let (#s, #cn) = p.#i.sin_cos();)
+            match (sin, cos) {
+                (true, true) => quote!(let (#s, #cn) = p.#i.sin_cos();),
+                (true, false) => quote!(let #s = p.#i.sin();),
+                _ => quote!(let #cn = p.#i.cos();),
+            }
         })
         .collect();
     let mut stmts = Vec::new();
@@ -135,7 +145,7 @@ fn matrix_fn(
             let val = poly_tokens(e, params);
             let (li, lj) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
             stmts.push(quote! {
-                #[doc = #doc_line]
+                __modelgen_comment!(#doc_line);
                 m[(#li, #lj)] = #val;
             });
             if symmetric && j > i {
@@ -144,11 +154,11 @@ fn matrix_fn(
         }
     }
     let (rl, cl) = (Literal::usize_unsuffixed(r), Literal::usize_unsuffixed(c));
-    let unused = if stmts.is_empty() {
-        quote!(let _ = p;)
-    } else {
-        quote!()
-    };
+    let uses_p = m
+        .data
+        .iter()
+        .any(|e| e.terms().any(|(mo, _)| !mo.0.is_empty()));
+    let unused = if uses_p { quote!() } else { quote!(let _ = p;) };
     let mutability = if stmts.is_empty() {
         quote!()
     } else {
@@ -247,6 +257,15 @@ fn model_tokens(model: &SymbolicModel) -> TokenStream {
     let inputs = &model.inputs;
     let outputs: Vec<&str> = model.outputs.iter().map(|o| o.name.as_str()).collect();
     let rates = model.outputs.iter().map(|o| o.kind.is_rate());
+    let sensors = model.outputs.iter().map(|o| {
+        let (kind, idx) = match o.kind {
+            crate::ir::SensorKind::Encoder { joint } => ("encoder", joint),
+            crate::ir::SensorKind::Tachometer { joint } => ("tachometer", joint),
+            crate::ir::SensorKind::Gyrometer { link } => ("gyrometer", link),
+        };
+        let idx = Literal::usize_unsuffixed(idx);
+        quote!((#kind, #idx))
+    });
     let jc = model
         .joint_coordinates
         .iter()
@@ -328,6 +347,9 @@ fn model_tokens(model: &SymbolicModel) -> TokenStream {
             pub const OUTPUTS: [&str; #ny] = [#(#outputs),*];
             /// For each output, true if it reads a rate (C applied to q̇).
             pub const OUTPUT_IS_RATE: [bool; #ny] = [#(#rates),*];
+            /// For each output, the sensor kind and the index of its joint (encoder, tachometer) or
+            /// link (gyrometer).
+            pub const OUTPUT_SENSORS: [(&str, usize); #ny] = [#(#sensors),*];
             /// Coordinate of each actuated joint.
             pub const JOINT_COORDINATES: [usize; #njc] = [#(#jc),*];
 
@@ -337,6 +359,25 @@ fn model_tokens(model: &SymbolicModel) -> TokenStream {
             #output
         }
     }
+}
+
+/// Turns the `__modelgen_comment!("text");` markers (statements cannot carry doc comments)
+/// into `// text` line comments.
+fn comments(code: &str) -> String {
+    let mut out = String::with_capacity(code.len());
+    for line in code.lines() {
+        let t = line.trim_start();
+        match t.strip_prefix("__modelgen_comment!(\"").and_then(|r| r.strip_suffix("\");")) {
+            Some(text) => {
+                out.push_str(&line[..line.len() - t.len()]);
+                out.push_str("//");
+                out.push_str(&text.replace("\\\"", "\""));
+            }
+            None => out.push_str(line),
+        }
+        out.push('\n');
+    }
+    out
 }
 
 /// Emits the Rust source for a set of models of one arm. Deterministic: same input, same bytes.
@@ -364,7 +405,7 @@ pub fn emit(
     }
     let file: syn::File = syn::parse2(items)
         .map_err(|e| Error::Request(format!("internal: generated code does not parse: {e}")))?;
-    let body = prettyplease::unparse(&file);
+    let body = comments(&prettyplease::unparse(&file));
     Ok(format!(
         "// @generated by modelgen from {}; do not edit.\n// Regenerate by editing the spec and rebuilding.\n\n{body}",
         opts.source_name

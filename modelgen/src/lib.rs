@@ -39,6 +39,7 @@ pub struct Config {
     spec: PathBuf,
     display: Option<String>,
     callback: Option<String>,
+    out_name: Option<String>,
 }
 
 impl Config {
@@ -48,7 +49,14 @@ impl Config {
             spec: spec.as_ref().to_path_buf(),
             display: None,
             callback: None,
+            out_name: None,
         }
+    }
+
+    /// The file name written by [`Config::write_to_out_dir`] (default `<arm>.rs`).
+    pub fn out_file_name(mut self, name: impl Into<String>) -> Self {
+        self.out_name = Some(name.into());
+        self
     }
 
     /// The name shown for the spec in messages and in the `@generated` header (default: the
@@ -86,7 +94,7 @@ impl Config {
         generate_arm(&arm, &self.shown(), self.callback.clone())
     }
 
-    /// From a build script: writes `$OUT_DIR/<arm>.rs` (only if its content changed), prints
+    /// From a build script: writes `$OUT_DIR/<arm>.rs` (or [`Config::out_file_name`]; only if its content changed), prints
     /// `cargo:rerun-if-changed` for the spec, and returns the path written.
     pub fn write_to_out_dir(&self) -> Result<PathBuf, Error> {
         println!("cargo:rerun-if-changed={}", self.spec.display());
@@ -99,7 +107,8 @@ impl Config {
                     "OUT_DIR is not set: call write_to_out_dir from a build script".into(),
                 )
             })?;
-        let path = out.join(format!("{}.rs", arm.name));
+        let name = self.out_name.clone().unwrap_or_else(|| format!("{}.rs", arm.name));
+        let path = out.join(name);
         let same = std::fs::read_to_string(&path).is_ok_and(|old| old == code);
         if !same {
             std::fs::write(&path, code).map_err(|e| Error::Io {

@@ -1,1 +1,253 @@
-fn main() {}
+//! `secaflex`: data sheets of the SECAFLEX models (generated fixed-size by default, or any spec
+//! file evaluated at runtime). Run `secaflex --help`.
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand, ValueEnum};
+
+use secaflex_model::datasheet::{Report, RootList, ZERO_NAMES};
+use secaflex_model::dynamic::DynamicModel;
+use secaflex_model::roots::Quoted;
+use secaflex_model::{generated, paper, Error, Tolerances};
+
+#[derive(Parser, Debug)]
+#[command(name = "secaflex", version, about = "Linear models of flexible manipulators: data sheets, from generated fixed-size models or any spec")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+enum Command {
+    /// Free modes, the zeros of nj11, nj12, nj22, ne1, ne2 and the locked-joint cases (paper §3.4).
+    Datasheet(DatasheetArgs),
+    /// Lists the generated models and the runtime parameters with their defaults.
+    Params,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum TechniqueArg {
+    /// Fictitious joints: lumped springs (paper §2.2.2).
+    Fictitious,
+}
+
+#[derive(clap::Args, Debug)]
+struct DatasheetArgs {
+    /// Modelling technique.
+    #[arg(long, value_enum, default_value_t = TechniqueArg::Fictitious)]
+    technique: TechniqueArg,
+    /// Springs per link (fictitious joints). Generated models exist for the counts the spec's
+    /// [[model]] entries list (1, 2, 3 for SECAFLEX); `--spec` takes any count ≥ 1.
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u16).range(1..=256))]
+    springs: u16,
+    /// Configuration angle θ2, degrees (default: the spec's).
+    #[arg(long, allow_hyphen_values = true)]
+    theta2: Option<f64>,
+    /// Evaluate this spec file at runtime instead of using the generated model.
+    #[arg(long)]
+    spec: Option<std::path::PathBuf>,
+    /// Override a runtime parameter, SI units (rad for angles): `--set joint1.motor_inertia=0`.
+    /// `secaflex params` lists them.
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_set)]
+    set: Vec<(String, f64)>,
+    /// Print the JSON contract instead of the text data sheet.
+    #[arg(long)]
+    json: bool,
+}
+
+fn parse_set(s: &str) -> Result<(String, f64), String> {
+    let (name, value) = s
+        .split_once('=')
+        .ok_or_else(|| format!("expected NAME=VALUE, got {s:?}"))?;
+    let v: f64 = value
+        .trim()
+        .parse()
+        .map_err(|_| format!("{value:?} is not a number"))?;
+    if !v.is_finite() {
+        return Err(format!("{value:?} is not a finite number"));
+    }
+    Ok((name.trim().to_string(), v))
+}
+
+/// Failures: usage errors exit with 2, model errors with 1.
+enum Failure {
+    Usage(String),
+    Model(Error),
+}
+
+impl From<Error> for Failure {
+    fn from(e: Error) -> Self {
+        Failure::Model(e)
+    }
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Datasheet(a) => datasheet(&a),
+        Command::Params => {
+            print_params();
+            Ok(())
+        }
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(Failure::Usage(m)) => {
+            eprintln!("error: {m}");
+            ExitCode::from(2)
+        }
+        Err(Failure::Model(e)) => {
+            eprintln!("error: {e}");
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn print_params() {
+    println!("generated models:");
+    for m in generated::MODELS {
+        println!("  {:<14} {} ({} per link), {} DOF", m.name, m.technique, m.per_link, m.n_dof);
+    }
+    println!("runtime parameters (SI; --set NAME=VALUE):");
+    let p = generated::Params::default();
+    for name in generated::Params::NAMES {
+        println!("  {:<34} {}", name, p.get(name).unwrap_or(f64::NAN));
+    }
+}
+
+fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
+    let tol = Tolerances::default();
+    let springs = usize::from(a.springs);
+    let (report, source) = match &a.spec {
+        Some(path) => {
+            let arm = modelgen::parse_file(path).map_err(Error::from)?;
+            let technique = match a.technique {
+                TechniqueArg::Fictitious => modelgen::Technique::Fictitious { springs },
+            };
+            let mut model = DynamicModel::new(&arm, technique)?;
+            for (name, v) in &a.set {
+                model.params.set(name, *v).map_err(|e| Failure::Usage(e.to_string()))?;
+            }
+            if let Some(deg) = a.theta2 {
+                model
+                    .params
+                    .set("theta2", deg.to_radians())
+                    .map_err(|_| Failure::Usage("--theta2: this arm has no joint 2".into()))?;
+            }
+            (model.report(&tol)?, format!("dynamic model evaluated from {}", path.display()))
+        }
+        None => {
+            let tech = match a.technique {
+                TechniqueArg::Fictitious => "fictitious",
+            };
+            let entry = generated::MODELS
+                .iter()
+                .find(|m| m.technique == tech && m.per_link == springs)
+                .ok_or_else(|| {
+                    let have: Vec<String> = generated::MODELS
+                        .iter()
+                        .filter(|m| m.technique == tech)
+                        .map(|m| m.per_link.to_string())
+                        .collect();
+                    Failure::Usage(format!(
+                        "no generated {tech} model with {springs} per link (generated: {}); use --spec specs/secaflex.toml to evaluate any count",
+                        have.join(", ")
+                    ))
+                })?;
+            let mut p = generated::Params::default();
+            for (name, v) in &a.set {
+                if !p.set(name, *v) {
+                    return Err(Failure::Usage(format!(
+                        "unknown parameter {name:?}; parameters are: {}",
+                        generated::Params::NAMES.join(", ")
+                    )));
+                }
+            }
+            if let Some(deg) = a.theta2 {
+                p.theta2 = deg.to_radians();
+            }
+            let r = generated::datasheet(entry.name, &p, &tol)
+                .ok_or_else(|| Failure::Usage(format!("model {} is not registered", entry.name)))??;
+            (r, format!("generated fixed-size model `{}`", entry.name))
+        }
+    };
+    if a.json {
+        println!("{}", report.to_json());
+    } else {
+        print_text(&report, &source);
+    }
+    Ok(())
+}
+
+fn rel(x: f64, r: f64) -> f64 {
+    (x - r) / r
+}
+
+fn print_text(r: &Report, source: &str) {
+    println!(
+        "Data sheet: technique {}, {} per link, θ2 = {}°, {} DOF ({source})",
+        r.technique, r.per_link, r.theta2_deg, r.n_dof
+    );
+    println!("Frequencies in rad/s, damping 0; ±x j imaginary pair, ±x real pair, ±a±b j complex quadruple.");
+    let reference = r.theta2_deg == 0.0;
+    if reference {
+        println!("Paper: §3.4 data sheet (fictitious joints, 2 springs per link, θ2 = 0); error = (computed − paper) / paper.");
+    }
+    println!(
+        "Rigid inertia: joint 1 {:.2} kg m²{}, joint 2 {:.2} kg m²{}",
+        r.rigid_inertia[0],
+        if reference { format!(" (paper {}, {:+.1} %)", paper::M11, 100.0 * rel(r.rigid_inertia[0], paper::M11)) } else { String::new() },
+        r.rigid_inertia[1],
+        if reference { format!(" (paper {}, {:+.1} %)", paper::M22, 100.0 * rel(r.rigid_inertia[1], paper::M22)) } else { String::new() },
+    );
+    let sets: [&RootList; 12] = [
+        &r.free_modes,
+        &r.zeros[0],
+        &r.zeros[1],
+        &r.zeros[2],
+        &r.zeros[3],
+        &r.zeros[4],
+        &r.locked1[0],
+        &r.locked1[1],
+        &r.locked1[2],
+        &r.locked2[0],
+        &r.locked2[1],
+        &r.locked2[2],
+    ];
+    let titles = [
+        "Free modes (non-zero roots of Δ)".to_string(),
+        format!("Joint 1 zeros ({})", ZERO_NAMES[0]),
+        format!("Joint 2 to joint 1 zeros ({})", ZERO_NAMES[1]),
+        format!("Joint 2 zeros ({})", ZERO_NAMES[2]),
+        format!("Joint 1 to tip zeros ({})", ZERO_NAMES[3]),
+        format!("Joint 2 to tip zeros ({})", ZERO_NAMES[4]),
+        "Joint 1 locked: free modes (= nj11)".into(),
+        "Joint 1 locked: joint 2 zeros (nj^l)".into(),
+        "Joint 1 locked: joint 2 to tip zeros (ne^l)".into(),
+        "Joint 2 locked: free modes (= nj22)".into(),
+        "Joint 2 locked: joint 1 zeros (nj^l)".into(),
+        "Joint 2 locked: joint 1 to tip zeros (ne^l)".into(),
+    ];
+    for ((set, title), (_, pref)) in sets.iter().zip(&titles).zip(paper::reference_sets()) {
+        println!();
+        let inf = if set.at_infinity > 0 { format!("  [{} pair(s) at infinity]", set.at_infinity) } else { String::new() };
+        println!("{title}{inf}");
+        let cell = |q: &Quoted| format!("{:>14}", q.to_string());
+        let computed: String = set.quoted.iter().map(cell).collect();
+        println!("  computed {computed}");
+        if let (true, Some(p)) = (reference, pref) {
+            let paper_row: String = p.iter().map(cell).collect();
+            println!("  paper    {paper_row}");
+            let errs: String = set
+                .quoted
+                .iter()
+                .zip(p.iter())
+                .map(|(c, p)| {
+                    let mark = if c.kind() == p.kind() { "" } else { " type≠" };
+                    format!("{:>14}", format!("{:+.1} %{mark}", 100.0 * rel(c.modulus(), p.modulus())))
+                })
+                .collect();
+            println!("  error    {errs}");
+        }
+    }
+}

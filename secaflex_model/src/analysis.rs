@@ -1,0 +1,256 @@
+//! Free modes and transmission zeros of second-order systems `M q̈ + K q = b u`, `y = cᵀ q`,
+//! written once over nalgebra dimensions: `Const<N>` gives the stack-allocated fixed-size
+//! path (no heap), `Dyn` the dynamic one.
+//!
+//! **Free modes**: `K φ = ω² M φ`, solved as the symmetric problem `L⁻¹ K L⁻ᵀ` with the
+//! Cholesky factor `M = L Lᵀ`; shapes are mass-normalised (`Φᵀ M Φ = I`).
+//!
+//! **Zeros** of `cᵀ (M s² + K)⁻¹ b`: `s` is a zero when some `q ≠ 0` has `cᵀ q = 0` and
+//! `(M s² + K) q ∥ b`. With `T` a basis of `ker cᵀ` (eliminate the coordinate where `|c|` is
+//! largest) and `S` a basis of the rows orthogonal to `b` (eliminate the row where `|b|` is
+//! largest), the zeros are the roots of the (n−1)-square pencil `det(S K T + s² S M T) = 0`.
+//! Colocated (`b ∥ c`): `S = Tᵀ`, a symmetric definite pencil, and the zeros are the free
+//! modes of the system with that coordinate locked. Otherwise `s² = eig(−(SMT)⁻¹ SKT)` by a
+//! capped real Schur iteration; when `SMT` is singular (relative degree above 2) a shift
+//! `σ` moves the infinite zeros to the origin of `(SKT + σ SMT)⁻¹ SMT` and they are counted.
+
+use nalgebra::allocator::Allocator;
+use nalgebra::{Complex, DefaultAllocator, Dim, DimDiff, DimMin, DimSub, OMatrix, OVector, Schur, SymmetricEigen, U1};
+
+use crate::roots::{Spectrum, Tolerances};
+
+/// A square dimension the solvers work on: `Const<N>` (N ≤ 127) or `Dyn`.
+pub trait SquareDim: Dim + DimSub<U1> + DimMin<Self, Output = Self> {}
+
+impl<D: Dim + DimSub<U1> + DimMin<D, Output = D>> SquareDim for D {}
+
+/// The allocations the eigen-solvers need for dimension `D` (all on the stack for `Const`).
+pub trait EigAlloc<D: Dim + DimSub<U1>>:
+    Allocator<D, D> + Allocator<D> + Allocator<DimDiff<D, U1>> + Allocator<D, DimDiff<D, U1>>
+{
+}
+
+impl<D: Dim + DimSub<U1>, A> EigAlloc<D> for A where
+    A: Allocator<D, D> + Allocator<D> + Allocator<DimDiff<D, U1>> + Allocator<D, DimDiff<D, U1>>
+{
+}
+
+/// Why an analysis could not be done.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum AnalysisError {
+    /// The mass matrix is not symmetric positive definite.
+    #[error("the mass matrix is not positive definite (a massless or unconstrained coordinate?)")]
+    MassNotPositiveDefinite,
+    /// An eigenvalue iteration did not converge within its cap.
+    #[error("the {0} eigenvalue iteration did not converge")]
+    NoConvergence(&'static str),
+    /// The input vector is zero.
+    #[error("the input vector is zero")]
+    ZeroInput,
+    /// The output vector is zero.
+    #[error("the output vector is zero")]
+    ZeroOutput,
+    /// A value is NaN or infinite.
+    #[error("a matrix entry is NaN or infinite")]
+    NotFinite,
+}
+
+/// Free modes of `(M, K)`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FreeModes<D: Dim>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
+    /// `ω²` of every mode, ascending (rigid modes first, ≈ 0).
+    pub omega2: OVector<f64, D>,
+    /// Mass-normalised shapes, one per column, in the order of `omega2`.
+    pub shapes: OMatrix<f64, D, D>,
+    /// Number of rigid modes (ω² at the origin).
+    pub rigid: usize,
+    /// The flexible modes as `s² = −ω²`.
+    pub spectrum: Spectrum<D>,
+}
+
+fn finite<R: Dim, C: Dim>(m: &OMatrix<f64, R, C>) -> Result<(), AnalysisError>
+where
+    DefaultAllocator: Allocator<R, C>,
+{
+    if m.iter().all(|x| x.is_finite()) {
+        Ok(())
+    } else {
+        Err(AnalysisError::NotFinite)
+    }
+}
+
+/// Eigenvalues (ascending) and mass-normalised vectors of the symmetric definite pencil.
+fn symmetric_pencil<D>(
+    m: &OMatrix<f64, D, D>,
+    k: &OMatrix<f64, D, D>,
+    tol: &Tolerances,
+) -> Result<(OVector<f64, D>, OMatrix<f64, D, D>), AnalysisError>
+where
+    D: SquareDim,
+    DefaultAllocator: EigAlloc<D>,
+{
+    finite(m)?;
+    finite(k)?;
+    let chol = m.clone().cholesky().ok_or(AnalysisError::MassNotPositiveDefinite)?;
+    let l = chol.l();
+    let y = l
+        .solve_lower_triangular(k)
+        .ok_or(AnalysisError::MassNotPositiveDefinite)?;
+    let a = l
+        .solve_lower_triangular(&y.transpose())
+        .ok_or(AnalysisError::MassNotPositiveDefinite)?;
+    let a = (&a + a.transpose()) * 0.5;
+    let eig = SymmetricEigen::try_new(a, tol.eps, tol.max_iter).ok_or(AnalysisError::NoConvergence("symmetric"))?;
+    let n = eig.eigenvalues.len();
+    // Sort ascending (selection sort on indices: no allocation).
+    let (dim, _) = m.shape_generic();
+    let mut order = OVector::<usize, D>::from_fn_generic(dim, U1, |i, _| i);
+    for i in 0..n {
+        let mut best = i;
+        for j in i + 1..n {
+            if eig.eigenvalues[order[j]] < eig.eigenvalues[order[best]] {
+                best = j;
+            }
+        }
+        order.swap_rows(i, best);
+    }
+    let w2 = OVector::<f64, D>::from_fn_generic(dim, U1, |i, _| eig.eigenvalues[order[i]]);
+    let v = OMatrix::<f64, D, D>::from_fn_generic(dim, dim, |i, j| eig.eigenvectors[(i, order[j])]);
+    let shapes = l
+        .transpose()
+        .solve_upper_triangular(&v)
+        .ok_or(AnalysisError::MassNotPositiveDefinite)?;
+    Ok((w2, shapes))
+}
+
+/// Free modes of `M q̈ + K q = 0`.
+pub fn free_modes<D>(m: &OMatrix<f64, D, D>, k: &OMatrix<f64, D, D>, tol: &Tolerances) -> Result<FreeModes<D>, AnalysisError>
+where
+    D: SquareDim,
+    DefaultAllocator: EigAlloc<D>,
+{
+    let (omega2, shapes) = symmetric_pencil(m, k, tol)?;
+    let (dim, _) = m.shape_generic();
+    let spectrum = Spectrum::from_raw(dim, omega2.iter().map(|&w2| Complex::new(-w2, 0.0)), 0, tol);
+    let rigid = spectrum.at_origin;
+    Ok(FreeModes {
+        omega2,
+        shapes,
+        rigid,
+        spectrum,
+    })
+}
+
+fn argmax_abs<D: Dim>(v: &OVector<f64, D>) -> usize
+where
+    DefaultAllocator: Allocator<D>,
+{
+    let mut best = 0;
+    for i in 1..v.len() {
+        if v[i].abs() > v[best].abs() {
+            best = i;
+        }
+    }
+    best
+}
+
+/// Zeros of `cᵀ (M s² + K)⁻¹ b` (see the module doc). `d1` is the dimension `n − 1`.
+pub fn zeros<D, D1>(
+    m: &OMatrix<f64, D, D>,
+    k: &OMatrix<f64, D, D>,
+    b: &OVector<f64, D>,
+    c: &OVector<f64, D>,
+    d1: D1,
+    tol: &Tolerances,
+) -> Result<Spectrum<D1>, AnalysisError>
+where
+    D: SquareDim,
+    D1: SquareDim,
+    DefaultAllocator: EigAlloc<D> + EigAlloc<D1>,
+{
+    finite(b)?;
+    finite(c)?;
+    let n = m.nrows();
+    assert_eq!(d1.value() + 1, n, "zeros: d1 must be n - 1");
+    let j = argmax_abs(b);
+    let kx = argmax_abs(c);
+    if b[j] == 0.0 {
+        return Err(AnalysisError::ZeroInput);
+    }
+    if c[kx] == 0.0 {
+        return Err(AnalysisError::ZeroOutput);
+    }
+    let beta = b / b[j];
+    let gamma = c / c[kx];
+    let skip = |a: usize, s: usize| if a >= s { a + 1 } else { a };
+    let reduce = |x: &OMatrix<f64, D, D>| {
+        OMatrix::<f64, D1, D1>::from_fn_generic(d1, d1, |a, bb| {
+            let (i, l) = (skip(a, j), skip(bb, kx));
+            x[(i, l)] - gamma[l] * x[(i, kx)] - beta[i] * x[(j, l)] + beta[i] * gamma[l] * x[(j, kx)]
+        })
+    };
+    let mr = reduce(m);
+    let kr = reduce(k);
+    let colocated = j == kx && (&beta - &gamma).amax() <= 1e-14;
+    if colocated {
+        let (w2, _) = symmetric_pencil(&mr, &kr, tol)?;
+        return Ok(Spectrum::from_raw(d1, w2.iter().map(|&w| Complex::new(-w, 0.0)), 0, tol));
+    }
+    let lu = mr.clone().lu();
+    let u = lu.u();
+    let (umin, umax) = u.diagonal().iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), x| (lo.min(x.abs()), hi.max(x.abs())));
+    if umin > tol.singular * umax {
+        let a = -lu.solve(&kr).ok_or(AnalysisError::MassNotPositiveDefinite)?;
+        let ev = Schur::try_new(a, tol.eps, tol.max_iter)
+            .ok_or(AnalysisError::NoConvergence("Schur"))?
+            .complex_eigenvalues();
+        return Ok(Spectrum::from_raw(d1, ev.iter().copied(), 0, tol));
+    }
+    // Singular reduced mass: shift-and-invert, infinite zeros become ν = 0.
+    let scale = kr.norm() / mr.norm().max(f64::MIN_POSITIVE);
+    let mut sigma = -0.618_034 * scale.max(1.0);
+    for _ in 0..8 {
+        let shifted = &kr + &mr * sigma;
+        let lu = shifted.lu();
+        let u = lu.u();
+        let (lo, hi) = u.diagonal().iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), x| (lo.min(x.abs()), hi.max(x.abs())));
+        if lo > 1e-8 * hi {
+            let a = lu.solve(&mr).ok_or(AnalysisError::MassNotPositiveDefinite)?;
+            let nu = Schur::try_new(a, tol.eps, tol.max_iter)
+                .ok_or(AnalysisError::NoConvergence("Schur"))?
+                .complex_eigenvalues();
+            let numax = nu.iter().fold(0.0f64, |a, v| a.max(v.norm()));
+            let inf = nu.iter().filter(|v| v.norm() <= 1e-9 * numax).count();
+            let s = sigma;
+            let finite_s2 = nu
+                .iter()
+                .filter(move |v| v.norm() > 1e-9 * numax)
+                .map(move |v| Complex::new(s, 0.0) - Complex::new(1.0, 0.0) / v);
+            return Ok(Spectrum::from_raw(d1, finite_s2, inf, tol));
+        }
+        sigma *= 1.7;
+    }
+    Err(AnalysisError::NoConvergence("shifted pencil"))
+}
+
+/// `m` with row and column `i` removed (`d1 = n − 1`): the system with coordinate `i` locked.
+pub fn delete<D: Dim, D1: Dim>(m: &OMatrix<f64, D, D>, i: usize, d1: D1) -> OMatrix<f64, D1, D1>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D1, D1>,
+{
+    let s = |a: usize| if a >= i { a + 1 } else { a };
+    OMatrix::<f64, D1, D1>::from_fn_generic(d1, d1, |a, b| m[(s(a), s(b))])
+}
+
+/// `v` with entry `i` removed.
+pub fn delete_vec<D: Dim, D1: Dim>(v: &OVector<f64, D>, i: usize, d1: D1) -> OVector<f64, D1>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D1>,
+{
+    let s = |a: usize| if a >= i { a + 1 } else { a };
+    OVector::<f64, D1>::from_fn_generic(d1, U1, |a, _| v[s(a)])
+}

@@ -1,0 +1,247 @@
+//! The paper's data sheet (§3.4): free modes, the zeros of the five transfer functions of
+//! eq. 3.5, and the two locked-joint cases built directly on the second-order equations.
+
+use nalgebra::allocator::Allocator;
+use nalgebra::{Complex, DefaultAllocator, Dim, OMatrix, OVector};
+use serde::Serialize;
+
+use crate::analysis::{delete, delete_vec, free_modes, zeros, AnalysisError, EigAlloc, SquareDim};
+use crate::roots::{Quoted, Spectrum, Tolerances};
+
+/// The second-order system a data sheet is computed from: M, K, the two torque inputs, the
+/// two joint-angle outputs and the tip-angle output, and the coordinates of the two joints.
+#[derive(Debug, Clone)]
+pub struct TwoJointSystem<D: Dim>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
+    /// Mass matrix.
+    pub mass: OMatrix<f64, D, D>,
+    /// Stiffness matrix.
+    pub stiffness: OMatrix<f64, D, D>,
+    /// Input columns of Γ1, Γ2.
+    pub inputs: [OVector<f64, D>; 2],
+    /// Output rows of θ1, θ2 and of the tip angle (ω = its rate).
+    pub outputs: [OVector<f64, D>; 3],
+    /// Coordinates of joint 1 and joint 2 (locked in the locked cases).
+    pub joints: [usize; 2],
+}
+
+/// One locked-joint case: free modes of the remaining system, the zeros of the free joint's
+/// colocated transfer and of its joint-to-tip transfer.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Locked<D1: Dim, D2: Dim>
+where
+    DefaultAllocator: Allocator<D1> + Allocator<D2>,
+{
+    /// Free modes with the joint locked.
+    pub free_modes: Spectrum<D1>,
+    /// Zeros of the other joint's colocated transfer.
+    pub colocated: Spectrum<D2>,
+    /// Zeros of the other joint's torque to tip rate.
+    pub tip: Spectrum<D2>,
+}
+
+/// A data sheet on dimensions `D`, `D − 1`, `D − 2`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DataSheet<D: Dim, D1: Dim, D2: Dim>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D1> + Allocator<D2>,
+{
+    /// Non-zero roots of Δ.
+    pub free_modes: Spectrum<D>,
+    /// Zeros of θ1/Γ1.
+    pub nj11: Spectrum<D1>,
+    /// Zeros of θ1/Γ2 (= θ2/Γ1).
+    pub nj12: Spectrum<D1>,
+    /// Zeros of θ2/Γ2.
+    pub nj22: Spectrum<D1>,
+    /// Zeros of ω/Γ1.
+    pub ne1: Spectrum<D1>,
+    /// Zeros of ω/Γ2.
+    pub ne2: Spectrum<D1>,
+    /// Joint 1 locked.
+    pub locked1: Locked<D1, D2>,
+    /// Joint 2 locked.
+    pub locked2: Locked<D1, D2>,
+    /// Rigid inertia seen from joint 1 (`M[θ1, θ1]`), kg m².
+    pub m11: f64,
+    /// Rigid inertia seen from joint 2 (`M[θ2, θ2]`), kg m².
+    pub m22: f64,
+}
+
+impl<D> TwoJointSystem<D>
+where
+    D: SquareDim,
+    DefaultAllocator: EigAlloc<D>,
+{
+    /// Computes the data sheet; `d1`, `d2` are the dimensions `n − 1` and `n − 2`.
+    pub fn datasheet<D1, D2>(&self, d1: D1, d2: D2, tol: &Tolerances) -> Result<DataSheet<D, D1, D2>, AnalysisError>
+    where
+        D1: SquareDim,
+        D2: SquareDim,
+        DefaultAllocator: EigAlloc<D1> + EigAlloc<D2>,
+    {
+        let (m, k) = (&self.mass, &self.stiffness);
+        let [b1, b2] = &self.inputs;
+        let [c1, c2, cw] = &self.outputs;
+        let z = |b: &OVector<f64, D>, c: &OVector<f64, D>| zeros(m, k, b, c, d1, tol);
+        let locked = |j: usize, b: &OVector<f64, D>, c: &OVector<f64, D>| -> Result<Locked<D1, D2>, AnalysisError> {
+            let ml = delete(m, j, d1);
+            let kl = delete(k, j, d1);
+            let bl = delete_vec(b, j, d1);
+            let cl = delete_vec(c, j, d1);
+            let wl = delete_vec(cw, j, d1);
+            Ok(Locked {
+                free_modes: free_modes(&ml, &kl, tol)?.spectrum,
+                colocated: zeros(&ml, &kl, &bl, &cl, d2, tol)?,
+                tip: zeros(&ml, &kl, &bl, &wl, d2, tol)?,
+            })
+        };
+        Ok(DataSheet {
+            free_modes: free_modes(m, k, tol)?.spectrum,
+            nj11: z(b1, c1)?,
+            nj12: z(b2, c1)?,
+            nj22: z(b2, c2)?,
+            ne1: z(b1, cw)?,
+            ne2: z(b2, cw)?,
+            locked1: locked(self.joints[0], b2, c2)?,
+            locked2: locked(self.joints[1], b1, c1)?,
+            m11: m[(self.joints[0], self.joints[0])],
+            m22: m[(self.joints[1], self.joints[1])],
+        })
+    }
+}
+
+/// A root set in owned form, for reports: every root `[re, im]` and the quoted pairs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RootList {
+    /// All finite non-zero roots, both members of each ± pair, sorted by modulus.
+    pub roots: Vec<Complex<f64>>,
+    /// One entry per ± pair (or conjugate quadruple), sorted by modulus.
+    pub quoted: Vec<Quoted>,
+    /// Pairs of roots at infinity.
+    pub at_infinity: usize,
+}
+
+impl<D: Dim> From<&Spectrum<D>> for RootList
+where
+    DefaultAllocator: Allocator<D>,
+{
+    fn from(s: &Spectrum<D>) -> Self {
+        RootList {
+            roots: s.roots(),
+            quoted: s.quoted(),
+            at_infinity: s.at_infinity,
+        }
+    }
+}
+
+/// A data sheet in owned form: what the CLI prints.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Report {
+    /// Technique name.
+    pub technique: String,
+    /// Springs / modes / elements per link.
+    pub per_link: usize,
+    /// Configuration angle, degrees.
+    pub theta2_deg: f64,
+    /// Degrees of freedom.
+    pub n_dof: usize,
+    /// Free modes.
+    pub free_modes: RootList,
+    /// nj11, nj12, nj22, ne1, ne2, in that order.
+    pub zeros: [RootList; 5],
+    /// Joint 1 locked: free modes, nj22, ne2.
+    pub locked1: [RootList; 3],
+    /// Joint 2 locked: free modes, nj11, ne1.
+    pub locked2: [RootList; 3],
+    /// Rigid inertias seen from joint 1 and joint 2, kg m².
+    pub rigid_inertia: [f64; 2],
+}
+
+/// Names of the five transfer-function zero sets, in [`Report::zeros`] order.
+pub const ZERO_NAMES: [&str; 5] = ["nj11", "nj12", "nj22", "ne1", "ne2"];
+
+impl<D: Dim, D1: Dim, D2: Dim> DataSheet<D, D1, D2>
+where
+    DefaultAllocator: Allocator<D> + Allocator<D1> + Allocator<D2>,
+{
+    /// The owned report.
+    pub fn report(&self, technique: &str, per_link: usize, theta2_deg: f64, n_dof: usize) -> Report {
+        let l = |x: &Locked<D1, D2>| [RootList::from(&x.free_modes), RootList::from(&x.colocated), RootList::from(&x.tip)];
+        Report {
+            technique: technique.to_string(),
+            per_link,
+            theta2_deg,
+            n_dof,
+            free_modes: (&self.free_modes).into(),
+            zeros: [
+                (&self.nj11).into(),
+                (&self.nj12).into(),
+                (&self.nj22).into(),
+                (&self.ne1).into(),
+                (&self.ne2).into(),
+            ],
+            locked1: l(&self.locked1),
+            locked2: l(&self.locked2),
+            rigid_inertia: [self.m11, self.m22],
+        }
+    }
+}
+
+#[derive(Serialize)]
+struct JsonLocked1 {
+    free_modes: Vec<[f64; 2]>,
+    nj22: Vec<[f64; 2]>,
+    ne2: Vec<[f64; 2]>,
+}
+
+#[derive(Serialize)]
+struct JsonLocked2 {
+    free_modes: Vec<[f64; 2]>,
+    nj11: Vec<[f64; 2]>,
+    ne1: Vec<[f64; 2]>,
+}
+
+fn pairs(r: &RootList) -> Vec<[f64; 2]> {
+    r.roots.iter().map(|z| [z.re, z.im]).collect()
+}
+
+impl Report {
+    /// The JSON contract of `secaflex datasheet --json` (README, "JSON output").
+    pub fn to_json(&self) -> serde_json::Value {
+        let z: serde_json::Map<String, serde_json::Value> = ZERO_NAMES
+            .iter()
+            .zip(&self.zeros)
+            .map(|(n, r)| (n.to_string(), serde_json::json!(pairs(r))))
+            .collect();
+        let inf: serde_json::Map<String, serde_json::Value> = ZERO_NAMES
+            .iter()
+            .zip(&self.zeros)
+            .map(|(n, r)| (n.to_string(), serde_json::json!(r.at_infinity)))
+            .collect();
+        serde_json::json!({
+            "technique": self.technique,
+            "per_link": self.per_link,
+            "theta2_deg": self.theta2_deg,
+            "n_dof": self.n_dof,
+            "free_modes": pairs(&self.free_modes),
+            "zeros": z,
+            "zeros_at_infinity": inf,
+            "locked": {
+                "joint1": JsonLocked1 {
+                    free_modes: pairs(&self.locked1[0]),
+                    nj22: pairs(&self.locked1[1]),
+                    ne2: pairs(&self.locked1[2]),
+                },
+                "joint2": JsonLocked2 {
+                    free_modes: pairs(&self.locked2[0]),
+                    nj11: pairs(&self.locked2[1]),
+                    ne1: pairs(&self.locked2[2]),
+                },
+            },
+            "rigid_inertia": {"joint1": self.rigid_inertia[0], "joint2": self.rigid_inertia[1]},
+        })
+    }
+}

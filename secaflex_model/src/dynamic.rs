@@ -1,0 +1,77 @@
+//! The dynamic path: any spec file, any technique option, evaluated at runtime into `DMatrix`
+//! and analysed with the same algorithms on `Dyn` dimensions.
+
+use nalgebra::{DVector, Dyn};
+
+use modelgen::ir::SensorKind;
+use modelgen::{Arm, Matrices, ParamValues, SymbolicModel, Technique};
+
+use crate::datasheet::{Report, TwoJointSystem};
+use crate::fixed::datasheet_rows;
+use crate::roots::Tolerances;
+use crate::Error;
+
+/// A model derived at runtime from a spec.
+#[derive(Debug, Clone)]
+pub struct DynamicModel {
+    /// The symbolic derivation.
+    pub model: SymbolicModel,
+    /// Current parameter values (spec defaults until changed).
+    pub params: ParamValues,
+}
+
+impl DynamicModel {
+    /// Derives `technique` for `arm`.
+    pub fn new(arm: &Arm, technique: Technique) -> Result<Self, Error> {
+        let model = modelgen::derive(arm, "dynamic", technique)?;
+        let params = model.default_params();
+        Ok(DynamicModel { model, params })
+    }
+
+    /// M, K, B, C at the current parameters.
+    pub fn matrices(&self) -> Matrices {
+        self.model.evaluate(&self.params)
+    }
+
+    /// The two-joint system of the data sheet.
+    pub fn system(&self) -> Result<TwoJointSystem<Dyn>, Error> {
+        let mats = self.matrices();
+        let sensors: Vec<(&str, usize)> = self
+            .model
+            .outputs
+            .iter()
+            .map(|o| match o.kind {
+                SensorKind::Encoder { joint } => ("encoder", joint),
+                SensorKind::Tachometer { joint } => ("tachometer", joint),
+                SensorKind::Gyrometer { link } => ("gyrometer", link),
+            })
+            .collect();
+        let rows = datasheet_rows(&sensors, self.model.joint_coordinates.len())?;
+        let col = |j: usize| -> DVector<f64> { mats.input.column(j).into_owned() };
+        let row = |r: usize| -> DVector<f64> { mats.output.row(r).transpose() };
+        let jc = &self.model.joint_coordinates;
+        Ok(TwoJointSystem {
+            inputs: [col(0), col(1)],
+            outputs: [row(rows[0]), row(rows[1]), row(rows[2])],
+            joints: [jc[0], jc[1]],
+            mass: mats.mass,
+            stiffness: mats.stiffness,
+        })
+    }
+
+    /// The data sheet on dynamic matrices.
+    pub fn report(&self, tol: &Tolerances) -> Result<Report, Error> {
+        let sys = self.system()?;
+        let n = sys.mass.nrows();
+        if n < 3 {
+            return Err(Error::Request(format!("a data sheet needs at least 3 degrees of freedom, the model has {n}")));
+        }
+        let ds = sys.datasheet(Dyn(n - 1), Dyn(n - 2), tol)?;
+        let theta2 = self.params.get("theta2").unwrap_or(0.0).to_degrees();
+        let per_link = match self.model.technique {
+            Technique::Fictitious { springs } => springs,
+            _ => 0,
+        };
+        Ok(ds.report(self.model.technique.name(), per_link, theta2, n))
+    }
+}

@@ -1,0 +1,229 @@
+//! Root sets: the values of `s²` at which a determinant vanishes, and their `±s` roots as the
+//! paper quotes them (`±x j` imaginary pair, `±x` real pair, `±a ± b j` complex quadruple).
+
+use nalgebra::allocator::Allocator;
+use nalgebra::{Complex, DefaultAllocator, Dim, OVector};
+
+/// Tolerances of the analysis (relative unless said otherwise).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerances {
+    /// An `s²` whose modulus is below `origin × scale` is a root at the origin (a rigid mode,
+    /// left out of the root lists). `scale` is the largest |s²| of the problem.
+    pub origin: f64,
+    /// An `s²` whose imaginary part is below `real × |s²|` is real.
+    pub real: f64,
+    /// A reduced mass matrix whose smallest LU pivot is below `singular ×` its largest is
+    /// singular: some zeros are at infinity.
+    pub singular: f64,
+    /// Convergence threshold of the eigenvalue iterations.
+    pub eps: f64,
+    /// Iteration cap of the eigenvalue iterations (they never hang).
+    pub max_iter: usize,
+}
+
+impl Default for Tolerances {
+    fn default() -> Self {
+        Tolerances {
+            origin: 1e-9,
+            real: 1e-9,
+            singular: 1e-11,
+            eps: f64::EPSILON,
+            max_iter: 10_000,
+        }
+    }
+}
+
+/// The finite, non-zero values of `s²` of a root set (each gives the pair `±√(s²)`), with the
+/// counts of the roots left out.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Spectrum<D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    /// Values of `s²`, the first `len` are meaningful, sorted by modulus.
+    pub s2: OVector<Complex<f64>, D>,
+    /// Number of meaningful values.
+    pub len: usize,
+    /// Number of `s²` values at the origin (each a double root `s = 0`).
+    pub at_origin: usize,
+    /// Number of `s²` values at infinity (the relative degree above 2, in pairs).
+    pub at_infinity: usize,
+}
+
+impl<D: Dim> Spectrum<D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    /// Builds a spectrum from raw `s²` values (length `dim`), classifying them.
+    pub fn from_raw(dim: D, raw: impl Iterator<Item = Complex<f64>>, at_infinity: usize, tol: &Tolerances) -> Self {
+        let mut s2 = OVector::<Complex<f64>, D>::from_element_generic(dim, nalgebra::U1, Complex::new(0.0, 0.0));
+        let mut all: OVector<Complex<f64>, D> = s2.clone();
+        let mut n = 0;
+        for v in raw {
+            if n < all.len() {
+                all[n] = v;
+                n += 1;
+            }
+        }
+        let scale = all.iter().take(n).fold(0.0f64, |a, v| a.max(v.norm()));
+        let mut len = 0;
+        let mut at_origin = 0;
+        for v in all.iter().take(n) {
+            if v.norm() <= tol.origin * scale.max(1.0) || !v.re.is_finite() {
+                if v.re.is_finite() {
+                    at_origin += 1;
+                }
+                continue;
+            }
+            let v = if v.im.abs() <= tol.real * v.norm() { Complex::new(v.re, 0.0) } else { *v };
+            s2[len] = v;
+            len += 1;
+        }
+        sort_by_modulus(&mut s2.as_mut_slice()[..len]);
+        Spectrum {
+            s2,
+            len,
+            at_origin,
+            at_infinity,
+        }
+    }
+
+    /// The meaningful `s²` values.
+    pub fn values(&self) -> &[Complex<f64>] {
+        &self.s2.as_slice()[..self.len]
+    }
+
+    /// Every root `s` (both members of each ± pair), sorted by modulus then by (re, im).
+    pub fn roots(&self) -> Vec<Complex<f64>> {
+        let mut out = Vec::with_capacity(2 * self.len);
+        for v in self.values() {
+            let r = sqrt_s2(*v);
+            out.push(r);
+            out.push(-r);
+        }
+        sort_by_modulus(&mut out);
+        out
+    }
+
+    /// The roots as the paper quotes them: one entry per ± pair, e.g. `±8.47j`, `±14.21`,
+    /// `±3.1±2.0j` (one entry per conjugate pair of `s²`), sorted by modulus.
+    pub fn quoted(&self) -> Vec<Quoted> {
+        let mut out = Vec::new();
+        let vals = self.values();
+        let mut used = vec![false; vals.len()];
+        for (i, v) in vals.iter().enumerate() {
+            if used[i] {
+                continue;
+            }
+            used[i] = true;
+            let r = sqrt_s2(*v);
+            let q = if v.im == 0.0 && v.re < 0.0 {
+                Quoted::Imaginary(r.im.abs())
+            } else if v.im == 0.0 {
+                Quoted::Real(r.re.abs())
+            } else {
+                // Its conjugate is the partner of the quadruple.
+                if let Some(j) = (i + 1..vals.len()).find(|&j| !used[j] && (vals[j] - v.conj()).norm() <= 1e-6 * v.norm()) {
+                    used[j] = true;
+                }
+                Quoted::Complex(r.re.abs(), r.im.abs())
+            };
+            out.push(q);
+        }
+        out
+    }
+}
+
+/// A root as the paper writes it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Quoted {
+    /// `±x j`.
+    Imaginary(f64),
+    /// `±x`.
+    Real(f64),
+    /// `±a ± b j` (four roots).
+    Complex(f64, f64),
+}
+
+impl Quoted {
+    /// Modulus of the roots, rad/s.
+    pub fn modulus(self) -> f64 {
+        match self {
+            Quoted::Imaginary(x) | Quoted::Real(x) => x,
+            Quoted::Complex(a, b) => a.hypot(b),
+        }
+    }
+
+    /// `imaginary`, `real` or `complex`.
+    pub fn kind(self) -> &'static str {
+        match self {
+            Quoted::Imaginary(_) => "imaginary",
+            Quoted::Real(_) => "real",
+            Quoted::Complex(..) => "complex",
+        }
+    }
+}
+
+impl std::fmt::Display for Quoted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match *self {
+            Quoted::Imaginary(x) => write!(f, "±{x:.2}j"),
+            Quoted::Real(x) => write!(f, "±{x:.2}"),
+            Quoted::Complex(a, b) => write!(f, "±{a:.2}±{b:.2}j"),
+        }
+    }
+}
+
+/// The root `s` of `s²` with non-negative real part (non-negative imaginary part when real
+/// part is zero), computed so that a negative real `s²` gives an exactly imaginary root.
+pub fn sqrt_s2(v: Complex<f64>) -> Complex<f64> {
+    if v.im == 0.0 {
+        if v.re < 0.0 {
+            Complex::new(0.0, (-v.re).sqrt())
+        } else {
+            Complex::new(v.re.sqrt(), 0.0)
+        }
+    } else {
+        let r = v.sqrt();
+        if r.re < 0.0 {
+            -r
+        } else {
+            r
+        }
+    }
+}
+
+fn sort_by_modulus(v: &mut [Complex<f64>]) {
+    v.sort_by(|a, b| {
+        a.norm()
+            .total_cmp(&b.norm())
+            .then(a.re.total_cmp(&b.re))
+            .then(a.im.total_cmp(&b.im))
+    });
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::Const;
+
+    #[test]
+    fn classification() {
+        let tol = Tolerances::default();
+        let raw = [
+            Complex::new(-4.0, 0.0),
+            Complex::new(1e-14, 0.0),
+            Complex::new(9.0, 1e-13),
+            Complex::new(3.0, 4.0),
+            Complex::new(3.0, -4.0),
+        ];
+        let s = Spectrum::from_raw(Const::<6>, raw.into_iter(), 1, &tol);
+        assert_eq!((s.len, s.at_origin, s.at_infinity), (4, 1, 1));
+        let q = s.quoted();
+        assert_eq!(q[0], Quoted::Imaginary(2.0));
+        assert_eq!(q[1], Quoted::Real(3.0));
+        assert!(matches!(q[2], Quoted::Complex(a, b) if (a - 2.0).abs() < 1e-12 && (b - 1.0).abs() < 1e-12));
+        assert_eq!(q.len(), 3);
+        assert_eq!(s.roots().len(), 8);
+    }
+}
