@@ -1,6 +1,6 @@
 //! From a parsed [`Spec`] to a checked [`Arm`]: physical validity, references, parameters.
 
-use std::collections::BTreeSet;
+use std::collections::BTreeMap;
 use std::ops::Range;
 
 use toml::Spanned;
@@ -30,17 +30,175 @@ pub fn parse_file(path: impl AsRef<std::path::Path>) -> Result<Arm, Error> {
     parse_str(path, &text)
 }
 
+/// Turns toml's errors into one-line messages with a precise key path: missing keys name the
+/// key (at the table that lacks it), unknown keys suggest the closest known one, type errors
+/// say what was expected in spec terms.
 fn syntax_error(src: &Source, e: &toml::de::Error) -> Error {
     let span = e.span().unwrap_or(0..0);
-    let mut message = e.message().trim().to_string();
-    if let Some(first) = message.lines().next() {
-        message = first.to_string();
-    }
-    Error::Syntax {
+    let first = e.message().trim().lines().next().unwrap_or("").trim();
+    let located = |key: String, message: String, hint: Option<String>| Error::Syntax {
         location: src.location(span.start),
-        key: src.key_path_at(span.start),
+        key,
         message,
+        hint,
+    };
+    // `missing field `x``, `unknown field `x`, expected one of `a`, `b``: names in backticks.
+    let ticked: Vec<&str> = first.split('`').skip(1).step_by(2).collect();
+    if let (Some(rest), Some(&field)) = (first.strip_prefix("missing field "), ticked.first()) {
+        if rest.starts_with('`') {
+            // The document itself has an empty span at 0; tables have their header's span,
+            // inline tables their braces.
+            let table = if span.is_empty() && span.start == 0 {
+                String::new()
+            } else {
+                src.key_path_at(span.start)
+            };
+            return located(
+                join_key(&table, field),
+                format!("missing key `{field}`"),
+                missing_hint(&table, field).map(str::to_string),
+            );
+        }
     }
+    if let (Some(rest), Some(&field)) = (first.strip_prefix("unknown field "), ticked.first()) {
+        if rest.starts_with('`') {
+            let known = &ticked[1..];
+            let hint = match closest(field, known) {
+                Some(k) => Some(format!("did you mean `{k}`?")),
+                None if known.is_empty() => None,
+                None => Some(format!(
+                    "expected one of {}",
+                    known
+                        .iter()
+                        .map(|k| format!("`{k}`"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                )),
+            };
+            return located(
+                src.key_path_at(span.start),
+                format!("unknown key `{field}`"),
+                hint,
+            );
+        }
+    }
+    if let Some((got, expected)) = first
+        .strip_prefix("invalid type: ")
+        .and_then(|r| r.rsplit_once(", expected "))
+    {
+        let got = match got {
+            "map" => "a table",
+            "sequence" => "an array",
+            other => other,
+        };
+        return located(
+            src.key_path_at(span.start),
+            format!("expected {}, got {got}", describe_type(expected)),
+            None,
+        );
+    }
+    let rest_of_line = src.text[span.start.min(src.text.len())..]
+        .lines()
+        .next()
+        .unwrap_or("");
+    let message = if first.starts_with("string values must be quoted")
+        && rest_of_line
+            .split('#')
+            .next()
+            .unwrap_or("")
+            .trim()
+            .is_empty()
+    {
+        "missing value after `=`".to_string()
+    } else {
+        first.to_string()
+    };
+    located(src.key_path_at(span.start), message, None)
+}
+
+fn join_key(table: &str, field: &str) -> String {
+    if table.is_empty() || table == "<document>" {
+        field.to_string()
+    } else {
+        format!("{table}.{field}")
+    }
+}
+
+/// Serde's name of an expected type, in the words of a spec.
+fn describe_type(expected: &str) -> &str {
+    match expected {
+        "f64" => "a number",
+        "i64" => "an integer",
+        "a sequence" => "an array",
+        s if s.starts_with("struct ") => "a table",
+        s => s,
+    }
+}
+
+/// What a missing required key holds, by table (`link[1].root_yoke` counts as `yoke`).
+fn missing_hint(table: &str, field: &str) -> Option<&'static str> {
+    let mut kind = String::new();
+    let mut depth = 0;
+    for c in table.chars() {
+        match c {
+            '[' => depth += 1,
+            ']' => depth -= 1,
+            _ if depth == 0 => kind.push(c),
+            _ => {}
+        }
+    }
+    let kind = match kind.as_str() {
+        "link.root_yoke" | "link.tip_yoke" => "yoke",
+        "<document>" => "",
+        k => k,
+    };
+    Some(match (kind, field) {
+        ("", "name") => "the arm's name, a lower-case identifier, e.g. name = \"secaflex\"",
+        ("", "link") => "an arm needs at least one [[link]] table",
+        ("", "joint") => "add one [[joint]] table per link (joint k drives link k)",
+        ("link", "name") => "a lower-case identifier, e.g. name = \"link1\"",
+        ("link", "length") => "the flexible length in m, e.g. length = 1.39",
+        ("link", "ei") => "the bending stiffness EI in N m², e.g. ei = 371.0",
+        ("yoke", "length") => "the yoke's length along the link in m, e.g. length = 0.08",
+        ("yoke", "mass") => "the yoke's mass in kg, e.g. mass = 1.0",
+        ("joint", "name") => "a lower-case identifier, e.g. name = \"joint1\"",
+        ("joint", "gear_ratio") => "motor turns per joint turn, e.g. gear_ratio = 80.0",
+        ("body", "name") => "a lower-case identifier, e.g. name = \"payload\"",
+        ("body", "link") => "the name of the link the body is fixed to, e.g. link = \"link2\"",
+        ("body", "position") => {
+            "the centre of mass [x, y] in m in the link frame, e.g. position = [1.5, 0.0]"
+        }
+        ("body", "mass") => "the body's mass in kg, e.g. mass = 5.0",
+        ("sensor", "name") => "a lower-case identifier, e.g. name = \"theta1\"",
+        ("sensor", "kind") => "one of \"encoder\", \"tachometer\", \"gyrometer\"",
+        ("model", "name") => "a Rust module name, e.g. name = \"fictitious2\"",
+        ("model", "technique") => "available: \"fictitious\"",
+        _ => return None,
+    })
+}
+
+/// The known key nearest to a misspelt one (at most 2 edits, and fewer than its length).
+fn closest<'k>(field: &str, known: &[&'k str]) -> Option<&'k str> {
+    fn distance(a: &str, b: &str) -> usize {
+        let b: Vec<char> = b.chars().collect();
+        let mut row: Vec<usize> = (0..=b.len()).collect();
+        for (i, ca) in a.chars().enumerate() {
+            let mut prev = row[0];
+            row[0] = i + 1;
+            for (j, &cb) in b.iter().enumerate() {
+                let cur = row[j + 1];
+                row[j + 1] = (prev + usize::from(ca != cb)).min(row[j] + 1).min(cur + 1);
+                prev = cur;
+            }
+        }
+        row[b.len()]
+    }
+    known
+        .iter()
+        .map(|&k| (distance(field, k), k))
+        .filter(|&(d, _)| d <= 2 && d < field.chars().count())
+        .min_by_key(|&(d, _)| d)
+        .map(|(_, k)| k)
 }
 
 struct Checker<'a> {
@@ -48,15 +206,23 @@ struct Checker<'a> {
     params: Vec<Param>,
 }
 
+/// Names become Rust identifiers (module names, parameter fields): lower-case, not a keyword.
 fn is_ident(s: &str) -> bool {
     let mut chars = s.chars();
     matches!(chars.next(), Some(c) if c.is_ascii_lowercase() || c == '_')
         && chars.all(|c| c.is_ascii_lowercase() || c.is_ascii_digit() || c == '_')
-        && !matches!(
-            s,
-            "self" | "super" | "crate" | "mod" | "fn" | "type" | "struct" | "impl"
-        )
+        && s != "_"
+        && !RUST_KEYWORDS.contains(&s)
 }
+
+/// Strict and reserved keywords of all editions (a name must work as a module name).
+const RUST_KEYWORDS: &[&str] = &[
+    "as", "async", "await", "break", "const", "continue", "crate", "dyn", "else", "enum", "extern",
+    "false", "fn", "for", "gen", "if", "impl", "in", "let", "loop", "match", "mod", "move", "mut",
+    "pub", "ref", "return", "self", "static", "struct", "super", "trait", "true", "try", "type",
+    "unsafe", "use", "where", "while", "abstract", "become", "box", "do", "final", "macro",
+    "override", "priv", "typeof", "unsized", "virtual", "yield",
+];
 
 impl Checker<'_> {
     fn err(&self, span: Range<usize>, key: &str, msg: String, hint: Option<&str>) -> Error {
@@ -68,9 +234,19 @@ impl Checker<'_> {
         &self,
         v: &Spanned<String>,
         key: &str,
-        seen: &mut BTreeSet<String>,
+        seen: &mut BTreeMap<String, String>,
     ) -> Result<String, Error> {
         let s = v.get_ref();
+        if RUST_KEYWORDS.contains(&s.as_str()) {
+            return Err(self.err(
+                v.span(),
+                key,
+                format!("name {s:?} is a Rust keyword"),
+                Some(&format!(
+                    "names become Rust identifiers; add a suffix, e.g. \"{s}1\""
+                )),
+            ));
+        }
         if !is_ident(s) {
             return Err(self.err(
                 v.span(),
@@ -79,9 +255,16 @@ impl Checker<'_> {
                 Some("use letters a-z, digits and '_', starting with a letter, e.g. \"link1\""),
             ));
         }
-        if !seen.insert(s.clone()) {
-            return Err(self.err(v.span(), key, format!("name {s:?} is used twice"), None));
+        let owner = key.strip_suffix(".name").unwrap_or(key);
+        if let Some(first) = seen.get(s) {
+            return Err(self.err(
+                v.span(),
+                key,
+                format!("name {s:?} is already used by {first}"),
+                None,
+            ));
         }
+        seen.insert(s.clone(), owner.to_string());
         Ok(s.clone())
     }
 
@@ -95,16 +278,16 @@ impl Checker<'_> {
         what: &str,
     ) -> Result<f64, Error> {
         let x = *v.get_ref();
+        let field = key.rsplit('.').next().unwrap_or(key);
         if !x.is_finite() {
             return Err(self.err(
                 v.span(),
                 key,
-                format!("must be a finite number, got {x}"),
+                format!("{field} must be a finite number, got {x}"),
                 None,
             ));
         }
         if !ok(x) {
-            let field = key.rsplit('.').next().unwrap_or(key);
             return Err(self.err(
                 v.span(),
                 key,
@@ -182,9 +365,52 @@ impl Checker<'_> {
         })
     }
 
+    /// Parameter names become Rust fields with `.` replaced by `_`: `link1.root_yoke.mass` and
+    /// the mass of a body named `link1_root_yoke` would be the same field.
+    fn distinct_idents(&self, spec: &Spec) -> Result<(), Error> {
+        let mut idents: BTreeMap<&str, &str> = BTreeMap::new();
+        for p in &self.params {
+            let Some(first) = idents.insert(&p.ident, &p.name) else {
+                continue;
+            };
+            let owner = p.name.split('.').next().unwrap_or(&p.name);
+            let links = spec.links.get_ref().iter().map(|l| &l.name);
+            let joints = spec.joints.get_ref().iter().map(|j| &j.name);
+            let bodies = spec.bodies.iter().map(|b| &b.name);
+            let named = links
+                .enumerate()
+                .map(|(i, n)| (format!("link[{i}].name"), n))
+                .chain(
+                    joints
+                        .enumerate()
+                        .map(|(i, n)| (format!("joint[{i}].name"), n)),
+                )
+                .chain(
+                    bodies
+                        .enumerate()
+                        .map(|(i, n)| (format!("body[{i}].name"), n)),
+                )
+                .find(|(_, n)| n.get_ref() == owner);
+            let (key, span) = match named {
+                Some((key, n)) => (key, n.span()),
+                None => ("name".to_string(), spec.name.span()),
+            };
+            return Err(self.err(
+                span,
+                &key,
+                format!(
+                    "parameter {} would clash with {first}: both become the Rust field `{}`",
+                    p.name, p.ident
+                ),
+                Some("rename it"),
+            ));
+        }
+        Ok(())
+    }
+
     fn arm(mut self, spec: &Spec) -> Result<Arm, Error> {
-        let mut names = BTreeSet::new();
-        let arm_name = self.name(&spec.name, "name", &mut BTreeSet::new())?;
+        let mut names = BTreeMap::new();
+        let arm_name = self.name(&spec.name, "name", &mut BTreeMap::new())?;
         if spec.links.get_ref().is_empty() {
             return Err(self.err(
                 spec.links.span(),
@@ -227,12 +453,17 @@ impl Checker<'_> {
                     ))
                 }
                 (None, None) => {
+                    // At the `[[link]]` header, like toml's own missing-key errors.
+                    let at = self
+                        .src
+                        .array_table_header("link", i)
+                        .unwrap_or(l.name.span().start);
                     return Err(self.err(
-                        l.name.span(),
-                        &key,
-                        "missing field `mass` (or `mass_per_length`)".into(),
+                        at..at,
+                        &format!("{key}.mass"),
+                        "missing key `mass` (or `mass_per_length`)".into(),
                         Some("the flexible part's mass in kg, e.g. mass = 6.5"),
-                    ))
+                    ));
                 }
             };
             let ei = self.param(
@@ -436,16 +667,25 @@ impl Checker<'_> {
         }
 
         let mut sensors = Vec::new();
-        let mut sensor_names = BTreeSet::new();
+        let mut sensor_names = BTreeMap::new();
         for (i, s) in spec.sensors.iter().enumerate() {
             let key = format!("sensor[{i}]");
             let name = self.name(&s.name, &format!("{key}.name"), &mut sensor_names)?;
-            let joint = |this: &Self| -> Result<usize, Error> {
+            let joint = |this: &Self, article: &str| -> Result<usize, Error> {
+                let kind = s.kind.get_ref();
+                if let Some(l) = &s.link {
+                    return Err(this.err(
+                        l.span(),
+                        &format!("{key}.link"),
+                        format!("{article} {kind} reads a joint, `link` does not apply"),
+                        Some("remove it, or use kind = \"gyrometer\" for a link's angular rate"),
+                    ));
+                }
                 let j = s.joint.as_ref().ok_or_else(|| {
                     this.err(
                         s.kind.span(),
                         &format!("{key}.joint"),
-                        format!("a {} needs `joint = \"…\"`", s.kind.get_ref()),
+                        format!("{article} {kind} needs `joint = \"…\"`"),
                         None,
                     )
                 })?;
@@ -457,18 +697,33 @@ impl Checker<'_> {
                             j.span(),
                             &format!("{key}.joint"),
                             format!("no joint named {:?}", j.get_ref()),
-                            None,
+                            Some(&format!(
+                                "joints are: {}",
+                                joints
+                                    .iter()
+                                    .map(|j| j.name.as_str())
+                                    .collect::<Vec<_>>()
+                                    .join(", ")
+                            )),
                         )
                     })
             };
             let kind = match s.kind.get_ref().as_str() {
                 "encoder" => SensorKind::Encoder {
-                    joint: joint(&self)?,
+                    joint: joint(&self, "an")?,
                 },
                 "tachometer" => SensorKind::Tachometer {
-                    joint: joint(&self)?,
+                    joint: joint(&self, "a")?,
                 },
                 "gyrometer" => {
+                    if let Some(j) = &s.joint {
+                        return Err(self.err(
+                            j.span(),
+                            &format!("{key}.joint"),
+                            "a gyrometer reads a link, `joint` does not apply".into(),
+                            Some("remove it, or use kind = \"encoder\" or \"tachometer\" for a joint"),
+                        ));
+                    }
                     let l = s.link.as_ref().ok_or_else(|| {
                         self.err(
                             s.kind.span(),
@@ -482,7 +737,14 @@ impl Checker<'_> {
                             l.span(),
                             &format!("{key}.link"),
                             format!("no link named {:?}", l.get_ref()),
-                            None,
+                            Some(&format!(
+                                "links are: {}",
+                                links
+                                    .iter()
+                                    .map(|l| l.name.as_str())
+                                    .collect::<Vec<_>>()
+                                    .join(", ")
+                            )),
                         )
                     })?;
                     SensorKind::Gyrometer { link }
@@ -500,7 +762,7 @@ impl Checker<'_> {
         }
 
         let mut models = Vec::new();
-        let mut model_names = BTreeSet::new();
+        let mut model_names = BTreeMap::new();
         for (i, m) in spec.models.iter().enumerate() {
             let key = format!("model[{i}]");
             let name = self.name(&m.name, &format!("{key}.name"), &mut model_names)?;
@@ -511,7 +773,7 @@ impl Checker<'_> {
                             m.technique.span(),
                             &format!("{key}.springs"),
                             "the fictitious technique needs `springs = N`".into(),
-                            None,
+                            Some("the number of fictitious springs per link, e.g. springs = 2"),
                         )
                     })?;
                     let n = *s.get_ref();
@@ -539,6 +801,7 @@ impl Checker<'_> {
             models.push(ModelRequest { name, technique });
         }
 
+        self.distinct_idents(spec)?;
         Ok(Arm {
             name: arm_name,
             file: self.src.file.clone(),

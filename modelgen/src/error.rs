@@ -36,14 +36,16 @@ pub enum Error {
     },
     /// The spec is not valid TOML, or does not have the expected shape (unknown key, missing
     /// key, wrong type).
-    #[error("{location}: {key}: {message}")]
+    #[error("{location}: {key}: {message}{}", hint_suffix(.hint))]
     Syntax {
         /// Where.
         location: Location,
         /// Key path (e.g. `link[1].mass`), or `<document>`.
         key: String,
-        /// What is wrong.
+        /// What is wrong (one line).
         message: String,
+        /// How to fix it, if there is an obvious way.
+        hint: Option<String>,
     },
     /// The spec is well-formed but physically meaningless or inconsistent.
     #[error("{location}: {key}: {message}{}", hint_suffix(.hint))]
@@ -101,50 +103,71 @@ impl Source {
         }
     }
 
-    /// A best-effort key path for a byte offset, from the table headers above it and the key
-    /// on its line: `link[1].root_yoke.mass`. Used for errors that toml reports with a span only.
+    /// A best-effort key path for a byte offset, from the table headers above it and the keys
+    /// on its line (inline tables included): `link[1].root_yoke.mass`. Used for errors that
+    /// toml reports with a span only.
     pub fn key_path_at(&self, offset: usize) -> String {
         let offset = floor_char_boundary(&self.text, offset.min(self.text.len()));
         let mut counts: std::collections::BTreeMap<String, usize> = Default::default();
         let mut table = String::new();
+        let mut inline = Vec::new();
         let mut pos = 0;
-        let mut key_on_line = None;
         for raw in self.text.split_inclusive('\n') {
             let start = pos;
             pos += raw.len();
-            let line = strip_comment(raw).trim();
+            let code = strip_comment(raw);
             let in_this_line = offset >= start && offset < pos.max(start + 1);
-            if let Some(h) = line.strip_prefix("[[").and_then(|l| l.strip_suffix("]]")) {
-                let h = h.trim().to_string();
-                let n = counts.entry(h.clone()).or_insert(0);
-                table = format!("{h}[{n}]");
-                *n += 1;
-            } else if let Some(h) = line.strip_prefix('[').and_then(|l| l.strip_suffix(']')) {
-                let h = h.trim();
-                // A sub-table of the last array element: `[link.root_yoke]` after `[[link]]`.
-                let parent = counts
-                    .iter()
-                    .filter(|(name, _)| h.starts_with(&format!("{name}.")))
-                    .max_by_key(|(name, _)| name.len());
-                table = match parent {
-                    Some((name, n)) => format!("{name}[{}]{}", n - 1, &h[name.len()..]),
-                    None => h.to_string(),
-                };
-            } else if in_this_line {
-                if let Some((k, _)) = line.split_once('=') {
-                    key_on_line = Some(k.trim().trim_matches('"').to_string());
+            match header(code) {
+                Some((true, h)) => {
+                    let n = counts.entry(h.to_string()).or_insert(0);
+                    table = format!("{h}[{n}]");
+                    *n += 1;
                 }
+                Some((false, h)) => {
+                    // A sub-table of the last array element: `[link.root_yoke]` after `[[link]]`.
+                    let parent = counts
+                        .iter()
+                        .filter(|(name, _)| h.starts_with(&format!("{name}.")))
+                        .max_by_key(|(name, _)| name.len());
+                    table = match parent {
+                        Some((name, n)) => format!("{name}[{}]{}", n - 1, &h[name.len()..]),
+                        None => h.to_string(),
+                    };
+                }
+                None if in_this_line => inline = inline_key_path(code, offset - start),
+                None => {}
             }
             if in_this_line {
                 break;
             }
         }
-        match (table.is_empty(), key_on_line) {
-            (true, None) => "<document>".to_string(),
-            (true, Some(k)) => k,
-            (false, None) => table,
-            (false, Some(k)) => format!("{table}.{k}"),
+        let parts: Vec<String> = std::iter::once(table)
+            .filter(|t| !t.is_empty())
+            .chain(inline)
+            .collect();
+        if parts.is_empty() {
+            "<document>".to_string()
+        } else {
+            parts.join(".")
         }
+    }
+
+    /// The byte offset of the `index`-th (0-based) `[[name]]` header, if the array is written
+    /// with headers (not inline).
+    pub fn array_table_header(&self, name: &str, index: usize) -> Option<usize> {
+        let mut pos = 0;
+        let mut seen = 0;
+        for raw in self.text.split_inclusive('\n') {
+            let start = pos;
+            pos += raw.len();
+            if header(strip_comment(raw)) == Some((true, name)) {
+                if seen == index {
+                    return Some(start + (raw.len() - raw.trim_start().len()));
+                }
+                seen += 1;
+            }
+        }
+        None
     }
 
     /// An error at a span, with a key path given by the checker.
@@ -162,6 +185,126 @@ impl Source {
             hint,
         }
     }
+}
+
+/// A table header line: `(is_array, name)` for `[[link]]` or `[link.root_yoke]` (also when the
+/// closing brackets are missing, so that a malformed header still names its table).
+fn header(line: &str) -> Option<(bool, &str)> {
+    let line = line.trim();
+    let (array, rest) = match line.strip_prefix("[[") {
+        Some(rest) => (true, rest),
+        None => (false, line.strip_prefix('[')?),
+    };
+    let name = rest.trim_end_matches(']').trim();
+    let key_like = name
+        .chars()
+        .all(|c| c.is_alphanumeric() || matches!(c, '_' | '-' | '.' | '"' | '\'' | ' '));
+    (!name.is_empty() && key_like).then_some((array, name))
+}
+
+/// The keys leading to byte `rel` of a key/value line: `["root_yoke", "mass"]` anywhere in
+/// `mass = 1.0` of `root_yoke = { length = 0.1, mass = 1.0 }`.
+fn inline_key_path(code: &str, rel: usize) -> Vec<String> {
+    enum Frame {
+        Table(Option<String>),
+        Array(Option<String>),
+    }
+    fn clean(k: &str) -> String {
+        k.trim().trim_matches('"').trim_matches('\'').to_string()
+    }
+    let mut frames: Vec<Frame> = Vec::new();
+    // The key whose value we are in (`None`: we are in key position).
+    let mut current: Option<String> = None;
+    let mut key = String::new();
+    let mut quote: Option<char> = None;
+    let mut escaped = false;
+    let mut stop = code.len();
+    for (i, ch) in code.char_indices() {
+        if i >= rel {
+            stop = i;
+            break;
+        }
+        let in_array = matches!(frames.last(), Some(Frame::Array(_)));
+        let key_position = current.is_none() && !in_array;
+        if let Some(q) = quote {
+            if escaped {
+                escaped = false;
+            } else if ch == '\\' && q == '"' {
+                escaped = true;
+            } else if ch == q {
+                quote = None;
+            }
+            if key_position {
+                key.push(ch);
+            }
+            continue;
+        }
+        match ch {
+            '"' | '\'' => {
+                quote = Some(ch);
+                if key_position {
+                    key.push(ch);
+                }
+            }
+            '=' if key_position => {
+                current = Some(clean(&key));
+                key.clear();
+            }
+            '{' => {
+                frames.push(Frame::Table(if in_array { None } else { current.take() }));
+                current = None;
+                key.clear();
+            }
+            '[' => {
+                frames.push(Frame::Array(if in_array { None } else { current.take() }));
+                current = None;
+            }
+            '}' | ']' => {
+                let k = match frames.pop() {
+                    Some(Frame::Table(k)) | Some(Frame::Array(k)) => k,
+                    None => None,
+                };
+                current = if matches!(frames.last(), Some(Frame::Array(_))) {
+                    None
+                } else {
+                    k
+                };
+                key.clear();
+            }
+            ',' if !in_array => {
+                current = None;
+                key.clear();
+            }
+            _ if key_position => key.push(ch),
+            _ => {}
+        }
+    }
+    let mut path: Vec<String> = frames
+        .iter()
+        .filter_map(|f| match f {
+            Frame::Table(k) | Frame::Array(k) => k.clone(),
+        })
+        .collect();
+    if matches!(frames.last(), Some(Frame::Array(_))) {
+        return path;
+    }
+    match current {
+        Some(k) => path.push(k),
+        None => {
+            // In key position: the key that starts (or continues) at `rel`.
+            for ch in code[stop..].chars() {
+                if matches!(ch, '=' | ',' | '}' | '{' | '[' | ']') {
+                    break;
+                }
+                key.push(ch);
+            }
+            let k = clean(&key);
+            if !k.is_empty() {
+                path.push(k);
+            }
+        }
+    }
+    path
 }
 
 fn strip_comment(line: &str) -> &str {
@@ -199,5 +342,38 @@ mod tests {
         let off2 = text.rfind("mass = 2").unwrap_or(0);
         assert_eq!(src.key_path_at(off2), "link[1].tip_yoke.mass");
         assert_eq!(src.key_path_at(2), "name");
+    }
+
+    #[test]
+    fn key_path_inside_inline_tables_and_arrays() {
+        let text = "[[link]]\nroot_yoke = { length = 0.1, \"mass\" = 1.0, offset = 2 } # {x = 1}\nposition = [1.0, \"a\"]\nei\n";
+        let src = Source::new("a.toml", text);
+        let at = |needle: &str| text.find(needle).unwrap();
+        assert_eq!(src.key_path_at(at("{ length")), "link[0].root_yoke");
+        assert_eq!(src.key_path_at(at("0.1")), "link[0].root_yoke.length");
+        assert_eq!(src.key_path_at(at("1.0,")), "link[0].root_yoke.mass");
+        assert_eq!(src.key_path_at(at("offset")), "link[0].root_yoke.offset");
+        assert_eq!(src.key_path_at(at("ffset")), "link[0].root_yoke.offset");
+        assert_eq!(src.key_path_at(at("# {")), "link[0].root_yoke");
+        assert_eq!(src.key_path_at(at("\"a\"")), "link[0].position");
+        assert_eq!(src.key_path_at(at("ei\n") + 2), "link[0].ei");
+    }
+
+    #[test]
+    fn key_path_of_malformed_headers_and_array_headers() {
+        let text = "name = 1\n[[link]]\n[[link]]\n  [[ link ]] # third\n[link.tip_yoke\n[[joint]\n";
+        let src = Source::new("a.toml", text);
+        assert_eq!(
+            src.key_path_at(text.find("[link.tip").unwrap()),
+            "link[2].tip_yoke"
+        );
+        assert_eq!(
+            src.key_path_at(text.find("[[joint]").unwrap() + 7),
+            "joint[0]"
+        );
+        assert_eq!(src.array_table_header("link", 0), Some(9));
+        assert_eq!(src.array_table_header("link", 2), text.find("[[ link"));
+        assert_eq!(src.array_table_header("link", 3), None);
+        assert_eq!(src.array_table_header("joint", 0), text.find("[[joint]"));
     }
 }
