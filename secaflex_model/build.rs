@@ -7,7 +7,8 @@ fn main() {
     println!("cargo:rerun-if-env-changed=SECAFLEX_SPEC");
     println!("cargo:rerun-if-changed=build.rs");
     let root = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").unwrap_or_default()).join("..");
-    let shown = std::env::var("SECAFLEX_SPEC").unwrap_or_else(|_| "specs/secaflex.toml".to_string());
+    let shown =
+        std::env::var("SECAFLEX_SPEC").unwrap_or_else(|_| "specs/secaflex.toml".to_string());
     let config = modelgen::Config::new(root.join(&shown))
         .display_name(shown)
         .callback_macro("register_models")

@@ -89,7 +89,11 @@ fn poly_tokens(poly: &crate::symbolic::Poly, params: &[Param]) -> TokenStream {
 /// The angle parameters whose sine or cosine an entry uses: `(id, uses_sin, uses_cos)`.
 fn uses_angle(m: &PolyMatrix) -> Vec<(usize, bool, bool)> {
     let mut out: Vec<(usize, bool, bool)> = Vec::new();
-    for v in m.data.iter().flat_map(|p| p.terms().flat_map(|(mo, _)| mo.0.iter().map(|(v, _)| *v))) {
+    for v in m
+        .data
+        .iter()
+        .flat_map(|p| p.terms().flat_map(|(mo, _)| mo.0.iter().map(|(v, _)| *v)))
+    {
         let (id, sin) = match v {
             Var::Sin(id) => (id.0, true),
             Var::Cos(id) => (id.0, false),
@@ -132,8 +136,8 @@ fn matrix_fn(
         })
         .collect();
     let mut stmts = Vec::new();
-    for i in 0..r {
-        for j in 0..c {
+    for (i, row_name) in row_names.iter().enumerate().take(r) {
+        for (j, col_name) in col_names.iter().enumerate().take(c) {
             let e = m.get(i, j);
             if e.is_zero() {
                 continue;
@@ -141,7 +145,7 @@ fn matrix_fn(
             if symmetric && j < i {
                 continue;
             }
-            let doc_line = format!(" {} × {}", row_names[i], col_names[j]);
+            let doc_line = format!(" {row_name} × {col_name}");
             let val = poly_tokens(e, params);
             let (li, lj) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
             stmts.push(quote! {
@@ -367,7 +371,10 @@ fn comments(code: &str) -> String {
     let mut out = String::with_capacity(code.len());
     for line in code.lines() {
         let t = line.trim_start();
-        match t.strip_prefix("__modelgen_comment!(\"").and_then(|r| r.strip_suffix("\");")) {
+        match t
+            .strip_prefix("__modelgen_comment!(\"")
+            .and_then(|r| r.strip_suffix("\");"))
+        {
             Some(text) => {
                 out.push_str(&line[..line.len() - t.len()]);
                 out.push_str("//");

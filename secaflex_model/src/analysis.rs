@@ -15,7 +15,10 @@
 //! `σ` moves the infinite zeros to the origin of `(SKT + σ SMT)⁻¹ SMT` and they are counted.
 
 use nalgebra::allocator::Allocator;
-use nalgebra::{Complex, DefaultAllocator, Dim, DimDiff, DimMin, DimSub, OMatrix, OVector, Schur, SymmetricEigen, U1};
+use nalgebra::{
+    Complex, DefaultAllocator, Dim, DimDiff, DimMin, DimSub, OMatrix, OVector, Schur,
+    SymmetricEigen, U1,
+};
 
 use crate::roots::{Spectrum, Tolerances};
 
@@ -83,19 +86,25 @@ where
     }
 }
 
+/// `ω²` (ascending) and mass-normalised shapes.
+type Pencil<D> = (OVector<f64, D>, OMatrix<f64, D, D>);
+
 /// Eigenvalues (ascending) and mass-normalised vectors of the symmetric definite pencil.
 fn symmetric_pencil<D>(
     m: &OMatrix<f64, D, D>,
     k: &OMatrix<f64, D, D>,
     tol: &Tolerances,
-) -> Result<(OVector<f64, D>, OMatrix<f64, D, D>), AnalysisError>
+) -> Result<Pencil<D>, AnalysisError>
 where
     D: SquareDim,
     DefaultAllocator: EigAlloc<D>,
 {
     finite(m)?;
     finite(k)?;
-    let chol = m.clone().cholesky().ok_or(AnalysisError::MassNotPositiveDefinite)?;
+    let chol = m
+        .clone()
+        .cholesky()
+        .ok_or(AnalysisError::MassNotPositiveDefinite)?;
     let l = chol.l();
     let y = l
         .solve_lower_triangular(k)
@@ -104,7 +113,8 @@ where
         .solve_lower_triangular(&y.transpose())
         .ok_or(AnalysisError::MassNotPositiveDefinite)?;
     let a = (&a + a.transpose()) * 0.5;
-    let eig = SymmetricEigen::try_new(a, tol.eps, tol.max_iter).ok_or(AnalysisError::NoConvergence("symmetric"))?;
+    let eig = SymmetricEigen::try_new(a, tol.eps, tol.max_iter)
+        .ok_or(AnalysisError::NoConvergence("symmetric"))?;
     let n = eig.eigenvalues.len();
     // Sort ascending (selection sort on indices: no allocation).
     let (dim, _) = m.shape_generic();
@@ -128,7 +138,11 @@ where
 }
 
 /// Free modes of `M q̈ + K q = 0`.
-pub fn free_modes<D>(m: &OMatrix<f64, D, D>, k: &OMatrix<f64, D, D>, tol: &Tolerances) -> Result<FreeModes<D>, AnalysisError>
+pub fn free_modes<D>(
+    m: &OMatrix<f64, D, D>,
+    k: &OMatrix<f64, D, D>,
+    tol: &Tolerances,
+) -> Result<FreeModes<D>, AnalysisError>
 where
     D: SquareDim,
     DefaultAllocator: EigAlloc<D>,
@@ -190,7 +204,8 @@ where
     let reduce = |x: &OMatrix<f64, D, D>| {
         OMatrix::<f64, D1, D1>::from_fn_generic(d1, d1, |a, bb| {
             let (i, l) = (skip(a, j), skip(bb, kx));
-            x[(i, l)] - gamma[l] * x[(i, kx)] - beta[i] * x[(j, l)] + beta[i] * gamma[l] * x[(j, kx)]
+            x[(i, l)] - gamma[l] * x[(i, kx)] - beta[i] * x[(j, l)]
+                + beta[i] * gamma[l] * x[(j, kx)]
         })
     };
     let mr = reduce(m);
@@ -198,13 +213,25 @@ where
     let colocated = j == kx && (&beta - &gamma).amax() <= 1e-14;
     if colocated {
         let (w2, _) = symmetric_pencil(&mr, &kr, tol)?;
-        return Ok(Spectrum::from_raw(d1, w2.iter().map(|&w| Complex::new(-w, 0.0)), 0, tol));
+        return Ok(Spectrum::from_raw(
+            d1,
+            w2.iter().map(|&w| Complex::new(-w, 0.0)),
+            0,
+            tol,
+        ));
     }
     let lu = mr.clone().lu();
     let u = lu.u();
-    let (umin, umax) = u.diagonal().iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), x| (lo.min(x.abs()), hi.max(x.abs())));
+    let (umin, umax) = u
+        .diagonal()
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), x| {
+            (lo.min(x.abs()), hi.max(x.abs()))
+        });
     if umin > tol.singular * umax {
-        let a = -lu.solve(&kr).ok_or(AnalysisError::MassNotPositiveDefinite)?;
+        let a = -lu
+            .solve(&kr)
+            .ok_or(AnalysisError::MassNotPositiveDefinite)?;
         let ev = Schur::try_new(a, tol.eps, tol.max_iter)
             .ok_or(AnalysisError::NoConvergence("Schur"))?
             .complex_eigenvalues();
@@ -217,9 +244,16 @@ where
         let shifted = &kr + &mr * sigma;
         let lu = shifted.lu();
         let u = lu.u();
-        let (lo, hi) = u.diagonal().iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), x| (lo.min(x.abs()), hi.max(x.abs())));
+        let (lo, hi) = u
+            .diagonal()
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(lo, hi), x| {
+                (lo.min(x.abs()), hi.max(x.abs()))
+            });
         if lo > 1e-8 * hi {
-            let a = lu.solve(&mr).ok_or(AnalysisError::MassNotPositiveDefinite)?;
+            let a = lu
+                .solve(&mr)
+                .ok_or(AnalysisError::MassNotPositiveDefinite)?;
             let nu = Schur::try_new(a, tol.eps, tol.max_iter)
                 .ok_or(AnalysisError::NoConvergence("Schur"))?
                 .complex_eigenvalues();

@@ -76,7 +76,12 @@ where
     DefaultAllocator: EigAlloc<D>,
 {
     /// Computes the data sheet; `d1`, `d2` are the dimensions `n − 1` and `n − 2`.
-    pub fn datasheet<D1, D2>(&self, d1: D1, d2: D2, tol: &Tolerances) -> Result<DataSheet<D, D1, D2>, AnalysisError>
+    pub fn datasheet<D1, D2>(
+        &self,
+        d1: D1,
+        d2: D2,
+        tol: &Tolerances,
+    ) -> Result<DataSheet<D, D1, D2>, AnalysisError>
     where
         D1: SquareDim,
         D2: SquareDim,
@@ -86,7 +91,10 @@ where
         let [b1, b2] = &self.inputs;
         let [c1, c2, cw] = &self.outputs;
         let z = |b: &OVector<f64, D>, c: &OVector<f64, D>| zeros(m, k, b, c, d1, tol);
-        let locked = |j: usize, b: &OVector<f64, D>, c: &OVector<f64, D>| -> Result<Locked<D1, D2>, AnalysisError> {
+        let locked = |j: usize,
+                      b: &OVector<f64, D>,
+                      c: &OVector<f64, D>|
+         -> Result<Locked<D1, D2>, AnalysisError> {
             let ml = delete(m, j, d1);
             let kl = delete(k, j, d1);
             let bl = delete_vec(b, j, d1);
@@ -168,8 +176,20 @@ where
     DefaultAllocator: Allocator<D> + Allocator<D1> + Allocator<D2>,
 {
     /// The owned report.
-    pub fn report(&self, technique: &str, per_link: usize, theta2_deg: f64, n_dof: usize) -> Report {
-        let l = |x: &Locked<D1, D2>| [RootList::from(&x.free_modes), RootList::from(&x.colocated), RootList::from(&x.tip)];
+    pub fn report(
+        &self,
+        technique: &str,
+        per_link: usize,
+        theta2_deg: f64,
+        n_dof: usize,
+    ) -> Report {
+        let l = |x: &Locked<D1, D2>| {
+            [
+                RootList::from(&x.free_modes),
+                RootList::from(&x.colocated),
+                RootList::from(&x.tip),
+            ]
+        };
         Report {
             technique: technique.to_string(),
             per_link,

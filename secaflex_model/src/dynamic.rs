@@ -64,7 +64,9 @@ impl DynamicModel {
         let sys = self.system()?;
         let n = sys.mass.nrows();
         if n < 3 {
-            return Err(Error::Request(format!("a data sheet needs at least 3 degrees of freedom, the model has {n}")));
+            return Err(Error::Request(format!(
+                "a data sheet needs at least 3 degrees of freedom, the model has {n}"
+            )));
         }
         let ds = sys.datasheet(Dyn(n - 1), Dyn(n - 2), tol)?;
         let theta2 = self.params.get("theta2").unwrap_or(0.0).to_degrees();

@@ -58,6 +58,22 @@ macro_rules! register_models {
             n_dof: $n,
         }),*];
 
+        /// M, K, B, C of the generated model `name`, copied into dynamic matrices (for
+        /// comparisons with the evaluator); `None` if there is no such model.
+        pub fn matrices_dyn(name: &str, p: &Params) -> Option<[nalgebra::DMatrix<f64>; 4]> {
+            $(
+                if name == stringify!($name) {
+                    return Some([
+                        nalgebra::DMatrix::from_column_slice($n, $n, $name::mass(p).as_slice()),
+                        nalgebra::DMatrix::from_column_slice($n, $n, $name::stiffness(p).as_slice()),
+                        nalgebra::DMatrix::from_column_slice($n, $nu, $name::input(p).as_slice()),
+                        nalgebra::DMatrix::from_column_slice($ny, $n, $name::output(p).as_slice()),
+                    ]);
+                }
+            )*
+            None
+        }
+
         /// The data sheet of the generated model `name`, computed on fixed-size matrices;
         /// `None` if there is no such model.
         pub fn datasheet(

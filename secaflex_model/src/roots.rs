@@ -55,8 +55,17 @@ where
     DefaultAllocator: Allocator<D>,
 {
     /// Builds a spectrum from raw `s²` values (length `dim`), classifying them.
-    pub fn from_raw(dim: D, raw: impl Iterator<Item = Complex<f64>>, at_infinity: usize, tol: &Tolerances) -> Self {
-        let mut s2 = OVector::<Complex<f64>, D>::from_element_generic(dim, nalgebra::U1, Complex::new(0.0, 0.0));
+    pub fn from_raw(
+        dim: D,
+        raw: impl Iterator<Item = Complex<f64>>,
+        at_infinity: usize,
+        tol: &Tolerances,
+    ) -> Self {
+        let mut s2 = OVector::<Complex<f64>, D>::from_element_generic(
+            dim,
+            nalgebra::U1,
+            Complex::new(0.0, 0.0),
+        );
         let mut all: OVector<Complex<f64>, D> = s2.clone();
         let mut n = 0;
         for v in raw {
@@ -75,7 +84,11 @@ where
                 }
                 continue;
             }
-            let v = if v.im.abs() <= tol.real * v.norm() { Complex::new(v.re, 0.0) } else { *v };
+            let v = if v.im.abs() <= tol.real * v.norm() {
+                Complex::new(v.re, 0.0)
+            } else {
+                *v
+            };
             s2[len] = v;
             len += 1;
         }
@@ -123,7 +136,9 @@ where
                 Quoted::Real(r.re.abs())
             } else {
                 // Its conjugate is the partner of the quadruple.
-                if let Some(j) = (i + 1..vals.len()).find(|&j| !used[j] && (vals[j] - v.conj()).norm() <= 1e-6 * v.norm()) {
+                if let Some(j) = (i + 1..vals.len())
+                    .find(|&j| !used[j] && (vals[j] - v.conj()).norm() <= 1e-6 * v.norm())
+                {
                     used[j] = true;
                 }
                 Quoted::Complex(r.re.abs(), r.im.abs())
@@ -222,7 +237,9 @@ mod tests {
         let q = s.quoted();
         assert_eq!(q[0], Quoted::Imaginary(2.0));
         assert_eq!(q[1], Quoted::Real(3.0));
-        assert!(matches!(q[2], Quoted::Complex(a, b) if (a - 2.0).abs() < 1e-12 && (b - 1.0).abs() < 1e-12));
+        assert!(
+            matches!(q[2], Quoted::Complex(a, b) if (a - 2.0).abs() < 1e-12 && (b - 1.0).abs() < 1e-12)
+        );
         assert_eq!(q.len(), 3);
         assert_eq!(s.roots().len(), 8);
     }

@@ -11,7 +11,11 @@ use secaflex_model::roots::Quoted;
 use secaflex_model::{generated, paper, Error, Tolerances};
 
 #[derive(Parser, Debug)]
-#[command(name = "secaflex", version, about = "Linear models of flexible manipulators: data sheets, from generated fixed-size models or any spec")]
+#[command(
+    name = "secaflex",
+    version,
+    about = "Linear models of flexible manipulators: data sheets, from generated fixed-size models or any spec"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -106,7 +110,10 @@ fn main() -> ExitCode {
 fn print_params() {
     println!("generated models:");
     for m in generated::MODELS {
-        println!("  {:<14} {} ({} per link), {} DOF", m.name, m.technique, m.per_link, m.n_dof);
+        println!(
+            "  {:<14} {} ({} per link), {} DOF",
+            m.name, m.technique, m.per_link, m.n_dof
+        );
     }
     println!("runtime parameters (SI; --set NAME=VALUE):");
     let p = generated::Params::default();
@@ -126,7 +133,10 @@ fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
             };
             let mut model = DynamicModel::new(&arm, technique)?;
             for (name, v) in &a.set {
-                model.params.set(name, *v).map_err(|e| Failure::Usage(e.to_string()))?;
+                model
+                    .params
+                    .set(name, *v)
+                    .map_err(|e| Failure::Usage(e.to_string()))?;
             }
             if let Some(deg) = a.theta2 {
                 model
@@ -134,7 +144,10 @@ fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
                     .set("theta2", deg.to_radians())
                     .map_err(|_| Failure::Usage("--theta2: this arm has no joint 2".into()))?;
             }
-            (model.report(&tol)?, format!("dynamic model evaluated from {}", path.display()))
+            (
+                model.report(&tol)?,
+                format!("dynamic model evaluated from {}", path.display()),
+            )
         }
         None => {
             let tech = match a.technique {
@@ -166,8 +179,9 @@ fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
             if let Some(deg) = a.theta2 {
                 p.theta2 = deg.to_radians();
             }
-            let r = generated::datasheet(entry.name, &p, &tol)
-                .ok_or_else(|| Failure::Usage(format!("model {} is not registered", entry.name)))??;
+            let r = generated::datasheet(entry.name, &p, &tol).ok_or_else(|| {
+                Failure::Usage(format!("model {} is not registered", entry.name))
+            })??;
             (r, format!("generated fixed-size model `{}`", entry.name))
         }
     };
@@ -196,9 +210,25 @@ fn print_text(r: &Report, source: &str) {
     println!(
         "Rigid inertia: joint 1 {:.2} kg m²{}, joint 2 {:.2} kg m²{}",
         r.rigid_inertia[0],
-        if reference { format!(" (paper {}, {:+.1} %)", paper::M11, 100.0 * rel(r.rigid_inertia[0], paper::M11)) } else { String::new() },
+        if reference {
+            format!(
+                " (paper {}, {:+.1} %)",
+                paper::M11,
+                100.0 * rel(r.rigid_inertia[0], paper::M11)
+            )
+        } else {
+            String::new()
+        },
         r.rigid_inertia[1],
-        if reference { format!(" (paper {}, {:+.1} %)", paper::M22, 100.0 * rel(r.rigid_inertia[1], paper::M22)) } else { String::new() },
+        if reference {
+            format!(
+                " (paper {}, {:+.1} %)",
+                paper::M22,
+                100.0 * rel(r.rigid_inertia[1], paper::M22)
+            )
+        } else {
+            String::new()
+        },
     );
     let sets: [&RootList; 12] = [
         &r.free_modes,
@@ -230,7 +260,11 @@ fn print_text(r: &Report, source: &str) {
     ];
     for ((set, title), (_, pref)) in sets.iter().zip(&titles).zip(paper::reference_sets()) {
         println!();
-        let inf = if set.at_infinity > 0 { format!("  [{} pair(s) at infinity]", set.at_infinity) } else { String::new() };
+        let inf = if set.at_infinity > 0 {
+            format!("  [{} pair(s) at infinity]", set.at_infinity)
+        } else {
+            String::new()
+        };
         println!("{title}{inf}");
         let cell = |q: &Quoted| format!("{:>14}", q.to_string());
         let computed: String = set.quoted.iter().map(cell).collect();
@@ -244,7 +278,10 @@ fn print_text(r: &Report, source: &str) {
                 .zip(p.iter())
                 .map(|(c, p)| {
                     let mark = if c.kind() == p.kind() { "" } else { " type≠" };
-                    format!("{:>14}", format!("{:+.1} %{mark}", 100.0 * rel(c.modulus(), p.modulus())))
+                    format!(
+                        "{:>14}",
+                        format!("{:+.1} %{mark}", 100.0 * rel(c.modulus(), p.modulus()))
+                    )
                 })
                 .collect();
             println!("  error    {errs}");
