@@ -107,7 +107,10 @@ impl Config {
                     "OUT_DIR is not set: call write_to_out_dir from a build script".into(),
                 )
             })?;
-        let name = self.out_name.clone().unwrap_or_else(|| format!("{}.rs", arm.name));
+        let name = self
+            .out_name
+            .clone()
+            .unwrap_or_else(|| format!("{}.rs", arm.name));
         let path = out.join(name);
         let same = std::fs::read_to_string(&path).is_ok_and(|old| old == code);
         if !same {
