@@ -111,8 +111,9 @@ where
         let mut out = Vec::with_capacity(2 * self.len);
         for v in self.values() {
             let r = sqrt_s2(*v);
+            // `+ 0.0` turns the −0.0 of a negated zero component into 0.0.
             out.push(r);
-            out.push(-r);
+            out.push(Complex::new(-r.re + 0.0, -r.im + 0.0));
         }
         sort_by_modulus(&mut out);
         out

@@ -27,6 +27,12 @@ enum Command {
     Datasheet(DatasheetArgs),
     /// Lists the generated models and the runtime parameters with their defaults.
     Params,
+    /// Prints the Rust code modelgen generates for a spec (what build.rs writes to OUT_DIR).
+    Generate {
+        /// The spec file.
+        #[arg(long, default_value = "specs/secaflex.toml")]
+        spec: std::path::PathBuf,
+    },
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -90,9 +96,13 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Datasheet(a) => datasheet(&a),
         Command::Params => {
-            print_params();
+            emit(&print_params());
             Ok(())
         }
+        Command::Generate { spec } => modelgen::Config::new(&spec)
+            .generate()
+            .map(|code| emit(&code))
+            .map_err(|e| Failure::Model(e.into())),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -107,19 +117,38 @@ fn main() -> ExitCode {
     }
 }
 
-fn print_params() {
-    println!("generated models:");
+/// Writes to stdout; a closed pipe (`secaflex … | head`) is not an error.
+fn emit(text: &str) {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    let _ = out.write_all(text.as_bytes()).and_then(|()| out.flush());
+}
+
+macro_rules! wln {
+    ($o:expr) => {
+        $o.push('\n')
+    };
+    ($o:expr, $($t:tt)*) => {{
+        use std::fmt::Write as _;
+        let _ = writeln!($o, $($t)*);
+    }};
+}
+
+fn print_params() -> String {
+    let mut o = String::new();
+    wln!(o, "generated models:");
     for m in generated::MODELS {
-        println!(
+        wln!(o, 
             "  {:<14} {} ({} per link), {} DOF",
             m.name, m.technique, m.per_link, m.n_dof
         );
     }
-    println!("runtime parameters (SI; --set NAME=VALUE):");
+    wln!(o, "runtime parameters (SI; --set NAME=VALUE):");
     let p = generated::Params::default();
     for name in generated::Params::NAMES {
-        println!("  {:<34} {}", name, p.get(name).unwrap_or(f64::NAN));
+        wln!(o, "  {:<34} {}", name, p.get(name).unwrap_or(f64::NAN));
     }
+    o
 }
 
 fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
@@ -186,9 +215,9 @@ fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
         }
     };
     if a.json {
-        println!("{}", report.to_json());
+        emit(&format!("{}\n", report.to_json()));
     } else {
-        print_text(&report, &source);
+        emit(&print_text(&report, &source));
     }
     Ok(())
 }
@@ -197,17 +226,18 @@ fn rel(x: f64, r: f64) -> f64 {
     (x - r) / r
 }
 
-fn print_text(r: &Report, source: &str) {
-    println!(
+fn print_text(r: &Report, source: &str) -> String {
+    let mut o = String::new();
+    wln!(o, 
         "Data sheet: technique {}, {} per link, θ2 = {}°, {} DOF ({source})",
         r.technique, r.per_link, r.theta2_deg, r.n_dof
     );
-    println!("Frequencies in rad/s, damping 0; ±x j imaginary pair, ±x real pair, ±a±b j complex quadruple.");
+    wln!(o, "Frequencies in rad/s, damping 0; ±x j imaginary pair, ±x real pair, ±a±b j complex quadruple.");
     let reference = r.theta2_deg == 0.0;
     if reference {
-        println!("Paper: §3.4 data sheet (fictitious joints, 2 springs per link, θ2 = 0); error = (computed − paper) / paper.");
+        wln!(o, "Paper: §3.4 data sheet (fictitious joints, 2 springs per link, θ2 = 0); error = (computed − paper) / paper.");
     }
-    println!(
+    wln!(o, 
         "Rigid inertia: joint 1 {:.2} kg m²{}, joint 2 {:.2} kg m²{}",
         r.rigid_inertia[0],
         if reference {
@@ -259,19 +289,19 @@ fn print_text(r: &Report, source: &str) {
         "Joint 2 locked: joint 1 to tip zeros (ne^l)".into(),
     ];
     for ((set, title), (_, pref)) in sets.iter().zip(&titles).zip(paper::reference_sets()) {
-        println!();
+        wln!(o);
         let inf = if set.at_infinity > 0 {
             format!("  [{} pair(s) at infinity]", set.at_infinity)
         } else {
             String::new()
         };
-        println!("{title}{inf}");
+        wln!(o, "{title}{inf}");
         let cell = |q: &Quoted| format!("{:>14}", q.to_string());
         let computed: String = set.quoted.iter().map(cell).collect();
-        println!("  computed {computed}");
+        wln!(o, "  computed {computed}");
         if let (true, Some(p)) = (reference, pref) {
             let paper_row: String = p.iter().map(cell).collect();
-            println!("  paper    {paper_row}");
+            wln!(o, "  paper    {paper_row}");
             let errs: String = set
                 .quoted
                 .iter()
@@ -284,7 +314,8 @@ fn print_text(r: &Report, source: &str) {
                     )
                 })
                 .collect();
-            println!("  error    {errs}");
+            wln!(o, "  error    {errs}");
         }
     }
+    o
 }
