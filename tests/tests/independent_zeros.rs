@@ -1,0 +1,440 @@
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+//! An independent second algorithm for the transmission zeros: the Rosenbrock system pencil of
+//! the first-order realisation, solved by faer's QZ, against `secaflex_model::analysis::zeros`
+//! (reduced second-order pencil, nalgebra Schur / symmetric eigen) as reported by the data
+//! sheet.
+//!
+//! For `M q̈ + K q = b u`, `y = cᵀ q` the state is `x = [q; q̇]`,
+//! `A = [[0, I], [−M⁻¹K, 0]]`, `B = [0; M⁻¹b]`, `C = [cᵀ, 0]`, and the zeros are the finite
+//! generalised eigenvalues of `([[A, B], [C, 0]], [[I, 0], [0, 0]])`. The pencil has size
+//! `2n + 1`; with relative degree 2 (`cᵀM⁻¹b ≠ 0`) it has `2n − 2` finite eigenvalues and 3
+//! infinite ones, each extra pair of zeros at infinity moves two more to infinity.
+//!
+//! Agreement achieved (max relative difference, nearest-root matching; all well inside the
+//! required 1e-9): five transfers 4.3e-11, locked-joint cases 5.2e-11, free modes 2.9e-14,
+//! locked free modes vs colocated zeros 1.9e-13. The worst figures are always the highest,
+//! real (non-minimum-phase) zeros ±294, ±353 rad/s of ne1 with 3 springs (fictitious3,
+//! θ2 = 0°), against ~1e-13 for the low zeros: the first-order pencil carries `M⁻¹K` (entries
+//! up to ω_max²) and works on s rather than s², which costs a few digits at the top of the
+//! spectrum. Physically sound, not a defect of either algorithm.
+
+use faer::Mat;
+use nalgebra::{Complex, DMatrix, DVector, Dyn};
+
+use modelgen::Technique;
+use secaflex_model::analysis::zeros;
+use secaflex_model::dynamic::DynamicModel;
+use secaflex_model::{Report, Tolerances};
+
+/// Relative agreement required between the two algorithms.
+const AGREE: f64 = 1e-9;
+
+fn spec() -> modelgen::Arm {
+    modelgen::parse_file(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../specs/secaflex.toml"
+    ))
+    .unwrap()
+}
+
+fn to_faer(m: &DMatrix<f64>) -> Mat<f64> {
+    Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)])
+}
+
+/// The finite generalised eigenvalues of a pencil and how many were set aside.
+#[derive(Debug, Clone)]
+struct Roots {
+    /// Finite roots away from the origin.
+    finite: Vec<Complex<f64>>,
+    /// Roots at the origin (`|s| < 1e-6 ×` the largest finite one).
+    origin: usize,
+    /// Infinite roots (`|β| ≤ 1e-9 |α|`, or `|α/β|` above the caller's cutoff).
+    infinite: usize,
+    /// Smallest `|β|/|α|` among the finite roots and largest among the infinite ones: how
+    /// clean the finite / infinite split is.
+    split: (f64, f64),
+}
+
+/// Generalised eigenvalues of `(P, E)` by faer's QZ, classified; finite roots above `cutoff`
+/// in modulus count as infinite (see `zeros_at_infinity_are_counted`).
+fn pencil_roots(p: &Mat<f64>, e: &Mat<f64>, cutoff: f64) -> Roots {
+    let gev = p.generalized_eigen(e).expect("QZ did not converge");
+    let alpha = gev
+        .S_a()
+        .column_vector()
+        .iter()
+        .map(|a| Complex::new(a.re, a.im))
+        .collect::<Vec<_>>();
+    let beta = gev
+        .S_b()
+        .column_vector()
+        .iter()
+        .map(|b| Complex::new(b.re, b.im))
+        .collect::<Vec<_>>();
+    let mut finite = Vec::new();
+    let mut infinite = 0;
+    let mut split = (f64::INFINITY, 0.0f64);
+    for (a, b) in alpha.iter().zip(&beta) {
+        assert!(
+            a.norm() > 0.0 || b.norm() > 0.0,
+            "singular pencil (α = β = 0)"
+        );
+        let ratio = b.norm() / a.norm();
+        if b.norm() <= 1e-9 * a.norm() || a.norm() > cutoff * b.norm() {
+            infinite += 1;
+            split.1 = split.1.max(ratio);
+        } else {
+            finite.push(a / b);
+            split.0 = split.0.min(ratio);
+        }
+    }
+    let largest = finite.iter().fold(0.0f64, |m, s| m.max(s.norm()));
+    let before = finite.len();
+    finite.retain(|s| s.norm() >= 1e-6 * largest);
+    Roots {
+        origin: before - finite.len(),
+        finite,
+        infinite,
+        split,
+    }
+}
+
+/// `M⁻¹ X` by faer's Cholesky.
+fn minv(m: &DMatrix<f64>, x: &DMatrix<f64>) -> DMatrix<f64> {
+    let llt = to_faer(m)
+        .llt(faer::Side::Lower)
+        .expect("M not positive definite");
+    let y = faer::linalg::solvers::Solve::solve(&llt, to_faer(x));
+    DMatrix::from_fn(y.nrows(), y.ncols(), |i, j| y[(i, j)])
+}
+
+/// Transmission zeros of `cᵀ (M s² + K)⁻¹ b` from the Rosenbrock pencil.
+fn qz_zeros(m: &DMatrix<f64>, k: &DMatrix<f64>, b: &DVector<f64>, c: &DVector<f64>) -> Roots {
+    qz_zeros_below(m, k, b, c, f64::INFINITY)
+}
+
+/// [`qz_zeros`], counting the roots above `cutoff` in modulus as infinite.
+fn qz_zeros_below(
+    m: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+    b: &DVector<f64>,
+    c: &DVector<f64>,
+    cutoff: f64,
+) -> Roots {
+    let n = m.nrows();
+    let mk = minv(m, k);
+    let mb = minv(m, &DMatrix::from_column_slice(n, 1, b.as_slice()));
+    let size = 2 * n + 1;
+    let p = Mat::from_fn(size, size, |i, j| match (i, j) {
+        (i, j) if i < n && j >= n && j < 2 * n => f64::from(u8::from(j - n == i)),
+        (i, j) if i >= n && i < 2 * n && j < n => -mk[(i - n, j)],
+        (i, j) if i >= n && i < 2 * n && j == 2 * n => mb[(i - n, 0)],
+        (i, j) if i == 2 * n && j < n => c[j],
+        _ => 0.0,
+    });
+    let e = Mat::from_fn(size, size, |i, j| f64::from(u8::from(i == j && i < 2 * n)));
+    pencil_roots(&p, &e, cutoff)
+}
+
+/// Free modes `s = ±jω` of `(M, K)` from faer's QZ on `(K, M)` (`ω²` = eigenvalue).
+fn qz_free_modes(m: &DMatrix<f64>, k: &DMatrix<f64>) -> Vec<Complex<f64>> {
+    let r = pencil_roots(&to_faer(k), &to_faer(m), f64::INFINITY);
+    assert_eq!(r.infinite, 0);
+    let mut out = Vec::new();
+    for w2 in r.finite {
+        assert!(w2.im.abs() <= 1e-12 * w2.norm() && w2.re > 0.0, "ω² = {w2}");
+        let w = w2.re.sqrt();
+        out.push(Complex::new(0.0, w));
+        out.push(Complex::new(0.0, -w));
+    }
+    out
+}
+
+/// Largest relative distance from each `expected` root to its nearest unused `got` root
+/// (matched by nearest root, not by index); the counts must agree.
+fn max_rel_diff(what: &str, expected: &[Complex<f64>], got: &[Complex<f64>]) -> f64 {
+    assert_eq!(
+        expected.len(),
+        got.len(),
+        "{what}: {} roots expected, {} found\nexpected {expected:?}\nfound {got:?}",
+        expected.len(),
+        got.len()
+    );
+    let mut used = vec![false; got.len()];
+    let mut worst = 0.0f64;
+    for r in expected {
+        let (j, d) = got
+            .iter()
+            .enumerate()
+            .filter(|(j, _)| !used[*j])
+            .map(|(j, g)| (j, (g - r).norm()))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap();
+        used[j] = true;
+        worst = worst.max(d / r.norm());
+    }
+    worst
+}
+
+/// Input column and output row of each data-sheet transfer, in `Report::zeros` order: inputs
+/// Γ1, Γ2; output rows theta1, theta2, omega (the spec's `[[sensor]]` order).
+const TRANSFERS: [(&str, usize, usize); 5] = [
+    ("nj11", 0, 0),
+    ("nj12", 1, 0),
+    ("nj22", 1, 1),
+    ("ne1", 0, 2),
+    ("ne2", 1, 2),
+];
+
+/// One SECAFLEX configuration: the data sheet and the matrices it was computed from.
+struct Case {
+    label: String,
+    report: Report,
+    m: DMatrix<f64>,
+    k: DMatrix<f64>,
+    b: [DVector<f64>; 2],
+    c: [DVector<f64>; 3],
+    joints: [usize; 2],
+}
+
+fn cases() -> Vec<Case> {
+    let arm = spec();
+    let mut out = Vec::new();
+    for springs in 1..=3 {
+        for deg in [0.0f64, 45.0, 90.0] {
+            let mut dm = DynamicModel::new(&arm, Technique::Fictitious { springs }).unwrap();
+            dm.params.set("theta2", deg.to_radians()).unwrap();
+            let report = dm.report(&Tolerances::default()).unwrap();
+            let mats = dm.matrices();
+            assert_eq!(
+                dm.model
+                    .outputs
+                    .iter()
+                    .map(|o| o.name.as_str())
+                    .collect::<Vec<_>>(),
+                ["theta1", "theta2", "omega"]
+            );
+            let jc = &dm.model.joint_coordinates;
+            out.push(Case {
+                label: format!("fictitious{springs} θ2 = {deg}°"),
+                report,
+                b: [
+                    mats.input.column(0).into_owned(),
+                    mats.input.column(1).into_owned(),
+                ],
+                c: [
+                    mats.output.row(0).transpose(),
+                    mats.output.row(1).transpose(),
+                    mats.output.row(2).transpose(),
+                ],
+                joints: [jc[0], jc[1]],
+                m: mats.mass,
+                k: mats.stiffness,
+            });
+        }
+    }
+    out
+}
+
+fn del(m: &DMatrix<f64>, i: usize) -> DMatrix<f64> {
+    m.clone().remove_row(i).remove_column(i)
+}
+
+fn del_v(v: &DVector<f64>, i: usize) -> DVector<f64> {
+    v.clone().remove_row(i)
+}
+
+/// All five data-sheet transfers, 1–3 springs, θ2 = 0°, 45°, 90°. Measured: worst 4.3e-11
+/// (fictitious3 θ2 = 0° ne1); 1 spring ≤ 2.9e-13, 2 springs ≤ 4.1e-12. Every case has
+/// 2 zeros at the origin (the rigid mode of the other joint) and exactly 3 infinite
+/// eigenvalues (relative degree 2), with |β|/|α| = 0 exactly for the infinite ones and
+/// ≥ 2.8e-3 for the finite ones.
+#[test]
+fn data_sheet_zeros_match_the_rosenbrock_pencil() {
+    let mut worst = 0.0f64;
+    for case in cases() {
+        for (t, &(name, bi, ci)) in TRANSFERS.iter().enumerate() {
+            let qz = qz_zeros(&case.m, &case.k, &case.b[bi], &case.c[ci]);
+            let rep = &case.report.zeros[t];
+            let what = format!("{} {name}", case.label);
+            let d = max_rel_diff(&what, &rep.roots, &qz.finite);
+            eprintln!(
+                "{what}: {} zeros, {} at origin, {} infinite (β/α split {:.1e} | {:.1e}), max rel diff {d:.2e}",
+                qz.finite.len(),
+                qz.origin,
+                qz.infinite,
+                qz.split.0,
+                qz.split.1
+            );
+            assert!(d <= AGREE, "{what}: relative difference {d:e}");
+            assert_eq!(
+                qz.infinite,
+                3 + 2 * rep.at_infinity,
+                "{what}: infinite zeros"
+            );
+            worst = worst.max(d);
+        }
+    }
+    eprintln!("five transfers, worst relative difference {worst:.2e}");
+}
+
+/// The locked-joint cases of the data sheet (free modes, colocated zeros, tip zeros). Measured:
+/// worst 5.2e-11 (fictitious3 θ2 = 0°, joint 2 locked, tip zeros Γ1 → ω).
+#[test]
+fn locked_joint_zeros_match_the_rosenbrock_pencil() {
+    let mut worst = 0.0f64;
+    for case in cases() {
+        // locked1: joint 1 locked, [free modes, nj22, ne2]; locked2: joint 2 locked,
+        // [free modes, nj11, ne1].
+        for (locked, lists, bi, ci) in [
+            (0, &case.report.locked1, 1, 1),
+            (1, &case.report.locked2, 0, 0),
+        ] {
+            let j = case.joints[locked];
+            let (m, k) = (del(&case.m, j), del(&case.k, j));
+            let b = del_v(&case.b[bi], j);
+            let what = format!("{} joint {} locked", case.label, locked + 1);
+            let d_free = max_rel_diff(
+                &format!("{what} free modes"),
+                &lists[0].roots,
+                &qz_free_modes(&m, &k),
+            );
+            let col = qz_zeros(&m, &k, &b, &del_v(&case.c[ci], j));
+            let d_col = max_rel_diff(&format!("{what} colocated"), &lists[1].roots, &col.finite);
+            let tip = qz_zeros(&m, &k, &b, &del_v(&case.c[2], j));
+            let d_tip = max_rel_diff(&format!("{what} tip"), &lists[2].roots, &tip.finite);
+            eprintln!("{what}: free modes {d_free:.2e}, colocated {d_col:.2e}, tip {d_tip:.2e}");
+            for (d, part) in [
+                (d_free, "free modes"),
+                (d_col, "colocated zeros"),
+                (d_tip, "tip zeros"),
+            ] {
+                assert!(d <= AGREE, "{what} {part}: relative difference {d:e}");
+                worst = worst.max(d);
+            }
+            assert_eq!(
+                col.infinite,
+                3 + 2 * lists[1].at_infinity,
+                "{what} colocated: infinite zeros"
+            );
+            assert_eq!(
+                tip.infinite,
+                3 + 2 * lists[2].at_infinity,
+                "{what} tip: infinite zeros"
+            );
+        }
+    }
+    eprintln!("locked-joint cases, worst relative difference {worst:.2e}");
+}
+
+/// Free modes of the data sheet against faer's QZ on `(K, M)`. Measured: worst 2.9e-14.
+#[test]
+fn free_modes_match_qz() {
+    let mut worst = 0.0f64;
+    for case in cases() {
+        let d = max_rel_diff(
+            &case.label,
+            &case.report.free_modes.roots,
+            &qz_free_modes(&case.m, &case.k),
+        );
+        assert!(
+            d <= AGREE,
+            "{} free modes: relative difference {d:e}",
+            case.label
+        );
+        worst = worst.max(d);
+    }
+    eprintln!("free modes, worst relative difference {worst:.2e}");
+}
+
+/// The paper's identity: the free modes with a joint locked are the zeros of that joint's
+/// colocated transfer in the free system (both from faer here, neither from the library).
+/// Measured: worst 1.9e-13.
+#[test]
+fn locked_free_modes_are_the_colocated_zeros() {
+    let mut worst = 0.0f64;
+    for case in cases() {
+        for (locked, t) in [(1usize, 1usize), (0, 0)] {
+            // Joint 2 locked ↔ nj22 (Γ2 → θ2); joint 1 locked ↔ nj11 (Γ1 → θ1).
+            let j = case.joints[locked];
+            let modes = qz_free_modes(&del(&case.m, j), &del(&case.k, j));
+            let z = qz_zeros(&case.m, &case.k, &case.b[t], &case.c[t]);
+            let what = format!("{} joint {} locked", case.label, locked + 1);
+            let d = max_rel_diff(&what, &modes, &z.finite);
+            eprintln!(
+                "{what}: locked free modes vs nj{0}{0} QZ zeros {d:.2e}",
+                locked + 1
+            );
+            assert!(d <= AGREE, "{what}: relative difference {d:e}");
+            worst = worst.max(d);
+        }
+    }
+    eprintln!("locked free modes = colocated zeros, worst relative difference {worst:.2e}");
+}
+
+/// Relative degree above 2: `cᵀ M⁻¹ b = 0` puts zeros at infinity. Measured agreement of the
+/// finite zeros: exact (0) for the diagonal mass matrix, 4.6e-17 for the full one.
+#[test]
+fn zeros_at_infinity_are_counted() {
+    // Modulus above which a QZ root of these scale-1 problems counts as infinite (see the
+    // full-mass case below).
+    const BIG: f64 = 1e6;
+    let tol = Tolerances::default();
+    // M diagonal keeps M⁻¹b exact, so cᵀM⁻¹b is exactly 0 in both algorithms.
+    let m = DMatrix::from_diagonal(&DVector::from_vec(vec![2.0, 1.5, 1.0]));
+    let k = DMatrix::from_row_slice(3, 3, &[3.0, -1.0, -0.5, -1.0, 2.0, -0.5, -0.5, -0.5, 1.0]);
+    let b = DVector::from_vec(vec![1.0, 0.0, 0.0]);
+    // cᵀM⁻¹b = 0, cᵀM⁻¹KM⁻¹b = (K21/m2 + 2 K31/m3)/m1 ≠ 0: relative degree 4, one pair at ∞.
+    let c = DVector::from_vec(vec![0.0, 1.0, 2.0]);
+    assert_eq!(
+        c.dot(&minv(&m, &DMatrix::from_column_slice(3, 1, b.as_slice())).column(0)),
+        0.0
+    );
+    let z = zeros(&m, &k, &b, &c, Dyn(2), &tol).unwrap();
+    assert_eq!(z.at_infinity, 1, "{z:?}");
+    let qz = qz_zeros_below(&m, &k, &b, &c, BIG);
+    assert_eq!(qz.infinite, 5);
+    let d = max_rel_diff("relative degree 4", &z.roots(), &qz.finite);
+    eprintln!(
+        "relative degree 4: zeros {:?}, QZ {:?}, max rel diff {d:.2e}",
+        z.roots(),
+        qz.finite
+    );
+    assert_eq!(z.roots().len(), 2);
+    assert!(d <= AGREE, "relative difference {d:e}");
+
+    // A chain driven at one end and read at the other: constant numerator, no finite zeros,
+    // both pairs at infinity (relative degree 6).
+    let k = DMatrix::from_row_slice(3, 3, &[2.0, -1.0, 0.0, -1.0, 2.0, -1.0, 0.0, -1.0, 1.0]);
+    let c = DVector::from_vec(vec![0.0, 0.0, 1.0]);
+    let z = zeros(&m, &k, &b, &c, Dyn(2), &tol).unwrap();
+    assert_eq!((z.len, z.at_infinity), (0, 2), "{z:?}");
+    let qz = qz_zeros_below(&m, &k, &b, &c, BIG);
+    assert_eq!((qz.finite.len(), qz.infinite), (0, 7));
+
+    // A full mass matrix; c = w × e3 with w = M⁻¹b, so cᵀM⁻¹b = w1 w2 − w2 w1 is exactly 0
+    // in floating point here too, and the library counts the pair at infinity. QZ does not
+    // keep it there: its backward error acts like a perturbation δ ≈ ε‖P‖ of the leading
+    // Markov parameter cᵀM⁻¹b, which turns the pair at infinity into the finite pair
+    // s² ≈ −cᵀM⁻¹KM⁻¹b / δ, i.e. |s| ~ δ^(−1/2): measured ±5.7e7 (real), against the true
+    // zeros ±0.96j (which the raw classification then puts "at the origin", below
+    // 1e-6 × 5.7e7). So in these hand-made cases (scale 1) roots above 1e6 count as infinite.
+    let m = DMatrix::from_row_slice(3, 3, &[2.0, 0.5, 0.1, 0.5, 1.5, 0.3, 0.1, 0.3, 1.0]);
+    let k = DMatrix::from_row_slice(3, 3, &[3.0, -1.0, 0.0, -1.0, 2.0, -0.5, 0.0, -0.5, 1.0]);
+    let w = minv(&m, &DMatrix::from_column_slice(3, 1, b.as_slice()))
+        .column(0)
+        .into_owned();
+    let c = w.cross(&DVector::from_vec(vec![0.0, 0.0, 1.0]));
+    let z = zeros(&m, &k, &b, &c, Dyn(2), &tol).unwrap();
+    assert_eq!(z.at_infinity, 1, "{z:?}");
+    assert_eq!(c.dot(&w), 0.0);
+    let raw = qz_zeros(&m, &k, &b, &c);
+    eprintln!("full M: library zeros {:?}, raw QZ {raw:?}", z.roots());
+    assert_eq!(raw.finite.len(), 2);
+    assert!(raw.finite.iter().all(|s| s.norm() > 1e6));
+    let qz = qz_zeros_below(&m, &k, &b, &c, BIG);
+    assert_eq!(qz.infinite, 5);
+    let d = max_rel_diff("full M, relative degree 4", &z.roots(), &qz.finite);
+    eprintln!("full M, relative degree 4: max rel diff {d:.2e}");
+    assert!(d <= AGREE, "relative difference {d:e}");
+}
