@@ -35,8 +35,10 @@ fn every_generated_model_equals_the_evaluator() {
             .into_iter()
             .enumerate()
         {
-            let mut p = Params::default();
-            p.theta2 = theta2_deg.to_radians();
+            let mut p = Params {
+                theta2: theta2_deg.to_radians(),
+                ..Params::default()
+            };
             // Perturb every other parameter deterministically, so that each coefficient is seen.
             for (i, name) in Params::NAMES.iter().enumerate() {
                 if *name != "theta2" && (i + k) % 2 == 0 {
