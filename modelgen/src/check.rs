@@ -715,6 +715,9 @@ impl Checker<'_> {
                 "tachometer" => SensorKind::Tachometer {
                     joint: joint(&self, "a")?,
                 },
+                "torquemeter" => SensorKind::Torquemeter {
+                    joint: joint(&self, "a")?,
+                },
                 "gyrometer" => {
                     if let Some(j) = &s.joint {
                         return Err(self.err(
@@ -754,7 +757,7 @@ impl Checker<'_> {
                         s.kind.span(),
                         &format!("{key}.kind"),
                         format!("unknown sensor kind {other:?}"),
-                        Some("one of \"encoder\", \"tachometer\", \"gyrometer\""),
+                        Some("one of \"encoder\", \"tachometer\", \"gyrometer\", \"torquemeter\""),
                     ))
                 }
             };
@@ -798,7 +801,36 @@ impl Checker<'_> {
                     ))
                 }
             };
-            models.push(ModelRequest { name, technique });
+            let joint_model = match m.joints.as_ref().map(|j| (j, j.get_ref().as_str())) {
+                None | Some((_, "rigid")) => JointModel::Rigid,
+                Some((j, "flexible")) => {
+                    if let Some(bad) = joints
+                        .iter()
+                        .find(|x| x.gear_stiffness.is_none() && x.torquemeter_stiffness.is_none())
+                    {
+                        return Err(self.err(
+                            j.span(),
+                            &format!("{key}.joints"),
+                            format!("flexible joints need a stiffness, and {} has none", bad.name),
+                            Some("give the joint gear_stiffness and/or torquemeter_stiffness (N m/rad)"),
+                        ));
+                    }
+                    JointModel::Flexible
+                }
+                Some((j, other)) => {
+                    return Err(self.err(
+                        j.span(),
+                        &format!("{key}.joints"),
+                        format!("unknown joint model {other:?}"),
+                        Some("one of \"rigid\", \"flexible\""),
+                    ))
+                }
+            };
+            models.push(ModelRequest {
+                name,
+                technique,
+                joints: joint_model,
+            });
         }
 
         self.distinct_idents(spec)?;

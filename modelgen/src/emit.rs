@@ -51,6 +51,15 @@ fn monomial_tokens(m: &Monomial, params: &[Param]) -> Vec<TokenStream> {
                 let (s, _) = trig_idents(&params[id.0]);
                 quote!(#s)
             }
+            Var::Series(a, b) => {
+                let (a, b) = (param_ident(&params[a.0]), param_ident(&params[b.0]));
+                if m.0.len() == 1 && pow == 1 {
+                    // Alone in its term: no parentheses needed around the quotient.
+                    quote!(p.#a * p.#b / (p.#a + p.#b))
+                } else {
+                    quote!((p.#a * p.#b / (p.#a + p.#b)))
+                }
+            }
         };
         for _ in 0..pow {
             factors.push(f.clone());
@@ -97,7 +106,7 @@ fn uses_angle(m: &PolyMatrix) -> Vec<(usize, bool, bool)> {
         let (id, sin) = match v {
             Var::Sin(id) => (id.0, true),
             Var::Cos(id) => (id.0, false),
-            Var::Param(_) => continue,
+            Var::Param(_) | Var::Series(..) => continue,
         };
         match out.iter_mut().find(|e| e.0 == id) {
             Some(e) => {
@@ -266,6 +275,7 @@ fn model_tokens(model: &SymbolicModel) -> TokenStream {
             crate::ir::SensorKind::Encoder { joint } => ("encoder", joint),
             crate::ir::SensorKind::Tachometer { joint } => ("tachometer", joint),
             crate::ir::SensorKind::Gyrometer { link } => ("gyrometer", link),
+            crate::ir::SensorKind::Torquemeter { joint } => ("torquemeter", joint),
         };
         let idx = Literal::usize_unsuffixed(idx);
         quote!((#kind, #idx))
@@ -275,6 +285,10 @@ fn model_tokens(model: &SymbolicModel) -> TokenStream {
         .iter()
         .map(|&j| Literal::usize_unsuffixed(j));
     let njc = Literal::usize_unsuffixed(model.joint_coordinates.len());
+    let ja = model
+        .joint_angles
+        .iter()
+        .map(|&j| Literal::usize_unsuffixed(j));
     let ps = &model.params;
     let out_names: Vec<String> = outputs.iter().map(|s| s.to_string()).collect();
     let mass = matrix_fn(
@@ -314,16 +328,18 @@ fn model_tokens(model: &SymbolicModel) -> TokenStream {
         ps,
     );
     let doc = format!(
-        " Model `{}` of `{}`: technique `{}`{}, {n} degrees of freedom.",
+        " Model `{}` of `{}`: technique `{}`{}, {} joints, {n} degrees of freedom.",
         model.name,
         model.arm,
         model.technique.name(),
         match model.technique {
             crate::ir::Technique::Fictitious { springs } =>
                 format!(" with {springs} spring(s) per link"),
-        }
+        },
+        model.joints.name(),
     );
     let tech = model.technique.name();
+    let joints = model.joints.name();
     let options = match model.technique {
         crate::ir::Technique::Fictitious { springs } => Literal::usize_unsuffixed(springs),
     };
@@ -335,6 +351,8 @@ fn model_tokens(model: &SymbolicModel) -> TokenStream {
 
             /// Technique name.
             pub const TECHNIQUE: &str = #tech;
+            /// Joint model: `rigid` or `flexible`.
+            pub const JOINTS: &str = #joints;
             /// Technique option: springs, modes or elements per link.
             pub const PER_LINK: usize = #options;
             /// Degrees of freedom.
@@ -354,7 +372,9 @@ fn model_tokens(model: &SymbolicModel) -> TokenStream {
             /// For each output, the sensor kind and the index of its joint (encoder, tachometer) or
             /// link (gyrometer).
             pub const OUTPUT_SENSORS: [(&str, usize); #ny] = [#(#sensors),*];
-            /// Coordinate of each actuated joint.
+            /// Link-side angle θk of each joint.
+            pub const JOINT_ANGLES: [usize; #njc] = [#(#ja),*];
+            /// Drive coordinate of each joint (θk, or the motor coordinate if flexible).
             pub const JOINT_COORDINATES: [usize; #njc] = [#(#jc),*];
 
             #mass

@@ -150,12 +150,21 @@ pub enum SensorKind {
         /// Link index.
         link: usize,
     },
+    /// Torque in the joint's gear + torquemeter spring, N m (flexible-joint models only: a
+    /// rigid joint has no spring, and rigid-joint models leave this output out).
+    Torquemeter {
+        /// Joint index.
+        joint: usize,
+    },
 }
 
 impl SensorKind {
     /// True when the sensor reads a rate (the C row then applies to q̇).
     pub fn is_rate(self) -> bool {
-        !matches!(self, SensorKind::Encoder { .. })
+        matches!(
+            self,
+            SensorKind::Tachometer { .. } | SensorKind::Gyrometer { .. }
+        )
     }
 }
 
@@ -188,6 +197,27 @@ impl Technique {
     }
 }
 
+/// How the joints are modelled.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum JointModel {
+    /// Rigid gears: the motor turns at exactly N times the joint (paper §3.1).
+    #[default]
+    Rigid,
+    /// Gear and torquemeter stiffnesses in series between a motor coordinate and the link
+    /// (paper Table 1, §3.5.1): one extra coordinate per joint.
+    Flexible,
+}
+
+impl JointModel {
+    /// `rigid` or `flexible`, as in the spec and the CLI.
+    pub fn name(self) -> &'static str {
+        match self {
+            JointModel::Rigid => "rigid",
+            JointModel::Flexible => "flexible",
+        }
+    }
+}
+
 /// A model to generate at build time.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ModelRequest {
@@ -195,6 +225,8 @@ pub struct ModelRequest {
     pub name: String,
     /// Technique and options.
     pub technique: Technique,
+    /// Joint model.
+    pub joints: JointModel,
 }
 
 /// A checked arm.

@@ -29,8 +29,9 @@ use std::path::{Path, PathBuf};
 pub use check::{parse_file, parse_str};
 pub use error::Error;
 pub use eval::{Matrices, ParamValues};
+pub use ir::JointModel;
 pub use ir::{Arm, Technique};
-pub use technique::{derive, SymbolicModel};
+pub use technique::{derive, derive_with, SymbolicModel};
 
 /// Code-generation configuration, in the manner of `prost-build`: build it, then
 /// [`Config::generate`] to a `String` or [`Config::write_to_out_dir`] from a build script.
@@ -132,7 +133,7 @@ pub fn generate_arm(
     let models = arm
         .models
         .iter()
-        .map(|m| derive(arm, &m.name, m.technique))
+        .map(|m| derive_with(arm, &m.name, m.technique, m.joints))
         .collect::<Result<Vec<_>, _>>()?;
     emit::emit(
         &models,

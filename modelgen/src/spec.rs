@@ -160,7 +160,8 @@ pub struct SensorSpec {
     /// Name of the output.
     pub name: Spanned<String>,
     /// `encoder` (joint angle), `tachometer` (joint rate), `gyrometer` (absolute angular rate of
-    /// a link's distal end).
+    /// a link's distal end), `torquemeter` (joint spring torque; flexible-joint models only).
+    /// With flexible joints, encoders and tachometers read the motor side (÷ N).
     pub kind: Spanned<String>,
     /// For encoders and tachometers.
     #[serde(default)]
@@ -181,4 +182,8 @@ pub struct ModelSpec {
     /// Fictitious joints: springs per link (≥ 1).
     #[serde(default)]
     pub springs: Option<Spanned<i64>>,
+    /// `rigid` (default) or `flexible`: gear and torquemeter stiffnesses in series between a
+    /// motor coordinate and the link.
+    #[serde(default)]
+    pub joints: Option<Spanned<String>>,
 }

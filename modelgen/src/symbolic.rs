@@ -18,6 +18,8 @@ pub enum Var {
     Cos(ParamId),
     /// The sine of an angle parameter.
     Sin(ParamId),
+    /// Two stiffness parameters in series: `a b / (a + b)` (gear and torquemeter).
+    Series(ParamId, ParamId),
 }
 
 /// A product of variables with positive integer powers, sorted by variable.
@@ -47,6 +49,7 @@ impl Monomial {
                     Var::Param(id) => x[id.0],
                     Var::Cos(id) => x[id.0].cos(),
                     Var::Sin(id) => x[id.0].sin(),
+                    Var::Series(a, b) => x[a.0] * x[b.0] / (x[a.0] + x[b.0]),
                 };
                 base.powi(p as i32)
             })

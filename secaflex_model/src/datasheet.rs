@@ -23,8 +23,10 @@ where
     pub inputs: [OVector<f64, D>; 2],
     /// Output rows of θ1, θ2 and of the tip angle (ω = its rate).
     pub outputs: [OVector<f64, D>; 3],
-    /// Coordinates of joint 1 and joint 2 (locked in the locked cases).
+    /// Drive coordinates of joint 1 and joint 2 (locked in the locked cases).
     pub joints: [usize; 2],
+    /// Link-side angles of joint 1 and joint 2 (the same as `joints` for rigid joints).
+    pub angles: [usize; 2],
 }
 
 /// One locked-joint case: free modes of the remaining system, the zeros of the free joint's
@@ -75,6 +77,18 @@ where
     D: SquareDim,
     DefaultAllocator: EigAlloc<D>,
 {
+    /// Inertia seen from joint k with the rest of the arm rigid: `eᵀ M e` for the motion `e`
+    /// that turns joint k (its angle, and its motor with it when the joint is flexible).
+    pub fn rigid_inertia(&self, k: usize) -> f64 {
+        let (a, d) = (self.angles[k], self.joints[k]);
+        let m = &self.mass;
+        if a == d {
+            m[(a, a)]
+        } else {
+            m[(a, a)] + m[(d, d)] + 2.0 * m[(a, d)]
+        }
+    }
+
     /// Computes the data sheet; `d1`, `d2` are the dimensions `n − 1` and `n − 2`.
     pub fn datasheet<D1, D2>(
         &self,
@@ -115,8 +129,8 @@ where
             ne2: z(b2, cw)?,
             locked1: locked(self.joints[0], b2, c2)?,
             locked2: locked(self.joints[1], b1, c1)?,
-            m11: m[(self.joints[0], self.joints[0])],
-            m22: m[(self.joints[1], self.joints[1])],
+            m11: self.rigid_inertia(0),
+            m22: self.rigid_inertia(1),
         })
     }
 }
@@ -152,6 +166,8 @@ pub struct Report {
     pub technique: String,
     /// Springs / modes / elements per link.
     pub per_link: usize,
+    /// Joint model: `rigid` or `flexible`.
+    pub joints: String,
     /// Configuration angle, degrees.
     pub theta2_deg: f64,
     /// Degrees of freedom.
@@ -193,6 +209,7 @@ where
         Report {
             technique: technique.to_string(),
             per_link,
+            joints: "rigid".to_string(),
             theta2_deg,
             n_dof,
             free_modes: (&self.free_modes).into(),
@@ -244,6 +261,7 @@ impl Report {
         serde_json::json!({
             "technique": self.technique,
             "per_link": self.per_link,
+            "joints": self.joints,
             "theta2_deg": self.theta2_deg,
             "n_dof": self.n_dof,
             "free_modes": pairs(&self.free_modes),

@@ -4,7 +4,7 @@
 use nalgebra::{DVector, Dyn};
 
 use modelgen::ir::SensorKind;
-use modelgen::{Arm, Matrices, ParamValues, SymbolicModel, Technique};
+use modelgen::{Arm, JointModel, Matrices, ParamValues, SymbolicModel, Technique};
 
 use crate::datasheet::{Report, TwoJointSystem};
 use crate::fixed::datasheet_rows;
@@ -21,9 +21,14 @@ pub struct DynamicModel {
 }
 
 impl DynamicModel {
-    /// Derives `technique` for `arm`.
+    /// Derives `technique` for `arm`, rigid joints.
     pub fn new(arm: &Arm, technique: Technique) -> Result<Self, Error> {
-        let model = modelgen::derive(arm, "dynamic", technique)?;
+        Self::new_with(arm, technique, JointModel::Rigid)
+    }
+
+    /// Derives `technique` for `arm` with the joint model `joints`.
+    pub fn new_with(arm: &Arm, technique: Technique, joints: JointModel) -> Result<Self, Error> {
+        let model = modelgen::derive_with(arm, "dynamic", technique, joints)?;
         let params = model.default_params();
         Ok(DynamicModel { model, params })
     }
@@ -44,6 +49,7 @@ impl DynamicModel {
                 SensorKind::Encoder { joint } => ("encoder", joint),
                 SensorKind::Tachometer { joint } => ("tachometer", joint),
                 SensorKind::Gyrometer { link } => ("gyrometer", link),
+                SensorKind::Torquemeter { joint } => ("torquemeter", joint),
             })
             .collect();
         let rows = datasheet_rows(&sensors, self.model.joint_coordinates.len())?;
@@ -54,6 +60,7 @@ impl DynamicModel {
             inputs: [col(0), col(1)],
             outputs: [row(rows[0]), row(rows[1]), row(rows[2])],
             joints: [jc[0], jc[1]],
+            angles: [self.model.joint_angles[0], self.model.joint_angles[1]],
             mass: mats.mass,
             stiffness: mats.stiffness,
         })
@@ -74,6 +81,8 @@ impl DynamicModel {
             Technique::Fictitious { springs } => springs,
             _ => 0,
         };
-        Ok(ds.report(self.model.technique.name(), per_link, theta2, n))
+        let mut r = ds.report(self.model.technique.name(), per_link, theta2, n);
+        r.joints = self.model.joints.name().to_string();
+        Ok(r)
     }
 }

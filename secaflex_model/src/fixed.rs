@@ -15,6 +15,8 @@ pub struct FixedModel<'a, const N: usize, const NU: usize, const NY: usize> {
     pub technique: &'static str,
     /// Springs / modes / elements per link.
     pub per_link: usize,
+    /// Joint model: `rigid` or `flexible`.
+    pub joint_model: &'static str,
     /// M.
     pub mass: SMatrix<f64, N, N>,
     /// K.
@@ -25,8 +27,10 @@ pub struct FixedModel<'a, const N: usize, const NU: usize, const NY: usize> {
     pub output: SMatrix<f64, NY, N>,
     /// Sensor kind and joint/link index of each output row.
     pub sensors: &'a [(&'static str, usize); NY],
-    /// Coordinate of each joint.
+    /// Drive coordinate of each joint.
     pub joints: &'a [usize],
+    /// Link-side angle of each joint.
+    pub angles: &'a [usize],
 }
 
 /// Which output rows are θ1, θ2 and the tip angle: an encoder or tachometer on joints 1 and 2,
@@ -64,6 +68,7 @@ impl<const N: usize, const NU: usize, const NY: usize> FixedModel<'_, N, NU, NY>
             inputs: [col(0), col(1)],
             outputs: [row(rows[0]), row(rows[1]), row(rows[2])],
             joints: [self.joints[0], self.joints[1]],
+            angles: [self.angles[0], self.angles[1]],
         })
     }
 
@@ -96,5 +101,7 @@ where
     DefaultAllocator: EigAlloc<Const<N>> + EigAlloc<Const<N1>> + EigAlloc<Const<N2>>,
 {
     let ds = model.datasheet::<N1, N2>(tol)?;
-    Ok(ds.report(model.technique, model.per_link, theta2_deg, N))
+    let mut r = ds.report(model.technique, model.per_link, theta2_deg, N);
+    r.joints = model.joint_model.to_string();
+    Ok(r)
 }

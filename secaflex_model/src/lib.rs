@@ -42,6 +42,8 @@ pub struct GeneratedModel {
     pub technique: &'static str,
     /// Springs / modes / elements per link.
     pub per_link: usize,
+    /// Joint model: `rigid` or `flexible`.
+    pub joints: &'static str,
     /// Degrees of freedom.
     pub n_dof: usize,
 }
@@ -55,6 +57,7 @@ macro_rules! register_models {
             name: stringify!($name),
             technique: $name::TECHNIQUE,
             per_link: $name::PER_LINK,
+            joints: $name::JOINTS,
             n_dof: $n,
         }),*];
 
@@ -87,12 +90,14 @@ macro_rules! register_models {
                         &crate::fixed::FixedModel {
                             technique: $name::TECHNIQUE,
                             per_link: $name::PER_LINK,
+                            joint_model: $name::JOINTS,
                             mass: $name::mass(p),
                             stiffness: $name::stiffness(p),
                             input: $name::input(p),
                             output: $name::output(p),
                             sensors: &$name::OUTPUT_SENSORS,
                             joints: &$name::JOINT_COORDINATES,
+                            angles: &$name::JOINT_ANGLES,
                         },
                         p.theta2.to_degrees(),
                         tol,

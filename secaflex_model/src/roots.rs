@@ -24,7 +24,7 @@ pub struct Tolerances {
 impl Default for Tolerances {
     fn default() -> Self {
         Tolerances {
-            origin: 1e-9,
+            origin: 1e-12,
             real: 1e-9,
             singular: 1e-11,
             eps: f64::EPSILON,

@@ -15,7 +15,8 @@ fn build_with_a_bad_spec_fails_with_the_cli_message() {
         .output()
         .unwrap();
     let cli_message = String::from_utf8(cli.stderr).unwrap().trim().to_string();
-    assert!(cli_message.starts_with("error: modelgen/tests/invalid/negative_mass.toml:16:8: link[1].mass"));
+    assert!(cli_message
+        .starts_with("error: modelgen/tests/invalid/negative_mass.toml:16:8: link[1].mass"));
 
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let out = Command::new(cargo)
@@ -27,5 +28,8 @@ fn build_with_a_bad_spec_fails_with_the_cli_message() {
         .unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "the build must fail with a bad spec");
-    assert!(stderr.contains(&cli_message), "the build shows the CLI's message:\n{stderr}");
+    assert!(
+        stderr.contains(&cli_message),
+        "the build shows the CLI's message:\n{stderr}"
+    );
 }

@@ -15,7 +15,11 @@ fn secaflex(args: &[&str]) -> std::process::Output {
 
 fn json(args: &[&str]) -> serde_json::Value {
     let out = secaflex(args);
-    assert!(out.status.success(), "{args:?}: {}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     serde_json::from_slice(&out.stdout).unwrap()
 }
 
@@ -32,7 +36,10 @@ fn root_arrays(v: &serde_json::Value) -> Vec<(String, Vec<[f64; 2]>)> {
     for z in ["nj11", "nj12", "nj22", "ne1", "ne2"] {
         out.push((format!("zeros.{z}"), arr(&v["zeros"][z])));
     }
-    for (j, keys) in [("joint1", ["free_modes", "nj22", "ne2"]), ("joint2", ["free_modes", "nj11", "ne1"])] {
+    for (j, keys) in [
+        ("joint1", ["free_modes", "nj22", "ne2"]),
+        ("joint2", ["free_modes", "nj11", "ne1"]),
+    ] {
         for k in keys {
             out.push((format!("locked.{j}.{k}"), arr(&v["locked"][j][k])));
         }
@@ -50,8 +57,14 @@ fn json_contract_shape() {
         // Both members of each ± pair, sorted by modulus, no zero root.
         assert_eq!(roots.len() % 2, 0, "{path}");
         let moduli: Vec<f64> = roots.iter().map(|r| r[0].hypot(r[1])).collect();
-        assert!(moduli.windows(2).all(|w| w[0] <= w[1] * (1.0 + 1e-12)), "{path} sorted");
-        assert!(moduli.iter().all(|&m| m > 1e-6), "{path} has no root at the origin");
+        assert!(
+            moduli.windows(2).all(|w| w[0] <= w[1] * (1.0 + 1e-12)),
+            "{path} sorted"
+        );
+        assert!(
+            moduli.iter().all(|&m| m > 1e-6),
+            "{path} has no root at the origin"
+        );
     }
     assert_eq!(root_arrays(&v)[0].1.len(), 8, "4 flexible modes, ± each");
 }
@@ -59,8 +72,24 @@ fn json_contract_shape() {
 #[test]
 fn fixed_and_dynamic_agree_to_1e_9() {
     for (springs, theta2) in [("2", "0"), ("1", "45"), ("3", "90"), ("2", "-30")] {
-        let a = json(&["datasheet", "--json", "--springs", springs, "--theta2", theta2]);
-        let b = json(&["datasheet", "--json", "--springs", springs, "--theta2", theta2, "--spec", "specs/secaflex.toml"]);
+        let a = json(&[
+            "datasheet",
+            "--json",
+            "--springs",
+            springs,
+            "--theta2",
+            theta2,
+        ]);
+        let b = json(&[
+            "datasheet",
+            "--json",
+            "--springs",
+            springs,
+            "--theta2",
+            theta2,
+            "--spec",
+            "specs/secaflex.toml",
+        ]);
         assert_eq!(a["n_dof"], b["n_dof"]);
         assert_eq!(a["theta2_deg"], b["theta2_deg"]);
         for ((pa, ra), (_, rb)) in root_arrays(&a).into_iter().zip(root_arrays(&b)) {
@@ -77,7 +106,14 @@ fn fixed_and_dynamic_agree_to_1e_9() {
 #[test]
 fn set_changes_the_model_on_both_paths() {
     let base = json(&["datasheet", "--json"]);
-    let a = json(&["datasheet", "--json", "--set", "joint1.motor_inertia=0", "--set", "joint2.motor_inertia=0"]);
+    let a = json(&[
+        "datasheet",
+        "--json",
+        "--set",
+        "joint1.motor_inertia=0",
+        "--set",
+        "joint2.motor_inertia=0",
+    ]);
     let b = json(&[
         "datasheet",
         "--json",
@@ -90,7 +126,12 @@ fn set_changes_the_model_on_both_paths() {
     ]);
     let first = |v: &serde_json::Value| v["free_modes"][0][1].as_f64().unwrap().abs();
     // Paper §3.5.4: without rotor inertias the free modes rise sharply.
-    assert!(first(&a) > 1.5 * first(&base), "{} vs {}", first(&a), first(&base));
+    assert!(
+        first(&a) > 1.5 * first(&base),
+        "{} vs {}",
+        first(&a),
+        first(&base)
+    );
     assert!((first(&a) - first(&b)).abs() <= 1e-9 * first(&a));
 }
 
@@ -100,13 +141,20 @@ fn text_datasheet_compares_with_the_paper() {
     assert!(out.status.success());
     let text = String::from_utf8(out.stdout).unwrap();
     assert!(text.contains("Free modes (non-zero roots of Δ)"));
-    assert!(text.contains("±8.47j"), "the paper's first free mode is shown");
+    assert!(
+        text.contains("±8.47j"),
+        "the paper's first free mode is shown"
+    );
     assert!(text.contains(" %"), "relative errors are shown");
 }
 
 #[test]
 fn bad_spec_names_file_line_and_key() {
-    let out = secaflex(&["datasheet", "--spec", "modelgen/tests/invalid/negative_mass.toml"]);
+    let out = secaflex(&[
+        "datasheet",
+        "--spec",
+        "modelgen/tests/invalid/negative_mass.toml",
+    ]);
     assert_eq!(out.status.code(), Some(1));
     let err = String::from_utf8(out.stderr).unwrap();
     assert_eq!(err.trim(), "error: modelgen/tests/invalid/negative_mass.toml:16:8: link[1].mass: mass must be > 0 kg, got -1.5");
@@ -130,7 +178,13 @@ fn bad_flags_exit_with_2_and_one_line() {
         &["datasheet", "--set", "joint1.motor_inertia=abc"],
         &["datasheet", "--springs", "0"],
         &["datasheet", "--springs", "5"],
-        &["datasheet", "--spec", "specs/secaflex.toml", "--set", "nope=1"],
+        &[
+            "datasheet",
+            "--spec",
+            "specs/secaflex.toml",
+            "--set",
+            "nope=1",
+        ],
     ] {
         let out = secaflex(args);
         assert_eq!(out.status.code(), Some(2), "{args:?}");
@@ -142,7 +196,14 @@ fn bad_flags_exit_with_2_and_one_line() {
 
 #[test]
 fn any_spring_count_with_a_spec() {
-    let v = json(&["datasheet", "--json", "--springs", "7", "--spec", "specs/secaflex.toml"]);
+    let v = json(&[
+        "datasheet",
+        "--json",
+        "--springs",
+        "7",
+        "--spec",
+        "specs/secaflex.toml",
+    ]);
     assert_eq!(v["n_dof"], 16);
     assert_eq!(v["free_modes"].as_array().unwrap().len(), 28);
 }

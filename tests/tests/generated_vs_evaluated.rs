@@ -26,7 +26,7 @@ fn every_generated_model_equals_the_evaluator() {
     assert_eq!(generated::MODELS.len(), arm.models.len());
     for entry in generated::MODELS {
         let req = arm.models.iter().find(|m| m.name == entry.name).unwrap();
-        let mut dynamic = DynamicModel::new(&arm, req.technique).unwrap();
+        let mut dynamic = DynamicModel::new_with(&arm, req.technique, req.joints).unwrap();
         assert_eq!(dynamic.model.n_dof(), entry.n_dof);
         // Both sides list the same parameters in the same order.
         let names: Vec<&str> = dynamic.params.names().iter().map(|s| s.as_str()).collect();
@@ -73,7 +73,13 @@ fn generated_models_are_the_ones_the_spec_asks_for() {
         };
         assert_eq!(entry.technique, "fictitious");
         assert_eq!(entry.per_link, springs);
-        // Two real joints plus `springs` per link.
-        assert_eq!(entry.n_dof, 2 * (1 + springs));
+        assert_eq!(entry.joints, req.joints.name());
+        // Two real joints plus `springs` per link, plus a motor per joint if flexible.
+        let motors = if req.joints == modelgen::JointModel::Flexible {
+            2
+        } else {
+            0
+        };
+        assert_eq!(entry.n_dof, 2 * (1 + springs) + motors);
     }
 }

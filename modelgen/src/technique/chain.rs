@@ -25,16 +25,17 @@ pub struct ChainBody {
     pub moved_by: usize,
 }
 
-/// A geared rotor: inertia `J` spinning at `direction · N · q̇_axis` relative to a carrier
-/// moved by the axes `0 .. carried_by`.
+/// A geared rotor: inertia `J` spinning at `direction · N · q̇_spin` relative to a carrier
+/// moved by the axes `0 .. carried_by`. `q_spin` is the joint angle itself (rigid joint) or a
+/// motor coordinate of its own (flexible joint: the motor angle divided by N).
 #[derive(Debug, Clone)]
 pub struct ChainRotor {
     /// Motor-side inertia J.
     pub inertia: Poly,
     /// Signed gear ratio `direction · N`.
     pub ratio: Poly,
-    /// Kinematic index of the driven axis.
-    pub axis: usize,
+    /// Model coordinate of the spin variable.
+    pub spin: usize,
     /// Axes moving the carrier.
     pub carried_by: usize,
 }
@@ -93,17 +94,17 @@ impl Chain {
             }
         }
         for r in &self.rotors {
-            // ½ J (Σ_{a < carried_by} q̇_a + ratio · q̇_axis)²
+            // ½ J (Σ_{a < carried_by} q̇_a + ratio · q̇_spin)²
             for a in 0..r.carried_by {
                 for b in 0..r.carried_by {
                     m.add_to(self.coordinate[a], self.coordinate[b], &r.inertia);
                 }
                 let c = r.inertia.mul(&r.ratio);
-                let (i, j) = (self.coordinate[a], self.coordinate[r.axis]);
+                let (i, j) = (self.coordinate[a], r.spin);
                 m.add_to(i, j, &c);
                 m.add_to(j, i, &c);
             }
-            let d = self.coordinate[r.axis];
+            let d = r.spin;
             m.add_to(d, d, &r.inertia.mul(&r.ratio).mul(&r.ratio));
         }
     }

@@ -5,14 +5,16 @@
 //! `N θ̇k` relative to the body carrying it (the base for rotor 1, the last piece of link k−1
 //! otherwise — DESIGN.md §2).
 //!
-//! Coordinates: the real joint angles θ1 … θL first, then the spring angles of link 1, link 2 …
-//! (all relative). Inputs: joint torques on θk. Outputs: encoders read θk, gyrometers the sum
-//! of all angles up to the distal end of their link.
+//! Coordinates: the real joint angles θ1 … θL first, the motor coordinates ψ1 … ψL when the
+//! joints are flexible ([`super::joints`]), then the spring angles of link 1, link 2 … (all
+//! relative). Inputs: joint torques on θk (ψk). Outputs: encoders read θk (ψk), gyrometers the
+//! sum of all angles up to the distal end of their link, torquemeters the joint spring torque.
 
 use super::chain::{Chain, ChainBody, ChainRotor};
-use super::{Output, SymbolicModel};
+use super::joints::JointLayout;
+use super::SymbolicModel;
 use crate::error::Error;
-use crate::ir::{Arm, SensorKind, Technique};
+use crate::ir::{Arm, JointModel, Technique};
 use crate::symbolic::{
     rot_angle, rot_apply, rot_identity, rot_mul, vadd, vec2, Poly, PolyMatrix, Rot2, Vec2,
 };
@@ -29,18 +31,27 @@ pub fn spring_fractions(n: usize) -> Vec<f64> {
 }
 
 /// Derives the fictitious-joints model with `springs` springs per link.
-pub fn derive(arm: &Arm, name: &str, springs: usize) -> Result<SymbolicModel, Error> {
+pub fn derive(
+    arm: &Arm,
+    name: &str,
+    springs: usize,
+    joints: JointModel,
+) -> Result<SymbolicModel, Error> {
     if springs == 0 {
         return Err(Error::Request(
             "the fictitious technique needs at least 1 spring per link".into(),
         ));
     }
     let n_links = arm.links.len();
-    let n_dof = n_links * (1 + springs);
-    let joint_coord = |l: usize| l;
-    let spring_coord = |l: usize, k: usize| n_links + l * springs + k;
+    let layout = JointLayout::new(arm, joints);
+    let n_dof = layout.first_free() + n_links * springs;
+    let joint_coord = |l: usize| layout.theta(l);
+    let spring_coord = |l: usize, k: usize| layout.first_free() + l * springs + k;
 
     let mut coordinates = vec![String::new(); n_dof];
+    for (i, c) in layout.names().into_iter().enumerate() {
+        coordinates[i] = c;
+    }
     let mut chain = Chain::default();
     let mut stiffness = PolyMatrix::zeros(n_dof, n_dof);
     // Kinematic prefix length at the distal end of each link (for gyrometers).
@@ -54,14 +65,13 @@ pub fn derive(arm: &Arm, name: &str, springs: usize) -> Result<SymbolicModel, Er
             rot = rot_mul(&rot, &rot_angle(angle));
         }
         let at = |x: f64, y: f64| vadd(&origin, &rot_apply(&rot, &vec2(x, y)));
-        coordinates[joint_coord(l)] = format!("theta{}", l + 1);
 
         // Rotor of joint l, carried by whatever moves the joint's stator.
         let axis = chain.axes.len();
         chain.rotors.push(ChainRotor {
             inertia: Poly::param(joint.motor_inertia),
             ratio: Poly::param(joint.gear_ratio).scale(joint.rotor_direction),
-            axis,
+            spin: layout.drive(l),
             carried_by: axis,
         });
         chain.axes.push(at(0.0, 0.0));
@@ -135,42 +145,30 @@ pub fn derive(arm: &Arm, name: &str, springs: usize) -> Result<SymbolicModel, Er
     chain.add_mass_matrix(&mut mass);
     mass.prune(PRUNE);
 
+    layout.add_stiffness(arm, &mut stiffness);
     let inputs: Vec<String> = arm
         .joints
         .iter()
         .map(|j| format!("{}.torque", j.name))
         .collect();
     let mut input = PolyMatrix::zeros(n_dof, arm.joints.len());
-    for l in 0..n_links {
-        input.add_to(joint_coord(l), l, &Poly::constant(1.0));
-    }
-
-    let mut output = PolyMatrix::zeros(arm.sensors.len(), n_dof);
-    let mut outputs = Vec::new();
-    for (r, s) in arm.sensors.iter().enumerate() {
-        match s.kind {
-            SensorKind::Encoder { joint } | SensorKind::Tachometer { joint } => {
-                output.add_to(r, joint_coord(joint), &Poly::constant(1.0));
-            }
-            SensorKind::Gyrometer { link } => {
-                for a in 0..tip_prefix[link] {
-                    output.add_to(r, chain.coordinate[a], &Poly::constant(1.0));
-                }
-            }
-        }
-        outputs.push(Output {
-            name: s.name.clone(),
-            kind: s.kind,
-        });
-    }
+    layout.add_inputs(&mut input);
+    // The absolute angle of link l's distal end: the sum of every angle up to it.
+    let (output, outputs) = layout.outputs(arm, n_dof, |link| {
+        (0..tip_prefix[link])
+            .map(|a| (chain.coordinate[a], Poly::constant(1.0)))
+            .collect()
+    });
 
     Ok(SymbolicModel {
         name: name.to_string(),
         arm: arm.name.clone(),
         source: arm.file.clone(),
         technique: Technique::Fictitious { springs },
+        joints,
         coordinates,
-        joint_coordinates: (0..n_links).map(joint_coord).collect(),
+        joint_coordinates: (0..n_links).map(|l| layout.drive(l)).collect(),
+        joint_angles: (0..n_links).map(joint_coord).collect(),
         inputs,
         outputs,
         params: arm.params.clone(),

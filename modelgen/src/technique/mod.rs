@@ -4,9 +4,10 @@
 
 pub mod chain;
 pub mod fictitious;
+pub mod joints;
 
 use crate::error::Error;
-use crate::ir::{Arm, Param, SensorKind, Technique};
+use crate::ir::{Arm, JointModel, Param, SensorKind, Technique};
 use crate::symbolic::PolyMatrix;
 
 /// One output of a model.
@@ -29,11 +30,17 @@ pub struct SymbolicModel {
     pub source: std::path::PathBuf,
     /// Technique and options.
     pub technique: Technique,
+    /// Joint model.
+    pub joints: JointModel,
     /// Generalised coordinates, in order.
     pub coordinates: Vec<String>,
-    /// For each actuated joint, the index of its coordinate (the one locked in the
-    /// locked-joint cases, and on which its torque acts).
+    /// For each actuated joint, the index of its drive coordinate: the one its torque acts
+    /// on, its encoder reads and the locked-joint cases lock (θk for rigid joints, the motor
+    /// coordinate ψk for flexible ones).
     pub joint_coordinates: Vec<usize>,
+    /// For each joint, the index of its link-side angle θk (the same as the drive coordinate
+    /// for rigid joints).
+    pub joint_angles: Vec<usize>,
     /// Inputs (joint torques), in order.
     pub inputs: Vec<String>,
     /// Outputs (sensors), in order.
@@ -58,9 +65,32 @@ impl SymbolicModel {
     }
 }
 
-/// Derives the model of `arm` with `technique`; `name` is the model (module) name.
+/// Derives the rigid-joint model of `arm` with `technique`; `name` is the model (module) name.
 pub fn derive(arm: &Arm, name: &str, technique: Technique) -> Result<SymbolicModel, Error> {
+    derive_with(arm, name, technique, JointModel::Rigid)
+}
+
+/// Derives the model of `arm` with `technique` and the joint model `joints`.
+pub fn derive_with(
+    arm: &Arm,
+    name: &str,
+    technique: Technique,
+    joints: JointModel,
+) -> Result<SymbolicModel, Error> {
+    if joints == JointModel::Flexible {
+        if let Some(j) = arm
+            .joints
+            .iter()
+            .find(|j| j.gear_stiffness.is_none() && j.torquemeter_stiffness.is_none())
+        {
+            return Err(Error::Request(format!(
+                "{}: flexible joints need a stiffness, and {} has neither gear_stiffness nor torquemeter_stiffness",
+                arm.file.display(),
+                j.name
+            )));
+        }
+    }
     match technique {
-        Technique::Fictitious { springs } => fictitious::derive(arm, name, springs),
+        Technique::Fictitious { springs } => fictitious::derive(arm, name, springs, joints),
     }
 }

@@ -41,6 +41,23 @@ enum TechniqueArg {
     Fictitious,
 }
 
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum JointsArg {
+    /// Rigid gears (paper §3.1).
+    Rigid,
+    /// Gear and torquemeter stiffnesses in series, one motor coordinate per joint.
+    Flexible,
+}
+
+impl JointsArg {
+    fn model(self) -> modelgen::JointModel {
+        match self {
+            JointsArg::Rigid => modelgen::JointModel::Rigid,
+            JointsArg::Flexible => modelgen::JointModel::Flexible,
+        }
+    }
+}
+
 #[derive(clap::Args, Debug)]
 struct DatasheetArgs {
     /// Modelling technique.
@@ -50,6 +67,10 @@ struct DatasheetArgs {
     /// [[model]] entries list (1, 2, 3 for SECAFLEX); `--spec` takes any count ≥ 1.
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u16).range(1..=256))]
     springs: u16,
+    /// Joint model: rigid gears, or gear + torquemeter springs with motor coordinates (the
+    /// encoders then read the motor side, the locked cases lock the motor).
+    #[arg(long, value_enum, default_value_t = JointsArg::Rigid)]
+    joints: JointsArg,
     /// Configuration angle θ2, degrees (default: the spec's).
     #[arg(long, allow_hyphen_values = true)]
     theta2: Option<f64>,
@@ -138,9 +159,13 @@ fn print_params() -> String {
     let mut o = String::new();
     wln!(o, "generated models:");
     for m in generated::MODELS {
-        wln!(o, 
+        wln!(
+            o,
             "  {:<14} {} ({} per link), {} DOF",
-            m.name, m.technique, m.per_link, m.n_dof
+            m.name,
+            m.technique,
+            m.per_link,
+            m.n_dof
         );
     }
     wln!(o, "runtime parameters (SI; --set NAME=VALUE):");
@@ -160,7 +185,7 @@ fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
             let technique = match a.technique {
                 TechniqueArg::Fictitious => modelgen::Technique::Fictitious { springs },
             };
-            let mut model = DynamicModel::new(&arm, technique)?;
+            let mut model = DynamicModel::new_with(&arm, technique, a.joints.model())?;
             for (name, v) in &a.set {
                 model
                     .params
@@ -184,15 +209,16 @@ fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
             };
             let entry = generated::MODELS
                 .iter()
-                .find(|m| m.technique == tech && m.per_link == springs)
+                .find(|m| m.technique == tech && m.per_link == springs && m.joints == a.joints.model().name())
                 .ok_or_else(|| {
                     let have: Vec<String> = generated::MODELS
                         .iter()
-                        .filter(|m| m.technique == tech)
+                        .filter(|m| m.technique == tech && m.joints == a.joints.model().name())
                         .map(|m| m.per_link.to_string())
                         .collect();
                     Failure::Usage(format!(
-                        "no generated {tech} model with {springs} per link (generated: {}); use --spec specs/secaflex.toml to evaluate any count",
+                        "no generated {tech} model with {springs} per link and {} joints (generated: {}); use --spec specs/secaflex.toml to evaluate any count",
+                        a.joints.model().name(),
                         have.join(", ")
                     ))
                 })?;
@@ -228,16 +254,22 @@ fn rel(x: f64, r: f64) -> f64 {
 
 fn print_text(r: &Report, source: &str) -> String {
     let mut o = String::new();
-    wln!(o, 
-        "Data sheet: technique {}, {} per link, θ2 = {}°, {} DOF ({source})",
-        r.technique, r.per_link, r.theta2_deg, r.n_dof
+    wln!(
+        o,
+        "Data sheet: technique {}, {} per link, {} joints, θ2 = {}°, {} DOF ({source})",
+        r.technique,
+        r.per_link,
+        r.joints,
+        r.theta2_deg,
+        r.n_dof
     );
     wln!(o, "Frequencies in rad/s, damping 0; ±x j imaginary pair, ±x real pair, ±a±b j complex quadruple.");
     let reference = r.theta2_deg == 0.0;
     if reference {
         wln!(o, "Paper: §3.4 data sheet (fictitious joints, 2 springs per link, θ2 = 0); error = (computed − paper) / paper.");
     }
-    wln!(o, 
+    wln!(
+        o,
         "Rigid inertia: joint 1 {:.2} kg m²{}, joint 2 {:.2} kg m²{}",
         r.rigid_inertia[0],
         if reference {
