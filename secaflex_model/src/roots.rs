@@ -236,11 +236,12 @@ mod tests {
         let s = Spectrum::from_raw(Const::<6>, raw.into_iter(), 1, &tol);
         assert_eq!((s.len, s.at_origin, s.at_infinity), (4, 1, 1));
         let q = s.quoted();
+        // Sorted by modulus: 2 < √5 (the quadruple ±2±1j) < 3.
         assert_eq!(q[0], Quoted::Imaginary(2.0));
-        assert_eq!(q[1], Quoted::Real(3.0));
         assert!(
-            matches!(q[2], Quoted::Complex(a, b) if (a - 2.0).abs() < 1e-12 && (b - 1.0).abs() < 1e-12)
+            matches!(q[1], Quoted::Complex(a, b) if (a - 2.0).abs() < 1e-12 && (b - 1.0).abs() < 1e-12)
         );
+        assert_eq!(q[2], Quoted::Real(3.0));
         assert_eq!(q.len(), 3);
         assert_eq!(s.roots().len(), 8);
     }
