@@ -207,6 +207,11 @@ struct Checker<'a> {
 }
 
 /// Names become Rust identifiers (module names, parameter fields): lower-case, not a keyword.
+/// Largest magnitude accepted for a spec value (SI units). Far beyond any arm (a gear stiffness
+/// of 1e12 N m/rad is rigid for every purpose), and small enough that the products in the
+/// mass matrix (N² J, m x²) stay finite.
+const MAX_MAGNITUDE: f64 = 1e12;
+
 fn is_ident(s: &str) -> bool {
     let mut chars = s.chars();
     matches!(chars.next(), Some(c) if c.is_ascii_lowercase() || c == '_')
@@ -285,6 +290,14 @@ impl Checker<'_> {
                 key,
                 format!("{field} must be a finite number, got {x}"),
                 None,
+            ));
+        }
+        if x.abs() > MAX_MAGNITUDE {
+            return Err(self.err(
+                v.span(),
+                key,
+                format!("{field} must be at most {MAX_MAGNITUDE:e} in magnitude, got {x:e}"),
+                Some("values are in SI units (m, kg, kg m², N m², N m/rad); an absent stiffness is a rigid joint"),
             ));
         }
         if !ok(x) {

@@ -132,12 +132,11 @@ impl Poly {
 
     fn add_term(&mut self, m: Monomial, c: f64) {
         // Reduce sin^p with p >= 2: sin^p = sin^(p-2) (1 - cos^2).
-        if let Some(pos) =
-            m.0.iter()
-                .position(|&(v, p)| matches!(v, Var::Sin(_)) && p >= 2)
-        {
-            let (v, p) = m.0[pos];
-            let Var::Sin(id) = v else { unreachable!() };
+        let high_sine = m.0.iter().enumerate().find_map(|(pos, &(v, p))| match v {
+            Var::Sin(id) if p >= 2 => Some((pos, id, p)),
+            _ => None,
+        });
+        if let Some((pos, id, p)) = high_sine {
             let mut lower = m.0.clone();
             if p == 2 {
                 lower.remove(pos);

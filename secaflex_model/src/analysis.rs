@@ -43,7 +43,9 @@ impl<D: Dim + DimSub<U1>, A> EigAlloc<D> for A where
 #[non_exhaustive]
 pub enum AnalysisError {
     /// The mass matrix is not symmetric positive definite.
-    #[error("the mass matrix is not positive definite (a massless or unconstrained coordinate?)")]
+    #[error(
+        "the mass matrix is not positive definite: a coordinate carries no inertia (e.g. a flexible joint whose motor inertia is 0 — give it one, or use rigid joints)"
+    )]
     MassNotPositiveDefinite,
     /// An eigenvalue iteration did not converge within its cap.
     #[error("the {0} eigenvalue iteration did not converge")]
@@ -54,6 +56,9 @@ pub enum AnalysisError {
     /// The output vector is zero.
     #[error("the output vector is zero")]
     ZeroOutput,
+    /// The matrices and vectors do not have the sizes the computation needs.
+    #[error("matrix dimensions do not match (internal: reduced dimension must be n − 1)")]
+    DimensionMismatch,
     /// A value is NaN or infinite.
     #[error("a matrix entry is NaN or infinite")]
     NotFinite,
@@ -189,7 +194,9 @@ where
     finite(b)?;
     finite(c)?;
     let n = m.nrows();
-    assert_eq!(d1.value() + 1, n, "zeros: d1 must be n - 1");
+    if d1.value() + 1 != n || k.nrows() != n || b.len() != n || c.len() != n {
+        return Err(AnalysisError::DimensionMismatch);
+    }
     let j = argmax_abs(b);
     let kx = argmax_abs(c);
     if b[j] == 0.0 {

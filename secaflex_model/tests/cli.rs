@@ -190,6 +190,11 @@ fn bad_flags_exit_with_2_and_one_line() {
         assert_eq!(out.status.code(), Some(2), "{args:?}");
         let err = String::from_utf8(out.stderr).unwrap();
         assert!(err.starts_with("error:"), "{args:?}: {err}");
+        assert_eq!(
+            err.trim_end().lines().count(),
+            1,
+            "{args:?}: one line: {err}"
+        );
         assert!(!err.contains("panicked"), "{args:?}: {err}");
     }
 }

@@ -113,7 +113,21 @@ impl From<Error> for Failure {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if e.use_stderr() => {
+            // One line, exit code 2: scripts read the first line of stderr.
+            let text = e.to_string();
+            let first = text.lines().next().unwrap_or("error: bad command line");
+            eprintln!("{} (see secaflex --help)", first.trim_end());
+            return ExitCode::from(2);
+        }
+        Err(e) => {
+            // --help, --version: not errors.
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+    };
     let result = match cli.command {
         Command::Datasheet(a) => datasheet(&a),
         Command::Params => {
