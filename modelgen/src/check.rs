@@ -625,25 +625,23 @@ impl Checker<'_> {
         }
 
         let link_index = |s: &Spanned<String>| links.iter().position(|l| &l.name == s.get_ref());
+        // A reference to a link by name, or an error listing the links.
+        let link_ref = |this: &Self, r: &Spanned<String>, key: &str| -> Result<usize, Error> {
+            link_index(r).ok_or_else(|| {
+                let names: Vec<&str> = links.iter().map(|l| l.name.as_str()).collect();
+                this.err(
+                    r.span(),
+                    key,
+                    format!("no link named {:?}", r.get_ref()),
+                    Some(&format!("links are: {}", names.join(", "))),
+                )
+            })
+        };
         let mut bodies = Vec::new();
         for (i, b) in spec.bodies.iter().enumerate() {
             let key = format!("body[{i}]");
             let name = self.name(&b.name, &format!("{key}.name"), &mut names)?;
-            let link = link_index(&b.link).ok_or_else(|| {
-                self.err(
-                    b.link.span(),
-                    &format!("{key}.link"),
-                    format!("no link named {:?}", b.link.get_ref()),
-                    Some(&format!(
-                        "links are: {}",
-                        links
-                            .iter()
-                            .map(|l| l.name.as_str())
-                            .collect::<Vec<_>>()
-                            .join(", ")
-                    )),
-                )
-            })?;
+            let link = link_ref(&self, &b.link, &format!("{key}.link"))?;
             let pos = b.position.get_ref();
             if pos.len() != 2 || pos.iter().any(|x| !x.is_finite()) {
                 return Err(self.err(
@@ -748,21 +746,7 @@ impl Checker<'_> {
                             None,
                         )
                     })?;
-                    let link = link_index(l).ok_or_else(|| {
-                        self.err(
-                            l.span(),
-                            &format!("{key}.link"),
-                            format!("no link named {:?}", l.get_ref()),
-                            Some(&format!(
-                                "links are: {}",
-                                links
-                                    .iter()
-                                    .map(|l| l.name.as_str())
-                                    .collect::<Vec<_>>()
-                                    .join(", ")
-                            )),
-                        )
-                    })?;
+                    let link = link_ref(&self, l, &format!("{key}.link"))?;
                     SensorKind::Gyrometer { link }
                 }
                 other => {

@@ -228,14 +228,7 @@ where
         ));
     }
     let lu = mr.clone().lu();
-    let u = lu.u();
-    let (umin, umax) = u
-        .diagonal()
-        .iter()
-        .fold((f64::INFINITY, 0.0f64), |(lo, hi), x| {
-            (lo.min(x.abs()), hi.max(x.abs()))
-        });
-    if umin > tol.singular * umax {
+    if pivot_ratio(&lu.u()) > tol.singular {
         let a = -lu
             .solve(&kr)
             .ok_or(AnalysisError::MassNotPositiveDefinite)?;
@@ -250,14 +243,7 @@ where
     for _ in 0..8 {
         let shifted = &kr + &mr * sigma;
         let lu = shifted.lu();
-        let u = lu.u();
-        let (lo, hi) = u
-            .diagonal()
-            .iter()
-            .fold((f64::INFINITY, 0.0f64), |(lo, hi), x| {
-                (lo.min(x.abs()), hi.max(x.abs()))
-            });
-        if lo > 1e-8 * hi {
+        if pivot_ratio(&lu.u()) > 1e-8 {
             let a = lu
                 .solve(&mr)
                 .ok_or(AnalysisError::MassNotPositiveDefinite)?;
@@ -276,6 +262,24 @@ where
         sigma *= 1.7;
     }
     Err(AnalysisError::NoConvergence("shifted pencil"))
+}
+
+/// Smallest over largest |pivot| of an LU factor `U`: a cheap singularity test.
+fn pivot_ratio<D: Dim>(u: &OMatrix<f64, D, D>) -> f64
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
+    let (lo, hi) = u
+        .diagonal()
+        .iter()
+        .fold((f64::INFINITY, 0.0f64), |(lo, hi), x| {
+            (lo.min(x.abs()), hi.max(x.abs()))
+        });
+    if hi > 0.0 {
+        lo / hi
+    } else {
+        0.0
+    }
 }
 
 /// `m` with row and column `i` removed (`d1 = n − 1`): the system with coordinate `i` locked.
