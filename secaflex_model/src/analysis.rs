@@ -227,23 +227,16 @@ where
             tol,
         ));
     }
-    let lu = mr.clone().lu();
-    if pivot_ratio(&lu.u()) > tol.singular {
-        let a = -lu
-            .solve(&kr)
-            .ok_or(AnalysisError::MassNotPositiveDefinite)?;
-        let ev = Schur::try_new(a, tol.eps, tol.max_iter)
-            .ok_or(AnalysisError::NoConvergence("Schur"))?
-            .complex_eigenvalues();
-        return Ok(Spectrum::from_raw(d1, ev.iter().copied(), 0, tol));
-    }
-    // Singular reduced mass: shift-and-invert, infinite zeros become ν = 0.
+    // Shift and invert: with ν = eig((K' + σM')⁻¹ M'), s² = σ − 1/ν. The low zeros (large
+    // |ν|) come out to relative accuracy even when M' is nearly singular (a nearly infinite
+    // zero), zeros at infinity (relative degree above 2) are exactly ν = 0, and the zeros at
+    // the origin are s² ≈ 0 to ~eps·|σ|. σ is real, negative, of the order of ‖K'‖/‖M'‖.
     let scale = kr.norm() / mr.norm().max(f64::MIN_POSITIVE);
-    let mut sigma = -0.618_034 * scale.max(1.0);
+    let mut sigma = -0.618_034 * if scale > 0.0 { scale } else { 1.0 };
     for _ in 0..8 {
         let shifted = &kr + &mr * sigma;
         let lu = shifted.lu();
-        if pivot_ratio(&lu.u()) > 1e-8 {
+        if pivot_ratio(&lu.u()) > 1e-10 {
             let a = lu
                 .solve(&mr)
                 .ok_or(AnalysisError::MassNotPositiveDefinite)?;
@@ -251,13 +244,20 @@ where
                 .ok_or(AnalysisError::NoConvergence("Schur"))?
                 .complex_eigenvalues();
             let numax = nu.iter().fold(0.0f64, |a, v| a.max(v.norm()));
-            let inf = nu.iter().filter(|v| v.norm() <= 1e-9 * numax).count();
+            let infinite = |v: &Complex<f64>| v.norm() <= tol.infinite * numax;
+            let inf = nu.iter().filter(|v| infinite(v)).count();
             let s = sigma;
             let finite_s2 = nu
                 .iter()
-                .filter(move |v| v.norm() > 1e-9 * numax)
+                .filter(move |v| !infinite(v))
                 .map(move |v| Complex::new(s, 0.0) - Complex::new(1.0, 0.0) / v);
-            return Ok(Spectrum::from_raw(d1, finite_s2, inf, tol));
+            return Ok(Spectrum::from_raw_with_origin(
+                d1,
+                finite_s2,
+                inf,
+                tol.origin_shifted * sigma.abs(),
+                tol,
+            ));
         }
         sigma *= 1.7;
     }

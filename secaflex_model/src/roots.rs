@@ -12,9 +12,12 @@ pub struct Tolerances {
     pub origin: f64,
     /// An `s²` whose imaginary part is below `real × |s²|` is real.
     pub real: f64,
-    /// A reduced mass matrix whose smallest LU pivot is below `singular ×` its largest is
-    /// singular: some zeros are at infinity.
-    pub singular: f64,
+    /// In the shift-and-invert zero solver, an `s²` below `origin_shifted × |σ|` is at the
+    /// origin (its round-off is ~eps·|σ| there, whatever the spread of the other zeros).
+    pub origin_shifted: f64,
+    /// In the shift-and-invert zero solver, a `ν = 1/(s² − σ)` below `infinite ×` the largest
+    /// |ν| is a zero at infinity (relative degree above 2).
+    pub infinite: f64,
     /// Convergence threshold of the eigenvalue iterations.
     pub eps: f64,
     /// Iteration cap of the eigenvalue iterations (they never hang).
@@ -26,7 +29,8 @@ impl Default for Tolerances {
         Tolerances {
             origin: 1e-12,
             real: 1e-9,
-            singular: 1e-11,
+            origin_shifted: 1e-9,
+            infinite: 1e-12,
             eps: f64::EPSILON,
             max_iter: 10_000,
         }
@@ -54,11 +58,25 @@ impl<D: Dim> Spectrum<D>
 where
     DefaultAllocator: Allocator<D>,
 {
-    /// Builds a spectrum from raw `s²` values (length `dim`), classifying them.
+    /// Builds a spectrum from raw `s²` values (at most `dim` of them), classifying them;
+    /// values below `tol.origin ×` the largest |s²| are at the origin.
     pub fn from_raw(
+        dim: D,
+        raw: impl Iterator<Item = Complex<f64>> + Clone,
+        at_infinity: usize,
+        tol: &Tolerances,
+    ) -> Self {
+        let scale = raw.clone().fold(0.0f64, |a, v| a.max(v.norm()));
+        Self::from_raw_with_origin(dim, raw, at_infinity, tol.origin * scale.max(1.0), tol)
+    }
+
+    /// Builds a spectrum from raw `s²` values, those of modulus at most `origin` being at the
+    /// origin.
+    pub fn from_raw_with_origin(
         dim: D,
         raw: impl Iterator<Item = Complex<f64>>,
         at_infinity: usize,
+        origin: f64,
         tol: &Tolerances,
     ) -> Self {
         let mut s2 = OVector::<Complex<f64>, D>::from_element_generic(
@@ -74,11 +92,10 @@ where
                 n += 1;
             }
         }
-        let scale = all.iter().take(n).fold(0.0f64, |a, v| a.max(v.norm()));
         let mut len = 0;
         let mut at_origin = 0;
         for v in all.iter().take(n) {
-            if v.norm() <= tol.origin * scale.max(1.0) || !v.re.is_finite() {
+            if v.norm() <= origin || !v.re.is_finite() {
                 if v.re.is_finite() {
                     at_origin += 1;
                 }
