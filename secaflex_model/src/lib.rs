@@ -8,11 +8,17 @@
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod analysis;
+pub mod basis;
+pub mod bode;
+pub mod commands;
 pub mod datasheet;
 pub mod dynamic;
 pub mod fixed;
 pub mod paper;
+pub mod plot;
 pub mod roots;
+pub mod study;
+pub mod transfer;
 
 pub use analysis::AnalysisError;
 pub use datasheet::Report;
@@ -48,6 +54,19 @@ pub struct GeneratedModel {
     pub n_dof: usize,
 }
 
+/// The names and layout of a generated model (its module's constants).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ModelLayout {
+    /// Generalised coordinates, in order.
+    pub coordinates: &'static [&'static str],
+    /// Sensor kind and joint/link index of each output row.
+    pub sensors: &'static [(&'static str, usize)],
+    /// Drive coordinate of each actuated joint.
+    pub joints: &'static [usize],
+    /// Link-side angle of each joint (the drive coordinate for rigid joints).
+    pub angles: &'static [usize],
+}
+
 /// Called by the generated code with every model and its sizes `(module, n, n − 1, n − 2,
 /// inputs, outputs)`: registers them for dispatch by name.
 macro_rules! register_models {
@@ -72,6 +91,21 @@ macro_rules! register_models {
                         nalgebra::DMatrix::from_column_slice($n, $nu, $name::input(p).as_slice()),
                         nalgebra::DMatrix::from_column_slice($ny, $n, $name::output(p).as_slice()),
                     ]);
+                }
+            )*
+            None
+        }
+
+        /// Coordinates, sensors and joint coordinates of the generated model `name`.
+        pub fn layout(name: &str) -> Option<crate::ModelLayout> {
+            $(
+                if name == stringify!($name) {
+                    return Some(crate::ModelLayout {
+                        coordinates: &$name::COORDINATES,
+                        sensors: &$name::OUTPUT_SENSORS,
+                        joints: &$name::JOINT_COORDINATES,
+                        angles: &$name::JOINT_ANGLES,
+                    });
                 }
             )*
             None

@@ -8,7 +8,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use secaflex_model::datasheet::{Report, RootList, ZERO_NAMES};
 use secaflex_model::dynamic::DynamicModel;
 use secaflex_model::roots::Quoted;
-use secaflex_model::{generated, paper, Error, Tolerances};
+use secaflex_model::{commands, generated, paper, Error, Tolerances};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -33,6 +33,14 @@ enum Command {
         #[arg(long, default_value = "specs/secaflex.toml")]
         spec: std::path::PathBuf,
     },
+    /// The common modal basis (paper §3.3): frequencies, normalised B and C, residues.
+    Basis(commands::BasisArgs),
+    /// Frequency response (magnitude, unwrapped phase) of a transfer function, as SVG or CSV.
+    Bode(commands::BodeArgs),
+    /// Poles and zeros of a transfer function as θ2 varies (paper Figure A.7), SVG or CSV.
+    Locus(commands::LocusArgs),
+    /// The paper's whole parametric study (§3.5): DIR/report.md and SVG figures.
+    Study(commands::StudyArgs),
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -138,6 +146,10 @@ fn main() -> ExitCode {
             .generate()
             .map(|code| emit(&code))
             .map_err(|e| Failure::Model(e.into())),
+        Command::Basis(a) => run(commands::basis(&a)),
+        Command::Bode(a) => run(commands::bode_cmd(&a)),
+        Command::Locus(a) => run(commands::locus_cmd(&a)),
+        Command::Study(a) => run(commands::study_cmd(&a)),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -149,6 +161,18 @@ fn main() -> ExitCode {
             eprintln!("error: {e}");
             ExitCode::from(1)
         }
+    }
+}
+
+/// Prints a command's output, or maps its error to the exit code.
+fn run(r: Result<String, commands::CommandError>) -> Result<(), Failure> {
+    match r {
+        Ok(text) => {
+            emit(&text);
+            Ok(())
+        }
+        Err(commands::CommandError::Usage(m)) => Err(Failure::Usage(m)),
+        Err(commands::CommandError::Model(e)) => Err(Failure::Model(e)),
     }
 }
 

@@ -1,0 +1,365 @@
+//! The common modal basis of the paper's §3.3: the representation with the minimum number
+//! of parameters, in which models from different techniques can be compared number by number.
+//!
+//! **Step 1, mass normalisation.** `q = Φ η` with the free modes `K φ = ω² M φ`,
+//! `ΦᵀMΦ = I`, `ΦᵀKΦ = diag ω²`; then `η̈ + diag(2ζω) η̇ + diag(ω²) η = B* Γ` with
+//! `B* = ΦᵀB` (n × 2) and `y = C* η` with `C* = CΦ` (3 × n: rows θ1, θ2 and the tip angle,
+//! whose rate is the gyrometer's ω, so that row applies to `η̇`).
+//!
+//! **Rigid modes.** ω = 0 is a double eigenvalue: any M-orthonormal basis of the rigid
+//! subspace will do, and the solver's is arbitrary. We fix it deterministically:
+//! `r₁`, `r₂` are the rigid motions that read `(θ1, θ2) = (1, 0)` and `(0, 1)` on the joint
+//! encoders (the arm turning about joint 1 with the elbow fixed, and the elbow turning), and
+//! the rigid modes are their Gram–Schmidt orthonormalisation in the M inner product:
+//! `φ₁ = r₁/‖r₁‖_M`, `φ₂ ∝ r₂ − (φ₁ᵀMr₂) φ₁`. Equivalently, with the rigid mass matrix
+//! `M_r = [r₁ r₂]ᵀ M [r₁ r₂] = L Lᵀ` (Cholesky), the rigid block of `C*` for (θ1, θ2) is
+//! `L⁻ᵀ`: upper triangular with a positive diagonal (for the fictitious joints,
+//! `C*[θ1, rigid 1] = 1/√M[θ1,θ1]`). The flexible subspaces do not depend on this choice
+//! (§3.3: they are M-orthogonal to the whole rigid subspace).
+//!
+//! **Signs.** Each flexible mode is signed so that `B*[k, Γ1] > 0`.
+//!
+//! **Step 2, input/output normalisation.** The residue of mode k from input i to output j is
+//! `C*[j,k] B*[k,i]`: only products matter. Scaling the flexible coordinate `ηₖ = αₖ ξₖ` with
+//! `αₖ = B*[k, Γ1]` (the first actuator is not at a node of mode k) sets the first column of
+//! B to 1 for the flexible modes, keeps `M = I`, `K = diag ω²`, and multiplies column k of C
+//! by `αₖ`. For colocated joint sensors (`C_θ = Bᵀ`) the θ rows of C are then in the same
+//! ratio as the columns of B, so the independent parameters per flexible mode are: ω, the
+//! second column of B (`B[k, Γ2]`), the first row of C (`C[θ1, k]`) and the ω row of C.
+
+use nalgebra::{Complex, DMatrix, DVector, Dyn};
+use serde_json::json;
+
+use crate::analysis::free_modes;
+use crate::datasheet::TwoJointSystem;
+use crate::roots::Tolerances;
+use crate::transfer::{frequencies, ArmModel};
+use crate::Error;
+
+/// Names of the outputs (rows of C) and inputs (columns of B).
+pub const OUTPUT_NAMES: [&str; 3] = ["theta1", "theta2", "tip"];
+/// Input names.
+pub const INPUT_NAMES: [&str; 2] = ["gamma1", "gamma2"];
+
+/// A modal representation: frequencies, input matrix (n × 2), output matrix (3 × n).
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModalBasis {
+    /// Natural frequency of each modal coordinate, rad/s (rigid modes first, exactly 0).
+    pub omega: Vec<f64>,
+    /// Number of rigid modes (2).
+    pub rigid: usize,
+    /// The modal shapes Φ (columns), M-orthonormal (step 1) or scaled (step 2).
+    pub shapes: DMatrix<f64>,
+    /// B (n × 2): columns Γ1, Γ2.
+    pub b: DMatrix<f64>,
+    /// C (3 × n): rows θ1, θ2, tip angle (ω = its rate).
+    pub c: DMatrix<f64>,
+}
+
+/// One flexible mode's independent parameters in the normalised basis (§3.3).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct MinimalMode {
+    /// Natural frequency, rad/s.
+    pub omega: f64,
+    /// `B[k, Γ2]` (`B[k, Γ1]` is 1).
+    pub b2: f64,
+    /// `C[θ1, k]`.
+    pub c_theta1: f64,
+    /// `C[θ2, k]` (equal to `C[θ1, k] · b2` for colocated joint sensors).
+    pub c_theta2: f64,
+    /// `C[ω, k]` (applies to the modal rate).
+    pub c_omega: f64,
+}
+
+/// Step 1: the mass-normalised modal basis with the deterministic rigid subspace basis and
+/// signs described in the module documentation.
+pub fn modal_basis(sys: &TwoJointSystem<Dyn>, tol: &Tolerances) -> Result<ModalBasis, Error> {
+    let m = &sys.mass;
+    let modes = free_modes(m, &sys.stiffness, tol)?;
+    if modes.rigid != 2 {
+        return Err(Error::Request(format!(
+            "the common modal basis expects the 2 rigid modes of a free two-joint arm, found {}",
+            modes.rigid
+        )));
+    }
+    let omega = frequencies(&modes);
+    let n = m.nrows();
+    let mut phi = modes.shapes.clone();
+    // Rigid block: r_j = rigid motion reading θ = e_j on the encoders.
+    let phi_r = phi.columns(0, 2).into_owned();
+    let ct = DMatrix::from_fn(2, n, |i, j| sys.outputs[i][j]);
+    let a = &ct * &phi_r;
+    let a_inv = a.try_inverse().ok_or_else(|| {
+        Error::Request("the rigid modes are not observable from the joint encoders".into())
+    })?;
+    let r = &phi_r * a_inv;
+    let m_norm = |v: &DVector<f64>| v.dot(&(m * v)).sqrt();
+    let r1: DVector<f64> = r.column(0).into_owned();
+    let r2: DVector<f64> = r.column(1).into_owned();
+    let p1 = &r1 / m_norm(&r1);
+    let v = &r2 - &p1 * p1.dot(&(m * &r2));
+    let p2 = &v / m_norm(&v);
+    phi.set_column(0, &p1);
+    phi.set_column(1, &p2);
+    // Signs of the flexible modes: B*[k, Γ1] > 0 (or the first non-negligible of B*[k, Γ2],
+    // then of the shape, when the mode is at a node of joint 1).
+    for k in 2..n {
+        let col: DVector<f64> = phi.column(k).into_owned();
+        let b1 = col.dot(&sys.inputs[0]);
+        let b2 = col.dot(&sys.inputs[1]);
+        let big = col.amax();
+        let key = [b1, b2]
+            .into_iter()
+            .chain(col.iter().copied())
+            .find(|x| x.abs() > 1e-9 * big)
+            .unwrap_or(1.0);
+        if key < 0.0 {
+            phi.set_column(k, &(-col));
+        }
+    }
+    let bmat = DMatrix::from_fn(n, 2, |i, j| sys.inputs[j][i]);
+    let cmat = DMatrix::from_fn(3, n, |i, j| sys.outputs[i][j]);
+    Ok(ModalBasis {
+        omega,
+        rigid: 2,
+        b: phi.transpose() * bmat,
+        c: cmat * &phi,
+        shapes: phi,
+    })
+}
+
+impl ModalBasis {
+    /// Step 2: the flexible coordinates scaled so that `B[k, Γ1] = 1` (§3.3). Fails when the
+    /// first actuator sits at a node of a flexible mode.
+    pub fn normalised(&self) -> Result<ModalBasis, Error> {
+        let n = self.omega.len();
+        let scale = self.b.amax();
+        let mut out = self.clone();
+        for k in self.rigid..n {
+            let alpha = self.b[(k, 0)];
+            if alpha.abs() <= 1e-9 * scale {
+                return Err(Error::Request(format!(
+                    "flexible mode {} ({:.2} rad/s) is not excited by Γ1 (joint 1 is at a node): the §3.3 normalisation needs B*[k, Γ1] ≠ 0",
+                    k - self.rigid + 1,
+                    self.omega[k]
+                )));
+            }
+            for j in 0..2 {
+                out.b[(k, j)] /= alpha;
+            }
+            for i in 0..3 {
+                out.c[(i, k)] *= alpha;
+            }
+            for i in 0..n {
+                out.shapes[(i, k)] *= alpha;
+            }
+        }
+        Ok(out)
+    }
+
+    /// Residue of mode `k` from input `i` (0, 1) to output `j` (0 θ1, 1 θ2, 2 tip angle).
+    pub fn residue(&self, i: usize, j: usize, k: usize) -> f64 {
+        self.c[(j, k)] * self.b[(k, i)]
+    }
+
+    /// The transfer from input `i` to output `j` at `s`, modal damping `zeta` on the
+    /// flexible modes; output 2 is the tip rate ω (a factor `s`).
+    pub fn eval(&self, i: usize, j: usize, s: Complex<f64>, zeta: f64) -> Complex<f64> {
+        let s2 = s * s;
+        let mut h = Complex::new(0.0, 0.0);
+        for (k, &w) in self.omega.iter().enumerate() {
+            let den = if k < self.rigid {
+                s2
+            } else {
+                s2 + s * (2.0 * zeta * w) + w * w
+            };
+            h += Complex::new(self.residue(i, j, k), 0.0) / den;
+        }
+        if j == 2 {
+            h * s
+        } else {
+            h
+        }
+    }
+
+    /// The independent parameters of each flexible mode (meaningful on the normalised basis).
+    pub fn minimal(&self) -> Vec<MinimalMode> {
+        (self.rigid..self.omega.len())
+            .map(|k| MinimalMode {
+                omega: self.omega[k],
+                b2: self.b[(k, 1)],
+                c_theta1: self.c[(0, k)],
+                c_theta2: self.c[(1, k)],
+                c_omega: self.c[(2, k)],
+            })
+            .collect()
+    }
+}
+
+/// Both steps for a model, for printing.
+#[derive(Debug, Clone)]
+pub struct BasisReport {
+    /// Model label.
+    pub label: String,
+    /// Technique, per link, θ2 (degrees), DOF.
+    pub technique: String,
+    /// Springs / modes per link.
+    pub per_link: usize,
+    /// Configuration, degrees.
+    pub theta2_deg: f64,
+    /// Step 1.
+    pub mass_normalised: ModalBasis,
+    /// Step 2.
+    pub normalised: ModalBasis,
+}
+
+impl BasisReport {
+    /// Both steps for `model`.
+    pub fn new(model: &ArmModel, tol: &Tolerances) -> Result<BasisReport, Error> {
+        let mass_normalised = modal_basis(&model.system, tol)?;
+        let normalised = mass_normalised.normalised()?;
+        Ok(BasisReport {
+            label: model.label(),
+            technique: model.technique.clone(),
+            per_link: model.per_link,
+            theta2_deg: model.theta2_deg,
+            mass_normalised,
+            normalised,
+        })
+    }
+
+    /// The data-sheet text.
+    pub fn text(&self) -> String {
+        use std::fmt::Write as _;
+        let mut o = String::new();
+        let b = &self.normalised;
+        let n = b.omega.len();
+        let _ = writeln!(
+            o,
+            "Common modal basis (paper §3.3): {}, {} DOF",
+            self.label, n
+        );
+        let _ = writeln!(
+            o,
+            "η̈ + diag(2ζω) η̇ + diag(ω²) η = B Γ,  [θ1; θ2] = C_θ η,  ω_tip = C_ω η̇   (SI: rad, N m, s)"
+        );
+        let _ = writeln!(
+            o,
+            "Rigid modes: M-orthonormal Gram–Schmidt of the motions reading (θ1, θ2) = (1, 0) then (0, 1)."
+        );
+        let _ = writeln!(
+            o,
+            "Flexible modes: M-orthonormal, then scaled so that B[k, Γ1] = 1; independent parameters in [brackets]."
+        );
+        let _ = writeln!(o);
+        let _ = writeln!(
+            o,
+            "  {:<8} {:>10} {:>11} {:>11}   {:>11} {:>11} {:>11}",
+            "mode", "ω rad/s", "B Γ1", "B Γ2", "C θ1", "C θ2", "C ω"
+        );
+        let cell = |x: f64, free: bool| {
+            let s = format!("{x:.5}");
+            if free {
+                format!("{:>11}", format!("[{s}]"))
+            } else {
+                format!("{s:>11}")
+            }
+        };
+        for k in 0..n {
+            let flex = k >= b.rigid;
+            let name = if flex {
+                format!("flex {}", k - b.rigid + 1)
+            } else {
+                format!("rigid {}", k + 1)
+            };
+            let w = if flex {
+                format!("{:>10}", format!("[{:.3}]", b.omega[k]))
+            } else {
+                format!("{:>10}", "0")
+            };
+            let _ = writeln!(
+                o,
+                "  {:<8} {} {} {}   {} {} {}",
+                name,
+                w,
+                cell(b.b[(k, 0)], false),
+                cell(b.b[(k, 1)], flex),
+                cell(b.c[(0, k)], flex),
+                cell(b.c[(1, k)], false),
+                cell(b.c[(2, k)], flex),
+            );
+        }
+        let _ = writeln!(o);
+        let _ = writeln!(
+            o,
+            "Residues C[j,k]·B[k,i] of the flexible modes (the same in both steps):"
+        );
+        let _ = writeln!(
+            o,
+            "  {:<8} {:>11} {:>11} {:>11} {:>11} {:>11}",
+            "mode", "nj11", "nj12", "nj22", "ne1", "ne2"
+        );
+        for k in b.rigid..n {
+            let r = |i, j| format!("{:>11.3e}", b.residue(i, j, k));
+            let _ = writeln!(
+                o,
+                "  {:<8} {} {} {} {} {}",
+                format!("flex {}", k - b.rigid + 1),
+                r(0, 0),
+                r(1, 0),
+                r(1, 1),
+                r(0, 2),
+                r(1, 2)
+            );
+        }
+        o
+    }
+
+    /// The JSON shape of `secaflex basis --json` (README).
+    pub fn to_json(&self) -> serde_json::Value {
+        let mat = |m: &DMatrix<f64>| -> Vec<Vec<f64>> {
+            (0..m.nrows())
+                .map(|i| m.row(i).iter().copied().collect())
+                .collect()
+        };
+        let step = |b: &ModalBasis| json!({"b": mat(&b.b), "c": mat(&b.c)});
+        let b = &self.normalised;
+        let minimal: Vec<_> = b
+            .minimal()
+            .iter()
+            .map(|m| {
+                json!({"omega": m.omega, "b_gamma2": m.b2, "c_theta1": m.c_theta1,
+                       "c_theta2": m.c_theta2, "c_omega": m.c_omega})
+            })
+            .collect();
+        let residues: serde_json::Map<String, serde_json::Value> = [
+            ("nj11", 0, 0),
+            ("nj12", 1, 0),
+            ("nj22", 1, 1),
+            ("ne1", 0, 2),
+            ("ne2", 1, 2),
+        ]
+        .iter()
+        .map(|&(name, i, j)| {
+            let r: Vec<f64> = (b.rigid..b.omega.len())
+                .map(|k| b.residue(i, j, k))
+                .collect();
+            (name.to_string(), json!(r))
+        })
+        .collect();
+        json!({
+            "technique": self.technique,
+            "per_link": self.per_link,
+            "theta2_deg": self.theta2_deg,
+            "n_dof": b.omega.len(),
+            "rigid": b.rigid,
+            "omega": b.omega,
+            "inputs": INPUT_NAMES,
+            "outputs": OUTPUT_NAMES,
+            "mass_normalised": step(&self.mass_normalised),
+            "normalised": step(&self.normalised),
+            "minimal": minimal,
+            "residues": residues,
+        })
+    }
+}

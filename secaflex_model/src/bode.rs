@@ -1,0 +1,262 @@
+//! Frequency responses: magnitude (dB) and unwrapped phase (degrees) of one or more transfer
+//! functions against ω (rad/s) on one common, log-spaced, adaptively refined grid.
+//!
+//! The grid is `per_decade` log-spaced points, plus every pole frequency and every imaginary
+//! zero of every curve (so that a dipole narrower than a grid step is never skipped), then
+//! each interval is bisected geometrically while any curve's phase moves by more than
+//! `max_phase_step_deg` or its magnitude by more than `max_db_step` across it. With damping
+//! ζ > 0 every response is smooth, so the refinement resolves each resonance and the phase
+//! unwrapping below is unambiguous: the result does not depend on the starting resolution
+//! (the paper's §3.5.4 remark about damping and frequency resolution).
+//!
+//! Phase unwrapping: the first value is taken in (−270°, 90°] (a double integrator θ/Γ
+//! starts at −180°, ω/Γ at −90°), then each step adds the wrapped difference in (−180°, 180°].
+
+use nalgebra::Complex;
+
+use crate::transfer::ModalTf;
+
+/// Grid and refinement options.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BodeOptions {
+    /// Lowest frequency, rad/s.
+    pub omega_min: f64,
+    /// Highest frequency, rad/s.
+    pub omega_max: f64,
+    /// Base log-spaced points per decade.
+    pub per_decade: usize,
+    /// Refine an interval while a curve's phase changes more than this across it, degrees.
+    pub max_phase_step_deg: f64,
+    /// Refine an interval while a curve's magnitude changes more than this across it, dB.
+    pub max_db_step: f64,
+    /// Bisection depth cap per base interval.
+    pub max_depth: usize,
+}
+
+impl BodeOptions {
+    /// Defaults over `[omega_min, omega_max]`.
+    pub fn over(omega_min: f64, omega_max: f64) -> Self {
+        BodeOptions {
+            omega_min,
+            omega_max,
+            per_decade: 200,
+            max_phase_step_deg: 10.0,
+            max_db_step: 1.0,
+            max_depth: 24,
+        }
+    }
+
+    /// A range covering every pole and zero of `tfs`: from a decade boundary below a third of
+    /// the lowest to a decade boundary above 1.5 × the highest.
+    pub fn covering(tfs: &[&ModalTf]) -> Self {
+        let mut lo = f64::INFINITY;
+        let mut hi = 0.0f64;
+        for tf in tfs {
+            for &w in tf.poles() {
+                lo = lo.min(w);
+                hi = hi.max(w);
+            }
+            for q in &tf.zeros.quoted {
+                lo = lo.min(q.modulus());
+                hi = hi.max(q.modulus());
+            }
+        }
+        if !lo.is_finite() || hi <= 0.0 {
+            return BodeOptions::over(0.1, 1000.0);
+        }
+        let lo = 10f64.powf((lo / 3.0).log10().floor());
+        let hi = 10f64.powf((hi * 1.5).log10().ceil());
+        BodeOptions::over(lo, hi)
+    }
+}
+
+/// One frequency response on the common grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Curve {
+    /// Legend label.
+    pub label: String,
+    /// The transfer function.
+    pub tf: ModalTf,
+    /// `H(jω)` at each grid frequency.
+    pub response: Vec<Complex<f64>>,
+    /// `20 log10 |H|`, dB.
+    pub mag_db: Vec<f64>,
+    /// Unwrapped phase, degrees.
+    pub phase_deg: Vec<f64>,
+}
+
+/// Frequency responses of several transfer functions on one grid.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Bode {
+    /// Grid frequencies, rad/s, ascending.
+    pub omega: Vec<f64>,
+    /// One curve per transfer function.
+    pub curves: Vec<Curve>,
+}
+
+fn wrap180(d: f64) -> f64 {
+    let mut x = d % 360.0;
+    if x > 180.0 {
+        x -= 360.0;
+    } else if x <= -180.0 {
+        x += 360.0;
+    }
+    x
+}
+
+/// Unwraps a phase sequence in degrees (see the module documentation).
+pub fn unwrap_deg(wrapped: &[f64]) -> Vec<f64> {
+    let mut out = Vec::with_capacity(wrapped.len());
+    let Some(&first) = wrapped.first() else {
+        return out;
+    };
+    let mut p = first;
+    while p > 90.0 {
+        p -= 360.0;
+    }
+    while p <= -270.0 {
+        p += 360.0;
+    }
+    out.push(p);
+    for w in wrapped.windows(2) {
+        p += wrap180(w[1] - w[0]);
+        out.push(p);
+    }
+    out
+}
+
+fn db(h: Complex<f64>) -> f64 {
+    20.0 * h.norm().log10()
+}
+
+fn needs_split(a: &[Complex<f64>], b: &[Complex<f64>], o: &BodeOptions) -> bool {
+    a.iter().zip(b).any(|(x, y)| {
+        let dphi = wrap180((y.arg() - x.arg()).to_degrees()).abs();
+        let ddb = (db(*y) - db(*x)).abs();
+        dphi > o.max_phase_step_deg || ddb > o.max_db_step || !ddb.is_finite()
+    })
+}
+
+/// The frequency responses of `tfs` (label, transfer) on one adaptive grid.
+pub fn bode(tfs: Vec<(String, ModalTf)>, o: &BodeOptions) -> Bode {
+    let (lo, hi) = (o.omega_min.min(o.omega_max), o.omega_max.max(o.omega_min));
+    let decades = (hi / lo).log10();
+    let n = ((decades * o.per_decade as f64).ceil() as usize).max(2);
+    let mut base: Vec<f64> = (0..=n)
+        .map(|i| lo * 10f64.powf(decades * i as f64 / n as f64))
+        .collect();
+    for (_, tf) in &tfs {
+        base.extend(tf.poles().iter().copied());
+        base.extend(
+            tf.zeros
+                .quoted
+                .iter()
+                .filter(|q| q.kind() == "imaginary")
+                .map(|q| q.modulus()),
+        );
+    }
+    base.retain(|w| w.is_finite() && *w >= lo && *w <= hi);
+    base.sort_by(f64::total_cmp);
+    base.dedup_by(|a, b| (*a - *b).abs() <= 1e-12 * b.abs());
+    let eval = |w: f64| -> Vec<Complex<f64>> { tfs.iter().map(|(_, t)| t.at(w)).collect() };
+
+    let mut omega = Vec::new();
+    let mut values: Vec<Vec<Complex<f64>>> = Vec::new();
+    let mut prev = (base[0], eval(base[0]));
+    omega.push(prev.0);
+    values.push(prev.1.clone());
+    for &w in &base[1..] {
+        let next = (w, eval(w));
+        // Depth-first bisection of [prev, next], emitting points in ascending order.
+        let mut stack = vec![(next.clone(), 0usize)];
+        let mut left = prev.clone();
+        while let Some(((wr, hr), depth)) = stack.pop() {
+            let (wl, hl) = (&left.0, &left.1);
+            if depth < o.max_depth && wr / wl - 1.0 > 1e-9 && needs_split(hl, &hr, o) {
+                let wm = (wl * wr).sqrt();
+                let hm = eval(wm);
+                stack.push(((wr, hr), depth + 1));
+                stack.push(((wm, hm), depth + 1));
+            } else {
+                omega.push(wr);
+                values.push(hr.clone());
+                left = (wr, hr);
+            }
+        }
+        prev = next;
+    }
+
+    let curves = tfs
+        .into_iter()
+        .enumerate()
+        .map(|(c, (label, tf))| {
+            let response: Vec<Complex<f64>> = values.iter().map(|v| v[c]).collect();
+            let mag_db = response.iter().map(|h| db(*h)).collect();
+            let wrapped: Vec<f64> = response.iter().map(|h| h.arg().to_degrees()).collect();
+            Curve {
+                label,
+                tf,
+                response,
+                mag_db,
+                phase_deg: unwrap_deg(&wrapped),
+            }
+        })
+        .collect();
+    Bode { omega, curves }
+}
+
+fn csv_field(s: &str) -> String {
+    if s.contains([',', '"', '\n']) {
+        format!("\"{}\"", s.replace('"', "\"\""))
+    } else {
+        s.to_string()
+    }
+}
+
+impl Bode {
+    /// CSV: `omega_rad_s`, then `mag_db <label>` and `phase_deg <label>` for each curve.
+    pub fn to_csv(&self) -> String {
+        use std::fmt::Write as _;
+        let mut o = String::from("omega_rad_s");
+        for c in &self.curves {
+            let _ = write!(
+                o,
+                ",{},{}",
+                csv_field(&format!("mag_db {}", c.label)),
+                csv_field(&format!("phase_deg {}", c.label))
+            );
+        }
+        o.push('\n');
+        for (i, w) in self.omega.iter().enumerate() {
+            let _ = write!(o, "{w:.9e}");
+            for c in &self.curves {
+                let _ = write!(o, ",{:.9e},{:.9e}", c.mag_db[i], c.phase_deg[i]);
+            }
+            o.push('\n');
+        }
+        o
+    }
+
+    /// The unwrapped phase of curve `c` interpolated (log-linear) at `w`.
+    pub fn phase_at(&self, c: usize, w: f64) -> Option<f64> {
+        interp(&self.omega, &self.curves.get(c)?.phase_deg, w)
+    }
+}
+
+/// Linear interpolation of `ys` on `ln(xs)`; `None` outside the grid.
+pub fn interp(xs: &[f64], ys: &[f64], x: f64) -> Option<f64> {
+    let i = xs.partition_point(|&v| v < x);
+    if i == 0 {
+        return (xs.first() == Some(&x)).then(|| ys[0]);
+    }
+    if i >= xs.len() {
+        return None;
+    }
+    let (x0, x1) = (xs[i - 1].ln(), xs[i].ln());
+    let t = if x1 > x0 {
+        (x.ln() - x0) / (x1 - x0)
+    } else {
+        0.0
+    };
+    Some(ys[i - 1] + t * (ys[i] - ys[i - 1]))
+}

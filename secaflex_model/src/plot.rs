@@ -1,0 +1,335 @@
+//! SVG figures with `plotters` (SVG backend only: text is written as SVG `<text>` elements,
+//! no font files or system font libraries are read): Bode plots with poles and zeros marked,
+//! and pole/zero loci in the s-plane.
+
+use plotters::coord::Shift;
+use plotters::prelude::*;
+
+use crate::bode::Bode;
+use crate::roots::Quoted;
+use crate::Error;
+
+const PALETTE: [RGBColor; 6] = [
+    RGBColor(31, 90, 180),
+    RGBColor(200, 40, 40),
+    RGBColor(20, 140, 60),
+    RGBColor(150, 60, 170),
+    RGBColor(220, 130, 0),
+    RGBColor(60, 60, 60),
+];
+
+fn colour(i: usize) -> RGBColor {
+    PALETTE[i % PALETTE.len()]
+}
+
+fn perr<E: std::fmt::Display>(e: E) -> Error {
+    Error::Request(format!("plot: {e}"))
+}
+
+/// Marker kinds: × pole, ○ imaginary zero, △ real or complex zero.
+fn zero_is_imaginary(q: &Quoted) -> bool {
+    matches!(q, Quoted::Imaginary(_))
+}
+
+fn log_label(v: &f64) -> String {
+    let e = v.log10();
+    if (e - e.round()).abs() < 1e-6 {
+        let p = 10f64.powi(e.round() as i32);
+        if p >= 1.0 {
+            format!("{p:.0}")
+        } else {
+            format!("{p}")
+        }
+    } else {
+        String::new()
+    }
+}
+
+/// A Bode plot (magnitude above, phase below) of every curve of `bode`, poles (×) and
+/// zeros (○ imaginary, △ real or complex) of the undamped model marked on the magnitude
+/// curve at their modulus. Returns the SVG text.
+pub fn bode_svg(bode: &Bode, title: &str) -> Result<String, Error> {
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (1000, 820)).into_drawing_area();
+        root.fill(&WHITE).map_err(perr)?;
+        let (top, rest) = root.split_vertically(40);
+        top.draw(&Text::new(
+            title.to_string(),
+            (20, 12),
+            ("sans-serif", 20).into_font(),
+        ))
+        .map_err(perr)?;
+        let (mag_area, phase_area) = rest.split_vertically(430);
+        draw_magnitude(bode, &mag_area)?;
+        draw_phase(bode, &phase_area)?;
+        root.present().map_err(perr)?;
+    }
+    Ok(svg)
+}
+
+fn x_range(bode: &Bode) -> (f64, f64) {
+    let lo = bode.omega.first().copied().unwrap_or(0.1);
+    let hi = bode.omega.last().copied().unwrap_or(1000.0);
+    (lo, hi.max(lo * 1.0001))
+}
+
+fn draw_magnitude<DB: DrawingBackend>(
+    bode: &Bode,
+    area: &DrawingArea<DB, Shift>,
+) -> Result<(), Error> {
+    let (lo, hi) = x_range(bode);
+    let all = bode.curves.iter().flat_map(|c| c.mag_db.iter().copied());
+    let (mut ymin, ymax) = all
+        .filter(|v| v.is_finite())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if !ymin.is_finite() || !ymax.is_finite() {
+        return Err(Error::Request("plot: no finite magnitude".into()));
+    }
+    ymin = ymin.max(ymax - 200.0);
+    let (y0, y1) = (
+        (ymin / 10.0).floor() * 10.0 - 5.0,
+        (ymax / 10.0).ceil() * 10.0 + 5.0,
+    );
+    let mut chart = ChartBuilder::on(area)
+        .margin(12)
+        .x_label_area_size(42)
+        .y_label_area_size(70)
+        .build_cartesian_2d((lo..hi).log_scale(), y0..y1)
+        .map_err(perr)?;
+    chart
+        .configure_mesh()
+        .x_desc("ω (rad/s)")
+        .y_desc("magnitude (dB)")
+        .x_label_formatter(&log_label)
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .draw()
+        .map_err(perr)?;
+    for (i, c) in bode.curves.iter().enumerate() {
+        let col = colour(i);
+        chart
+            .draw_series(LineSeries::new(
+                bode.omega
+                    .iter()
+                    .zip(&c.mag_db)
+                    .map(|(&w, &m)| (w, m.clamp(y0, y1))),
+                col.stroke_width(2),
+            ))
+            .map_err(perr)?
+            .label(c.label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], col.stroke_width(2)));
+        let at = |w: f64| (20.0 * c.tf.at(w).norm().log10()).clamp(y0, y1);
+        let in_range = |w: &f64| *w >= lo && *w <= hi;
+        chart
+            .draw_series(
+                c.tf.poles()
+                    .iter()
+                    .copied()
+                    .filter(in_range)
+                    .map(|w| Cross::new((w, at(w)), 6, col.stroke_width(2))),
+            )
+            .map_err(perr)?;
+        chart
+            .draw_series(
+                c.tf.zeros
+                    .quoted
+                    .iter()
+                    .filter(|q| zero_is_imaginary(q) && in_range(&q.modulus()))
+                    .map(|q| Circle::new((q.modulus(), at(q.modulus())), 6, col.stroke_width(2))),
+            )
+            .map_err(perr)?;
+        chart
+            .draw_series(
+                c.tf.zeros
+                    .quoted
+                    .iter()
+                    .filter(|q| !zero_is_imaginary(q) && in_range(&q.modulus()))
+                    .map(|q| {
+                        TriangleMarker::new((q.modulus(), at(q.modulus())), 7, col.stroke_width(2))
+                    }),
+            )
+            .map_err(perr)?;
+    }
+    // Marker legend entries (no data).
+    for (name, kind) in [
+        ("× pole (undamped ω)", 0),
+        ("○ imaginary zero", 1),
+        ("△ real / complex zero (at |z|)", 2),
+    ] {
+        chart
+            .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+            .map_err(perr)?
+            .label(name)
+            .legend(move |(x, y)| -> DynElement<'static, DB, (i32, i32)> {
+                match kind {
+                    0 => Cross::new((x + 10, y), 5, BLACK.stroke_width(2)).into_dyn(),
+                    1 => Circle::new((x + 10, y), 5, BLACK.stroke_width(2)).into_dyn(),
+                    _ => TriangleMarker::new((x + 10, y), 6, BLACK.stroke_width(2)).into_dyn(),
+                }
+            });
+    }
+    chart
+        .configure_series_labels()
+        .position(SeriesLabelPosition::UpperRight)
+        .background_style(WHITE.mix(0.85))
+        .border_style(BLACK)
+        .label_font(("sans-serif", 14))
+        .draw()
+        .map_err(perr)?;
+    Ok(())
+}
+
+fn draw_phase<DB: DrawingBackend>(bode: &Bode, area: &DrawingArea<DB, Shift>) -> Result<(), Error> {
+    let (lo, hi) = x_range(bode);
+    let (pmin, pmax) = bode
+        .curves
+        .iter()
+        .flat_map(|c| c.phase_deg.iter().copied())
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(v), b.max(v))
+        });
+    if !pmin.is_finite() {
+        return Err(Error::Request("plot: no finite phase".into()));
+    }
+    let (y0, y1) = (
+        (pmin / 90.0).floor() * 90.0 - 10.0,
+        (pmax / 90.0).ceil() * 90.0 + 10.0,
+    );
+    let mut chart = ChartBuilder::on(area)
+        .margin(12)
+        .x_label_area_size(42)
+        .y_label_area_size(70)
+        .build_cartesian_2d((lo..hi).log_scale(), y0..y1)
+        .map_err(perr)?;
+    chart
+        .configure_mesh()
+        .x_desc("ω (rad/s)")
+        .y_desc("phase (deg, unwrapped)")
+        .x_label_formatter(&log_label)
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .draw()
+        .map_err(perr)?;
+    for (i, c) in bode.curves.iter().enumerate() {
+        chart
+            .draw_series(LineSeries::new(
+                bode.omega.iter().copied().zip(c.phase_deg.iter().copied()),
+                colour(i).stroke_width(2),
+            ))
+            .map_err(perr)?;
+    }
+    Ok(())
+}
+
+/// A point of a pole/zero locus.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LocusPoint {
+    /// Configuration angle, degrees.
+    pub theta2_deg: f64,
+    /// True for a pole, false for a zero.
+    pub pole: bool,
+    /// The root, rad/s.
+    pub s: nalgebra::Complex<f64>,
+}
+
+fn ramp(t: f64) -> RGBColor {
+    // Blue (θ2 = first) to red (θ2 = last).
+    let t = t.clamp(0.0, 1.0);
+    RGBColor(
+        (30.0 + 200.0 * t) as u8,
+        (80.0 * (1.0 - t) + 30.0) as u8,
+        (200.0 * (1.0 - t) + 30.0) as u8,
+    )
+}
+
+/// The s-plane locus of `points` within `|s| ≤ radius`: poles ×, zeros ○, coloured from
+/// blue (first θ2) to red (last θ2). Returns the SVG text.
+pub fn locus_svg(points: &[LocusPoint], radius: f64, title: &str) -> Result<String, Error> {
+    let (t0, t1) = points
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.theta2_deg), b.max(p.theta2_deg))
+        });
+    let span = if t1 > t0 { t1 - t0 } else { 1.0 };
+    let mut svg = String::new();
+    {
+        let root = SVGBackend::with_string(&mut svg, (900, 820)).into_drawing_area();
+        root.fill(&WHITE).map_err(perr)?;
+        let (top, rest) = root.split_vertically(40);
+        top.draw(&Text::new(
+            title.to_string(),
+            (20, 12),
+            ("sans-serif", 20).into_font(),
+        ))
+        .map_err(perr)?;
+        let r = radius * 1.05;
+        let mut chart = ChartBuilder::on(&rest)
+            .margin(14)
+            .x_label_area_size(42)
+            .y_label_area_size(60)
+            .build_cartesian_2d(-r..r, -r..r)
+            .map_err(perr)?;
+        chart
+            .configure_mesh()
+            .x_desc("Re s (rad/s)")
+            .y_desc("Im s (rad/s)")
+            .draw()
+            .map_err(perr)?;
+        chart
+            .draw_series(LineSeries::new(vec![(-r, 0.0), (r, 0.0)], BLACK.mix(0.5)))
+            .map_err(perr)?;
+        chart
+            .draw_series(LineSeries::new(vec![(0.0, -r), (0.0, r)], BLACK.mix(0.5)))
+            .map_err(perr)?;
+        let visible = |p: &&LocusPoint| p.s.norm() <= radius;
+        chart
+            .draw_series(points.iter().filter(visible).map(|p| {
+                let col = ramp((p.theta2_deg - t0) / span);
+                let at = (p.s.re, p.s.im);
+                if p.pole {
+                    Cross::new(at, 5, col.stroke_width(2)).into_dyn()
+                } else {
+                    Circle::new(at, 5, col.stroke_width(2)).into_dyn()
+                }
+            }))
+            .map_err(perr)?;
+        for (text, t) in [
+            (format!("θ2 = {t0:.0}° (blue)"), 0.0),
+            (format!("θ2 = {t1:.0}° (red)"), 1.0),
+        ] {
+            chart
+                .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+                .map_err(perr)?
+                .label(text)
+                .legend(move |(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 14, y + 5)], ramp(t).filled())
+                });
+        }
+        for (name, pole) in [("× pole", true), ("○ zero", false)] {
+            chart
+                .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
+                .map_err(perr)?
+                .label(name)
+                .legend(
+                    move |(x, y)| -> DynElement<'static, SVGBackend, (i32, i32)> {
+                        if pole {
+                            Cross::new((x + 7, y), 5, BLACK.stroke_width(2)).into_dyn()
+                        } else {
+                            Circle::new((x + 7, y), 5, BLACK.stroke_width(2)).into_dyn()
+                        }
+                    },
+                );
+        }
+        chart
+            .configure_series_labels()
+            .position(SeriesLabelPosition::UpperLeft)
+            .background_style(WHITE.mix(0.85))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 14))
+            .draw()
+            .map_err(perr)?;
+        root.present().map_err(perr)?;
+    }
+    Ok(svg)
+}

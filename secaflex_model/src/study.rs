@@ -1,0 +1,1650 @@
+//! The paper's parametric study (§3.5) in one run: every case is one row of [`CASES`], every
+//! technique one row of [`TECHNIQUES`]; a case whose technique or modelling feature does not
+//! exist yet is reported as "not available yet", never approximated. Each claim of §3.5 and
+//! §4 is checked against numbers computed here, with the criterion stated next to the
+//! verdict (see [`claims`]).
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use nalgebra::{Complex, Dyn};
+
+use crate::basis::{modal_basis, ModalBasis};
+use crate::bode::{bode, BodeOptions};
+use crate::datasheet::{Report, RootList};
+use crate::paper;
+use crate::plot::{bode_svg, locus_svg, LocusPoint};
+use crate::roots::{Quoted, Tolerances};
+use crate::transfer::{fmt_deg, ArmModel, ModalTf, ModelRequest, Source, Tf};
+use crate::Error;
+
+/// A modelling technique of the paper and whether it exists here.
+#[derive(Debug, Clone, Copy)]
+pub struct TechniqueEntry {
+    /// Name (as in the CLI).
+    pub name: &'static str,
+    /// The paper's section.
+    pub paper: &'static str,
+    /// The technique for a number per link, when it is implemented.
+    pub build: Option<fn(usize) -> modelgen::Technique>,
+}
+
+fn fictitious(springs: usize) -> modelgen::Technique {
+    modelgen::Technique::Fictitious { springs }
+}
+
+/// The paper's three techniques.
+pub const TECHNIQUES: &[TechniqueEntry] = &[
+    TechniqueEntry {
+        name: "fictitious",
+        paper: "§2.2.2 fictitious joints (lumped springs)",
+        build: Some(fictitious),
+    },
+    TechniqueEntry {
+        name: "assumed_modes",
+        paper: "§2.2.3 assumed Euler–Bernoulli cantilever-free modes",
+        build: None,
+    },
+    TechniqueEntry {
+        name: "polynomial",
+        paper: "§2.2.4 5th-order polynomial superelements, reduced to 12th order",
+        build: None,
+    },
+];
+
+/// One case of the study.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CaseDef {
+    /// Short identifier.
+    pub id: &'static str,
+    /// What is varied, in words.
+    pub what: &'static str,
+    /// Technique name (a [`TECHNIQUES`] row).
+    pub technique: &'static str,
+    /// Springs / modes per link.
+    pub per_link: usize,
+    /// Configuration angle θ2, degrees.
+    pub theta2_deg: f64,
+    /// Parameter overrides, SI.
+    pub sets: &'static [(&'static str, f64)],
+    /// Joint model.
+    pub joints: modelgen::JointModel,
+    /// A modelling feature this case needs that does not exist yet.
+    pub needs: Option<&'static str>,
+}
+
+const fn case(
+    id: &'static str,
+    what: &'static str,
+    per_link: usize,
+    theta2_deg: f64,
+    sets: &'static [(&'static str, f64)],
+) -> CaseDef {
+    CaseDef {
+        id,
+        what,
+        technique: "fictitious",
+        per_link,
+        theta2_deg,
+        sets,
+        joints: modelgen::JointModel::Rigid,
+        needs: None,
+    }
+}
+
+const NO_ROTORS: &[(&str, f64)] = &[("joint1.motor_inertia", 0.0), ("joint2.motor_inertia", 0.0)];
+const MASSES_1KG: &[(&str, f64)] = &[("elbow.mass", 1.0), ("payload.mass", 1.0)];
+const NAKED: &[(&str, f64)] = &[
+    ("joint1.motor_inertia", 0.0),
+    ("joint2.motor_inertia", 0.0),
+    ("elbow.mass", 1.0),
+    ("payload.mass", 1.0),
+];
+/// Beams at 1 % of their mass (Table 1: 6.50 kg and 1.89 kg).
+const LIGHT_BEAMS: &[(&str, f64)] = &[("link1.mass", 0.065), ("link2.mass", 0.0189)];
+
+/// The cases, reference first. Damping (ζ = 0.001, 0.01) applies to the frequency
+/// responses of every case and is studied on the reference (poles and zeros are quoted
+/// undamped, as in the paper's data sheets).
+pub const CASES: &[CaseDef] = &[
+    case(
+        "reference",
+        "fictitious joints, 2 springs per link, θ2 = 0° (paper's reference)",
+        2,
+        0.0,
+        &[],
+    ),
+    case("theta45", "configuration θ2 = 45°", 2, 45.0, &[]),
+    case("theta90", "configuration θ2 = 90°", 2, 90.0, &[]),
+    case("springs1", "1 spring per link", 1, 0.0, &[]),
+    case("springs3", "3 springs per link", 3, 0.0, &[]),
+    case(
+        "no_rotors",
+        "rotor inertias → 0 (joint1/2.motor_inertia = 0)",
+        2,
+        0.0,
+        NO_ROTORS,
+    ),
+    case(
+        "elbow_1kg",
+        "elbow mass → 1 kg",
+        2,
+        0.0,
+        &[("elbow.mass", 1.0)],
+    ),
+    case(
+        "payload_1kg",
+        "payload (tip) mass → 1 kg",
+        2,
+        0.0,
+        &[("payload.mass", 1.0)],
+    ),
+    case(
+        "masses_1kg",
+        "elbow and payload masses → 1 kg",
+        2,
+        0.0,
+        MASSES_1KG,
+    ),
+    case(
+        "naked",
+        "\"naked\" arm: rotors → 0 and local masses → 1 kg",
+        2,
+        0.0,
+        NAKED,
+    ),
+    case(
+        "light_beams",
+        "beams at 1 % of their mass (massless-spring check, §4)",
+        2,
+        0.0,
+        LIGHT_BEAMS,
+    ),
+    CaseDef {
+        needs: Some("joint flexibility (in-joint gear and torquemeter stiffness)"),
+        ..case(
+            "joint_stiffness",
+            "in-joint stiffness nominal instead of infinite",
+            2,
+            0.0,
+            &[],
+        )
+    },
+    CaseDef {
+        technique: "assumed_modes",
+        ..case(
+            "assumed_modes",
+            "assumed cantilever-free modes, 2 per link",
+            2,
+            0.0,
+            &[],
+        )
+    },
+    CaseDef {
+        technique: "polynomial",
+        ..case(
+            "polynomial",
+            "polynomial superelements reduced to 12th order",
+            2,
+            0.0,
+            &[],
+        )
+    },
+    CaseDef {
+        technique: "assumed_modes",
+        ..case(
+            "naked_assumed_modes",
+            "\"naked\" arm with assumed modes",
+            2,
+            0.0,
+            NAKED,
+        )
+    },
+    CaseDef {
+        technique: "polynomial",
+        ..case(
+            "naked_polynomial",
+            "\"naked\" arm with polynomial shapes",
+            2,
+            0.0,
+            NAKED,
+        )
+    },
+];
+
+/// The results of one available case.
+#[derive(Debug, Clone)]
+pub struct CaseResult {
+    /// Its definition.
+    pub def: CaseDef,
+    /// The model.
+    pub model: ArmModel,
+    /// The data sheet (undamped poles and zeros).
+    pub sheet: Report,
+    /// The common modal basis (normalised, §3.3).
+    pub basis: ModalBasis,
+    /// Every transfer function in modal form (ζ = 0; damping is applied when evaluating).
+    pub tfs: BTreeMap<&'static str, ModalTf>,
+}
+
+impl CaseResult {
+    fn tf(&self, tf: Tf) -> &ModalTf {
+        // Every Tf is computed in `compute`.
+        &self.tfs[tf.name()]
+    }
+
+    fn free(&self) -> &[Quoted] {
+        &self.sheet.free_modes.quoted
+    }
+
+    fn zeros(&self, tf: Tf) -> &[Quoted] {
+        &self.tf(tf).zeros.quoted
+    }
+}
+
+fn compute(
+    src: &Source,
+    def: &CaseDef,
+    build: fn(usize) -> modelgen::Technique,
+) -> Result<CaseResult, Error> {
+    let tol = Tolerances::default();
+    let req = ModelRequest {
+        technique: build(def.per_link),
+        joints: def.joints,
+        theta2_deg: Some(def.theta2_deg),
+        sets: def.sets.iter().map(|(n, v)| (n.to_string(), *v)).collect(),
+    };
+    let model = src.model(&req)?;
+    let n = model.system.mass.nrows();
+    let sheet = model
+        .system
+        .datasheet(Dyn(n - 1), Dyn(n - 2), &tol)?
+        .report(&model.technique, model.per_link, model.theta2_deg, n);
+    let basis = modal_basis(&model.system, &tol)?.normalised()?;
+    let mut tfs = BTreeMap::new();
+    for tf in Tf::ALL {
+        tfs.insert(tf.name(), model.transfer(tf, 0.0, &tol)?);
+    }
+    Ok(CaseResult {
+        def: *def,
+        model,
+        sheet,
+        basis,
+        tfs,
+    })
+}
+
+/// A pole/zero locus over configurations.
+#[derive(Debug, Clone)]
+pub struct Locus {
+    /// The transfer function.
+    pub tf: Tf,
+    /// Every pole and zero at every configuration.
+    pub points: Vec<LocusPoint>,
+    /// The zeros at each configuration (θ2 in degrees, quoted zeros).
+    pub zeros: Vec<(f64, Vec<Quoted>)>,
+    /// The poles (flexible ω) at each configuration.
+    pub poles: Vec<(f64, Vec<f64>)>,
+    /// A radius showing the lowest dipole (Figure A.7): 1.3 × the larger of the lowest pole
+    /// and the lowest zero at the first configuration.
+    pub default_radius: f64,
+}
+
+/// Poles and zeros of `tf` (undamped) for θ2 from `from` to `to` degrees in `steps` points.
+pub fn locus(
+    src: &Source,
+    req: &ModelRequest,
+    tf: Tf,
+    from: f64,
+    to: f64,
+    steps: usize,
+) -> Result<Locus, Error> {
+    let tol = Tolerances::default();
+    let steps = steps.max(2);
+    let mut points = Vec::new();
+    let mut zeros = Vec::new();
+    let mut poles = Vec::new();
+    for i in 0..steps {
+        let th = from + (to - from) * i as f64 / (steps - 1) as f64;
+        let m = src.model(&req.clone().theta2(th))?;
+        let t = m.transfer(tf, 0.0, &tol)?;
+        for &w in t.poles() {
+            for sign in [1.0, -1.0] {
+                points.push(LocusPoint {
+                    theta2_deg: th,
+                    pole: true,
+                    s: Complex::new(0.0, sign * w),
+                });
+            }
+        }
+        for &z in &t.zeros.roots {
+            points.push(LocusPoint {
+                theta2_deg: th,
+                pole: false,
+                s: z,
+            });
+        }
+        zeros.push((th, t.zeros.quoted.clone()));
+        poles.push((th, t.poles().to_vec()));
+    }
+    let first_pole = poles
+        .first()
+        .and_then(|(_, p)| p.first().copied())
+        .unwrap_or(10.0);
+    let first_zero = zeros
+        .first()
+        .and_then(|(_, z)| z.first().map(|q| q.modulus()))
+        .unwrap_or(first_pole);
+    Ok(Locus {
+        tf,
+        points,
+        zeros,
+        poles,
+        default_radius: 1.3 * first_pole.max(first_zero),
+    })
+}
+
+impl Locus {
+    /// CSV: `theta2_deg,kind,re,im` (rad/s).
+    pub fn to_csv(&self) -> String {
+        let mut o = String::from("theta2_deg,kind,re_rad_s,im_rad_s\n");
+        for p in &self.points {
+            let _ = writeln!(
+                o,
+                "{},{},{:.9e},{:.9e}",
+                p.theta2_deg,
+                if p.pole { "pole" } else { "zero" },
+                p.s.re,
+                p.s.im
+            );
+        }
+        o
+    }
+
+    /// The first configuration at which the lowest zero is no longer imaginary, if any.
+    pub fn first_non_imaginary(&self) -> Option<(f64, Quoted)> {
+        self.zeros.iter().find_map(|(th, z)| {
+            z.first()
+                .filter(|q| q.kind() != "imaginary")
+                .map(|q| (*th, *q))
+        })
+    }
+}
+
+/// What `study` produces: the report and the figures.
+#[derive(Debug, Clone)]
+pub struct StudyOutput {
+    /// `report.md`.
+    pub report: String,
+    /// SVG figures: (file name, SVG text).
+    pub figures: Vec<(String, String)>,
+    /// The claims as checked.
+    pub claims: Vec<Claim>,
+}
+
+impl StudyOutput {
+    /// Every file to write: `report.md` and the figures.
+    pub fn files(&self) -> impl Iterator<Item = (&str, &str)> {
+        std::iter::once(("report.md", self.report.as_str()))
+            .chain(self.figures.iter().map(|(n, t)| (n.as_str(), t.as_str())))
+    }
+}
+
+/// Whether the model agrees with a claim of the paper.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Verdict {
+    /// Every part of the criterion holds.
+    Agrees,
+    /// Some parts hold.
+    Partly,
+    /// The criterion fails.
+    Disagrees,
+    /// Needs a technique or feature that does not exist yet.
+    NotAvailable,
+}
+
+impl Verdict {
+    /// As printed in the report.
+    pub fn text(self) -> &'static str {
+        match self {
+            Verdict::Agrees => "agrees",
+            Verdict::Partly => "partly",
+            Verdict::Disagrees => "does not agree",
+            Verdict::NotAvailable => "not available yet",
+        }
+    }
+
+    fn of(parts: &[bool]) -> Verdict {
+        match parts.iter().filter(|&&b| b).count() {
+            n if n == parts.len() => Verdict::Agrees,
+            0 => Verdict::Disagrees,
+            _ => Verdict::Partly,
+        }
+    }
+}
+
+/// One claim of the paper, its measurable criterion, the numbers, the verdict.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Claim {
+    /// Where in the paper.
+    pub section: &'static str,
+    /// The claim, in the paper's words (abridged).
+    pub claim: &'static str,
+    /// The criterion applied.
+    pub criterion: String,
+    /// The numbers.
+    pub measured: String,
+    /// The verdict.
+    pub verdict: Verdict,
+}
+
+/// Damping ratios of the study.
+pub const DAMPINGS: [f64; 2] = [0.001, 0.01];
+/// A dipole is visible when its background-removed swing is at least this, dB.
+pub const VISIBLE_DB: f64 = 6.0;
+/// A dipole has (almost completely) disappeared below this swing, dB.
+pub const GONE_DB: f64 = 3.0;
+/// "Almost the same" / "does not change much": relative changes below this.
+pub const SMALL: f64 = 0.05;
+/// "Almost the same" (one spring against two): relative changes below this. The paper calls
+/// its own one-spring first mode, 8.90 against 8.47 rad/s (+5.1 %), "almost the same".
+pub const CLOSE: f64 = 0.10;
+
+fn rel(a: f64, b: f64) -> f64 {
+    (a - b) / b
+}
+
+fn pct(x: f64) -> String {
+    format!("{:+.1} %", 100.0 * x)
+}
+
+fn list(q: &[Quoted]) -> String {
+    if q.is_empty() {
+        return "—".into();
+    }
+    q.iter()
+        .map(|x| x.to_string())
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+fn imaginary(q: &[Quoted]) -> Vec<f64> {
+    q.iter()
+        .filter(|x| x.kind() == "imaginary")
+        .map(|x| x.modulus())
+        .collect()
+}
+
+/// Right-half-plane zeros: one per real pair, two per complex quadruple.
+fn rhp_zeros(q: &[Quoted]) -> usize {
+    q.iter()
+        .map(|x| match x {
+            Quoted::Imaginary(_) => 0,
+            Quoted::Real(_) => 1,
+            Quoted::Complex(..) => 2,
+        })
+        .sum()
+}
+
+/// One colocated dipole: its zero and pole and its measured size.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Dipole {
+    /// Zero, rad/s.
+    pub zero: f64,
+    /// Pole, rad/s.
+    pub pole: f64,
+    /// Relative residue `rₖ / r_rigid` (≈ 2 (ω_p − ω_z)/ω_p for an isolated dipole).
+    pub rho: f64,
+    /// Background-removed swing `20 log10(max/min)` of `|H(jω)| ω²` over the dipole's window
+    /// at each damping of [`DAMPINGS`], dB.
+    pub swing_db: [f64; 2],
+    /// Frequency of the maximum of `|H| ω²` in the window at each damping, rad/s.
+    pub peak: [f64; 2],
+    /// Frequency of the minimum, rad/s.
+    pub notch: [f64; 2],
+}
+
+/// The dipoles of a colocated transfer (imaginary zeros interlaced with the poles), measured
+/// on its frequency response: in the window from `√(p_{k−1} z_k)` to `√(p_k z_{k+1})` the
+/// rigid-body background `1/ω²` is removed (`|H| ω²`) and the swing between the highest and
+/// lowest value is read on a fine log grid (plus the exact pole and zero frequencies).
+pub fn dipoles(tf: &ModalTf) -> Vec<Dipole> {
+    let z = imaginary(&tf.zeros.quoted);
+    let p = tf.poles();
+    let n = z.len().min(p.len());
+    let rigid = tf.rigid_residue();
+    let mut out = Vec::new();
+    for k in 0..n {
+        let lo = if k == 0 {
+            z[0] / 2.0
+        } else {
+            (p[k - 1] * z[k]).sqrt()
+        };
+        let hi = if k + 1 < z.len() {
+            (p[k] * z[k + 1]).sqrt()
+        } else {
+            2.0 * p[k]
+        };
+        let mut swing = [0.0; 2];
+        let mut peak = [0.0; 2];
+        let mut notch = [0.0; 2];
+        for (d, &zeta) in DAMPINGS.iter().enumerate() {
+            let mut t = tf.clone();
+            t.zeta = zeta;
+            let npts = 6000;
+            let mut ws: Vec<f64> = (0..=npts)
+                .map(|i| lo * (hi / lo).powf(i as f64 / npts as f64))
+                .collect();
+            ws.extend([z[k], p[k]]);
+            let (mut best, mut worst) = ((f64::NEG_INFINITY, 0.0), (f64::INFINITY, 0.0));
+            for w in ws {
+                let v = t.at(w).norm() * w * w;
+                if v > best.0 {
+                    best = (v, w);
+                }
+                if v < worst.0 {
+                    worst = (v, w);
+                }
+            }
+            swing[d] = 20.0 * (best.0 / worst.0).log10();
+            peak[d] = best.1;
+            notch[d] = worst.1;
+        }
+        out.push(Dipole {
+            zero: z[k],
+            pole: p[k],
+            rho: tf.flexible_residues().get(k).copied().unwrap_or(0.0) / rigid,
+            swing_db: swing,
+            peak,
+            notch,
+        });
+    }
+    out
+}
+
+/// The fraction of each flexible mode's strain energy stored in each link's springs
+/// (coordinates named `<link>.…`), from the mass-normalised shapes: `φ_Lᵀ K_LL φ_L / φᵀKφ`.
+pub fn strain_energy_by_link(model: &ArmModel, basis: &ModalBasis) -> Vec<(String, Vec<f64>)> {
+    let k = &model.system.stiffness;
+    let mut links: Vec<String> = Vec::new();
+    for c in &model.coordinates {
+        if let Some((l, _)) = c.split_once('.') {
+            if !links.iter().any(|x| x == l) {
+                links.push(l.to_string());
+            }
+        }
+    }
+    links
+        .into_iter()
+        .map(|l| {
+            let idx: Vec<usize> = model
+                .coordinates
+                .iter()
+                .enumerate()
+                .filter(|(_, c)| c.split_once('.').is_some_and(|(x, _)| x == l))
+                .map(|(i, _)| i)
+                .collect();
+            let fr = (basis.rigid..basis.omega.len())
+                .map(|m| {
+                    let phi = basis.shapes.column(m);
+                    let total = phi.dot(&(k * phi));
+                    let mut part = 0.0;
+                    for &i in &idx {
+                        for &j in &idx {
+                            part += phi[i] * k[(i, j)] * phi[j];
+                        }
+                    }
+                    part / total
+                })
+                .collect();
+            (l, fr)
+        })
+        .collect()
+}
+
+/// Peak magnitude error (dB) of a plain log grid of `per_decade` points against the exact
+/// peak at each pole, and the largest phase step between its neighbours (degrees).
+fn resolution_errors(tf: &ModalTf, zeta: f64, per_decade: usize) -> (f64, f64) {
+    let mut t = tf.clone();
+    t.zeta = zeta;
+    let (lo, hi) = (1.0f64, 1000.0f64);
+    let n = 3 * per_decade;
+    let ws: Vec<f64> = (0..=n)
+        .map(|i| lo * (hi / lo).powf(i as f64 / n as f64))
+        .collect();
+    let mags: Vec<f64> = ws.iter().map(|&w| t.at(w).norm()).collect();
+    let mut worst_db = 0.0f64;
+    for &p in t.poles() {
+        if p < lo || p > hi {
+            continue;
+        }
+        // The exact peak is at the pole within O(ζ²); the grid's reading is its largest
+        // value within ±5 % of the pole.
+        let exact = t
+            .at(p)
+            .norm()
+            .max(t.at(p * (1.0 - zeta * zeta).sqrt()).norm());
+        let read = ws
+            .iter()
+            .zip(&mags)
+            .filter(|(w, _)| (**w / p - 1.0).abs() <= 0.05)
+            .map(|(_, m)| *m)
+            .fold(0.0f64, f64::max);
+        if read > 0.0 {
+            worst_db = worst_db.max(20.0 * (exact / read).log10());
+        }
+    }
+    let phases: Vec<f64> = ws.iter().map(|&w| t.at(w).arg().to_degrees()).collect();
+    let step = phases
+        .windows(2)
+        .map(|w| {
+            let mut d = (w[1] - w[0]) % 360.0;
+            if d > 180.0 {
+                d -= 360.0;
+            } else if d <= -180.0 {
+                d += 360.0;
+            }
+            d.abs()
+        })
+        .fold(0.0f64, f64::max);
+    (worst_db, step)
+}
+
+/// Runs the study; `progress` gets one line per case.
+pub fn run(src: &Source, progress: &mut dyn FnMut(&str)) -> Result<StudyOutput, Error> {
+    let t0 = std::time::Instant::now();
+    let mut results: Vec<CaseResult> = Vec::new();
+    let mut missing: Vec<(CaseDef, String)> = Vec::new();
+    let total = CASES.len();
+    for (i, def) in CASES.iter().enumerate() {
+        let tech = TECHNIQUES.iter().find(|t| t.name == def.technique);
+        let why = match (tech.and_then(|t| t.build), def.needs) {
+            (_, Some(need)) => Some(format!("needs {need}")),
+            (None, _) => Some(format!("needs the {} technique", def.technique)),
+            (Some(_), None) => None,
+        };
+        if let Some(why) = why {
+            progress(&format!(
+                "[{:>2}/{total}] {:<20} not available yet ({why})",
+                i + 1,
+                def.id
+            ));
+            missing.push((*def, why));
+            continue;
+        }
+        let build = tech.and_then(|t| t.build).unwrap_or(fictitious);
+        let r = compute(src, def, build)?;
+        progress(&format!(
+            "[{:>2}/{total}] {:<20} {} DOF, free modes {}",
+            i + 1,
+            def.id,
+            r.model.system.mass.nrows(),
+            list(r.free())
+        ));
+        results.push(r);
+    }
+    let get = |id: &str| -> Result<&CaseResult, Error> {
+        results
+            .iter()
+            .find(|r| r.def.id == id)
+            .ok_or_else(|| Error::Request(format!("study: case {id} missing")))
+    };
+    let reference = get("reference")?;
+
+    // Figures.
+    progress("figures: A.5 (nj22), A.6 (ne2), A.7 (ne1 locus), comparisons");
+    let mut figures = Vec::new();
+    let bode_fig = |curves: Vec<(String, ModalTf)>, title: &str| -> Result<String, Error> {
+        let refs: Vec<&ModalTf> = curves.iter().map(|(_, t)| t).collect();
+        let o = BodeOptions::covering(&refs);
+        bode_svg(&bode(curves, &o), title)
+    };
+    let damped = |r: &CaseResult, tf: Tf, zeta: f64| {
+        let mut t = r.tf(tf).clone();
+        t.zeta = zeta;
+        (format!("{}, ζ = {zeta}", r.model.label()), t)
+    };
+    figures.push((
+        "fig_a5_nj22_bode.svg".to_string(),
+        bode_fig(
+            vec![damped(reference, Tf::Nj22, 0.001)],
+            "Figure A.5: colocated θ2/Γ2 = nj22/Δ, reference case, ζ = 0.001",
+        )?,
+    ));
+    figures.push((
+        "fig_a6_ne2_bode.svg".to_string(),
+        bode_fig(
+            vec![damped(reference, Tf::Ne2, 0.001)],
+            "Figure A.6: non-colocated ω/Γ2 = ne2/Δ, reference case, ζ = 0.001",
+        )?,
+    ));
+    let req = ModelRequest {
+        technique: fictitious(2),
+        joints: modelgen::JointModel::Rigid,
+        theta2_deg: None,
+        sets: Vec::new(),
+    };
+    let loc = locus(src, &req, Tf::Ne1, 0.0, 90.0, 91)?;
+    figures.push((
+        "fig_a7_ne1_locus.svg".to_string(),
+        locus_svg(
+            &loc.points,
+            loc.default_radius,
+            "Figure A.7: lowest poles (×) and zeros (○) of ne1, θ2 = 0° → 90°",
+        )?,
+    ));
+    figures.push((
+        "fig_damping_nj22.svg".to_string(),
+        bode_fig(
+            vec![
+                damped(reference, Tf::Nj22, 0.001),
+                damped(reference, Tf::Nj22, 0.01),
+            ],
+            "Damping: nj22/Δ at ζ = 0.001 and 0.01",
+        )?,
+    ));
+    figures.push((
+        "fig_damping_nj11.svg".to_string(),
+        bode_fig(
+            vec![
+                damped(reference, Tf::Nj11, 0.001),
+                damped(reference, Tf::Nj11, 0.01),
+            ],
+            "Damping: nj11/Δ at ζ = 0.001 and 0.01",
+        )?,
+    ));
+    figures.push((
+        "fig_springs_ne1.svg".to_string(),
+        bode_fig(
+            ["springs1", "reference", "springs3"]
+                .iter()
+                .map(|id| get(id).map(|r| damped(r, Tf::Ne1, 0.001)))
+                .collect::<Result<_, _>>()?,
+            "Springs per link 1, 2, 3: ne1/Δ, ζ = 0.001",
+        )?,
+    ));
+    figures.push((
+        "fig_theta2_ne1.svg".to_string(),
+        bode_fig(
+            ["reference", "theta45", "theta90"]
+                .iter()
+                .map(|id| get(id).map(|r| damped(r, Tf::Ne1, 0.001)))
+                .collect::<Result<_, _>>()?,
+            "Configuration θ2 = 0°, 45°, 90°: ne1/Δ, ζ = 0.001",
+        )?,
+    ));
+    figures.push((
+        "fig_rotors_nj11.svg".to_string(),
+        bode_fig(
+            vec![damped(reference, Tf::Nj11, 0.001), {
+                let (_, t) = damped(get("no_rotors")?, Tf::Nj11, 0.001);
+                ("rotor inertias 0, ζ = 0.001".to_string(), t)
+            }],
+            "Rotor inertias nominal vs 0: nj11/Δ, ζ = 0.001",
+        )?,
+    ));
+    figures.push((
+        "fig_locked_nj11.svg".to_string(),
+        bode_fig(
+            vec![damped(reference, Tf::Nj11, 0.001), {
+                let (_, t) = damped(reference, Tf::Nj11Locked2, 0.001);
+                ("joint 2 locked, ζ = 0.001".to_string(), t)
+            }],
+            "Joint locking: θ1/Γ1 free and with joint 2 locked, ζ = 0.001",
+        )?,
+    ));
+
+    progress("claims");
+    let claims = claims(&results, &loc)?;
+    let report = report_md(
+        &results,
+        &missing,
+        &claims,
+        &loc,
+        &figures,
+        t0.elapsed().as_secs_f64(),
+    );
+    progress(&format!("done in {:.2} s", t0.elapsed().as_secs_f64()));
+    Ok(StudyOutput {
+        report,
+        figures,
+        claims,
+    })
+}
+
+/// Checks every claim of §3.5 and §4 on the computed cases.
+pub fn claims(results: &[CaseResult], loc: &Locus) -> Result<Vec<Claim>, Error> {
+    let get = |id: &str| -> Result<&CaseResult, Error> {
+        results
+            .iter()
+            .find(|r| r.def.id == id)
+            .ok_or_else(|| Error::Request(format!("study: case {id} missing")))
+    };
+    let r0 = get("reference")?;
+    let mut out = Vec::new();
+    let na = |section, claim, what: &str| Claim {
+        section,
+        claim,
+        criterion: format!("needs {what}"),
+        measured: "—".into(),
+        verdict: Verdict::NotAvailable,
+    };
+    let free = |r: &CaseResult, k: usize| r.free().get(k).map_or(f64::NAN, |q| q.modulus());
+
+    // §3.5.2 colocated interlacing.
+    {
+        let mut parts = Vec::new();
+        let mut m = String::new();
+        for tf in [Tf::Nj22, Tf::Nj11] {
+            let z = r0.zeros(tf);
+            let p = r0.tf(tf).poles();
+            let all_imag = z.iter().all(|q| q.kind() == "imaginary");
+            let inter = z.len() == p.len()
+                && z.iter()
+                    .zip(p)
+                    .enumerate()
+                    .all(|(k, (zk, pk))| zk.modulus() < *pk && (k == 0 || p[k - 1] < zk.modulus()));
+            parts.push(all_imag && inter);
+            let _ = write!(
+                m,
+                "{}: zeros {} / poles {}; ",
+                tf.name(),
+                list(z),
+                p.iter()
+                    .map(|w| format!("±{w:.2}j"))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            );
+        }
+        out.push(Claim {
+            section: "§3.5.2",
+            claim: "the colocated nj22/Δ alternates pairs of imaginary zeros and pairs of imaginary poles (dipoles)",
+            criterion: "all zeros of nj22 (and nj11) imaginary and z1 < p1 < z2 < p2 < …".into(),
+            measured: m.trim_end_matches("; ").to_string(),
+            verdict: Verdict::of(&parts),
+        });
+    }
+    // §3.5.2 ne2 non-minimum phase.
+    {
+        let z = r0.zeros(Tf::Ne2);
+        let n = rhp_zeros(z);
+        out.push(Claim {
+            section: "§3.5.2",
+            claim: "the non-colocated ne2/Δ includes non-minimum-phase zeros",
+            criterion: "at least one right-half-plane zero of ne2".into(),
+            measured: format!("ne2 zeros {}: {n} in the right half plane", list(z)),
+            verdict: Verdict::of(&[n > 0]),
+        });
+    }
+    // §3.5.2 residues nj22 vs nj11.
+    let d11 = dipoles(r0.tf(Tf::Nj11));
+    let d22 = dipoles(r0.tf(Tf::Nj22));
+    {
+        let rho = |d: &[Dipole]| {
+            d.iter()
+                .map(|x| format!("{:.3}", x.rho))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let slower = d22.iter().zip(&d11).skip(1).all(|(a, b)| a.rho > b.rho);
+        let only_first = d11.len() > 1 && d11.iter().skip(1).all(|x| x.rho * 10.0 <= d11[0].rho);
+        out.push(Claim {
+            section: "§3.5.2",
+            claim: "the residues of the higher-frequency dipoles decrease slower for nj22 than for nj11, for which only the first dipole has a significant residue",
+            criterion: "relative residue ρ_k = r_k / r_rigid: ρ_k(nj22) > ρ_k(nj11) for k ≥ 2, and ρ_k(nj11) ≤ ρ_1(nj11)/10 for k ≥ 2".into(),
+            measured: format!("ρ(nj22) = {}; ρ(nj11) = {}", rho(&d22), rho(&d11)),
+            verdict: Verdict::of(&[slower, only_first]),
+        });
+    }
+    // §3.5.2 locking.
+    {
+        let mut parts = Vec::new();
+        let mut m = String::new();
+        for (free_tf, locked_tf) in [(Tf::Nj11, Tf::Nj11Locked2), (Tf::Nj22, Tf::Nj22Locked1)] {
+            let (f, l) = (r0.tf(free_tf), r0.tf(locked_tf));
+            let pf = f.poles();
+            let pl = l.poles();
+            let lower_p = pl.iter().zip(pf).filter(|(a, b)| a < b).count();
+            let zf = imaginary(r0.zeros(free_tf));
+            let zl = imaginary(r0.zeros(locked_tf));
+            let lower_z = zl.iter().zip(&zf).filter(|(a, b)| a < b).count();
+            let (df, dl) = (dipoles(f), dipoles(l));
+            let more_rho = dl.iter().zip(&df).filter(|(a, b)| a.rho > b.rho).count();
+            let nd = dl.len().min(df.len());
+            parts.push(lower_p == pl.len().min(pf.len()));
+            parts.push(lower_z == zl.len().min(zf.len()));
+            parts.push(more_rho == nd);
+            let _ = write!(
+                m,
+                "{} vs {}: {lower_p}/{} poles lower, {lower_z}/{} zeros lower, {more_rho}/{nd} residues larger (ρ {} vs {}); ",
+                locked_tf.name(),
+                free_tf.name(),
+                pl.len().min(pf.len()),
+                zl.len().min(zf.len()),
+                dl.iter().map(|x| format!("{:.3}", x.rho)).collect::<Vec<_>>().join(", "),
+                df.iter().map(|x| format!("{:.3}", x.rho)).collect::<Vec<_>>().join(", "),
+            );
+        }
+        out.push(Claim {
+            section: "§3.5.2",
+            claim: "joint locking: a general decrease of the frequencies and an increase of the residues of each dipole",
+            criterion: "for θ1/Γ1 (joint 2 locked) and θ2/Γ2 (joint 1 locked): every k-th pole and imaginary zero below the free one, every relative residue ρ_k above".into(),
+            measured: m.trim_end_matches("; ").to_string(),
+            verdict: Verdict::of(&parts),
+        });
+    }
+    {
+        let z = r0.zeros(Tf::Ne1Locked2);
+        let ni = imaginary(z).len();
+        out.push(Claim {
+            section: "§3.5.2",
+            claim: "joint 2 locked (one arm twice as long): ω/Γ1 has no imaginary zeros at all",
+            criterion: "no imaginary zero of ω/Γ1 with joint 2 locked".into(),
+            measured: format!("zeros {}", list(z)),
+            verdict: Verdict::of(&[ni == 0]),
+        });
+        let z = r0.zeros(Tf::Ne2Locked1);
+        let (ni, nr) = (imaginary(z).len(), rhp_zeros(z));
+        out.push(Claim {
+            section: "§3.5.2",
+            claim: "joint 1 locked (arm on a flexible mount): ω/Γ2 still has exotic sequences of imaginary and non-minimum-phase zeros",
+            criterion: "ω/Γ2 with joint 1 locked has both imaginary and right-half-plane zeros".into(),
+            measured: format!("zeros {}: {ni} imaginary pairs, {nr} right-half-plane", list(z)),
+            verdict: Verdict::of(&[ni > 0, nr > 0]),
+        });
+    }
+    // §3.5.3 techniques.
+    out.push(na(
+        "§3.5.3",
+        "assumed cantilever-free modes resemble the reference with generally lower frequencies",
+        "the assumed-modes technique",
+    ));
+    out.push(na(
+        "§3.5.3",
+        "polynomial shapes (12th order) differ very slightly; 4 complex symmetric zeros instead of a double pair of non-minimum-phase zeros",
+        "the polynomial technique",
+    ));
+    // §3.5.4 damping.
+    {
+        // Peaks and notches are only defined for the dipoles still visible at ζ = 0.01.
+        let mut shift: f64 = 0.0;
+        let mut counted = 0;
+        for d in d11
+            .iter()
+            .chain(&d22)
+            .filter(|d| d.swing_db[1] >= VISIBLE_DB)
+        {
+            shift = shift.max((d.peak[1] / d.pole - 1.0).abs());
+            shift = shift.max((d.notch[1] / d.zero - 1.0).abs());
+            counted += 1;
+        }
+        let (e1, s1) = resolution_errors(r0.tf(Tf::Nj22), DAMPINGS[0], 100);
+        let (e2, s2) = resolution_errors(r0.tf(Tf::Nj22), DAMPINGS[1], 100);
+        out.push(Claim {
+            section: "§3.5.4",
+            claim: "modal damping does not change much the numerical results",
+            criterion: format!(
+                "poles keep |p| = ω exactly (modal damping); the peaks and notches of |H|ω² of the nj11, nj22 dipoles still visible at ζ = {} lie within {} of the undamped poles and zeros",
+                DAMPINGS[1],
+                pct(SMALL).trim_start_matches('+')
+            ),
+            measured: format!(
+                "largest peak/notch shift {:.2} % over {counted} dipoles",
+                100.0 * shift
+            ),
+            verdict: Verdict::of(&[counted > 0 && shift <= SMALL]),
+        });
+        out.push(Claim {
+            section: "§3.5.4",
+            claim: "damping regularises the Bode plots: phase and amplitude depend less on the frequency resolution",
+            criterion: "on a plain grid of 100 points/decade (1–1000 rad/s), nj22: peak magnitude error and largest phase step between neighbours smaller at ζ = 0.01 than at 0.001".into(),
+            measured: format!(
+                "ζ = 0.001: peak error {e1:.1} dB, phase step {s1:.0}°; ζ = 0.01: {e2:.1} dB, {s2:.0}°"
+            ),
+            verdict: Verdict::of(&[e2 < e1, s2 < s1]),
+        });
+        let mut rows = Vec::new();
+        let mut gone = Vec::new();
+        let mut stays = Vec::new();
+        for (name, ds) in [("nj11", &d11), ("nj22", &d22)] {
+            for (k, d) in ds.iter().enumerate() {
+                rows.push(format!(
+                    "{name} #{} (ρ {:.3}): {:.1} → {:.1} dB",
+                    k + 1,
+                    d.rho,
+                    d.swing_db[0],
+                    d.swing_db[1]
+                ));
+                if d.swing_db[0] >= VISIBLE_DB && d.swing_db[1] < GONE_DB {
+                    gone.push(d.rho);
+                } else if d.swing_db[1] >= VISIBLE_DB {
+                    stays.push(d.rho);
+                }
+            }
+        }
+        let max_gone = gone.iter().copied().fold(0.0f64, f64::max);
+        let min_stay = stays.iter().copied().fold(f64::INFINITY, f64::min);
+        out.push(Claim {
+            section: "§3.5.4",
+            claim: "dipoles with small residues disappear almost completely for a 0.01 relative damping",
+            criterion: format!(
+                "dipole swing of |H|ω² (ζ = 0.001 → 0.01): some dipole visible (≥ {VISIBLE_DB} dB) at 0.001 falls below {GONE_DB} dB at 0.01, and every such dipole has a smaller ρ than every dipole still visible"
+            ),
+            measured: format!("{}; {} disappear", rows.join("; "), gone.len()),
+            verdict: Verdict::of(&[!gone.is_empty(), gone.is_empty() || max_gone < min_stay]),
+        });
+    }
+    // §3.5.4 number of modes per link.
+    let s1 = get("springs1")?;
+    let s3 = get("springs3")?;
+    {
+        let d1 = rel(free(s1, 0), free(r0, 0));
+        let d2 = rel(free(s1, 1), free(r0, 1));
+        let energy = strain_energy_by_link(&r0.model, &r0.basis);
+        let mut m = format!(
+            "1 spring: {} vs 2 springs: {} ({}, {}); strain energy in ",
+            list(&s1.free()[..2.min(s1.free().len())]),
+            list(&r0.free()[..2]),
+            pct(d1),
+            pct(d2)
+        );
+        let mut related = true;
+        for (l, fr) in &energy {
+            let _ = write!(
+                m,
+                "{l}: {} ",
+                fr.iter()
+                    .map(|x| format!("{:.0} %", 100.0 * x))
+                    .collect::<Vec<_>>()
+                    .join(" / ")
+            );
+        }
+        for k in 0..2 {
+            let dominant = energy
+                .iter()
+                .map(|(_, f)| f.get(k).copied().unwrap_or(0.0))
+                .fold(0.0f64, f64::max);
+            related &= dominant >= 0.8;
+        }
+        out.push(Claim {
+            section: "§3.5.4",
+            claim: "one mode per link gives almost the same low-frequency modes as two, the global modes being clearly related to each link",
+            criterion: format!(
+                "the 2 free modes with 1 spring/link within {} of the 2-spring ones (\"almost the same\": the paper's own 8.90 vs 8.47 is +5.1 %); each of the 2 lowest modes keeps ≥ 80 % of its strain energy in one link",
+                pct(CLOSE).trim_start_matches('+')
+            ),
+            measured: m.trim_end().to_string(),
+            verdict: Verdict::of(&[d1.abs() <= CLOSE && d2.abs() <= CLOSE, related]),
+        });
+    }
+    {
+        let z2 = imaginary(r0.zeros(Tf::Ne1))
+            .first()
+            .copied()
+            .unwrap_or(f64::NAN);
+        let z1 = imaginary(s1.zeros(Tf::Ne1))
+            .first()
+            .copied()
+            .unwrap_or(f64::NAN);
+        let (p2, p1) = (free(r0, 0), free(s1, 0));
+        let inverted2 = z2 > p2;
+        let regular1 = z1 < p1;
+        let cw = |r: &CaseResult| {
+            let mins = r.basis.minimal();
+            let mx = mins.iter().map(|m| m.c_omega.abs()).fold(0.0f64, f64::max);
+            mins.first().map_or(f64::NAN, |m| m.c_omega.abs() / mx)
+        };
+        let rho = |r: &CaseResult| {
+            let t = r.tf(Tf::Ne1);
+            t.flexible_residues().first().copied().unwrap_or(f64::NAN) / t.rigid_residue()
+        };
+        out.push(Claim {
+            section: "§3.5.4",
+            claim: "in ne1 the \"inverted\" dipole ±8.57j/±8.47j (zero above pole) becomes a \"regular\" one ±8.07j/±8.90j with one fictitious joint per link, because the related C coefficient is near zero",
+            criterion: "2 springs: lowest imaginary zero of ne1 above the lowest pole; 1 spring: below it; in the normalised basis of the 2-spring model the ω-row coefficient of mode 1 is near zero: |C_ω,1| < 0.1 × max_k |C_ω,k|".into(),
+            measured: format!(
+                "2 springs: ±{z2:.2}j / ±{p2:.2}j; 1 spring: ±{z1:.2}j / ±{p1:.2}j; ne1 ρ₁ = {:.4} (2 springs), {:.4} (1 spring); |C_ω,1|/max_k |C_ω,k| = {:.3}, {:.3}",
+                rho(r0), rho(s1), cw(r0), cw(s1)
+            ),
+            verdict: Verdict::of(&[inverted2, regular1, cw(r0) < 0.1]),
+        });
+    }
+    {
+        let mut worst: f64 = 0.0;
+        let mut m = format!(
+            "free modes {} → {}",
+            list(&r0.free()[..2]),
+            list(&s3.free()[..2.min(s3.free().len())])
+        );
+        for k in 0..2 {
+            worst = worst.max(rel(free(s3, k), free(r0, k)).abs());
+        }
+        for tf in [Tf::Nj11, Tf::Nj22, Tf::Ne1, Tf::Ne2] {
+            for k in 0..2 {
+                let (a, b) = (s3.zeros(tf).get(k), r0.zeros(tf).get(k));
+                if let (Some(a), Some(b)) = (a, b) {
+                    if a.kind() == b.kind() {
+                        worst = worst.max(rel(a.modulus(), b.modulus()).abs());
+                    } else {
+                        worst = f64::INFINITY;
+                    }
+                }
+            }
+            let _ = write!(
+                m,
+                "; {} {} → {}",
+                tf.name(),
+                list(&r0.zeros(tf)[..2]),
+                list(&s3.zeros(tf)[..2])
+            );
+        }
+        let added = s3.free().len() as i64 - r0.free().len() as i64;
+        out.push(Claim {
+            section: "§3.5.4",
+            claim: "three modes per link simply add higher-frequency dipoles without changing much the low-frequency properties",
+            criterion: format!(
+                "3 springs/link: 2 more flexible modes, all above the 2-spring ones; the 2 lowest poles and zeros of every transfer keep their type and move less than {}",
+                pct(SMALL).trim_start_matches('+')
+            ),
+            measured: format!("{m}; largest change {}; {added} more modes", pct(worst).trim_start_matches('+')),
+            verdict: Verdict::of(&[added == 2, worst <= SMALL]),
+        });
+    }
+    // §3.5.4 angular configuration.
+    {
+        let cases = [r0, get("theta45")?, get("theta90")?];
+        let spread = |f: &dyn Fn(&CaseResult) -> Vec<Quoted>| -> f64 {
+            let base = f(r0);
+            let mut w: f64 = 0.0;
+            for c in &cases[1..] {
+                for (a, b) in f(c).iter().zip(&base) {
+                    w = w.max(if a.kind() == b.kind() {
+                        rel(a.modulus(), b.modulus()).abs()
+                    } else {
+                        1.0
+                    });
+                }
+            }
+            w
+        };
+        let fm = spread(&|c: &CaseResult| c.free().to_vec());
+        let mut zs = Vec::new();
+        for tf in [Tf::Nj11, Tf::Nj22, Tf::Ne1, Tf::Ne2] {
+            zs.push((tf.name(), spread(&|c: &CaseResult| c.zeros(tf).to_vec())));
+        }
+        let ne1 = zs.iter().find(|(n, _)| *n == "ne1").map_or(0.0, |x| x.1);
+        let max_other = zs
+            .iter()
+            .filter(|(n, _)| *n != "ne1")
+            .map(|x| x.1)
+            .fold(0.0f64, f64::max);
+        let m11: Vec<String> = cases
+            .iter()
+            .map(|c| format!("{:.1}", c.sheet.rigid_inertia[0]))
+            .collect();
+        out.push(Claim {
+            section: "§3.5.4",
+            claim: "the angular configuration changes the rigid-mode coefficients a lot but the free flexible modes little; the numerator roots change more, ne1 most",
+            criterion: format!(
+                "over θ2 = 0, 45, 90°: free modes move less than {}; the zeros of every transfer move more than the free modes, ne1's the most (a type change counts as 100 %); M[θ1,θ1] changes",
+                pct(SMALL).trim_start_matches('+')
+            ),
+            measured: format!(
+                "free modes {}; zeros: {}; M[θ1,θ1] = {} kg m²",
+                pct(fm).trim_start_matches('+'),
+                zs.iter().map(|(n, x)| format!("{n} {}", pct(*x).trim_start_matches('+'))).collect::<Vec<_>>().join(", "),
+                m11.join(" / ")
+            ),
+            verdict: Verdict::of(&[fm <= SMALL, zs.iter().all(|x| x.1 > fm), ne1 >= max_other]),
+        });
+        let first = loc.zeros.first().and_then(|(_, z)| z.first().copied());
+        let last = loc.zeros.last().and_then(|(_, z)| z.first().copied());
+        let turn = loc.first_non_imaginary();
+        out.push(Claim {
+            section: "§3.5.4, Fig. A.7",
+            claim: "from 0 to 90° the pair of imaginary zeros of the lowest ne1 dipole becomes real symmetric",
+            criterion: "lowest ne1 zero imaginary at θ2 = 0° and real at 90° (91 configurations)".into(),
+            measured: format!(
+                "θ2 = 0°: {}; 90°: {}; first non-imaginary at {}",
+                first.map_or("—".into(), |q| q.to_string()),
+                last.map_or("—".into(), |q| q.to_string()),
+                turn.map_or("never".into(), |(t, q)| format!("θ2 = {t:.0}° ({q})"))
+            ),
+            verdict: Verdict::of(&[
+                first.is_some_and(|q| q.kind() == "imaginary"),
+                last.is_some_and(|q| q.kind() == "real"),
+            ]),
+        });
+    }
+    // §3.5.4 rotor inertia.
+    let nr = get("no_rotors")?;
+    {
+        let f1 = free(nr, 0) / free(r0, 0);
+        let f2 = free(nr, 1) / free(r0, 1);
+        let dm1 = r0.sheet.rigid_inertia[0] - nr.sheet.rigid_inertia[0];
+        let dm2 = r0.sheet.rigid_inertia[1] - nr.sheet.rigid_inertia[1];
+        let near = |x: f64, target: f64| (x / target - 1.0).abs() <= 0.25;
+        out.push(Claim {
+            section: "§3.5.4, §4",
+            claim: "removing the rotor inertias changes the mass matrix slightly (15 over 132 kg m², 0.6 over 17.5) but the free modes a lot: ×3 for the first, ×2 for the second",
+            criterion: "ΔM[θ1,θ1]/M and ΔM[θ2,θ2]/M below 15 %; free-mode ratios f1, f2 within ±25 % of 3 and 2".into(),
+            measured: format!(
+                "ΔM11 = {dm1:.2} of {:.1} ({:.1} %), ΔM22 = {dm2:.3} of {:.2} ({:.1} %); free modes {} → {}: ×{f1:.2}, ×{f2:.2}",
+                r0.sheet.rigid_inertia[0],
+                100.0 * dm1 / r0.sheet.rigid_inertia[0],
+                r0.sheet.rigid_inertia[1],
+                100.0 * dm2 / r0.sheet.rigid_inertia[1],
+                list(&r0.free()[..2]),
+                list(&nr.free()[..2])
+            ),
+            verdict: Verdict::of(&[
+                dm1 / r0.sheet.rigid_inertia[0] < 0.15 && dm2 / r0.sheet.rigid_inertia[1] < 0.15,
+                near(f1, 3.0),
+                near(f2, 2.0),
+            ]),
+        });
+        let c1 = rel(
+            imaginary(nr.zeros(Tf::Nj11))
+                .first()
+                .copied()
+                .unwrap_or(f64::NAN),
+            imaginary(r0.zeros(Tf::Nj11))
+                .first()
+                .copied()
+                .unwrap_or(f64::NAN),
+        );
+        let c2 = rel(
+            imaginary(nr.zeros(Tf::Nj22))
+                .first()
+                .copied()
+                .unwrap_or(f64::NAN),
+            imaginary(r0.zeros(Tf::Nj22))
+                .first()
+                .copied()
+                .unwrap_or(f64::NAN),
+        );
+        out.push(Claim {
+            section: "§3.5.4",
+            claim: "without rotor inertias the lowest zero of the colocated transfers varies very little",
+            criterion: format!(
+                "lowest zero of nj11 and of nj22 moves less than {}",
+                pct(SMALL).trim_start_matches('+')
+            ),
+            measured: format!("nj11 {}, nj22 {}", pct(c1), pct(c2)),
+            verdict: Verdict::of(&[c1.abs() <= SMALL, c2.abs() <= SMALL]),
+        });
+    }
+    // §3.5.4 local masses.
+    {
+        let el = get("elbow_1kg")?;
+        let pl = get("payload_1kg")?;
+        let both = get("masses_1kg")?;
+        let dl = |r: &CaseResult| -> Vec<f64> {
+            (0..r0.free().len())
+                .map(|k| free(r, k) - free(r0, k))
+                .collect()
+        };
+        let fmt = |v: &[f64]| {
+            v.iter()
+                .map(|x| format!("{x:+.2}"))
+                .collect::<Vec<_>>()
+                .join(" ")
+        };
+        let (de, dp, db) = (dl(el), dl(pl), dl(both));
+        let sum = |v: &[f64]| v.iter().map(|x| x.abs()).sum::<f64>();
+        let rotor_effect = sum(&dl(nr));
+        // "the tip mass, which only affects slightly the lowest frequency mode" reads two ways:
+        // (a) it affects only the lowest mode, (b) it affects the lowest mode only slightly.
+        // The verdict uses (b), the measured text says whether (a) holds too.
+        let slight = rel(free(pl, 0), free(r0, 0)).abs() <= SMALL;
+        let only_lowest = dp
+            .first()
+            .is_some_and(|d0| dp.iter().skip(1).all(|d| d.abs() < d0.abs()));
+        let few = db.iter().take(2).all(|d| *d > 0.0 && *d < 10.0);
+        out.push(Claim {
+            section: "§3.5.4",
+            claim: "local masses → 1 kg have less effect than the rotors: the frequencies increase by a few rad/s; the elbow mass matters more than the tip mass, which only affects slightly the lowest mode",
+            criterion: format!(
+                "both masses → 1 kg: the 2 lowest free modes rise by 0–10 rad/s and Σ|Δf| stays below the rotors' Σ|Δf|; Σ|Δf| of elbow > of payload; payload → 1 kg moves the lowest mode less than {} (the reading \"affects only the lowest mode\" is reported, not judged)",
+                pct(SMALL).trim_start_matches('+')
+            ),
+            measured: format!(
+                "Δf (rad/s) elbow {}; payload {}; both {}; Σ|Δf| elbow {:.2}, payload {:.2}, both {:.2}, rotors {:.2}; the payload's largest change {} the lowest mode",
+                fmt(&de), fmt(&dp), fmt(&db), sum(&de), sum(&dp), sum(&db), rotor_effect,
+                if only_lowest { "is on" } else { "is not on" }
+            ),
+            verdict: Verdict::of(&[few && sum(&db) < rotor_effect, sum(&de) > sum(&dp), slight]),
+        });
+    }
+    out.push(na(
+        "§3.5.4",
+        "\"naked\" arm: fictitious joints and polynomial shapes stay coherent, analytical assumed modes differ",
+        "the assumed-modes and polynomial techniques (the naked fictitious case is in the tables)",
+    ));
+    // §4.
+    {
+        let mut per_mode = 0;
+        let n = d11.len().min(d22.len());
+        for (a, b) in d22.iter().zip(&d11) {
+            if a.rho > b.rho && a.swing_db[0] > b.swing_db[0] {
+                per_mode += 1;
+            }
+        }
+        let s11: f64 = d11.iter().map(|d| d.rho.abs()).sum();
+        let s22: f64 = d22.iter().map(|d| d.rho.abs()).sum();
+        out.push(Claim {
+            section: "§4",
+            claim: "flexible modes are more \"visible\" from the elbow than from the shoulder",
+            criterion: "Σρ_k of nj22 (elbow) > Σρ_k of nj11 (shoulder), and dipole by dipole a larger ρ and a larger swing at ζ = 0.001 for most dipoles".into(),
+            measured: format!(
+                "Σρ nj22 {s22:.3} vs nj11 {s11:.3}; swings nj22 {} dB vs nj11 {} dB; {per_mode}/{n} dipoles larger at the elbow",
+                d22.iter().map(|d| format!("{:.1}", d.swing_db[0])).collect::<Vec<_>>().join(", "),
+                d11.iter().map(|d| format!("{:.1}", d.swing_db[0])).collect::<Vec<_>>().join(", "),
+            ),
+            verdict: Verdict::of(&[s22 > s11, 2 * per_mode > n]),
+        });
+    }
+    out.push(na(
+        "§4",
+        "the three techniques give equivalent results with the local masses and inertias; the concentrated inertias regularise the model",
+        "the assumed-modes and polynomial techniques",
+    ));
+    {
+        let lb = get("light_beams")?;
+        let d1 = rel(free(lb, 0), free(r0, 0));
+        let d2 = rel(free(lb, 1), free(r0, 1));
+        out.push(Claim {
+            section: "§4",
+            claim: "the flexible beams of SECAFLEX behave almost as massless springs",
+            criterion: "beam masses at 1 %: the 2 lowest free modes move less than 10 %".into(),
+            measured: format!(
+                "{} → {} ({}, {})",
+                list(&r0.free()[..2]),
+                list(&lb.free()[..2]),
+                pct(d1),
+                pct(d2)
+            ),
+            verdict: Verdict::of(&[d1.abs() < 0.10, d2.abs() < 0.10]),
+        });
+    }
+    {
+        let c12 = (0..2)
+            .map(|k| rel(free(s1, k), free(r0, k)).abs())
+            .fold(0.0f64, f64::max);
+        let c23 = (0..2)
+            .map(|k| rel(free(s3, k), free(r0, k)).abs())
+            .fold(0.0f64, f64::max);
+        let c23_all = (0..r0.free().len())
+            .map(|k| rel(free(s3, k), free(r0, k)).abs())
+            .fold(0.0f64, f64::max);
+        out.push(Claim {
+            section: "§4",
+            claim: "2 modes per link are quite sufficient, 1 mode per link gives a satisfactory reduced model for control",
+            criterion: format!(
+                "2 → 3 springs: the 2 lowest free modes move less than {}; 1 → 2 springs: less than 10 %",
+                pct(SMALL).trim_start_matches('+')
+            ),
+            measured: format!(
+                "2 lowest modes: 1 vs 2 springs {}, 3 vs 2 springs {}; all 4 modes 3 vs 2 springs {}",
+                pct(c12).trim_start_matches('+'),
+                pct(c23).trim_start_matches('+'),
+                pct(c23_all).trim_start_matches('+')
+            ),
+            verdict: Verdict::of(&[c23 <= SMALL, c12 <= 0.10]),
+        });
+    }
+    {
+        let cases = [r0, get("theta45")?, get("theta90")?];
+        let n1: Vec<usize> = cases.iter().map(|c| rhp_zeros(c.zeros(Tf::Ne1))).collect();
+        let n2: Vec<usize> = cases.iter().map(|c| rhp_zeros(c.zeros(Tf::Ne2))).collect();
+        let changes = n1.windows(2).any(|w| w[0] != w[1]) || n2.windows(2).any(|w| w[0] != w[1]);
+        out.push(Claim {
+            section: "§4",
+            claim: "for the non-colocated transfers the angular configuration changes the phase properties (a risk of instability)",
+            criterion: "the number of right-half-plane zeros of ne1 or ne2 changes between θ2 = 0, 45, 90°".into(),
+            measured: format!("right-half-plane zeros at 0/45/90°: ne1 {n1:?}, ne2 {n2:?}"),
+            verdict: Verdict::of(&[changes]),
+        });
+    }
+    Ok(out)
+}
+
+fn md_escape(s: &str) -> String {
+    s.replace('|', "\\|")
+}
+
+fn report_md(
+    results: &[CaseResult],
+    missing: &[(CaseDef, String)],
+    claims: &[Claim],
+    loc: &Locus,
+    figures: &[(String, String)],
+    seconds: f64,
+) -> String {
+    let mut o = String::new();
+    let r0 = &results[0];
+    let w = &mut o;
+    let _ = writeln!(
+        w,
+        "# SECAFLEX parametric study (paper §3.5), generated by `secaflex study`\n"
+    );
+    let _ = writeln!(w, "SECAFLEX is a two-joint planar arm with flexible links, driven by geared DC motors. Its linear model is `M q̈ + D q̇ + K q = B Γ`, outputs `y = C q`: the inputs are the joint torques Γ1 (shoulder) and Γ2 (elbow), the outputs the joint angles θ1, θ2 (encoders, *colocated* with the torques) and the payload's absolute angular rate ω (a gyrometer at the tip, *non-colocated*). The reference model replaces each flexible link by rigid pieces joined by 2 torsion springs (\"fictitious joints\"), the arm is stretched out (θ2 = 0°) and undamped; each case below changes one thing.\n");
+    let _ = writeln!(w, "How to read the numbers (rad/s): a transfer function's **poles** are the free vibration modes (both joints torque-free); its **zeros** are the frequencies the output cannot see. `±8.45j` is an imaginary pair (a lightly damped resonance or notch), `±14.25` a real pair (one zero in the right half plane: *non-minimum phase*, it inverts the phase), `±a±bj` a complex quadruple. In a colocated transfer every pole follows a zero: a **dipole**, whose size is its **relative residue** ρ = r_k / r_rigid (the mode's weight against the rigid-body term; ρ ≈ 2 × the relative zero–pole spacing). Transfer names: nj11 = θ1/Γ1, nj12 = θ1/Γ2, nj22 = θ2/Γ2, ne1 = ω/Γ1, ne2 = ω/Γ2 (paper eq. 3.5); \"locked\" cases hold the other joint fixed (eq. 3.6). Damping is modal: ratio ζ on every flexible mode (ζ = 0 for poles and zeros, 0.001 and 0.01 for the plots).\n");
+    let _ = writeln!(w, "The skeleton's local masses are chosen (the paper's Figure A.1 is missing), see `specs/secaflex.toml`; the comparison with the paper's own numbers below says how close that is. Computed in {seconds:.2} s.\n");
+
+    let _ = writeln!(w, "## 1. Reference data sheet against the paper (§3.4)\n");
+    let _ = writeln!(
+        w,
+        "| set | computed | paper | worst error |\n|---|---|---|---|"
+    );
+    let sheet = &r0.sheet;
+    let sets: [&RootList; 12] = [
+        &sheet.free_modes,
+        &sheet.zeros[0],
+        &sheet.zeros[1],
+        &sheet.zeros[2],
+        &sheet.zeros[3],
+        &sheet.zeros[4],
+        &sheet.locked1[0],
+        &sheet.locked1[1],
+        &sheet.locked1[2],
+        &sheet.locked2[0],
+        &sheet.locked2[1],
+        &sheet.locked2[2],
+    ];
+    for (set, (name, pref)) in sets.iter().zip(paper::reference_sets()) {
+        let (p, e) = match pref {
+            Some(p) => {
+                let worst = set
+                    .quoted
+                    .iter()
+                    .zip(p)
+                    .map(|(c, p)| rel(c.modulus(), p.modulus()))
+                    .fold(0.0f64, |a, x| if x.abs() > a.abs() { x } else { a });
+                let types = set.quoted.iter().zip(p).all(|(c, p)| c.kind() == p.kind());
+                (
+                    list(p),
+                    format!(
+                        "{}{}",
+                        pct(worst),
+                        if types { "" } else { ", type differs" }
+                    ),
+                )
+            }
+            None => ("not given".into(), "—".into()),
+        };
+        let _ = writeln!(w, "| {name} | {} | {p} | {e} |", list(&set.quoted));
+    }
+    let _ = writeln!(
+        w,
+        "\nRigid inertias: {:.2} kg m² from joint 1 (paper {}), {:.2} from joint 2 (paper {}).\n",
+        sheet.rigid_inertia[0],
+        paper::M11,
+        sheet.rigid_inertia[1],
+        paper::M22
+    );
+
+    let _ = writeln!(w, "## 2. Common modal basis of the reference (§3.3)\n");
+    let _ = writeln!(w, "Mass-normalised modes (M = I, K = diag ω²); rigid modes: M-orthonormal Gram–Schmidt of the motions reading (θ1, θ2) = (1, 0) and (0, 1); flexible modes scaled so that B[k, Γ1] = 1. What is left per flexible mode is the minimum parameter set: ω, B[k, Γ2], C[θ1, k], C[ω, k] (`secaflex basis` prints the whole basis).\n");
+    let _ = writeln!(
+        w,
+        "| case | mode | ω (rad/s) | B[k,Γ2] | C[θ1,k] | C[ω,k] |\n|---|---|---|---|---|---|"
+    );
+    for r in results
+        .iter()
+        .filter(|r| ["reference", "springs1", "theta90", "no_rotors"].contains(&r.def.id))
+    {
+        for (k, m) in r.basis.minimal().iter().enumerate() {
+            let _ = writeln!(
+                w,
+                "| {} | {} | {:.3} | {:.4} | {:.5} | {:.5} |",
+                r.def.id,
+                k + 1,
+                m.omega,
+                m.b2,
+                m.c_theta1,
+                m.c_omega
+            );
+        }
+    }
+
+    let _ = writeln!(w, "\n## 3. Cases\n");
+    let _ = writeln!(w, "Each case against the reference (fictitious joints, 2 springs per link, θ2 = 0°). Techniques: {}.\n",
+        TECHNIQUES.iter().map(|t| format!("{} ({}{})", t.name, t.paper, if t.build.is_some() { "" } else { ", not available yet" })).collect::<Vec<_>>().join("; "));
+    let _ = writeln!(w, "| case | what | DOF | M[θ1,θ1] kg m² | free modes | Δ first two |\n|---|---|---|---|---|---|");
+    for r in results {
+        let d: Vec<String> = (0..2)
+            .map(|k| {
+                let a = r.free().get(k).map_or(f64::NAN, |q| q.modulus());
+                let b = r0.free().get(k).map_or(f64::NAN, |q| q.modulus());
+                pct(rel(a, b))
+            })
+            .collect();
+        let _ = writeln!(
+            w,
+            "| {} | {} | {} | {:.2} | {} | {} |",
+            r.def.id,
+            md_escape(r.def.what),
+            r.model.system.mass.nrows(),
+            r.sheet.rigid_inertia[0],
+            list(r.free()),
+            d.join(", ")
+        );
+    }
+    for (d, why) in missing {
+        let _ = writeln!(
+            w,
+            "| {} | {} | — | — | not available yet ({why}) | — |",
+            d.id,
+            md_escape(d.what)
+        );
+    }
+    for tf in [
+        Tf::Nj11,
+        Tf::Nj22,
+        Tf::Ne1,
+        Tf::Ne2,
+        Tf::Nj11Locked2,
+        Tf::Ne1Locked2,
+        Tf::Nj22Locked1,
+        Tf::Ne2Locked1,
+    ] {
+        let _ = writeln!(w, "\n**Zeros of {}** — {}\n", tf.name(), tf.describe());
+        let _ = writeln!(w, "| case | zeros | Δ lowest |\n|---|---|---|");
+        for r in results {
+            let z = r.zeros(tf);
+            let d = match (z.first(), r0.zeros(tf).first()) {
+                (Some(a), Some(b)) if a.kind() == b.kind() => pct(rel(a.modulus(), b.modulus())),
+                (Some(a), Some(b)) => format!("{} → {}", b.kind(), a.kind()),
+                _ => "—".into(),
+            };
+            let _ = writeln!(w, "| {} | {} | {d} |", r.def.id, list(z));
+        }
+    }
+
+    let _ = writeln!(
+        w,
+        "\n## 4. Damping and dipoles (reference, colocated transfers)\n"
+    );
+    let _ = writeln!(w, "Swing = 20 log10(max/min) of |H(jω)| ω² (rigid-body background removed) over the dipole's window; visible ≥ {VISIBLE_DB} dB, gone < {GONE_DB} dB.\n");
+    let _ = writeln!(w, "| transfer | dipole | zero | pole | ρ | swing ζ = 0.001 | swing ζ = 0.01 |\n|---|---|---|---|---|---|---|");
+    for tf in [Tf::Nj11, Tf::Nj22, Tf::Nj11Locked2, Tf::Nj22Locked1] {
+        for (k, d) in dipoles(r0.tf(tf)).iter().enumerate() {
+            let _ = writeln!(
+                w,
+                "| {} | {} | ±{:.2}j | ±{:.2}j | {:.4} | {:.1} dB | {:.1} dB |",
+                tf.name(),
+                k + 1,
+                d.zero,
+                d.pole,
+                d.rho,
+                d.swing_db[0],
+                d.swing_db[1]
+            );
+        }
+    }
+
+    let _ = writeln!(w, "\n## 5. Figures\n");
+    let captions: BTreeMap<&str, &str> = [
+        ("fig_a5_nj22_bode.svg", "Figure A.5 reproduced: colocated nj22/Δ, reference, ζ = 0.001 — zeros (○) and poles (×) alternate."),
+        ("fig_a6_ne2_bode.svg", "Figure A.6 reproduced: non-colocated ne2/Δ, reference, ζ = 0.001 — real (non-minimum-phase) zeros (△) mixed with imaginary ones."),
+        ("fig_a7_ne1_locus.svg", "Figure A.7 reproduced: the lowest poles and zeros of ne1 as θ2 goes from 0° (blue) to 90° (red)."),
+        ("fig_damping_nj22.svg", "Damping 0.001 vs 0.01 on nj22/Δ."),
+        ("fig_damping_nj11.svg", "Damping 0.001 vs 0.01 on nj11/Δ."),
+        ("fig_springs_ne1.svg", "1, 2, 3 springs per link: ne1/Δ."),
+        ("fig_theta2_ne1.svg", "θ2 = 0°, 45°, 90°: ne1/Δ."),
+        ("fig_rotors_nj11.svg", "Rotor inertias nominal vs 0: nj11/Δ."),
+        ("fig_locked_nj11.svg", "θ1/Γ1 free and with joint 2 locked."),
+    ]
+    .into_iter()
+    .collect();
+    for (name, _) in figures {
+        let _ = writeln!(
+            w,
+            "![{name}]({name})\n\n{}\n",
+            captions.get(name.as_str()).copied().unwrap_or("")
+        );
+    }
+    let _ = writeln!(w, "Figure A.7 in numbers (lowest zero of ne1):\n");
+    let _ = writeln!(w, "| θ2 | lowest pole | lowest zero |\n|---|---|---|");
+    for ((th, z), (_, p)) in loc.zeros.iter().zip(&loc.poles) {
+        if (th.round() as i64) % 10 == 0 {
+            let _ = writeln!(
+                w,
+                "| {}° | ±{:.2}j | {} |",
+                fmt_deg(*th),
+                p.first().copied().unwrap_or(f64::NAN),
+                z.first().map_or("—".into(), |q| q.to_string())
+            );
+        }
+    }
+
+    let _ = writeln!(w, "\n## 6. The paper's claims, one by one\n");
+    let _ = writeln!(w, "Every verdict is computed from the numbers shown, by the criterion shown (thresholds: \"small\" = {}, dipole visible ≥ {VISIBLE_DB} dB, gone < {GONE_DB} dB).\n", pct(SMALL).trim_start_matches('+'));
+    let _ = writeln!(
+        w,
+        "| # | where | claim | criterion | measured | verdict |\n|---|---|---|---|---|---|"
+    );
+    for (i, c) in claims.iter().enumerate() {
+        let _ = writeln!(
+            w,
+            "| {} | {} | {} | {} | {} | **{}** |",
+            i + 1,
+            c.section,
+            md_escape(c.claim),
+            md_escape(&c.criterion),
+            md_escape(&c.measured),
+            c.verdict.text()
+        );
+    }
+    let count = |v: Verdict| claims.iter().filter(|c| c.verdict == v).count();
+    let _ = writeln!(
+        w,
+        "\nSummary: {} agree, {} partly, {} do not agree, {} not available yet.",
+        count(Verdict::Agrees),
+        count(Verdict::Partly),
+        count(Verdict::Disagrees),
+        count(Verdict::NotAvailable)
+    );
+    o
+}
