@@ -154,9 +154,9 @@ fn draw_magnitude<DB: DrawingBackend>(
     }
     // Marker legend entries (no data).
     for (name, kind) in [
-        ("× pole (undamped ω)", 0),
-        ("○ imaginary zero", 1),
-        ("△ real / complex zero (at |z|)", 2),
+        ("pole (undamped ω)", 0),
+        ("imaginary zero", 1),
+        ("real / complex zero (at |z|)", 2),
     ] {
         chart
             .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
@@ -243,18 +243,23 @@ fn ramp(t: f64) -> RGBColor {
     )
 }
 
-/// The s-plane locus of `points` within `|s| ≤ radius`: poles ×, zeros ○, coloured from
-/// blue (first θ2) to red (last θ2). Returns the SVG text.
+/// The locus of `points` within `|s| ≤ radius`, in two panels: the s-plane (poles ×, zeros
+/// ○, coloured from blue at the first θ2 to red at the last), and each root against θ2 —
+/// `Im s` for imaginary pairs (upper half), `−|s|` for real pairs and complex quadruples
+/// (lower half), so that an imaginary pair turning real crosses the θ2 axis. Returns the
+/// SVG text.
 pub fn locus_svg(points: &[LocusPoint], radius: f64, title: &str) -> Result<String, Error> {
     let (t0, t1) = points
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
             (a.min(p.theta2_deg), b.max(p.theta2_deg))
         });
+    let (t0, t1) = if t0.is_finite() { (t0, t1) } else { (0.0, 1.0) };
     let span = if t1 > t0 { t1 - t0 } else { 1.0 };
+    let visible: Vec<&LocusPoint> = points.iter().filter(|p| p.s.norm() <= radius).collect();
     let mut svg = String::new();
     {
-        let root = SVGBackend::with_string(&mut svg, (900, 820)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut svg, (1400, 720)).into_drawing_area();
         root.fill(&WHITE).map_err(perr)?;
         let (top, rest) = root.split_vertically(40);
         top.draw(&Text::new(
@@ -263,8 +268,10 @@ pub fn locus_svg(points: &[LocusPoint], radius: f64, title: &str) -> Result<Stri
             ("sans-serif", 20).into_font(),
         ))
         .map_err(perr)?;
+        let (left, right) = rest.split_horizontally(700);
         let r = radius * 1.05;
-        let mut chart = ChartBuilder::on(&rest)
+        let mut chart = ChartBuilder::on(&left)
+            .caption("s-plane", ("sans-serif", 16))
             .margin(14)
             .x_label_area_size(42)
             .y_label_area_size(60)
@@ -276,15 +283,13 @@ pub fn locus_svg(points: &[LocusPoint], radius: f64, title: &str) -> Result<Stri
             .y_desc("Im s (rad/s)")
             .draw()
             .map_err(perr)?;
+        for line in [vec![(-r, 0.0), (r, 0.0)], vec![(0.0, -r), (0.0, r)]] {
+            chart
+                .draw_series(LineSeries::new(line, BLACK.mix(0.5)))
+                .map_err(perr)?;
+        }
         chart
-            .draw_series(LineSeries::new(vec![(-r, 0.0), (r, 0.0)], BLACK.mix(0.5)))
-            .map_err(perr)?;
-        chart
-            .draw_series(LineSeries::new(vec![(0.0, -r), (0.0, r)], BLACK.mix(0.5)))
-            .map_err(perr)?;
-        let visible = |p: &&LocusPoint| p.s.norm() <= radius;
-        chart
-            .draw_series(points.iter().filter(visible).map(|p| {
+            .draw_series(visible.iter().map(|p| {
                 let col = ramp((p.theta2_deg - t0) / span);
                 let at = (p.s.re, p.s.im);
                 if p.pole {
@@ -306,7 +311,7 @@ pub fn locus_svg(points: &[LocusPoint], radius: f64, title: &str) -> Result<Stri
                     Rectangle::new([(x, y - 5), (x + 14, y + 5)], ramp(t).filled())
                 });
         }
-        for (name, pole) in [("× pole", true), ("○ zero", false)] {
+        for (name, pole) in [("pole", true), ("zero", false)] {
             chart
                 .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
                 .map_err(perr)?
@@ -328,6 +333,53 @@ pub fn locus_svg(points: &[LocusPoint], radius: f64, title: &str) -> Result<Stri
             .border_style(BLACK)
             .label_font(("sans-serif", 14))
             .draw()
+            .map_err(perr)?;
+
+        // Right: each root against θ2, one point per ± pair.
+        let signed = |p: &LocusPoint| {
+            if p.s.re.abs() <= 1e-12 * p.s.norm() {
+                p.s.im
+            } else {
+                -p.s.norm()
+            }
+        };
+        let pairs: Vec<&&LocusPoint> = visible
+            .iter()
+            .filter(|p| p.s.re > 0.0 || (p.s.re.abs() <= 1e-12 * p.s.norm() && p.s.im > 0.0))
+            .filter(|p| p.s.re <= 0.0 || p.s.im >= 0.0)
+            .collect();
+        let mut chart = ChartBuilder::on(&right)
+            .caption(
+                "against θ2: Im s of imaginary pairs (> 0), −|s| of real pairs (< 0)",
+                ("sans-serif", 16),
+            )
+            .margin(14)
+            .x_label_area_size(42)
+            .y_label_area_size(60)
+            .build_cartesian_2d(t0..(t0 + span), -r..r)
+            .map_err(perr)?;
+        chart
+            .configure_mesh()
+            .x_desc("θ2 (deg)")
+            .y_desc("root (rad/s)")
+            .draw()
+            .map_err(perr)?;
+        chart
+            .draw_series(LineSeries::new(
+                vec![(t0, 0.0), (t0 + span, 0.0)],
+                BLACK.mix(0.5),
+            ))
+            .map_err(perr)?;
+        chart
+            .draw_series(pairs.iter().map(|p| {
+                let col = ramp((p.theta2_deg - t0) / span);
+                let at = (p.theta2_deg, signed(p));
+                if p.pole {
+                    Cross::new(at, 4, col.stroke_width(2)).into_dyn()
+                } else {
+                    Circle::new(at, 4, col.stroke_width(2)).into_dyn()
+                }
+            }))
             .map_err(perr)?;
         root.present().map_err(perr)?;
     }
