@@ -108,7 +108,8 @@ impl ModelArgs {
         Ok(src)
     }
 
-    fn request(&self, springs: u16, theta2: Option<f64>) -> ModelRequest {
+    /// The request, checked against what `src` can build.
+    fn request(&self, src: &Source, springs: u16, theta2: Option<f64>) -> Res<ModelRequest> {
         let technique = match self.technique {
             TechniqueArg::Fictitious => modelgen::Technique::Fictitious {
                 springs: usize::from(springs),
@@ -118,12 +119,14 @@ impl ModelArgs {
             JointsArg::Rigid => modelgen::JointModel::Rigid,
             JointsArg::Flexible => modelgen::JointModel::Flexible,
         };
-        ModelRequest {
+        src.check_technique(technique, joints)
+            .map_err(CommandError::Usage)?;
+        Ok(ModelRequest {
             technique,
             joints,
             theta2_deg: theta2,
             sets: self.set.clone(),
-        }
+        })
     }
 }
 
@@ -147,7 +150,7 @@ pub struct BasisArgs {
 /// Runs `secaflex basis`; returns what to print.
 pub fn basis(a: &BasisArgs) -> Res<String> {
     let src = a.model.source()?;
-    let m = src.model(&a.model.request(a.springs, a.theta2))?;
+    let m = src.model(&a.model.request(&src, a.springs, a.theta2)?)?;
     let r = BasisReport::new(&m, &Tolerances::default())?;
     Ok(if a.json {
         format!("{}\n", r.to_json())
@@ -239,7 +242,7 @@ pub fn bode_cmd(a: &BodeArgs) -> Res<String> {
     let mut tfs = Vec::new();
     for &springs in &a.springs {
         for &theta in &thetas {
-            let m = src.model(&a.model.request(springs, theta))?;
+            let m = src.model(&a.model.request(&src, springs, theta)?)?;
             for &zeta in &a.damping {
                 let label = format!("{}, ζ = {zeta}", m.label());
                 tfs.push((label, m.transfer(a.tf, zeta, &tol)?));
@@ -316,7 +319,7 @@ pub fn locus_cmd(a: &LocusArgs) -> Res<String> {
         return usage("--radius must be > 0 rad/s");
     }
     let src = a.model.source()?;
-    let req = a.model.request(a.springs, None);
+    let req = a.model.request(&src, a.springs, None)?;
     let loc = study::locus(&src, &req, a.tf, a.from, a.to, usize::from(a.steps))?;
     let radius = a.radius.unwrap_or(loc.default_radius);
     let title = format!(

@@ -403,6 +403,40 @@ impl Source {
         }
     }
 
+    /// `Err` with a one-line message if this source cannot build `technique` (a generated
+    /// model that the spec's `[[model]]` list does not have).
+    pub fn check_technique(
+        &self,
+        technique: modelgen::Technique,
+        joints: modelgen::JointModel,
+    ) -> Result<(), String> {
+        let (tech, per_link) = match technique {
+            modelgen::Technique::Fictitious { springs } => ("fictitious", springs),
+            other => return Err(format!("technique {} is not available yet", other.name())),
+        };
+        match self {
+            Source::Spec(_) => Ok(()),
+            Source::Generated => {
+                let jm = joints.name();
+                if generated::MODELS
+                    .iter()
+                    .any(|m| m.technique == tech && m.per_link == per_link && m.joints == jm)
+                {
+                    return Ok(());
+                }
+                let have: Vec<String> = generated::MODELS
+                    .iter()
+                    .filter(|m| m.technique == tech && m.joints == jm)
+                    .map(|m| m.per_link.to_string())
+                    .collect();
+                Err(format!(
+                    "no generated {tech} model with {per_link} per link and {jm} joints (generated: {}); use --spec specs/secaflex.toml to evaluate any count",
+                    have.join(", ")
+                ))
+            }
+        }
+    }
+
     /// The model asked for.
     pub fn model(&self, req: &ModelRequest) -> Result<ArmModel, Error> {
         let per_link = match req.technique {

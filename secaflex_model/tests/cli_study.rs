@@ -1,0 +1,213 @@
+//! `secaflex basis | bode | locus | study` as a user runs them: outputs, files, bad values.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn secaflex(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_secaflex"))
+        .args(args)
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+        .output()
+        .unwrap()
+}
+
+fn ok(args: &[&str]) -> String {
+    let out = secaflex(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stdout).unwrap()
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("secaflex-cli-study-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+#[test]
+fn basis_text_and_json() {
+    let text = ok(&["basis"]);
+    assert!(text.starts_with("Common modal basis"));
+    assert!(text.contains("rigid 1") && text.contains("flex 4"));
+    let v: serde_json::Value =
+        serde_json::from_str(&ok(&["basis", "--json", "--springs", "3"])).unwrap();
+    assert_eq!(v["n_dof"], 8);
+    assert_eq!(v["minimal"].as_array().unwrap().len(), 6);
+    // The same basis from the spec evaluated at runtime.
+    let w: serde_json::Value = serde_json::from_str(&ok(&[
+        "basis",
+        "--json",
+        "--springs",
+        "3",
+        "--spec",
+        "specs/secaflex.toml",
+    ]))
+    .unwrap();
+    let om = |x: &serde_json::Value| -> Vec<f64> {
+        x["omega"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .collect()
+    };
+    for (a, b) in om(&v).iter().zip(om(&w)) {
+        assert!((a - b).abs() <= 1e-9 * a.abs().max(1.0));
+    }
+}
+
+#[test]
+fn bode_writes_svg_with_text_and_csv_with_one_column_pair_per_model() {
+    let d = scratch("bode");
+    let svg = d.join("ne2.svg");
+    ok(&[
+        "bode",
+        "--tf",
+        "ne2",
+        "--springs",
+        "1,2,3",
+        "--out",
+        svg.to_str().unwrap(),
+    ]);
+    let s = std::fs::read_to_string(&svg).unwrap();
+    assert!(s.starts_with("<svg"));
+    // Labels are SVG text (no font rasterisation), with units.
+    for label in [
+        "ω (rad/s)",
+        "magnitude (dB)",
+        "phase (deg, unwrapped)",
+        "fictitious 3/link",
+    ] {
+        assert!(s.contains(label), "{label}");
+    }
+    assert!(s.contains("<text"));
+    let csv = ok(&["bode", "--tf", "nj22-locked1", "--damping", "0.001,0.01"]);
+    let mut lines = csv.lines();
+    let header = lines.next().unwrap();
+    assert!(header.starts_with("omega_rad_s,"));
+    let rows: Vec<&str> = lines.collect();
+    assert!(rows.len() > 500);
+    for r in &rows {
+        assert_eq!(r.split(',').count(), 5, "{r}");
+    }
+    let w: Vec<f64> = rows
+        .iter()
+        .map(|r| r.split(',').next().unwrap().parse().unwrap())
+        .collect();
+    assert!(w.windows(2).all(|p| p[0] < p[1]), "ascending frequencies");
+    std::fs::remove_dir_all(d).ok();
+}
+
+#[test]
+fn locus_csv_turns_the_lowest_ne1_zero_real() {
+    let csv = ok(&["locus", "--tf", "ne1"]);
+    // The ne1 zero nearest the origin: imaginary at θ2 = 0, real at θ2 = 90.
+    let nearest = |theta: &str| -> (f64, f64) {
+        csv.lines()
+            .skip(1)
+            .map(|l| l.split(',').collect::<Vec<_>>())
+            .filter(|f| f[0] == theta && f[1] == "zero")
+            .map(|f| (f[2].parse::<f64>().unwrap(), f[3].parse::<f64>().unwrap()))
+            .min_by(|a, b| a.0.hypot(a.1).total_cmp(&b.0.hypot(b.1)))
+            .unwrap()
+    };
+    let (re0, im0) = nearest("0");
+    let (re90, im90) = nearest("90");
+    assert!(re0.abs() < 1e-9 && im0.abs() > 1.0, "{re0} {im0}");
+    assert!(im90.abs() < 1e-9 && re90.abs() > 1.0, "{re90} {im90}");
+    let d = scratch("locus");
+    let svg = d.join("a7.svg");
+    ok(&["locus", "--out", svg.to_str().unwrap()]);
+    let s = std::fs::read_to_string(&svg).unwrap();
+    assert!(s.contains("Re s (rad/s)") && s.contains("θ2 (deg)"));
+    std::fs::remove_dir_all(d).ok();
+}
+
+#[test]
+fn study_writes_the_report_and_the_figures() {
+    let d = scratch("study");
+    let out = secaflex(&["study", "--out", d.to_str().unwrap()]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let err = String::from_utf8(out.stderr).unwrap();
+    assert!(
+        err.lines().filter(|l| l.starts_with('[')).count() >= 10,
+        "a progress line per case"
+    );
+    assert!(err.contains("not available yet"));
+    let report = std::fs::read_to_string(d.join("report.md")).unwrap();
+    for section in ["## 1.", "## 2.", "## 3.", "## 4.", "## 5.", "## 6."] {
+        assert!(report.contains(section), "{section}");
+    }
+    for fig in [
+        "fig_a5_nj22_bode.svg",
+        "fig_a6_ne2_bode.svg",
+        "fig_a7_ne1_locus.svg",
+    ] {
+        let s = std::fs::read_to_string(d.join(fig)).unwrap();
+        assert!(
+            s.starts_with("<svg") && s.trim_end().ends_with("</svg>"),
+            "{fig}"
+        );
+        assert!(report.contains(&format!("]({fig})")), "{fig} linked");
+    }
+    // Every claim row ends with a verdict.
+    let claims: Vec<&str> = report
+        .lines()
+        .skip_while(|l| !l.starts_with("## 6."))
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| #"))
+        .collect();
+    assert!(claims.len() >= 20);
+    for c in claims {
+        assert!(
+            [
+                "**agrees**",
+                "**partly**",
+                "**does not agree**",
+                "**not available yet**"
+            ]
+            .iter()
+            .any(|v| c.trim_end().ends_with(&format!("{v} |"))),
+            "{c}"
+        );
+    }
+    std::fs::remove_dir_all(d).ok();
+}
+
+#[test]
+fn bad_values_exit_with_2_and_an_error_line() {
+    let d = scratch("bad");
+    let png = d.join("x.png");
+    for args in [
+        &["bode", "--tf", "nope"][..],
+        &["bode", "--tf", "ne2", "--damping", "1.5"],
+        &["bode", "--tf", "ne2", "--damping", "-0.1"],
+        &["bode", "--tf", "ne2", "--damping", "0"],
+        &["bode", "--tf", "ne2", "--damping", "nan"],
+        &["bode", "--tf", "ne2", "--out", png.to_str().unwrap()],
+        &["bode", "--tf", "ne2", "--wmin", "-1"],
+        &["bode", "--tf", "ne2", "--wmin", "100", "--wmax", "10"],
+        &["bode", "--tf", "ne2", "--springs", "7"],
+        &["bode", "--tf", "ne2", "--set", "bogus.mass=1"],
+        &["basis", "--theta2", "inf"],
+        &["basis", "--set", "payload.mass=x"],
+        &["locus", "--steps", "1"],
+        &["locus", "--radius", "0"],
+        &["locus", "--spec", "specs/secaflex.toml", "--set", "nope=1"],
+    ] {
+        let out = secaflex(args);
+        let err = String::from_utf8(out.stderr).unwrap();
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+        assert!(err.starts_with("error:"), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+    assert!(!png.exists());
+    std::fs::remove_dir_all(d).ok();
+}
