@@ -161,10 +161,10 @@ pub const CASES: &[CaseDef] = &[
         LIGHT_BEAMS,
     ),
     CaseDef {
-        needs: Some("joint flexibility (in-joint gear and torquemeter stiffness)"),
+        joints: modelgen::JointModel::Flexible,
         ..case(
             "joint_stiffness",
-            "in-joint stiffness nominal instead of infinite",
+            "in-joint stiffness nominal (Table 1 gear and torquemeter in series) instead of infinite",
             2,
             0.0,
             &[],
@@ -1537,6 +1537,22 @@ fn report_md(
             "| {} | {} | — | — | not available yet ({why}) | — |",
             d.id,
             md_escape(d.what)
+        );
+    }
+    if let Some(j) = results.iter().find(|r| r.def.id == "joint_stiffness") {
+        let d: Vec<String> = r0
+            .free()
+            .iter()
+            .zip(j.free())
+            .map(|(a, b)| pct(rel(b.modulus(), a.modulus())))
+            .collect();
+        let _ = writeln!(
+            w,
+            "\nIn-joint stiffness: the paper lists this variation (§3.5.1) but states no result to check. Measured: with the Table 1 gear and torquemeter stiffnesses in series (one motor coordinate per joint, encoders on the motor side) the model has {} DOF; its {} lowest free modes move by {} against rigid joints, and the joint modes add {}.",
+            j.model.system.mass.nrows(),
+            d.len(),
+            d.join(", "),
+            list(&j.free()[d.len()..])
         );
     }
     for tf in [
