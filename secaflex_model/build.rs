@@ -9,6 +9,12 @@ fn main() {
     let root = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").unwrap_or_default()).join("..");
     let shown =
         std::env::var("SECAFLEX_SPEC").unwrap_or_else(|_| "specs/secaflex.toml".to_string());
+    // The spec text, for the models built at runtime from it (the exact model).
+    println!(
+        "cargo:rustc-env=SECAFLEX_SPEC_FILE={}",
+        root.join(&shown).display()
+    );
+    println!("cargo:rustc-env=SECAFLEX_SPEC_NAME={shown}");
     let config = modelgen::Config::new(root.join(&shown))
         .display_name(shown)
         .callback_macro("register_models")

@@ -11,8 +11,10 @@ pub mod analysis;
 pub mod basis;
 pub mod bode;
 pub mod commands;
+pub mod convergence;
 pub mod datasheet;
 pub mod dynamic;
+pub mod exact;
 pub mod fixed;
 pub mod paper;
 pub mod plot;
@@ -34,9 +36,24 @@ pub enum Error {
     /// A numerical failure.
     #[error("analysis: {0}")]
     Analysis(#[from] AnalysisError),
+    /// The exact model's root search failed.
+    #[error("exact model: {0}")]
+    Exact(#[from] exact::ExactError),
     /// A request that cannot be satisfied (e.g. a data sheet of a model without the sensors).
     #[error("{0}")]
     Request(String),
+}
+
+/// The text of the spec the generated models come from (`specs/secaflex.toml`, or the one
+/// `SECAFLEX_SPEC` named at build time), for the models built at runtime from it.
+pub const SPEC_TEXT: &str = include_str!(env!("SECAFLEX_SPEC_FILE"));
+
+/// The name of that spec, relative to the workspace root.
+pub const SPEC_NAME: &str = env!("SECAFLEX_SPEC_NAME");
+
+/// The arm of [`SPEC_TEXT`].
+pub fn default_arm() -> Result<modelgen::Arm, Error> {
+    Ok(modelgen::parse_str(SPEC_NAME, SPEC_TEXT)?)
 }
 
 /// A model generated at build time.

@@ -5,6 +5,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 
+use secaflex_model::convergence::{default_counts, Convergence};
 use secaflex_model::datasheet::{Report, RootList, ZERO_NAMES};
 use secaflex_model::dynamic::DynamicModel;
 use secaflex_model::roots::Quoted;
@@ -25,6 +26,9 @@ struct Cli {
 enum Command {
     /// Free modes, the zeros of nj11, nj12, nj22, ne1, ne2 and the locked-joint cases (paper §3.4).
     Datasheet(DatasheetArgs),
+    /// Each technique's first four free modes and colocated zeros against the exact model, as
+    /// the count per link goes from 1 to 8: a table, and with --out an SVG plot and JSON.
+    Convergence(ConvergenceArgs),
     /// Lists the generated models and the runtime parameters with their defaults.
     Params,
     /// Prints the Rust code modelgen generates for a spec (what build.rs writes to OUT_DIR).
@@ -47,6 +51,8 @@ enum Command {
 enum TechniqueArg {
     /// Fictitious joints: lumped springs (paper §2.2.2).
     Fictitious,
+    /// The exact distributed-parameter Euler–Bernoulli model (dynamic stiffness; rigid joints).
+    Exact,
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -92,6 +98,25 @@ struct DatasheetArgs {
     /// Print the JSON contract instead of the text data sheet.
     #[arg(long)]
     json: bool,
+    /// Exact technique: roots reported per set (the lowest by modulus).
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u16).range(1..=64))]
+    roots: u16,
+}
+
+#[derive(clap::Args, Debug)]
+struct ConvergenceArgs {
+    /// Also write convergence.txt, convergence.svg and convergence.json into this directory.
+    #[arg(long)]
+    out: Option<std::path::PathBuf>,
+    /// The spec file (default: the one the generated models come from).
+    #[arg(long)]
+    spec: Option<std::path::PathBuf>,
+    /// Override a runtime parameter, SI units (rad for angles).
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_set)]
+    set: Vec<(String, f64)>,
+    /// Configuration angle θ2, degrees (default: the spec's).
+    #[arg(long, allow_hyphen_values = true)]
+    theta2: Option<f64>,
 }
 
 fn parse_set(s: &str) -> Result<(String, f64), String> {
@@ -137,7 +162,9 @@ fn main() -> ExitCode {
         }
     };
     let result = match cli.command {
+        Command::Datasheet(a) if a.technique == TechniqueArg::Exact => exact_datasheet(&a),
         Command::Datasheet(a) => datasheet(&a),
+        Command::Convergence(a) => convergence(&a),
         Command::Params => {
             emit(&print_params());
             Ok(())
@@ -221,7 +248,9 @@ fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
         Some(path) => {
             let arm = modelgen::parse_file(path).map_err(Error::from)?;
             let technique = match a.technique {
-                TechniqueArg::Fictitious => modelgen::Technique::Fictitious { springs },
+                TechniqueArg::Fictitious | TechniqueArg::Exact => {
+                    modelgen::Technique::Fictitious { springs }
+                }
             };
             let mut model = DynamicModel::new_with(&arm, technique, a.joints.model())?;
             for (name, v) in &a.set {
@@ -243,7 +272,7 @@ fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
         }
         None => {
             let tech = match a.technique {
-                TechniqueArg::Fictitious => "fictitious",
+                TechniqueArg::Fictitious | TechniqueArg::Exact => "fictitious",
             };
             let entry = generated::MODELS
                 .iter()
@@ -286,20 +315,100 @@ fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
     Ok(())
 }
 
+/// The arm of `--spec`, or of the spec the generated models come from.
+fn arm_for(spec: Option<&std::path::Path>) -> Result<(modelgen::Arm, String), Failure> {
+    match spec {
+        Some(path) => Ok((
+            modelgen::parse_file(path).map_err(Error::from)?,
+            path.display().to_string(),
+        )),
+        None => Ok((
+            secaflex_model::default_arm()?,
+            secaflex_model::SPEC_NAME.to_string(),
+        )),
+    }
+}
+
+/// The spec's parameter values with `--set` and `--theta2` applied (bad names: usage errors).
+fn params_for(
+    arm: &modelgen::Arm,
+    set: &[(String, f64)],
+    theta2: Option<f64>,
+) -> Result<modelgen::ParamValues, Failure> {
+    let mut p = modelgen::ParamValues::defaults(&arm.params);
+    for (name, v) in set {
+        p.set(name, *v).map_err(|e| Failure::Usage(e.to_string()))?;
+    }
+    if let Some(deg) = theta2 {
+        p.set("theta2", deg.to_radians())
+            .map_err(|_| Failure::Usage("--theta2: this arm has no joint 2".into()))?;
+    }
+    Ok(p)
+}
+
+fn exact_datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
+    if a.joints == JointsArg::Flexible {
+        return Err(Failure::Usage(
+            "--technique exact models rigid joints only; drop --joints flexible".into(),
+        ));
+    }
+    let (arm, source) = arm_for(a.spec.as_deref())?;
+    let p = params_for(&arm, &a.set, a.theta2)?;
+    let model = secaflex_model::exact::ExactModel::new(&arm, &p)?;
+    let search = secaflex_model::exact::Search::default();
+    let report = model.report(usize::from(a.roots), &search, &Tolerances::default())?;
+    if a.json {
+        emit(&format!("{}\n", report.to_json()));
+    } else {
+        let source = format!("exact model of {source}, the {} lowest roots of each set", a.roots);
+        emit(&print_text(&report, &source));
+    }
+    Ok(())
+}
+
+fn convergence(a: &ConvergenceArgs) -> Result<(), Failure> {
+    let (arm, _) = arm_for(a.spec.as_deref())?;
+    let p = params_for(&arm, &a.set, a.theta2)?;
+    let c = Convergence::run(&arm, &p, &default_counts())?;
+    let mut table = c.table();
+    if let Some(dir) = &a.out {
+        let io = |e: std::io::Error| Failure::Model(Error::Request(format!("{}: {e}", dir.display())));
+        std::fs::create_dir_all(dir).map_err(io)?;
+        std::fs::write(dir.join("convergence.txt"), &table).map_err(io)?;
+        std::fs::write(dir.join("convergence.svg"), c.svg()?).map_err(io)?;
+        std::fs::write(dir.join("convergence.json"), format!("{}\n", c.to_json())).map_err(io)?;
+        table.push_str(&format!(
+            "wrote {0}/convergence.txt, {0}/convergence.svg, {0}/convergence.json\n",
+            dir.display()
+        ));
+    }
+    emit(&table);
+    Ok(())
+}
+
 fn rel(x: f64, r: f64) -> f64 {
     (x - r) / r
 }
 
 fn print_text(r: &Report, source: &str) -> String {
     let mut o = String::new();
+    let exact = r.technique == "exact";
+    let size = if exact {
+        "distributed parameters".to_string()
+    } else {
+        format!("{} per link", r.per_link)
+    };
+    let dof = if exact {
+        String::new()
+    } else {
+        format!(", {} DOF", r.n_dof)
+    };
     wln!(
         o,
-        "Data sheet: technique {}, {} per link, {} joints, θ2 = {}°, {} DOF ({source})",
+        "Data sheet: technique {}, {size}, {} joints, θ2 = {}°{dof} ({source})",
         r.technique,
-        r.per_link,
         r.joints,
-        r.theta2_deg,
-        r.n_dof
+        r.theta2_deg
     );
     wln!(o, "Frequencies in rad/s, damping 0; ±x j imaginary pair, ±x real pair, ±a±b j complex quadruple.");
     let reference = r.theta2_deg == 0.0;
