@@ -186,7 +186,7 @@ impl Convergence {
             let mut head = format!("{:>4}", "n");
             for set in SETS {
                 for m in 1..=MODES {
-                    head.push_str(&format!(" {:>9}", format!("{set_short}{m}", set_short = short(set))));
+                    head.push_str(&format!(" {:>9}", format!("{}:{m}", short(set))));
                 }
             }
             let _ = writeln!(o, "{head}");
@@ -274,7 +274,10 @@ impl Convergence {
         let lo = errs.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = errs.iter().copied().fold(0.0, f64::max);
         let (lo, hi) = if lo.is_finite() && hi > 0.0 {
-            (10f64.powf(lo.log10().floor()), 10f64.powf(hi.log10().ceil()))
+            (
+                10f64.powf(lo.log10().floor()),
+                10f64.powf(hi.log10().ceil()),
+            )
         } else {
             (1e-6, 1.0)
         };
@@ -301,7 +304,10 @@ impl Convergence {
                     .y_label_area_size(60)
                     .build_cartesian_2d(0.5f64..cmax + 0.5, (lo..hi).log_scale())
                     .map_err(|e| fail(e.to_string()))?;
-                let label = self.runs.first().map_or("count per link", |r| r.count_label);
+                let label = self
+                    .runs
+                    .first()
+                    .map_or("count per link", |r| r.count_label);
                 chart
                     .configure_mesh()
                     .x_desc(label)

@@ -243,9 +243,19 @@ impl Segment {
         let f = self.mu * l / 420.0;
         [
             [156.0 * f, 22.0 * l * f, 54.0 * f, -13.0 * l * f],
-            [22.0 * l * f, 4.0 * l * l * f, 13.0 * l * f, -3.0 * l * l * f],
+            [
+                22.0 * l * f,
+                4.0 * l * l * f,
+                13.0 * l * f,
+                -3.0 * l * l * f,
+            ],
             [54.0 * f, 13.0 * l * f, 156.0 * f, -22.0 * l * f],
-            [-13.0 * l * f, -3.0 * l * l * f, -22.0 * l * f, 4.0 * l * l * f],
+            [
+                -13.0 * l * f,
+                -3.0 * l * l * f,
+                -22.0 * l * f,
+                4.0 * l * l * f,
+            ],
         ]
     }
 
@@ -255,7 +265,9 @@ impl Segment {
         if lambda <= 0.0 {
             return 0;
         }
-        let x = (lambda * self.mu * self.length.powi(4) / self.ei).sqrt().sqrt();
+        let x = (lambda * self.mu * self.length.powi(4) / self.ei)
+            .sqrt()
+            .sqrt();
         let i = (x / std::f64::consts::PI).floor();
         // sgn(1 − cos x cosh x) = sgn(sech x − cos x).
         let g = 1.0 / x.cosh() - x.cos();
@@ -517,14 +529,7 @@ impl ExactModel {
             let last = nodes[l].len() - 1;
             tip_rotation.push(q_node[l][last] + 1);
             let b = link.tip_yoke.as_ref().map_or(0.0, |y| y.length);
-            prev = Some((
-                u,
-                unit(q_node[l][last]),
-                unit(q_node[l][last] + 1),
-                e,
-                n,
-                b,
-            ));
+            prev = Some((u, unit(q_node[l][last]), unit(q_node[l][last] + 1), e, n, b));
             let pl = joint_pos[l];
             let tl = link.total_length();
             joint_pos.push([pl[0] + tl * e[0], pl[1] + tl * e[1]]);
@@ -641,11 +646,7 @@ impl ExactModel {
                 "the exact model needs finite, positive beam parameters".into(),
             ));
         }
-        let theta2 = arm
-            .joints
-            .get(1)
-            .and_then(|j| j.angle)
-            .map_or(0.0, &val);
+        let theta2 = arm.joints.get(1).and_then(|j| j.angle).map_or(0.0, &val);
         let seg_t = segments
             .iter()
             .map(|s| {
@@ -704,7 +705,9 @@ impl ExactModel {
 
     /// `D(λ)` at real `λ` (real symmetric).
     pub fn dynamic_stiffness_real(&self, lambda: f64) -> DMatrix<f64> {
-        self.dynamic_stiffness(C64::new(lambda, 0.0)).0.map(|z| z.re)
+        self.dynamic_stiffness(C64::new(lambda, 0.0))
+            .0
+            .map(|z| z.re)
     }
 
     /// The mass matrix at `λ = 0`, `−D'(0)` (consistent beam mass + rigid bodies + rotors).
@@ -745,7 +748,8 @@ impl ExactModel {
         let mut lambda = omega * omega;
         for _ in 0..4 {
             let d = self.dynamic_stiffness_real(lambda);
-            let sub = DMatrix::from_fn(p.rows.len(), p.cols.len(), |i, j| d[(p.rows[i], p.cols[j])]);
+            let sub =
+                DMatrix::from_fn(p.rows.len(), p.cols.len(), |i, j| d[(p.rows[i], p.cols[j])]);
             if sub.iter().all(|x| x.is_finite()) {
                 let j0: usize = self.segments.iter().map(|s| s.clamped_count(lambda)).sum();
                 let neg = if sub.nrows() == 0 {
@@ -851,13 +855,7 @@ impl ExactModel {
 
     /// The same winding count on a rectangle of the λ-plane (corners `lo`, `hi`).
     fn rectangle_count(&self, p: &Problem, lo: C64, hi: C64) -> Option<usize> {
-        let corners = [
-            lo,
-            C64::new(hi.re, lo.im),
-            hi,
-            C64::new(lo.re, hi.im),
-            lo,
-        ];
+        let corners = [lo, C64::new(hi.re, lo.im), hi, C64::new(lo.re, hi.im), lo];
         let mut total = 0.0;
         for w in corners.windows(2) {
             let (a, b) = (w[0], w[1]);
@@ -882,7 +880,13 @@ impl ExactModel {
     }
 
     /// Eigenvalues (as ω, rad/s) of a symmetric problem with `origin < ω ≤ to`.
-    fn eigen_roots(&self, p: &Problem, origin: f64, to: f64, s: &Search) -> Result<Vec<f64>, ExactError> {
+    fn eigen_roots(
+        &self,
+        p: &Problem,
+        origin: f64,
+        to: f64,
+        s: &Search,
+    ) -> Result<Vec<f64>, ExactError> {
         let n_lo = self.count_below(p, origin)?;
         let n_hi = self.count_below(p, to)?;
         let mut out = Vec::new();
@@ -891,7 +895,11 @@ impl ExactModel {
             // Smallest ω with count_below(ω) ≥ k lies in (lo, hi].
             let (mut lo, mut hi) = (lo_bound, to);
             while hi - lo > s.rel_tol * hi {
-                let mid = if hi / lo > 4.0 { (lo * hi).sqrt() } else { 0.5 * (lo + hi) };
+                let mid = if hi / lo > 4.0 {
+                    (lo * hi).sqrt()
+                } else {
+                    0.5 * (lo + hi)
+                };
                 if self.count_below(p, mid)? >= k {
                     hi = mid;
                 } else {
@@ -934,7 +942,14 @@ impl ExactModel {
             if f == 0.0 {
                 out.push(nu);
             } else if prev.1 != 0.0 && f.signum() != prev.1.signum() && f.is_finite() {
-                out.push(brent(|x| self.axis_value(p, sign, x), prev.0, nu, prev.1, f, s.rel_tol));
+                out.push(brent(
+                    |x| self.axis_value(p, sign, x),
+                    prev.0,
+                    nu,
+                    prev.1,
+                    f,
+                    s.rel_tol,
+                ));
             }
             prev = (nu, f);
         }
@@ -955,7 +970,11 @@ impl ExactModel {
                 // A zero on the boundary: shift the box slightly.
                 let dl = (hi - lo) * 1e-3;
                 if depth < 40 {
-                    stack.push((lo - C64::new(dl.re, 0.0), hi + C64::new(0.0, dl.im), depth + 1));
+                    stack.push((
+                        lo - C64::new(dl.re, 0.0),
+                        hi + C64::new(0.0, dl.im),
+                        depth + 1,
+                    ));
                 }
                 continue;
             };
@@ -987,7 +1006,12 @@ impl ExactModel {
     }
 
     /// Every root of the problem with modulus below `radius` (rad/s).
-    pub fn roots_below(&self, p: &Problem, radius: f64, s: &Search) -> Result<ExactRoots, ExactError> {
+    pub fn roots_below(
+        &self,
+        p: &Problem,
+        radius: f64,
+        s: &Search,
+    ) -> Result<ExactRoots, ExactError> {
         let origin = s.origin * self.scale;
         if p.is_symmetric() {
             return Ok(ExactRoots {
@@ -999,7 +1023,9 @@ impl ExactModel {
         // Keep the contour away from roots: shift the radius if a root lies near it.
         let mut radius = radius;
         for _ in 0..8 {
-            let counted = self.winding_count(p, radius).zip(self.winding_count(p, origin));
+            let counted = self
+                .winding_count(p, radius)
+                .zip(self.winding_count(p, origin));
             let Some((outer, inner)) = counted else {
                 radius *= 1.0137;
                 continue;
@@ -1051,7 +1077,12 @@ impl ExactModel {
 
     /// The `k` lowest roots (by modulus) of a problem: the search radius doubles until `k`
     /// are inside it.
-    pub fn lowest_roots(&self, p: &Problem, k: usize, s: &Search) -> Result<ExactRoots, ExactError> {
+    pub fn lowest_roots(
+        &self,
+        p: &Problem,
+        k: usize,
+        s: &Search,
+    ) -> Result<ExactRoots, ExactError> {
         let mut radius = 4.0 * self.scale;
         for _ in 0..40 {
             let mut r = self.roots_below(p, radius, s)?;
@@ -1160,7 +1191,11 @@ fn brent(f: impl Fn(f64) -> f64, a: f64, b: f64, fa: f64, fb: f64, rel: f64) -> 
             b - fb * (b - a) / (fb - fa)
         };
         let lo = (3.0 * a + b) / 4.0;
-        let between = if lo < b { s > lo && s < b } else { s > b && s < lo };
+        let between = if lo < b {
+            s > lo && s < b
+        } else {
+            s > b && s < lo
+        };
         let tol = rel * b.abs();
         if !between
             || (mflag && (s - b).abs() >= (b - c).abs() / 2.0)
@@ -1273,7 +1308,11 @@ mod tests {
                     let kij = k[i][j] * ei / l.powi(3);
                     assert!((d0[i][j].re - kij).abs() < 1e-12 * kij.abs().max(1.0));
                     let slope = -(dh[i][j].re - d0[i][j].re) / (sign * h);
-                    assert!((slope - m[i][j]).abs() < 1e-6, "{i}{j}: {slope} vs {}", m[i][j]);
+                    assert!(
+                        (slope - m[i][j]).abs() < 1e-6,
+                        "{i}{j}: {slope} vs {}",
+                        m[i][j]
+                    );
                     assert!(dh[i][j].im.abs() < 1e-12 * dh[i][j].re.abs().max(1.0));
                 }
             }

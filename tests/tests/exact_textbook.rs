@@ -19,7 +19,10 @@ use modelgen::ParamValues;
 use secaflex_model::exact::{ExactModel, Search};
 
 const SPEC: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/specs/uniform_beam.toml");
-const TIP_MASS: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/specs/uniform_beam_tip_mass.toml");
+const TIP_MASS: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/specs/uniform_beam_tip_mass.toml"
+);
 
 fn model(spec: &str, set: &[(&str, f64)]) -> ExactModel {
     let arm = modelgen::parse_file(spec).unwrap();
@@ -95,11 +98,26 @@ fn pinned_free() {
 fn clamped_free_with_tip_mass_ratio_one() {
     let m = model(TIP_MASS, &[]);
     let x = beta_l(&m, true, 2);
-    close(x[0], 1.247_9, 1e-4, "tip mass ratio 1, βL1 (textbook ≈ 1.2479)");
+    close(
+        x[0],
+        1.247_9,
+        1e-4,
+        "tip mass ratio 1, βL1 (textbook ≈ 1.2479)",
+    );
     // 1 + cos cosh + x (cos sinh − sin cosh) = 0, divided by cosh.
     let f = |x: f64| 1.0 / x.cosh() + x.cos() + x * (x.cos() * x.tanh() - x.sin());
-    close(x[0], bisect(f, 1.0, 1.5), 1e-10, "tip-mass equation, root 1");
-    close(x[1], bisect(f, 3.5, 4.5), 1e-10, "tip-mass equation, root 2");
+    close(
+        x[0],
+        bisect(f, 1.0, 1.5),
+        1e-10,
+        "tip-mass equation, root 1",
+    );
+    close(
+        x[1],
+        bisect(f, 3.5, 4.5),
+        1e-10,
+        "tip-mass equation, root 2",
+    );
 }
 
 /// The pinned beam with hub inertia `J` (dimensionless `η = J / (ρA L³)`): `w = A cos βx +
@@ -123,7 +141,9 @@ fn det4(m: &[[f64; 4]; 4]) -> f64 {
     let mut a = *m;
     let mut det = 1.0;
     for k in 0..4 {
-        let p = (k..4).max_by(|&i, &j| a[i][k].abs().total_cmp(&a[j][k].abs())).unwrap();
+        let p = (k..4)
+            .max_by(|&i, &j| a[i][k].abs().total_cmp(&a[j][k].abs()))
+            .unwrap();
         if p != k {
             a.swap(p, k);
             det = -det;
@@ -163,8 +183,18 @@ fn hub_inertia_limits_and_closed_form() {
         let x = beta_l(&m, false, 2);
         // The roots lie between the clamped and pinned ones, in (0.5, 4.5) and (4.5, 7.5).
         let f = hub_equation(eta);
-        close(x[0], bisect(&f, 1.8, 4.0), 1e-10, &format!("hub η = {eta}, root 1"));
-        close(x[1], bisect(&f, 4.6, 7.1), 1e-10, &format!("hub η = {eta}, root 2"));
+        close(
+            x[0],
+            bisect(&f, 1.8, 4.0),
+            1e-10,
+            &format!("hub η = {eta}, root 1"),
+        );
+        close(
+            x[1],
+            bisect(&f, 4.6, 7.1),
+            1e-10,
+            &format!("hub η = {eta}, root 2"),
+        );
     }
 }
 
@@ -182,7 +212,8 @@ fn wittrick_williams_counts_match_the_argument_principle() {
             // Radii between roots (ω = x², x up to ~ 11).
             for radius in [10.0, 50.0, 130.0] {
                 let ww = m.count_below(&p, radius).unwrap() - m.count_below(&p, origin).unwrap();
-                let ap = m.winding_count(&p, radius).unwrap() - m.winding_count(&p, origin).unwrap();
+                let ap =
+                    m.winding_count(&p, radius).unwrap() - m.winding_count(&p, origin).unwrap();
                 eprintln!("{spec} locked {locked:?} below {radius}: WW {ww}, winding {ap}");
                 assert_eq!(ww, ap);
             }

@@ -360,7 +360,10 @@ fn exact_datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
     if a.json {
         emit(&format!("{}\n", report.to_json()));
     } else {
-        let source = format!("exact model of {source}, the {} lowest roots of each set", a.roots);
+        let source = format!(
+            "exact model of {source}, the {} lowest roots of each set",
+            a.roots
+        );
         emit(&print_text(&report, &source));
     }
     Ok(())
@@ -372,7 +375,8 @@ fn convergence(a: &ConvergenceArgs) -> Result<(), Failure> {
     let c = Convergence::run(&arm, &p, &default_counts())?;
     let mut table = c.table();
     if let Some(dir) = &a.out {
-        let io = |e: std::io::Error| Failure::Model(Error::Request(format!("{}: {e}", dir.display())));
+        let io =
+            |e: std::io::Error| Failure::Model(Error::Request(format!("{}: {e}", dir.display())));
         std::fs::create_dir_all(dir).map_err(io)?;
         std::fs::write(dir.join("convergence.txt"), &table).map_err(io)?;
         std::fs::write(dir.join("convergence.svg"), c.svg()?).map_err(io)?;
