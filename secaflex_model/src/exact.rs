@@ -422,6 +422,23 @@ pub struct ExactModel {
 /// A linear form over `q`.
 type Form = Vec<f64>;
 
+/// The motion of a link's distal end, as linear forms over `q`: axial displacement, tip node
+/// displacement and rotation, the link's axis and normal, and the tip yoke length `b` from
+/// the tip node to the next joint.
+struct DistalEnd {
+    u: Form,
+    w: Form,
+    phi: Form,
+    e: [f64; 2],
+    n: [f64; 2],
+    b: f64,
+}
+
+/// A finite, non-zero value (its phase is defined).
+fn usable(f: C64) -> bool {
+    f.norm() > 0.0 && f.re.is_finite() && f.im.is_finite()
+}
+
 fn axpy(y: &mut Form, a: f64, x: &Form) {
     for (yi, xi) in y.iter_mut().zip(x) {
         *yi += a * xi;
@@ -484,7 +501,7 @@ impl ExactModel {
         };
         let mut rows: Vec<Form> = vec![vec![0.0; nq]; nf];
         let mut alpha = 0.0f64;
-        let mut prev: Option<(Form, Form, Form, [f64; 2], [f64; 2], f64)> = None; // U, w_tip, φ_tip, e, n, b
+        let mut prev: Option<DistalEnd> = None;
         let mut tip_rotation = Vec::new();
         let mut joint_pos = vec![[0.0f64, 0.0]];
         for (l, link) in arm.links.iter().enumerate() {
@@ -497,7 +514,14 @@ impl ExactModel {
             let zero = vec![0.0; nq];
             let (carrier, dp) = match &prev {
                 None => (zero.clone(), [zero.clone(), zero.clone()]),
-                Some((u, w, phi, pe, pn, b)) => {
+                Some(DistalEnd {
+                    u,
+                    w,
+                    phi,
+                    e: pe,
+                    n: pn,
+                    b,
+                }) => {
                     let mut dx = zero.clone();
                     let mut dy = zero.clone();
                     let mut wt = w.clone();
@@ -529,7 +553,14 @@ impl ExactModel {
             let last = nodes[l].len() - 1;
             tip_rotation.push(q_node[l][last] + 1);
             let b = link.tip_yoke.as_ref().map_or(0.0, |y| y.length);
-            prev = Some((u, unit(q_node[l][last]), unit(q_node[l][last] + 1), e, n, b));
+            prev = Some(DistalEnd {
+                u,
+                w: unit(q_node[l][last]),
+                phi: unit(q_node[l][last] + 1),
+                e,
+                n,
+                b,
+            });
             let pl = joint_pos[l];
             let tl = link.total_length();
             joint_pos.push([pl[0] + tl * e[0], pl[1] + tl * e[1]]);
@@ -809,7 +840,7 @@ impl ExactModel {
         let mut total = 0.0;
         let mut t0 = 0.0;
         let mut f0 = at(t0);
-        if !(f0.norm() > 0.0) || !f0.re.is_finite() {
+        if !usable(f0) {
             return None;
         }
         for k in 1..=n0 {
@@ -835,7 +866,7 @@ impl ExactModel {
         f1: C64,
         depth: usize,
     ) -> Option<f64> {
-        if !(f1.norm() > 0.0) || !f1.re.is_finite() || !f1.im.is_finite() {
+        if !usable(f1) {
             return None;
         }
         let d = (f1 / f0).arg();
@@ -863,7 +894,7 @@ impl ExactModel {
             let n0 = 32;
             let mut t0 = 0.0;
             let mut f0 = at(0.0);
-            if !(f0.norm() > 0.0) || !f0.re.is_finite() {
+            if !usable(f0) {
                 return None;
             }
             for k in 1..=n0 {
@@ -1124,7 +1155,7 @@ impl ExactModel {
             .sensors
             .iter()
             .find_map(|&kind| match kind {
-                SensorKind::Gyrometer { link } if link == 1 => self.output_coordinate(kind),
+                SensorKind::Gyrometer { link: 1 } => self.output_coordinate(kind),
                 _ => None,
             })
             .ok_or_else(|| {
@@ -1268,7 +1299,7 @@ mod tests {
     #[test]
     fn series_and_closed_form_agree_at_the_switch() {
         let s = seg();
-        for arg in [0.0f64, 0.3, 0.785, 1.2, 2.0, 3.14159] {
+        for arg in [0.0f64, 0.3, 0.785, 1.2, 2.0, 3.1] {
             // |x| just below and just above 1.
             for (r1, r2) in [(0.999_999, 1.000_001)] {
                 let lam = |r: f64| {

@@ -93,7 +93,7 @@ fn exact_options() {
         "--set",
         "payload.mass=3",
     ]);
-    assert!(roots(&b["free_modes"])[2][1] > roots(&a["free_modes"])[2][1]);
+    assert!(roots(&b["free_modes"])[2][1].abs() > roots(&a["free_modes"])[2][1].abs());
     let text = secaflex(&["datasheet", "--technique", "exact"]);
     assert!(text.status.success());
     let text = String::from_utf8(text.stdout).unwrap();

@@ -329,3 +329,33 @@ fn folded_arm_has_complex_zeros() {
         assert_eq!(e.roots.len(), 4 + 4 + 2 + 2);
     }
 }
+
+/// Non-colocated sets: the roots found on both axes below 150 rad/s are as many as the
+/// argument principle counts, and as many as the fictitious model's with 8 springs.
+#[test]
+fn non_colocated_counts_agree() {
+    let (a, p, m) = exact(SECAFLEX, None);
+    let f = fictitious(&a, &p, 8);
+    let (t1, t2) = (m.theta[0], m.theta[1]);
+    let gyro = m.tip_rotation[1];
+    for (prob, fset) in [
+        (m.transfer("nj12", &[], t2, t1), &f.zeros[1]),
+        (m.transfer("ne1", &[], t1, gyro), &f.zeros[3]),
+        (m.transfer("ne2", &[], t2, gyro), &f.zeros[4]),
+        (m.transfer("ne2 locked", &[0], t2, gyro), &f.locked1[2]),
+        (m.transfer("ne1 locked", &[1], t1, gyro), &f.locked2[2]),
+    ] {
+        let w = 150.0;
+        let found = m.roots_below(&prob, w, &Search::default()).unwrap();
+        let n_found = found.imaginary.len() + found.real.len() + 2 * found.complex.len();
+        let origin = 1e-6 * m.scale;
+        let counted = m.winding_count(&prob, w).unwrap() - m.winding_count(&prob, origin).unwrap();
+        let fi = fset.quoted.iter().filter(|q| q.modulus() < w).count();
+        eprintln!(
+            "{}: found {n_found}, winding {counted}, fictitious {fi}",
+            prob.name
+        );
+        assert_eq!(n_found, counted, "{}", prob.name);
+        assert_eq!(n_found, fi, "{}", prob.name);
+    }
+}

@@ -152,10 +152,11 @@ fn det4(m: &[[f64; 4]; 4]) -> f64 {
         if a[k][k] == 0.0 {
             return 0.0;
         }
-        for i in k + 1..4 {
-            let f = a[i][k] / a[k][k];
-            for j in k..4 {
-                a[i][j] -= f * a[k][j];
+        let pivot = a[k];
+        for row in a.iter_mut().skip(k + 1) {
+            let f = row[k] / pivot[k];
+            for (x, p) in row.iter_mut().zip(pivot.iter()).skip(k) {
+                *x -= f * p;
             }
         }
     }
