@@ -52,9 +52,11 @@ fn exact_moduli(m: &ExactModel, p: &secaflex_model::exact::Problem, k: usize) ->
 /// Free modes and colocated zeros: the fictitious errors fall at order 2 (ratio ≈ 4 per
 /// doubling of the springs) towards the exact values.
 ///
-/// Measured at θ2 = 0 (exact, rad/s): free modes 8.2805 15.7492 44.1842 69.0498; nj11
-/// 4.2490 15.5827 43.9381 68.6226; nj22 3.9136 9.6267 41.7412 68.5301. Relative errors of
-/// the fictitious model with 2 springs per link: free +2.1 % +1.1 % +6.6 % +3.1 %.
+/// Measured at θ2 = 0 (exact, rad/s): free modes 8.2832 15.7498 44.1847 69.0540; nj11
+/// 4.2460 15.5810 43.9382 68.6218; nj22 3.9140 9.6277 41.7412 68.5323. Relative errors of
+/// the fictitious model with 2 springs per link: free +1.96 % +1.09 % +6.55 % +3.05 %; with
+/// 4, 8, 16, 32 springs they fall by ≈ 4 per doubling (mode 4 only from 3 springs on: 3.05 %,
+/// 3.48 %, 2.20 % with 2, 3, 4).
 #[test]
 fn fictitious_converges_to_exact_at_order_two() {
     let (a, p, m) = exact(SECAFLEX, None);
