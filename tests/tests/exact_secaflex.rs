@@ -256,12 +256,9 @@ fn one_link_tip_transfer_is_non_minimum_phase() {
         ex.real, ex.imaginary
     );
     assert!(ex.real.len() >= 2, "expected real zeros: {ex:?}");
-    // The fictitious real zeros approach the exact ones as the springs double. (Measured:
-    // 16.003, 16.070 with 6, 12 springs against 16.092 exact; with 24 springs the fictitious
-    // model's zero solver gives 16.48 — its non-colocated zeros lose accuracy at high counts,
-    // see the README's exact-model section — so the comparison stops at 12.)
+    // The fictitious real zeros approach the exact ones as the springs double.
     let mut last = [f64::INFINITY; 2];
-    for n in [3, 6, 12] {
+    for n in [3, 6, 12, 24] {
         let model = modelgen::derive(&a, "t", Technique::Fictitious { springs: n }).unwrap();
         let mats = model.evaluate(&p);
         let b: DVector<f64> = mats.input.column(0).into_owned();
@@ -290,7 +287,7 @@ fn one_link_tip_transfer_is_non_minimum_phase() {
             last[k] = rel;
         }
     }
-    assert!(last[0] < 3e-3 && last[1] < 8e-3, "12 springs: {last:?}");
+    assert!(last[0] < 1e-3 && last[1] < 3e-3, "24 springs: {last:?}");
 }
 
 /// Folded arm (θ2 = 120°): the joint-1-to-tip transfer has complex zeros `±a ± bj` (off both
