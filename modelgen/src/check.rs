@@ -326,7 +326,14 @@ impl Checker<'_> {
         self.number(v, key, unit, |x| x >= 0.0, ">= 0")
     }
 
-    fn param(&mut self, name: String, default: f64, kind: ParamKind, doc: String) -> ParamId {
+    fn param(
+        &mut self,
+        name: String,
+        default: f64,
+        kind: ParamKind,
+        doc: String,
+        source: Option<Range<usize>>,
+    ) -> ParamId {
         let ident = name.replace('.', "_");
         self.params.push(Param {
             name,
@@ -334,6 +341,7 @@ impl Checker<'_> {
             default,
             kind,
             doc,
+            source,
         });
         ParamId(self.params.len() - 1)
     }
@@ -360,20 +368,31 @@ impl Checker<'_> {
             }
             None => length / 2.0,
         };
+        let length_param = self.param(
+            format!("{pname}.length"),
+            length,
+            ParamKind::Length,
+            format!("length of {pname} along the link axis"),
+            Some(y.length.span()),
+        );
         Ok(Yoke {
             length,
+            length_param,
             com,
+            com_given: y.com.is_some(),
             mass: self.param(
                 format!("{pname}.mass"),
                 mass,
                 ParamKind::Mass,
                 format!("mass of {pname}"),
+                Some(y.mass.span()),
             ),
             inertia: self.param(
                 format!("{pname}.inertia"),
                 inertia,
                 ParamKind::Inertia,
                 format!("inertia of {pname} about its centre of mass"),
+                y.inertia.as_ref().map(|v| v.span()),
             ),
         })
     }
@@ -484,12 +503,14 @@ impl Checker<'_> {
                 ei,
                 ParamKind::BendingStiffness,
                 format!("bending stiffness EI of {name}"),
+                Some(l.ei.span()),
             );
             let mass = self.param(
                 format!("{name}.mass"),
                 mass,
                 ParamKind::Mass,
                 format!("mass of the flexible part of {name}"),
+                l.mass.as_ref().map(|m| m.span()),
             );
             let root_yoke = match &l.root_yoke {
                 Some(y) => {
@@ -503,6 +524,17 @@ impl Checker<'_> {
                 }
                 None => None,
             };
+            let factor = match &l.rotary_inertia_factor {
+                Some(v) => self.non_negative(v, &format!("{key}.rotary_inertia_factor"), "")?,
+                None => 1.0,
+            };
+            let rotary_inertia_factor = self.param(
+                format!("{name}.rotary_inertia_factor"),
+                factor,
+                ParamKind::Factor,
+                format!("factor on the rotary inertia of the beam pieces of {name} (1: uniform bars)"),
+                l.rotary_inertia_factor.as_ref().map(|v| v.span()),
+            );
             links.push(Link {
                 name,
                 length,
@@ -510,6 +542,7 @@ impl Checker<'_> {
                 mass,
                 root_yoke,
                 tip_yoke,
+                rotary_inertia_factor,
             });
         }
 
@@ -551,12 +584,14 @@ impl Checker<'_> {
                 n,
                 ParamKind::GearRatio,
                 format!("gear ratio of {name}"),
+                Some(j.gear_ratio.span()),
             );
             let motor_inertia = self.param(
                 format!("{name}.motor_inertia"),
                 motor,
                 ParamKind::Inertia,
                 format!("motor-side inertia of {name} (rotor + tachometer + wave generator)"),
+                None,
             );
             let gear_stiffness = match &j.gear_stiffness {
                 Some(v) => {
@@ -566,6 +601,7 @@ impl Checker<'_> {
                         k,
                         ParamKind::Stiffness,
                         format!("gear stiffness of {name}"),
+                        Some(v.span()),
                     ))
                 }
                 None => None,
@@ -578,6 +614,7 @@ impl Checker<'_> {
                         k,
                         ParamKind::Stiffness,
                         format!("torquemeter stiffness of {name}"),
+                        Some(v.span()),
                     ))
                 }
                 None => None,
@@ -611,6 +648,7 @@ impl Checker<'_> {
                         "configuration angle of {name} (link {} relative to link {i})",
                         i + 1
                     ),
+                    j.configuration_deg.as_ref().map(|c| c.span()),
                 ))
             };
             joints.push(Joint {
@@ -642,7 +680,8 @@ impl Checker<'_> {
             let key = format!("body[{i}]");
             let name = self.name(&b.name, &format!("{key}.name"), &mut names)?;
             let link = link_ref(&self, &b.link, &format!("{key}.link"))?;
-            let pos = b.position.get_ref();
+            let spans: Vec<Range<usize>> = b.position.get_ref().iter().map(|x| x.span()).collect();
+            let pos: Vec<f64> = b.position.get_ref().iter().map(|x| *x.get_ref()).collect();
             if pos.len() != 2 || pos.iter().any(|x| !x.is_finite()) {
                 return Err(self.err(
                     b.position.span(),
@@ -661,17 +700,33 @@ impl Checker<'_> {
                 mass,
                 ParamKind::Mass,
                 format!("mass of {name}"),
+                Some(b.mass.span()),
             );
             let inertia = self.param(
                 format!("{name}.inertia"),
                 inertia,
                 ParamKind::Inertia,
                 format!("inertia of {name} about its centre of mass"),
+                b.inertia.as_ref().map(|v| v.span()),
             );
+            let link_name = &links[link].name;
+            let position_params = [0, 1].map(|k| {
+                self.param(
+                    format!("{name}.position_{}", ["x", "y"][k]),
+                    pos[k],
+                    ParamKind::Length,
+                    format!(
+                        "{} of the centre of mass of {name} in {link_name}'s frame (valid on the rigid piece its spec position puts it on)",
+                        ["abscissa", "ordinate"][k]
+                    ),
+                    Some(spans[k].clone()),
+                )
+            });
             bodies.push(Body {
                 name,
                 link,
                 position: [pos[0], pos[1]],
+                position_params,
                 mass,
                 inertia,
             });

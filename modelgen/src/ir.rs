@@ -22,6 +22,10 @@ pub enum ParamKind {
     GearRatio,
     /// A configuration angle, rad (enters through its cosine and sine).
     Angle,
+    /// A dimensionless factor.
+    Factor,
+    /// A length or position, m.
+    Length,
 }
 
 impl ParamKind {
@@ -34,6 +38,8 @@ impl ParamKind {
             ParamKind::Stiffness => "N m/rad",
             ParamKind::GearRatio => "1",
             ParamKind::Angle => "rad",
+            ParamKind::Factor => "1",
+            ParamKind::Length => "m",
         }
     }
 }
@@ -51,15 +57,25 @@ pub struct Param {
     pub kind: ParamKind,
     /// One-line description.
     pub doc: String,
+    /// Byte span of the value in the spec text when a single key holds it (in degrees for
+    /// angles), so that a calibration can write a new value in place; `None` when the value
+    /// is derived (a sum, `mass_per_length × length`) or the key is absent.
+    pub source: Option<std::ops::Range<usize>>,
 }
 
 /// A rigid yoke along a link axis.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Yoke {
-    /// Length, m.
+    /// Length as given in the spec, m (it fixes which rigid piece a body rides on).
     pub length: f64,
-    /// Centre of mass from the yoke's inner end, m.
+    /// Length parameter: the value the matrices use (it moves the beam, the springs and the
+    /// next joint).
+    pub length_param: ParamId,
+    /// Centre of mass from the yoke's inner end as given in the spec (or the middle), m.
     pub com: f64,
+    /// True when the spec gives `com`; otherwise the centre of mass stays in the middle of
+    /// the (runtime) length.
+    pub com_given: bool,
     /// Mass parameter.
     pub mass: ParamId,
     /// Inertia parameter (about its centre of mass).
@@ -81,6 +97,8 @@ pub struct Link {
     pub root_yoke: Option<Yoke>,
     /// Tip yoke, if any.
     pub tip_yoke: Option<Yoke>,
+    /// Factor on the rotary inertia of the beam's rigid pieces (fictitious joints).
+    pub rotary_inertia_factor: ParamId,
 }
 
 impl Link {
@@ -124,8 +142,11 @@ pub struct Body {
     pub name: String,
     /// Index of the link it is fixed to.
     pub link: usize,
-    /// Centre of mass in the link frame, m.
+    /// Centre of mass in the link frame as given in the spec, m: it fixes the rigid piece the
+    /// body rides on.
     pub position: [f64; 2],
+    /// Position parameters (x, y in the link frame): the values the matrices use.
+    pub position_params: [ParamId; 2],
     /// Mass parameter.
     pub mass: ParamId,
     /// Inertia parameter (about its centre of mass).

@@ -12,6 +12,7 @@
 //! mass = 6.5          # flexible part, kg (or mass_per_length, kg/m)
 //! root_yoke = { length = 0.1, mass = 1.0, inertia = 0.001 }
 //! tip_yoke  = { length = 0.1, mass = 1.0, inertia = 0.001 }
+//! rotary_inertia_factor = 1.0        # optional: beam pieces' own inertia × this
 //! [[joint]]
 //! name = "joint1"
 //! gear_ratio = 80.0
@@ -85,6 +86,11 @@ pub struct LinkSpec {
     /// Rigid yoke between the beam tip and the next joint (or the end).
     #[serde(default)]
     pub tip_yoke: Option<YokeSpec>,
+    /// Factor on the rotary inertia of the rigid pieces that carry the beam's mass in the
+    /// fictitious-joints model: a piece of length `len` has mass `μ len` and inertia
+    /// `factor × μ len³ / 12` about its centre (default 1: uniform slender bars).
+    #[serde(default)]
+    pub rotary_inertia_factor: Option<Spanned<f64>>,
 }
 
 /// A rigid piece along the link axis.
@@ -145,7 +151,9 @@ pub struct BodySpec {
     /// The link it is fixed to.
     pub link: Spanned<String>,
     /// Centre of mass in the link frame (origin at the link's joint, x along the link), m.
-    pub position: Spanned<Vec<f64>>,
+    /// It fixes the rigid piece the body rides on; the coordinates are runtime parameters
+    /// (`NAME.position_x`, `NAME.position_y`) valid within that piece.
+    pub position: Spanned<Vec<Spanned<f64>>>,
     /// Mass, kg.
     pub mass: Spanned<f64>,
     /// Inertia about its centre of mass, kg m².

@@ -1,7 +1,10 @@
 //! Fictitious joints (paper §2.2.2): each flexible length `l` is cut into rigid pieces by `n`
 //! torsion springs at `(2k − 1)/(2n) · l`, `k = 1 … n`, each of stiffness `n · EI / l`. The
 //! pieces carry the beam's mass as uniform slender bars (mass `μ·len`, inertia `μ·len³/12`
-//! about their centre); yokes and local bodies ride on the piece they sit on; rotor k turns at
+//! about their centre, times the link's runtime `rotary_inertia_factor`, 1 by default); yokes
+//! and local bodies ride on the piece they sit on (a body's position is a runtime parameter,
+//! the piece it rides on is fixed by its spec position; yoke lengths are runtime parameters
+//! too, so the geometry along each link is polynomial in them); rotor k turns at
 //! `N θ̇k` relative to the body carrying it (the base for rotor 1, the last piece of link k−1
 //! otherwise — DESIGN.md §2).
 //!
@@ -64,7 +67,9 @@ pub fn derive(
         if let Some(angle) = joint.angle {
             rot = rot_mul(&rot, &rot_angle(angle));
         }
-        let at = |x: f64, y: f64| vadd(&origin, &rot_apply(&rot, &vec2(x, y)));
+        // Abscissae along the link are polynomials: the yoke lengths are runtime parameters.
+        let at = |x: &Poly| vadd(&origin, &rot_apply(&rot, &[x.clone(), Poly::zero()]));
+        let c = Poly::constant;
 
         // Rotor of joint l, carried by whatever moves the joint's stator.
         let axis = chain.axes.len();
@@ -74,27 +79,32 @@ pub fn derive(
             spin: layout.drive(l),
             carried_by: axis,
         });
-        chain.axes.push(at(0.0, 0.0));
+        chain.axes.push(at(&Poly::zero()));
         chain.coordinate.push(joint_coord(l));
         let root_prefix = chain.axes.len();
 
-        let a = link.beam_start();
         let len = link.length;
-        let cuts: Vec<f64> = spring_fractions(springs)
+        // Beam root: the root yoke's length (runtime), its spec value for the structure.
+        let a = link
+            .root_yoke
+            .as_ref()
+            .map_or(Poly::zero(), |y| Poly::param(y.length_param));
+        let cuts_spec: Vec<f64> = spring_fractions(springs)
             .iter()
-            .map(|f| a + f * len)
+            .map(|f| link.beam_start() + f * len)
             .collect();
-        // Prefix after the springs at abscissae <= x.
-        let prefix_at = |x: f64| root_prefix + cuts.iter().filter(|&&c| c <= x).count();
+        // Prefix after the springs at abscissae <= x (spec geometry: which piece x is on).
+        let prefix_at = |x: f64| root_prefix + cuts_spec.iter().filter(|&&c| c <= x).count();
 
-        let mut bounds = vec![a];
-        bounds.extend(&cuts);
-        bounds.push(a + len);
+        // Piece boundaries as offsets from the beam root (constants) and abscissae.
+        let mut offsets = vec![0.0];
+        offsets.extend(spring_fractions(springs).iter().map(|f| f * len));
+        offsets.push(len);
         for p in 0..=springs {
             if p > 0 {
                 let k = p - 1;
                 coordinates[spring_coord(l, k)] = format!("{}.spring{}", link.name, k + 1);
-                chain.axes.push(at(cuts[k], 0.0));
+                chain.axes.push(at(&a.add(&c(offsets[p]))));
                 chain.coordinate.push(spring_coord(l, k));
                 let kc = springs as f64 / len;
                 stiffness.add_to(
@@ -103,29 +113,40 @@ pub fn derive(
                     &Poly::param(link.ei).scale(kc),
                 );
             }
-            let (x0, x1) = (bounds[p], bounds[p + 1]);
+            let (x0, x1) = (offsets[p], offsets[p + 1]);
             let piece = x1 - x0;
             let frac = piece / len;
             chain.bodies.push(ChainBody {
                 mass: Poly::param(link.mass).scale(frac),
-                inertia: Poly::param(link.mass).scale(frac * piece * piece / 12.0),
-                com: at(0.5 * (x0 + x1), 0.0),
+                inertia: Poly::param(link.mass)
+                    .mul(&Poly::param(link.rotary_inertia_factor))
+                    .scale(frac * piece * piece / 12.0),
+                com: at(&a.add(&c(0.5 * (x0 + x1)))),
                 moved_by: chain.axes.len(),
             });
         }
+        // A yoke's centre of mass from its inner end: as given, or the middle of its length.
+        let yoke_com = |y: &crate::ir::Yoke| {
+            if y.com_given {
+                c(y.com)
+            } else {
+                Poly::param(y.length_param).scale(0.5)
+            }
+        };
         if let Some(y) = &link.root_yoke {
             chain.bodies.push(ChainBody {
                 mass: Poly::param(y.mass),
                 inertia: Poly::param(y.inertia),
-                com: at(y.com, 0.0),
+                com: at(&yoke_com(y)),
                 moved_by: root_prefix,
             });
         }
+        let beam_end = a.add(&c(len));
         if let Some(y) = &link.tip_yoke {
             chain.bodies.push(ChainBody {
                 mass: Poly::param(y.mass),
                 inertia: Poly::param(y.inertia),
-                com: at(link.beam_end() + y.com, 0.0),
+                com: at(&beam_end.add(&yoke_com(y))),
                 moved_by: chain.axes.len(),
             });
         }
@@ -133,12 +154,25 @@ pub fn derive(
             chain.bodies.push(ChainBody {
                 mass: Poly::param(b.mass),
                 inertia: Poly::param(b.inertia),
-                com: at(b.position[0], b.position[1]),
+                com: vadd(
+                    &origin,
+                    &rot_apply(
+                        &rot,
+                        &[
+                            Poly::param(b.position_params[0]),
+                            Poly::param(b.position_params[1]),
+                        ],
+                    ),
+                ),
                 moved_by: prefix_at(b.position[0]),
             });
         }
+        let end = link
+            .tip_yoke
+            .as_ref()
+            .map_or(beam_end.clone(), |y| beam_end.add(&Poly::param(y.length_param)));
         tip_prefix.push(chain.axes.len());
-        origin = at(link.total_length(), 0.0);
+        origin = at(&end);
     }
 
     let mut mass = PolyMatrix::zeros(n_dof, n_dof);
