@@ -532,7 +532,9 @@ impl Checker<'_> {
                 format!("{name}.rotary_inertia_factor"),
                 factor,
                 ParamKind::Factor,
-                format!("factor on the rotary inertia of the beam pieces of {name} (1: uniform bars)"),
+                format!(
+                    "factor on the rotary inertia of the beam pieces of {name} (1: uniform bars)"
+                ),
                 l.rotary_inertia_factor.as_ref().map(|v| v.span()),
             );
             links.push(Link {

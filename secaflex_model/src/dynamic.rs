@@ -40,7 +40,12 @@ impl DynamicModel {
 
     /// The two-joint system of the data sheet.
     pub fn system(&self) -> Result<TwoJointSystem<Dyn>, Error> {
-        let mats = self.matrices();
+        self.system_with(&self.params)
+    }
+
+    /// The two-joint system at parameter values `params` (of this model).
+    pub fn system_with(&self, params: &ParamValues) -> Result<TwoJointSystem<Dyn>, Error> {
+        let mats = self.model.evaluate(params);
         let sensors: Vec<(&str, usize)> = self
             .model
             .outputs
@@ -68,7 +73,13 @@ impl DynamicModel {
 
     /// The data sheet on dynamic matrices.
     pub fn report(&self, tol: &Tolerances) -> Result<Report, Error> {
-        let sys = self.system()?;
+        self.report_with(&self.params, tol)
+    }
+
+    /// The data sheet at parameter values `params` (of this model), e.g. for a fit that
+    /// evaluates many points without copying the derivation.
+    pub fn report_with(&self, params: &ParamValues, tol: &Tolerances) -> Result<Report, Error> {
+        let sys = self.system_with(params)?;
         let n = sys.mass.nrows();
         if n < 3 {
             return Err(Error::Request(format!(
@@ -76,7 +87,7 @@ impl DynamicModel {
             )));
         }
         let ds = sys.datasheet(Dyn(n - 1), Dyn(n - 2), tol)?;
-        let theta2 = self.params.get("theta2").unwrap_or(0.0).to_degrees();
+        let theta2 = params.get("theta2").unwrap_or(0.0).to_degrees();
         let per_link = match self.model.technique {
             Technique::Fictitious { springs } => springs,
             _ => 0,

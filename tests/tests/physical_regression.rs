@@ -9,8 +9,14 @@
 use modelgen::Technique;
 use secaflex_model::dynamic::DynamicModel;
 
-const SPEC: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../specs/secaflex-physical.toml");
-const FIXTURE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/fixtures/physical_matrices.json");
+const SPEC: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../specs/secaflex-physical.toml"
+);
+const FIXTURE: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/fixtures/physical_matrices.json"
+);
 
 const CASES: [(usize, f64); 4] = [(1, 0.0), (2, 0.0), (2, 37.0), (3, 90.0)];
 

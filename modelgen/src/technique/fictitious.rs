@@ -167,10 +167,9 @@ pub fn derive(
                 moved_by: prefix_at(b.position[0]),
             });
         }
-        let end = link
-            .tip_yoke
-            .as_ref()
-            .map_or(beam_end.clone(), |y| beam_end.add(&Poly::param(y.length_param)));
+        let end = link.tip_yoke.as_ref().map_or(beam_end.clone(), |y| {
+            beam_end.add(&Poly::param(y.length_param))
+        });
         tip_prefix.push(chain.axes.len());
         origin = at(&end);
     }

@@ -31,6 +31,8 @@ enum Command {
     Convergence(ConvergenceArgs),
     /// Lists the generated models and the runtime parameters with their defaults.
     Params,
+    /// Fits runtime parameters of a spec to target poles and zeros; writes the calibrated spec.
+    Calibrate(secaflex_model::calibrate::CalibrateArgs),
     /// Prints the Rust code modelgen generates for a spec (what build.rs writes to OUT_DIR).
     Generate {
         /// The spec file.
@@ -169,6 +171,12 @@ fn main() -> ExitCode {
             emit(&print_params());
             Ok(())
         }
+        Command::Calibrate(a) => secaflex_model::calibrate::run(&a)
+            .map(|text| emit(&text))
+            .map_err(|e| match e {
+                secaflex_model::calibrate::CliError::Usage(m) => Failure::Usage(m),
+                secaflex_model::calibrate::CliError::Model(e) => Failure::Model(e),
+            }),
         Command::Generate { spec } => modelgen::Config::new(&spec)
             .generate()
             .map(|code| emit(&code))

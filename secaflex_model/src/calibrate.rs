@@ -1,0 +1,1088 @@
+//! Calibration: a least-squares fit of named runtime parameters to target poles and zeros
+//! ([`crate::targets`]), the `secaflex calibrate` command.
+//!
+//! **Matching.** Each root set of the data sheet is ranked by modulus, one entry per ± pair
+//! (a complex quadruple `±a±bj` is two entries of the same modulus, both of type `complex`);
+//! a target of rank k is matched to the k-th entry of its set.
+//!
+//! **Residuals.** Per target, two: `ln(|s| / value)` (log frequency: relative errors weigh the
+//! same at 2 and at 90 rad/s) and a type residual `φ/π`, where `φ ∈ [0, π]` is the angle of
+//! the computed `s²` from the half-axis the target's type asks for (`s² < 0` imaginary,
+//! `s² > 0` real). A right type gives 0; a wrong one (`φ = π`) costs as much as a factor
+//! `e ≈ 2.7` in frequency, a complex quadruple something in between. A missing root (the set
+//! has fewer entries than the rank) costs `ln` residual 2 and type residual 1.
+//!
+//! **Parameters.** Each free group (one or more runtime parameters sharing one value) is
+//! fitted in log space, `z = ln p` (positivity), within bounds `[lo, hi]`, through the
+//! bounded map `z = ln lo + (ln hi − ln lo)(1 + sin u)/2` on which Levenberg–Marquardt works
+//! unconstrained (the MINUIT transform). Several starts: the spec's values (clamped into the
+//! bounds), then log-uniform draws from a fixed-seed generator, so a run is reproducible.
+//!
+//! **Uncertainty.** At the optimum, `J = ∂r/∂z` by central differences; the covariance of `z`
+//! is `s² (JᵀJ)⁻¹` with `s² = ‖r‖² / (m − n)` (m targets, n groups), so the 1-σ of `p` is
+//! `p σ_z`. It assumes independent errors of equal relative size on the targets (the paper's
+//! values are rounded to 0.01 rad/s, a few 0.01 % to 0.5 %): a statement about how well the
+//! targets pin the parameters, not about the physical arm.
+
+use std::fmt::Write as _;
+
+use nalgebra::{Complex, DMatrix, DVector, Dyn, Owned};
+
+use modelgen::ir::{Arm, ParamKind};
+use modelgen::ParamValues;
+
+use crate::datasheet::{Report, RootList};
+use crate::dynamic::DynamicModel;
+use crate::roots::{Quoted, Tolerances};
+use crate::targets::{PairType, Target, Targets};
+use crate::Error;
+
+/// Log residual of a target whose root does not exist.
+const MISSING_LOG: f64 = 2.0;
+/// Residual returned for every target when the analysis fails (the step is then rejected).
+const FAILED: f64 = 10.0;
+
+/// One fitted quantity: runtime parameters sharing one value, within bounds.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FreeGroup {
+    /// Parameter names (dotted, as `--set` takes them).
+    pub names: Vec<String>,
+    /// Lower bound (> 0), SI.
+    pub lower: f64,
+    /// Upper bound, SI.
+    pub upper: f64,
+    /// Value in the spec (of the first name), SI.
+    pub spec_value: f64,
+}
+
+impl FreeGroup {
+    /// The group's label: its names joined by `,`.
+    pub fn label(&self) -> String {
+        self.names.join(",")
+    }
+}
+
+/// Options of a fit.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Options {
+    /// Number of starts (the first is the spec's values).
+    pub starts: usize,
+    /// Seed of the start generator.
+    pub seed: u64,
+    /// Levenberg–Marquardt patience (evaluations ≈ patience × (groups + 1)).
+    pub patience: usize,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            starts: 8,
+            seed: 1,
+            patience: 200,
+        }
+    }
+}
+
+/// What became of one target.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// The target.
+    pub target: Target,
+    /// The matched computed pair (`None`: the set has no root of that rank).
+    pub computed: Option<Quoted>,
+    /// `|s| / value − 1`.
+    pub rel_error: f64,
+    /// True when the computed pair has the target's type.
+    pub type_ok: bool,
+}
+
+/// The outcome of a calibration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Calibration {
+    /// The free groups.
+    pub groups: Vec<FreeGroup>,
+    /// The fitted values (rounded to [`SIGNIFICANT`] digits, as written to specs), SI.
+    pub values: Vec<f64>,
+    /// 1-σ of each value, SI (`None`: not determined by the targets).
+    pub sigma: Vec<Option<f64>>,
+    /// For each group, the other group it is most correlated with and the correlation.
+    pub correlation: Vec<Option<(usize, f64)>>,
+    /// Per target, at the fitted values.
+    pub rows: Vec<Row>,
+    /// Cost `Σ r²` of every start (`None`: the start failed), in start order.
+    pub start_costs: Vec<Option<f64>>,
+    /// Index of the best start.
+    pub best_start: usize,
+}
+
+/// Significant digits of fitted values.
+pub const SIGNIFICANT: usize = 6;
+
+impl Calibration {
+    /// Root mean square of the relative errors.
+    pub fn rms(&self) -> f64 {
+        rms(&self.rows)
+    }
+
+    /// The largest relative error (absolute value) and its row.
+    pub fn max(&self) -> (f64, usize) {
+        max_error(&self.rows)
+    }
+
+    /// Number of targets whose computed root has the wrong type or is missing.
+    pub fn mismatches(&self) -> usize {
+        self.rows.iter().filter(|r| !r.type_ok).count()
+    }
+}
+
+fn rms(rows: &[Row]) -> f64 {
+    (rows.iter().map(|r| r.rel_error * r.rel_error).sum::<f64>() / rows.len().max(1) as f64).sqrt()
+}
+
+fn max_error(rows: &[Row]) -> (f64, usize) {
+    rows.iter()
+        .enumerate()
+        .map(|(i, r)| (r.rel_error.abs(), i))
+        .fold((0.0, 0), |a, b| if b.0 > a.0 { b } else { a })
+}
+
+/// The ± pairs of a root set as values of `s²`, by modulus (a quadruple gives two).
+fn pairs_s2(list: &RootList) -> Vec<(Quoted, Complex<f64>)> {
+    let mut out = Vec::new();
+    for &q in &list.quoted {
+        match q {
+            Quoted::Imaginary(x) => out.push((q, Complex::new(-x * x, 0.0))),
+            Quoted::Real(x) => out.push((q, Complex::new(x * x, 0.0))),
+            Quoted::Complex(a, b) => {
+                let s = Complex::new(a, b);
+                out.push((q, s * s));
+                out.push((q, s.conj() * s.conj()));
+            }
+        }
+    }
+    out
+}
+
+/// Rows and residuals of every target for a report.
+pub fn compare(report: &Report, targets: &[Target]) -> (Vec<Row>, Vec<f64>) {
+    let mut rows = Vec::with_capacity(targets.len());
+    let mut res = Vec::with_capacity(2 * targets.len());
+    for t in targets {
+        let pairs = pairs_s2(t.set.of(report));
+        match pairs.get(t.rank) {
+            Some(&(q, s2)) => {
+                let modulus = s2.norm().sqrt();
+                let arg = s2.im.abs().atan2(s2.re); // [0, π]
+                let phi = match t.kind {
+                    PairType::Imaginary => std::f64::consts::PI - arg,
+                    PairType::Real => arg,
+                };
+                let type_ok = matches!(
+                    (q, t.kind),
+                    (Quoted::Imaginary(_), PairType::Imaginary) | (Quoted::Real(_), PairType::Real)
+                );
+                res.push((modulus / t.value).ln());
+                res.push(if type_ok {
+                    0.0
+                } else {
+                    phi / std::f64::consts::PI
+                });
+                rows.push(Row {
+                    target: t.clone(),
+                    computed: Some(q),
+                    rel_error: modulus / t.value - 1.0,
+                    type_ok,
+                });
+            }
+            None => {
+                res.push(MISSING_LOG);
+                res.push(1.0);
+                rows.push(Row {
+                    target: t.clone(),
+                    computed: None,
+                    rel_error: f64::NAN,
+                    type_ok: false,
+                });
+            }
+        }
+    }
+    (rows, res)
+}
+
+/// Default bounds of a free parameter of kind `kind` with spec value `v` (README,
+/// "Calibration"): one decade each way for masses, inertias, stiffnesses and factors
+/// (`[v/10, 10 v]`; for a spec value 0: masses `[1e-3, 100]` kg, inertias `[1e-6, 10]` kg m²,
+/// factors `[0.01, 10]`); body positions `v ± 0.1 m`, kept on the rigid piece the body rides
+/// on; other kinds need explicit bounds.
+pub fn default_bounds(kind: ParamKind, v: f64) -> Option<(f64, f64)> {
+    match kind {
+        ParamKind::Mass
+        | ParamKind::Inertia
+        | ParamKind::Factor
+        | ParamKind::Stiffness
+        | ParamKind::BendingStiffness
+            if v > 0.0 =>
+        {
+            Some((v / 10.0, v * 10.0))
+        }
+        ParamKind::Mass => Some((1e-3, 100.0)),
+        ParamKind::Inertia => Some((1e-6, 10.0)),
+        ParamKind::Factor => Some((1e-2, 10.0)),
+        ParamKind::Length if v > 0.0 => Some(((v - 0.1).max(v / 2.0), v + 0.1)),
+        _ => None,
+    }
+}
+
+/// A request error (bad `--free`): the CLI turns it into exit code 2.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{0}")]
+pub struct Usage(pub String);
+
+/// Parses `NAME[,NAME…][=LO:HI]` into a group, with the spec's values and default bounds.
+/// `springs` fixes where the fictitious springs cut the links (body positions stay on their
+/// rigid piece).
+pub fn parse_free(arm: &Arm, springs: usize, s: &str) -> Result<FreeGroup, Usage> {
+    let (names, bounds) = match s.split_once('=') {
+        Some((n, b)) => (n, Some(b)),
+        None => (s, None),
+    };
+    let names: Vec<String> = names.split(',').map(|n| n.trim().to_string()).collect();
+    let mut kind = None;
+    let mut spec_value = 0.0;
+    for n in &names {
+        let Some(id) = arm.param(n) else {
+            return Err(Usage(format!(
+                "--free {s}: unknown parameter {n:?}; parameters are: {}",
+                arm.params
+                    .iter()
+                    .map(|p| p.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            )));
+        };
+        let p = &arm.params[id.0];
+        if p.kind == ParamKind::Angle {
+            return Err(Usage(format!(
+                "--free {s}: {n} is a configuration angle, not a model parameter; the targets file sets it"
+            )));
+        }
+        match kind {
+            None => {
+                kind = Some(p.kind);
+                spec_value = p.default;
+            }
+            Some(k) if k != p.kind => {
+                return Err(Usage(format!(
+                    "--free {s}: a group shares one value, and {n} ({}) is not of the same kind as {} ({})",
+                    p.kind.unit(),
+                    names[0],
+                    k.unit()
+                )));
+            }
+            Some(_) => {}
+        }
+    }
+    let kind = kind.ok_or_else(|| Usage(format!("--free {s}: no parameter name")))?;
+    let (mut lower, mut upper) = match bounds {
+        Some(b) => {
+            let (lo, hi) = b
+                .split_once(':')
+                .ok_or_else(|| Usage(format!("--free {s}: bounds must be LO:HI, got {b:?}")))?;
+            let num = |x: &str| -> Result<f64, Usage> {
+                x.trim()
+                    .parse::<f64>()
+                    .ok()
+                    .filter(|v| v.is_finite())
+                    .ok_or_else(|| Usage(format!("--free {s}: {x:?} is not a finite number")))
+            };
+            (num(lo)?, num(hi)?)
+        }
+        None => default_bounds(kind, spec_value).ok_or_else(|| {
+            Usage(format!(
+                "--free {s}: no default bounds for a spec value of {spec_value} {}; give them: --free {}=LO:HI",
+                kind.unit(),
+                names.join(",")
+            ))
+        })?,
+    };
+    if kind == ParamKind::Length {
+        // Keep each body on its rigid piece (its attachment is fixed at derivation time).
+        for n in &names {
+            if let Some((lo, hi)) = piece_of(arm, springs, n) {
+                if bounds.is_some() && (lower < lo || upper > hi) {
+                    return Err(Usage(format!(
+                        "--free {s}: {n} must stay on its rigid piece, [{lo}, {hi}] m with {springs} springs per link"
+                    )));
+                }
+                lower = lower.max(lo);
+                upper = upper.min(hi);
+            }
+        }
+    }
+    if !(lower > 0.0 && upper > lower) {
+        return Err(Usage(format!(
+            "--free {s}: bounds must satisfy 0 < LO < HI (parameters are fitted in log space), got [{lower}, {upper}]"
+        )));
+    }
+    Ok(FreeGroup {
+        names,
+        lower,
+        upper,
+        spec_value,
+    })
+}
+
+/// The abscissae between which the body whose position parameter is `name` stays on the
+/// rigid piece its spec position puts it on (positions along the link only; `None` for other
+/// parameters).
+fn piece_of(arm: &Arm, springs: usize, name: &str) -> Option<(f64, f64)> {
+    let id = arm.param(name)?;
+    let body = arm.bodies.iter().find(|b| b.position_params[0] == id)?;
+    let link = &arm.links[body.link];
+    let cuts: Vec<f64> = modelgen::technique::fictitious::spring_fractions(springs)
+        .iter()
+        .map(|f| link.beam_start() + f * link.length)
+        .collect();
+    let x = body.position[0];
+    let lo = cuts.iter().copied().filter(|&c| c <= x).fold(0.0, f64::max);
+    let hi = cuts
+        .iter()
+        .copied()
+        .filter(|&c| c > x)
+        .fold(f64::INFINITY, f64::min);
+    // Strictly inside the next cut: a body exactly at a cut rides on the outer piece.
+    Some((lo, hi * (1.0 - 1e-9)))
+}
+
+/// The model, targets and free groups of a fit, and how to evaluate them.
+#[derive(Debug, Clone)]
+pub struct Problem<'a> {
+    model: &'a DynamicModel,
+    targets: &'a Targets,
+    groups: &'a [FreeGroup],
+    tol: Tolerances,
+}
+
+impl<'a> Problem<'a> {
+    /// A fit of `groups` of `model` to `targets`.
+    pub fn new(model: &'a DynamicModel, targets: &'a Targets, groups: &'a [FreeGroup]) -> Self {
+        Problem {
+            model,
+            targets,
+            groups,
+            tol: Tolerances::default(),
+        }
+    }
+
+    /// The parameter values with the groups set to `values` (and θ2 from the targets).
+    pub fn params(&self, values: &[f64]) -> Result<ParamValues, Error> {
+        let mut p = self.model.params.clone();
+        if let Some(deg) = self.targets.theta2_deg {
+            p.set("theta2", deg.to_radians())?;
+        }
+        for (g, &v) in self.groups.iter().zip(values) {
+            for n in &g.names {
+                p.set(n, v)?;
+            }
+        }
+        Ok(p)
+    }
+
+    /// The data sheet at `values`.
+    pub fn report(&self, values: &[f64]) -> Result<Report, Error> {
+        self.model.report_with(&self.params(values)?, &self.tol)
+    }
+
+    /// Rows and residuals at `values`.
+    pub fn evaluate(&self, values: &[f64]) -> Result<(Vec<Row>, Vec<f64>), Error> {
+        Ok(compare(&self.report(values)?, &self.targets.targets))
+    }
+
+    fn residuals_z(&self, z: &[f64]) -> DVector<f64> {
+        let values: Vec<f64> = z.iter().map(|x| x.exp()).collect();
+        match self.evaluate(&values) {
+            Ok((_, r)) => DVector::from_vec(r),
+            Err(_) => DVector::from_element(2 * self.targets.targets.len(), FAILED),
+        }
+    }
+
+    fn bounds_z(&self) -> Vec<(f64, f64)> {
+        self.groups
+            .iter()
+            .map(|g| (g.lower.ln(), g.upper.ln()))
+            .collect()
+    }
+
+    fn z_of_u(&self, u: &[f64]) -> Vec<f64> {
+        self.bounds_z()
+            .iter()
+            .zip(u)
+            .map(|(&(a, b), &u)| a + (b - a) * 0.5 * (1.0 + u.sin()))
+            .collect()
+    }
+
+    fn u_of_z(&self, z: &[f64]) -> Vec<f64> {
+        self.bounds_z()
+            .iter()
+            .zip(z)
+            .map(|(&(a, b), &z)| {
+                std::f64::consts::PI - (2.0 * (z - a) / (b - a) - 1.0).clamp(-1.0, 1.0).asin()
+            })
+            .collect()
+    }
+
+    /// `∂r/∂z` by central differences of step `h`.
+    fn jacobian_z(&self, z: &[f64], h: f64) -> DMatrix<f64> {
+        let m = 2 * self.targets.targets.len();
+        let mut j = DMatrix::zeros(m, z.len());
+        for k in 0..z.len() {
+            let mut zp = z.to_vec();
+            let mut zm = z.to_vec();
+            zp[k] += h;
+            zm[k] -= h;
+            let d = (self.residuals_z(&zp) - self.residuals_z(&zm)) / (2.0 * h);
+            j.set_column(k, &d);
+        }
+        j
+    }
+
+    /// Runs the fit.
+    pub fn fit(&self, opts: &Options) -> Result<Calibration, Error> {
+        let n = self.groups.len();
+        if n == 0 {
+            return Err(Error::Request(
+                "calibrate: no free parameter (--free NAME)".into(),
+            ));
+        }
+        let bz = self.bounds_z();
+        let mut rng = Lcg(opts.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0x5EC4_F1E7);
+        let mut best: Option<(f64, Vec<f64>, usize)> = None;
+        let mut start_costs = Vec::new();
+        for s in 0..opts.starts.max(1) {
+            let z0: Vec<f64> = if s == 0 {
+                self.groups
+                    .iter()
+                    .zip(&bz)
+                    .map(|(g, &(a, b))| {
+                        if g.spec_value > 0.0 {
+                            g.spec_value.ln().clamp(a, b)
+                        } else {
+                            0.5 * (a + b)
+                        }
+                    })
+                    .collect()
+            } else {
+                bz.iter().map(|&(a, b)| a + (b - a) * rng.next()).collect()
+            };
+            let lm = LmProblem {
+                problem: self,
+                u: DVector::from_vec(self.u_of_z(&z0)),
+            };
+            let (done, _report) = levenberg_marquardt::LevenbergMarquardt::new()
+                .with_patience(opts.patience)
+                .minimize(lm);
+            let z = self.z_of_u(done.u.as_slice());
+            let r = self.residuals_z(&z);
+            let cost = r.norm_squared();
+            if r.iter().all(|&x| x == FAILED) || !cost.is_finite() {
+                start_costs.push(None);
+                continue;
+            }
+            start_costs.push(Some(cost));
+            if best.as_ref().is_none_or(|(c, ..)| cost < *c) {
+                best = Some((cost, z, s));
+            }
+        }
+        let (_, z, best_start) = best.ok_or_else(|| {
+            Error::Request("calibrate: the analysis failed at every start".into())
+        })?;
+        // Round as written to specs, then report at the rounded values.
+        let values: Vec<f64> = z.iter().map(|x| round_sig(x.exp(), SIGNIFICANT)).collect();
+        let zr: Vec<f64> = values.iter().map(|v| v.ln()).collect();
+        let (rows, res) = self.evaluate(&values)?;
+        let (sigma_z, correlation) = self.uncertainty(&zr, &res);
+        let sigma = sigma_z
+            .iter()
+            .zip(&values)
+            .map(|(s, v)| s.map(|s| s * v))
+            .collect();
+        Ok(Calibration {
+            groups: self.groups.to_vec(),
+            values,
+            sigma,
+            correlation,
+            rows,
+            start_costs,
+            best_start,
+        })
+    }
+
+    /// 1-σ of each `z = ln p` and the strongest correlation of each group.
+    #[allow(clippy::type_complexity)]
+    fn uncertainty(&self, z: &[f64], res: &[f64]) -> (Vec<Option<f64>>, Vec<Option<(usize, f64)>>) {
+        let n = z.len();
+        let m = self.targets.targets.len();
+        if m <= n {
+            return (vec![None; n], vec![None; n]);
+        }
+        let j = self.jacobian_z(z, 1e-5);
+        let s2 = res.iter().map(|r| r * r).sum::<f64>() / (m - n) as f64;
+        let svd = j.svd(false, true);
+        let Some(vt) = svd.v_t else {
+            return (vec![None; n], vec![None; n]);
+        };
+        let smax = svd.singular_values.max();
+        let mut cov = DMatrix::<f64>::zeros(n, n);
+        let mut undetermined = vec![false; n];
+        for (k, &s) in svd.singular_values.iter().enumerate() {
+            let v = vt.row(k).transpose();
+            if s <= 1e-10 * smax {
+                for i in 0..n {
+                    undetermined[i] |= v[i].abs() > 1e-6;
+                }
+                continue;
+            }
+            cov += &v * v.transpose() * (s2 / (s * s));
+        }
+        let sigma: Vec<Option<f64>> = (0..n)
+            .map(|i| (!undetermined[i]).then(|| cov[(i, i)].max(0.0).sqrt()))
+            .collect();
+        let corr = (0..n)
+            .map(|i| {
+                (0..n)
+                    .filter(|&k| k != i && sigma[i].is_some() && sigma[k].is_some())
+                    .map(|k| {
+                        (
+                            k,
+                            cov[(i, k)] / (cov[(i, i)] * cov[(k, k)]).sqrt().max(1e-300),
+                        )
+                    })
+                    .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
+            })
+            .collect();
+        (sigma, corr)
+    }
+}
+
+/// The Levenberg–Marquardt view of a [`Problem`]: unconstrained `u`.
+struct LmProblem<'p, 'a> {
+    problem: &'p Problem<'a>,
+    u: DVector<f64>,
+}
+
+impl levenberg_marquardt::LeastSquaresProblem<f64, Dyn, Dyn> for LmProblem<'_, '_> {
+    type ResidualStorage = Owned<f64, Dyn>;
+    type JacobianStorage = Owned<f64, Dyn, Dyn>;
+    type ParameterStorage = Owned<f64, Dyn>;
+
+    fn set_params(&mut self, u: &DVector<f64>) {
+        self.u.copy_from(u);
+    }
+
+    fn params(&self) -> DVector<f64> {
+        self.u.clone()
+    }
+
+    fn residuals(&self) -> Option<DVector<f64>> {
+        Some(
+            self.problem
+                .residuals_z(&self.problem.z_of_u(self.u.as_slice())),
+        )
+    }
+
+    fn jacobian(&self) -> Option<DMatrix<f64>> {
+        let h = 1e-6;
+        let n = self.u.len();
+        let m = 2 * self.problem.targets.targets.len();
+        let mut j = DMatrix::zeros(m, n);
+        for k in 0..n {
+            let mut up = self.u.clone();
+            let mut um = self.u.clone();
+            up[k] += h;
+            um[k] -= h;
+            let rp = self
+                .problem
+                .residuals_z(&self.problem.z_of_u(up.as_slice()));
+            let rm = self
+                .problem
+                .residuals_z(&self.problem.z_of_u(um.as_slice()));
+            j.set_column(k, &((rp - rm) / (2.0 * h)));
+        }
+        Some(j)
+    }
+}
+
+/// Deterministic pseudo-random numbers in [0, 1) (Knuth's MMIX LCG).
+#[derive(Debug, Clone)]
+struct Lcg(u64);
+
+impl Lcg {
+    fn next(&mut self) -> f64 {
+        self.0 = self
+            .0
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// `x` rounded to `digits` significant digits.
+pub fn round_sig(x: f64, digits: usize) -> f64 {
+    if x == 0.0 || !x.is_finite() {
+        return x;
+    }
+    format!("{:.*e}", digits.saturating_sub(1), x)
+        .parse()
+        .unwrap_or(x)
+}
+
+/// A value as written to a spec: plain decimal, exponent form below 1e-3.
+pub fn spec_number(x: f64) -> String {
+    if x != 0.0 && x.abs() < 1e-3 {
+        let s = format!("{x:e}");
+        // `1.5e-5` is a valid TOML float; make sure there is a fraction (`1e-5` → `1.0e-5`).
+        match s.split_once('e') {
+            Some((m, e)) if !m.contains('.') => format!("{m}.0e{e}"),
+            _ => s,
+        }
+    } else {
+        let s = format!("{x}");
+        if s.contains('.') {
+            s
+        } else {
+            format!("{s}.0")
+        }
+    }
+}
+
+fn quoted_cell(q: Option<Quoted>) -> String {
+    match q {
+        Some(Quoted::Imaginary(x)) => format!("±{x:.3}j"),
+        Some(Quoted::Real(x)) => format!("±{x:.3}"),
+        Some(Quoted::Complex(a, b)) => format!("±{a:.2}±{b:.2}j"),
+        None => "(none)".to_string(),
+    }
+}
+
+fn target_cell(t: &Target) -> String {
+    match t.kind {
+        PairType::Imaginary => format!("±{:.2}j", t.value),
+        PairType::Real => format!("±{:.2}", t.value),
+    }
+}
+
+/// The residual table of `rows` (one line per target, then rms and max).
+pub fn rows_table(rows: &[Row]) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "  {:<26} {:>4} {:>10} {:>14} {:>9}  type",
+        "set", "rank", "target", "fitted", "error"
+    );
+    for r in rows {
+        let _ = writeln!(
+            o,
+            "  {:<26} {:>4} {:>10} {:>14} {:>9}  {}",
+            r.target.set.name(),
+            r.target.rank + 1,
+            target_cell(&r.target),
+            quoted_cell(r.computed),
+            if r.rel_error.is_finite() {
+                format!("{:+.3} %", 100.0 * r.rel_error)
+            } else {
+                "—".to_string()
+            },
+            if r.type_ok {
+                "ok".to_string()
+            } else {
+                format!("MISMATCH (want {})", r.target.kind.name())
+            }
+        );
+    }
+    let (mx, i) = max_error(rows);
+    let mismatches = rows.iter().filter(|r| !r.type_ok).count();
+    let _ = writeln!(
+        o,
+        "  rms error {:.3} %, max {:.3} % ({} rank {}), type mismatches: {mismatches}",
+        100.0 * rms(rows),
+        100.0 * mx,
+        rows.get(i).map_or("", |r| r.target.set.name()),
+        rows.get(i).map_or(0, |r| r.target.rank + 1)
+    );
+    o
+}
+
+/// The parameter table: each group with its spec value, fitted value, 1-σ and bounds.
+pub fn params_table(c: &Calibration, arm: &Arm) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "  {:<46} {:>11} {:>11} {:>22}  {:<22} unit",
+        "parameter", "spec", "fitted", "1-σ", "bounds"
+    );
+    for (i, g) in c.groups.iter().enumerate() {
+        let v = c.values[i];
+        let unit = arm
+            .param(&g.names[0])
+            .map_or("", |id| arm.params[id.0].kind.unit());
+        let sigma = match c.sigma[i] {
+            Some(s) => format!("±{} ({:.2} %)", fmt_sig(s), 100.0 * s / v),
+            None => "undetermined".to_string(),
+        };
+        let at_bound = if v <= g.lower * (1.0 + 1e-3) || v >= g.upper * (1.0 - 1e-3) {
+            " AT BOUND"
+        } else {
+            ""
+        };
+        let corr = match c.correlation[i] {
+            Some((k, r)) if r.abs() > 0.9 => {
+                format!("  (ρ = {r:+.3} with {})", c.groups[k].label())
+            }
+            _ => String::new(),
+        };
+        let _ = writeln!(
+            o,
+            "  {:<46} {:>11} {:>11} {:>22}  {:<22} {unit}{at_bound}{corr}",
+            g.label(),
+            fmt_sig(g.spec_value),
+            fmt_sig(v),
+            sigma,
+            format!("[{}, {}]", fmt_sig(g.lower), fmt_sig(g.upper)),
+        );
+    }
+    o
+}
+
+fn fmt_sig(x: f64) -> String {
+    if x == 0.0 {
+        return "0".into();
+    }
+    if x.abs() >= 1e-3 && x.abs() < 1e5 {
+        let s = format!("{}", round_sig(x, 4));
+        s
+    } else {
+        format!("{:.3e}", x)
+    }
+}
+
+/// Writes the calibrated spec: `text` (the spec `arm` was parsed from) with the value of every
+/// fitted parameter replaced in place, each such line's comment marked `FITTED (was …)`, the
+/// top-level `description` replaced by `note`, and `header` (comment lines) on top. Every other byte,
+/// comments included, is kept.
+pub fn write_spec(
+    text: &str,
+    arm: &Arm,
+    fitted: &[(String, f64)],
+    header: &str,
+    note: &str,
+) -> Result<String, Error> {
+    // (span, new text, key, old text)
+    let mut edits: Vec<(std::ops::Range<usize>, String, String, String)> = Vec::new();
+    for (name, v) in fitted {
+        let id = arm
+            .param(name)
+            .ok_or_else(|| Error::Request(format!("no parameter {name:?}")))?;
+        let p = &arm.params[id.0];
+        let span = p.source.clone().ok_or_else(|| {
+            Error::Request(format!(
+                "{}: {name} cannot be written back: the spec has no single key holding it (write it explicitly in the spec, e.g. the key with its default)",
+                arm.file.display()
+            ))
+        })?;
+        let old = text.get(span.clone()).unwrap_or("").to_string();
+        let value = if p.kind == ParamKind::Angle {
+            v.to_degrees()
+        } else {
+            *v
+        };
+        let key = name.rsplit('.').next().unwrap_or(name).to_string();
+        edits.push((span, spec_number(value), key, old));
+    }
+    edits.sort_by_key(|e| e.0.start);
+    let mut out = String::new();
+    out.push_str(header);
+    let mut pos = 0;
+    let mut in_tables = false;
+    for line in text.split_inclusive('\n') {
+        let (start, end) = (pos, pos + line.len());
+        pos = end;
+        let trimmed = line.trim_start();
+        if trimmed.starts_with('[') {
+            in_tables = true;
+        }
+        if !in_tables && trimmed.starts_with("description") {
+            if let Some((k, rest)) = line.split_once('=') {
+                if let (Some(a), Some(b)) = (rest.find('"'), rest.rfind('"')) {
+                    if b > a {
+                        let _ = write!(out, "{k}= \"{note}\"{}", &rest[b + 1..]);
+                        continue;
+                    }
+                }
+            }
+        }
+        let here: Vec<_> = edits
+            .iter()
+            .filter(|e| e.0.start >= start && e.0.end <= end)
+            .collect();
+        if here.is_empty() {
+            out.push_str(line);
+            continue;
+        }
+        let mut new = String::new();
+        let mut at = start;
+        for e in &here {
+            new.push_str(&text[at..e.0.start]);
+            new.push_str(&e.1);
+            at = e.0.end;
+        }
+        let tail = &text[at..end];
+        let mark = format!(
+            "FITTED ({})",
+            here.iter()
+                .map(|e| format!("{} was {}", e.2, e.3))
+                .collect::<Vec<_>>()
+                .join(", ")
+        );
+        match tail.find('#') {
+            Some(h) => {
+                let after = tail[h + 1..].strip_prefix(' ').unwrap_or(&tail[h + 1..]);
+                let _ = write!(new, "{}# {mark}; {after}", &tail[..h]);
+            }
+            None => {
+                let body = tail.trim_end_matches(['\n', '\r']);
+                let _ = write!(new, "{body}  # {mark}{}", &tail[body.len()..]);
+            }
+        }
+        out.push_str(&new);
+    }
+    Ok(out)
+}
+
+/// `secaflex calibrate` arguments.
+#[derive(clap::Args, Debug, Clone)]
+pub struct CalibrateArgs {
+    /// The spec whose parameters are fitted (evaluated at runtime).
+    #[arg(long)]
+    pub spec: std::path::PathBuf,
+    /// The targets file (TOML: [[target]] set, value, type; see specs/targets/).
+    #[arg(long)]
+    pub targets: std::path::PathBuf,
+    /// A free parameter, or several sharing one value, with optional bounds (SI):
+    /// `elbow.mass`, `link1.rotary_inertia_factor,link2.rotary_inertia_factor=0.05:2`.
+    /// Repeat for each; `secaflex params` lists the names.
+    #[arg(long = "free", value_name = "NAME[,NAME...][=LO:HI]", required = true)]
+    pub free: Vec<String>,
+    /// Write the calibrated spec here (the input spec with the fitted values in place).
+    #[arg(long)]
+    pub out: Option<std::path::PathBuf>,
+    /// Number of starts (the spec's values first, then log-uniform draws within the bounds).
+    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u16).range(1..=10000))]
+    pub starts: u16,
+    /// Seed of the start draws.
+    #[arg(long, default_value_t = 1)]
+    pub seed: u64,
+}
+
+/// Why `secaflex calibrate` failed: a bad command line (exit 2) or a model/file error (exit 1).
+#[derive(Debug)]
+pub enum CliError {
+    /// A bad command line.
+    Usage(String),
+    /// A spec, targets or analysis error.
+    Model(Error),
+}
+
+impl From<Error> for CliError {
+    fn from(e: Error) -> Self {
+        CliError::Model(e)
+    }
+}
+
+impl From<Usage> for CliError {
+    fn from(e: Usage) -> Self {
+        CliError::Usage(e.0)
+    }
+}
+
+/// The command as it can be re-run.
+fn command_line(a: &CalibrateArgs) -> String {
+    let mut s = format!(
+        "secaflex calibrate --spec {} --targets {}",
+        a.spec.display(),
+        a.targets.display()
+    );
+    for f in &a.free {
+        let _ = write!(s, " \\\n#     --free {f}");
+    }
+    let _ = write!(s, " \\\n#     --starts {} --seed {}", a.starts, a.seed);
+    if let Some(o) = &a.out {
+        let _ = write!(s, " --out {}", o.display());
+    }
+    s
+}
+
+/// Runs `secaflex calibrate`: the text to print (and the spec written with `--out`).
+pub fn run(a: &CalibrateArgs) -> Result<String, CliError> {
+    let text = std::fs::read_to_string(&a.spec).map_err(|e| {
+        Error::Spec(modelgen::Error::Io {
+            file: a.spec.clone(),
+            message: e.to_string(),
+        })
+    })?;
+    let arm = modelgen::parse_str(&a.spec, &text).map_err(Error::from)?;
+    let targets = crate::targets::parse_file(&a.targets).map_err(Error::from)?;
+    let springs = match targets.technique {
+        modelgen::Technique::Fictitious { springs } => springs,
+        _ => 0,
+    };
+    let groups = a
+        .free
+        .iter()
+        .map(|f| parse_free(&arm, springs, f))
+        .collect::<Result<Vec<_>, _>>()?;
+    for (i, g) in groups.iter().enumerate() {
+        for n in &g.names {
+            if let Some(h) = groups[..i].iter().find(|h| h.names.contains(n)) {
+                return Err(CliError::Usage(format!(
+                    "--free {}: {n} is already free in --free {}",
+                    g.label(),
+                    h.label()
+                )));
+            }
+        }
+    }
+    let model = DynamicModel::new_with(&arm, targets.technique, targets.joints)?;
+    let problem = Problem::new(&model, &targets, &groups);
+    let opts = Options {
+        starts: usize::from(a.starts),
+        seed: a.seed,
+        ..Options::default()
+    };
+    // The spec's own values first: the starting point of the table.
+    let spec_values: Vec<f64> = groups.iter().map(|g| g.spec_value).collect();
+    let before = problem.evaluate(&spec_values).ok();
+    let cal = problem.fit(&opts)?;
+
+    let mut o = String::new();
+    let theta2 = targets
+        .theta2_deg
+        .map_or("the spec's θ2".to_string(), |d| format!("θ2 = {d}°"));
+    let _ = writeln!(
+        o,
+        "Calibration of {} against {} ({} targets; {}, {springs} springs per link, {} joints, {theta2})",
+        a.spec.display(),
+        a.targets.display(),
+        targets.targets.len(),
+        targets.technique.name(),
+        targets.joints.name()
+    );
+    let ok = cal.start_costs.iter().flatten().count();
+    let best = cal.start_costs[cal.best_start].unwrap_or(f64::NAN);
+    let near = cal
+        .start_costs
+        .iter()
+        .flatten()
+        .filter(|&&c| c <= best * (1.0 + 1e-6) + 1e-14)
+        .count();
+    let _ = writeln!(
+        o,
+        "Least squares on ln|s| (+ a type penalty), {} free, log-parameter space; {} starts ({ok} ran), best: start {}, reached by {near} of them.",
+        groups.len(),
+        cal.start_costs.len(),
+        cal.best_start + 1
+    );
+    if let Some((rows, _)) = &before {
+        let (mx, _) = max_error(rows);
+        let _ = writeln!(
+            o,
+            "At the spec's values: rms error {:.3} %, max {:.3} %, type mismatches {}.",
+            100.0 * rms(rows),
+            100.0 * mx,
+            rows.iter().filter(|r| !r.type_ok).count()
+        );
+    }
+    let _ = writeln!(
+        o,
+        "\nTargets at the fitted values (error = (fitted − target) / target):"
+    );
+    o.push_str(&rows_table(&cal.rows));
+    let _ = writeln!(
+        o,
+        "\nFitted parameters (1-σ from the Jacobian at the optimum, scaled by the residual variance, {} dof):",
+        targets.targets.len().saturating_sub(groups.len())
+    );
+    o.push_str(&params_table(&cal, &arm));
+
+    if let Some(out) = &a.out {
+        let (mx, imax) = cal.max();
+        let worst = &cal.rows[imax].target;
+        let mut header = String::new();
+        let _ = writeln!(
+            header,
+            "# CALIBRATED by `secaflex calibrate` from {}.\n# Do not edit the fitted values by hand; re-run (from the workspace root):\n#\n#   {}\n#",
+            a.spec.display(),
+            command_line(a)
+        );
+        let _ = writeln!(
+            header,
+            "# Targets: {} ({} values; {}, {springs} springs per link, {} joints, {theta2}).",
+            a.targets.display(),
+            targets.targets.len(),
+            targets.technique.name(),
+            targets.joints.name()
+        );
+        let _ = writeln!(
+            header,
+            "# Result: rms error {:.3} %, max {:.3} % ({} rank {}), type mismatches {}.",
+            100.0 * cal.rms(),
+            100.0 * mx,
+            worst.set.name(),
+            worst.rank + 1,
+            cal.mismatches()
+        );
+        let _ = writeln!(
+            header,
+            "# Best of {} starts, reached by {near}. Fitted in log space, rounded to {SIGNIFICANT} significant\n# digits; 1-σ from the Jacobian scaled by the residual variance:",
+            cal.start_costs.len()
+        );
+        for (i, g) in cal.groups.iter().enumerate() {
+            let unit = arm
+                .param(&g.names[0])
+                .map_or("", |id| arm.params[id.0].kind.unit());
+            let unit = if unit == "1" { "" } else { unit };
+            let sigma = cal.sigma[i].map_or("undetermined".to_string(), |s| {
+                format!("± {} ({:.2} %)", fmt_sig(s), 100.0 * s / cal.values[i])
+            });
+            let _ = writeln!(
+                header,
+                "#   {:<44} {:>10} {unit:<6} {sigma}  (spec {})",
+                g.label(),
+                fmt_sig(cal.values[i]),
+                fmt_sig(g.spec_value)
+            );
+        }
+        let _ = writeln!(
+            header,
+            "# Everything else, comments included, is {}; the values marked FITTED were replaced.\n",
+            a.spec.display()
+        );
+        let fitted: Vec<(String, f64)> = cal
+            .groups
+            .iter()
+            .zip(&cal.values)
+            .flat_map(|(g, &v)| g.names.iter().map(move |n| (n.clone(), v)))
+            .collect();
+        let note = format!(
+            "{} calibrated against {} (see the header)",
+            arm.name,
+            a.targets.display()
+        );
+        let spec = write_spec(&text, &arm, &fitted, &header, &note)?;
+        // The written spec must parse and give the table's values.
+        modelgen::parse_str(out, &spec).map_err(Error::from)?;
+        std::fs::write(out, &spec)
+            .map_err(|e| Error::Request(format!("{}: cannot write: {e}", out.display())))?;
+        let _ = writeln!(o, "\nWrote {}.", out.display());
+    }
+    Ok(o)
+}
