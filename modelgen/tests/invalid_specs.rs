@@ -106,11 +106,13 @@ fn every_case_has_an_expected_message_and_a_described_defect() {
 }
 
 #[test]
-fn the_secaflex_spec_is_valid() {
-    let arm = modelgen::parse_file("../specs/secaflex.toml").unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(arm.name, "secaflex");
-    assert_eq!(arm.links.len(), 2);
-    assert_eq!(arm.joints.len(), 2);
+fn the_secaflex_specs_are_valid() {
+    for spec in ["../specs/secaflex.toml", "../specs/secaflex-physical.toml"] {
+        let arm = modelgen::parse_file(spec).unwrap_or_else(|e| panic!("{e}"));
+        assert_eq!(arm.name, "secaflex");
+        assert_eq!(arm.links.len(), 2);
+        assert_eq!(arm.joints.len(), 2);
+    }
 }
 
 #[test]

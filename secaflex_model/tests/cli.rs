@@ -212,3 +212,52 @@ fn any_spring_count_with_a_spec() {
     assert_eq!(v["n_dof"], 16);
     assert_eq!(v["free_modes"].as_array().unwrap().len(), 28);
 }
+
+/// The ± pairs of a JSON root array as the paper quotes them: `(modulus, kind)` per pair,
+/// sorted by modulus (a complex quadruple gives one `complex` entry).
+fn quoted_pairs(roots: &[[f64; 2]]) -> Vec<(f64, &'static str)> {
+    let mut out: Vec<(f64, &'static str)> = roots
+        .iter()
+        .filter(|r| r[0] > 0.0 && r[1] >= 0.0 || r[0] == 0.0 && r[1] > 0.0)
+        .map(|r| {
+            let kind = match (r[0] == 0.0, r[1] == 0.0) {
+                (true, _) => "imaginary",
+                (_, true) => "real",
+                _ => "complex",
+            };
+            (r[0].hypot(r[1]), kind)
+        })
+        .collect();
+    out.sort_by(|a, b| a.0.total_cmp(&b.0));
+    out
+}
+
+#[test]
+fn default_datasheet_json_reproduces_the_paper_within_half_a_percent() {
+    // Issue 3's acceptance: `secaflex datasheet --json` on the default (calibrated) model,
+    // each of the 28 values of §3.4 within 0.5 % with the paper's type.
+    use secaflex_model::paper;
+    let v = json(&["datasheet", "--json"]);
+    let arrays = root_arrays(&v);
+    let get = |path: &str| arrays.iter().find(|(p, _)| p == path).unwrap().1.clone();
+    let mut n = 0;
+    for (path, reference) in [
+        ("free_modes", &paper::FREE_MODES),
+        ("zeros.nj11", &paper::NJ11),
+        ("zeros.nj22", &paper::NJ22),
+        ("zeros.ne1", &paper::NE1),
+        ("zeros.ne2", &paper::NE2),
+        ("locked.joint2.nj11", &paper::NJ_LOCKED),
+        ("locked.joint2.ne1", &paper::NE_LOCKED),
+    ] {
+        let computed = quoted_pairs(&get(path));
+        assert_eq!(computed.len(), reference.len(), "{path}: {computed:?}");
+        for ((m, kind), p) in computed.iter().zip(reference.iter()) {
+            assert_eq!(*kind, p.kind(), "{path}: {m} vs {p}");
+            let e = (m - p.modulus()) / p.modulus();
+            assert!(e.abs() < 0.005, "{path}: {m} vs {p}: {:+.3} %", 100.0 * e);
+            n += 1;
+        }
+    }
+    assert_eq!(n, 28);
+}

@@ -172,3 +172,54 @@ fn a_type_mismatch_is_shown_and_penalised() {
     assert!(table.contains("MISMATCH (want imaginary)"), "{table}");
     assert!(table.contains("type mismatches: 1"), "{table}");
 }
+
+#[test]
+fn the_shipped_calibration_is_a_stationary_point_of_its_documented_fit() {
+    // specs/secaflex.toml's header gives the command that produced it; re-running that fit
+    // from the shipped values (one start, no multistart search) must stay there: the shipped
+    // values are the optimum of the documented problem, not hand-edited.
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+    let text = std::fs::read_to_string(format!("{root}/specs/secaflex.toml")).unwrap();
+    assert!(
+        text.starts_with("# CALIBRATED by `secaflex calibrate` from specs/secaflex-physical.toml")
+    );
+    let free: Vec<&str> = text
+        .lines()
+        .take_while(|l| l.starts_with('#'))
+        .filter_map(|l| l.trim_start_matches('#').trim().strip_prefix("--free "))
+        .map(|f| f.trim_end_matches(" \\").trim())
+        .collect();
+    assert_eq!(free.len(), 11, "{free:?}");
+    let arm = modelgen::parse_str("specs/secaflex.toml", &text).unwrap();
+    let targets =
+        secaflex_model::targets::parse_file(format!("{root}/specs/targets/secaflex-paper.toml"))
+            .unwrap();
+    assert_eq!(targets.targets.len(), 28);
+    let model = DynamicModel::new_with(&arm, targets.technique, targets.joints).unwrap();
+    let groups: Vec<FreeGroup> = free
+        .iter()
+        .map(|f| parse_free(&arm, 2, f).unwrap())
+        .collect();
+    let shipped: Vec<f64> = groups.iter().map(|g| g.spec_value).collect();
+    let cal = Problem::new(&model, &targets, &groups)
+        .fit(&Options {
+            starts: 1,
+            ..Options::default()
+        })
+        .unwrap();
+    for ((g, v), (fitted, sigma)) in groups
+        .iter()
+        .zip(&shipped)
+        .zip(cal.values.iter().zip(&cal.sigma))
+    {
+        let s = sigma.unwrap();
+        assert!(
+            (fitted - v).abs() <= 0.01 * s + 2e-6 * v.abs(),
+            "{}: shipped {v}, refitted {fitted} (σ {s})",
+            g.label()
+        );
+    }
+    // And the documented result: every target within 0.5 % with the right type.
+    assert_eq!(cal.mismatches(), 0);
+    assert!(cal.max().0 < 0.005, "{}", cal.max().0);
+}

@@ -29,10 +29,11 @@ use secaflex_model::{Report, Tolerances};
 /// Relative agreement required between the two algorithms.
 const AGREE: f64 = 1e-9;
 
+/// The physical spec: the agreement figures quoted above were measured on it.
 fn spec() -> modelgen::Arm {
     modelgen::parse_file(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../specs/secaflex.toml"
+        "/../specs/secaflex-physical.toml"
     ))
     .unwrap()
 }

@@ -9,9 +9,16 @@ use secaflex_model::dynamic::DynamicModel;
 use secaflex_model::Tolerances;
 
 const SPEC: &str = "../specs/secaflex.toml";
+/// The physical spec: beam pieces as uniform bars (rotary-inertia factor 1), which the hand
+/// formula below assumes for the beams.
+const PHYSICAL: &str = "../specs/secaflex-physical.toml";
 
 fn model(springs: usize, theta2_deg: f64) -> DynamicModel {
-    let arm = modelgen::parse_file(SPEC).unwrap();
+    model_of(SPEC, springs, theta2_deg)
+}
+
+fn model_of(spec: &str, springs: usize, theta2_deg: f64) -> DynamicModel {
+    let arm = modelgen::parse_file(spec).unwrap();
     let mut m = DynamicModel::new(&arm, Technique::Fictitious { springs }).unwrap();
     m.params.set("theta2", theta2_deg.to_radians()).unwrap();
     m
@@ -97,7 +104,7 @@ fn free_modes_satisfy_trace_identity_and_are_mass_normalised() {
 /// rotor 2 carried by link 1 adds its own `J2`.
 #[test]
 fn rigid_inertia_about_joint_1_matches_hand_formula() {
-    let arm = modelgen::parse_file(SPEC).unwrap();
+    let arm = modelgen::parse_file(PHYSICAL).unwrap();
     let v = ParamValues::defaults(&arm.params);
     let g = |n: &str| v.get(n).unwrap();
     let (l1, l2) = (&arm.links[0], &arm.links[1]);
@@ -118,21 +125,26 @@ fn rigid_inertia_about_joint_1_matches_hand_formula() {
         j += bar(g("link1.mass"), a1.length + l1.length / 2.0, l1.length);
         j += g("link1.tip_yoke.mass") * (l1.beam_end() + b1.com).powi(2)
             + g("link1.tip_yoke.inertia");
-        let elbow = &arm.bodies[0];
-        assert_eq!(elbow.name, "elbow");
-        j += g("elbow.mass") * (elbow.position[0].powi(2) + elbow.position[1].powi(2))
-            + g("elbow.inertia");
+        // Bodies on link 1 at (x, y): I + m (x² + y²).
+        for b in arm.bodies.iter().filter(|b| b.link == 0) {
+            let (x, y) = (b.position[0], b.position[1]);
+            j += g(&format!("{}.mass", b.name)) * (x * x + y * y)
+                + g(&format!("{}.inertia", b.name));
+        }
         j += g("link2.root_yoke.mass") * d2(a2.com) + g("link2.root_yoke.inertia");
         j += g("link2.mass") * d2(a2.length + l2.length / 2.0)
             + g("link2.mass") * l2.length.powi(2) / 12.0;
         j += g("link2.tip_yoke.mass") * d2(l2.beam_end() + b2.com) + g("link2.tip_yoke.inertia");
-        let payload = &arm.bodies[1];
-        assert_eq!(payload.name, "payload");
-        assert_eq!(payload.position[1], 0.0);
-        j += g("payload.mass") * d2(payload.position[0]) + g("payload.inertia");
+        // Bodies on link 2 on its axis (the physical spec's are): I + m d²(x).
+        for b in arm.bodies.iter().filter(|b| b.link == 1) {
+            assert_eq!(b.position[1], 0.0, "{}", b.name);
+            j += g(&format!("{}.mass", b.name)) * d2(b.position[0])
+                + g(&format!("{}.inertia", b.name));
+        }
+        assert_eq!(arm.bodies.len(), 3, "elbow, elbow_output, payload");
         j += g("joint1.gear_ratio").powi(2) * g("joint1.motor_inertia") + g("joint2.motor_inertia");
         for springs in [1, 2, 3] {
-            let m = model(springs, theta2).matrices().mass;
+            let m = model_of(PHYSICAL, springs, theta2).matrices().mass;
             assert!(
                 (m[(0, 0)] - j).abs() <= 1e-12 * j,
                 "θ2 = {theta2}: M11 = {} vs hand {j}",
