@@ -450,6 +450,21 @@ impl ExactModel {
     pub fn new(arm: &Arm, p: &ParamValues) -> Result<Self, Error> {
         let v = p.as_slice();
         let val = |id: modelgen::ir::ParamId| v[id.0];
+        // The geometry (yoke lengths, body positions) is read from the spec here; those
+        // runtime parameters exist for the fictitious models (calibration), so a changed one
+        // is refused rather than ignored. (`rotary_inertia_factor` is a fictitious-joints
+        // knob: the continuous beam has none.)
+        if let Some((q, x)) = arm
+            .params
+            .iter()
+            .zip(v)
+            .find(|(q, x)| q.kind == modelgen::ir::ParamKind::Length && **x != q.default)
+        {
+            return Err(Error::Request(format!(
+                "the exact technique takes the geometry from the spec: {} = {x} differs from the spec's {} (write it in the spec instead)",
+                q.name, q.default
+            )));
+        }
         // Node abscissae per link (link frame): beam start, interior bodies, beam end.
         let mut nodes: Vec<Vec<f64>> = Vec::new();
         for (l, link) in arm.links.iter().enumerate() {
