@@ -129,7 +129,14 @@ fn exact_bad_command_lines_exit_2() {
 #[test]
 fn convergence_writes_table_plot_and_json() {
     let dir = std::env::temp_dir().join(format!("secaflex-convergence-{}", std::process::id()));
-    let out = secaflex(&["convergence", "--out", dir.to_str().unwrap()]);
+    // The physical spec (uniform-bar pieces), on which the figures below were measured.
+    let out = secaflex(&[
+        "convergence",
+        "--spec",
+        "specs/secaflex-physical.toml",
+        "--out",
+        dir.to_str().unwrap(),
+    ]);
     assert!(
         out.status.success(),
         "{}",

@@ -13,7 +13,11 @@ use secaflex_model::dynamic::DynamicModel;
 use secaflex_model::exact::{ExactModel, ExactRoots, Search};
 use secaflex_model::{Report, Tolerances};
 
-const SECAFLEX: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../specs/secaflex.toml");
+/// The physical spec (uniform-bar pieces): the figures quoted below were measured on it.
+const SECAFLEX: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../specs/secaflex-physical.toml"
+);
 const HUB_PAYLOAD: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/specs/hub_payload.toml");
 
 fn arm(spec: &str) -> modelgen::Arm {
