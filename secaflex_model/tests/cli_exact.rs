@@ -31,8 +31,11 @@ fn roots(v: &serde_json::Value) -> Vec<[f64; 2]> {
 
 #[test]
 fn exact_json_contract() {
-    let v = json(&["datasheet", "--technique", "exact", "--json"]);
-    let f = json(&["datasheet", "--json"]);
+    // On the physical spec: the calibrated one's fitted rotary-inertia factor of the
+    // fictitious pieces has no counterpart in the exact beam (it takes the beam as it is).
+    let p = "specs/secaflex-physical.toml";
+    let v = json(&["datasheet", "--technique", "exact", "--json", "--spec", p]);
+    let f = json(&["datasheet", "--json", "--spec", p]);
     assert_eq!(v["technique"], "exact");
     assert_eq!(v["per_link"], 0);
     assert_eq!(v["joints"], "rigid");
