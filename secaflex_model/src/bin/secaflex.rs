@@ -95,7 +95,7 @@ struct DatasheetArgs {
     spec: Option<std::path::PathBuf>,
     /// Override a runtime parameter, SI units (rad for angles): `--set joint1.motor_inertia=0`.
     /// `secaflex params` lists them.
-    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_set)]
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = commands::parse_set)]
     set: Vec<(String, f64)>,
     /// Print the JSON contract instead of the text data sheet.
     #[arg(long)]
@@ -114,25 +114,11 @@ struct ConvergenceArgs {
     #[arg(long)]
     spec: Option<std::path::PathBuf>,
     /// Override a runtime parameter, SI units (rad for angles).
-    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_set)]
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = commands::parse_set)]
     set: Vec<(String, f64)>,
     /// Configuration angle θ2, degrees (default: the spec's).
     #[arg(long, allow_hyphen_values = true)]
     theta2: Option<f64>,
-}
-
-fn parse_set(s: &str) -> Result<(String, f64), String> {
-    let (name, value) = s
-        .split_once('=')
-        .ok_or_else(|| format!("expected NAME=VALUE, got {s:?}"))?;
-    let v: f64 = value
-        .trim()
-        .parse()
-        .map_err(|_| format!("{value:?} is not a number"))?;
-    if !v.is_finite() {
-        return Err(format!("{value:?} is not a finite number"));
-    }
-    Ok((name.trim().to_string(), v))
 }
 
 /// Failures: usage errors exit with 2, model errors with 1.
