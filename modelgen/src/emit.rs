@@ -15,9 +15,12 @@ use crate::technique::SymbolicModel;
 pub struct EmitOptions {
     /// Shown in the `@generated` header (e.g. `specs/secaflex.toml`).
     pub source_name: String,
-    /// If set, the file ends with `name! { (module, n, n-1, n-2, inputs, outputs) … }` so that
+    /// If set, the file ends with `name! { (module, n, n-1, n-2, inputs, outputs, flexible) … }` so that
     /// the host crate can register every model with its sizes.
     pub callback_macro: Option<String>,
+    /// Call `libm::sin` / `libm::cos` instead of the `f64` methods, so that the code builds
+    /// in a `#![no_std]` crate (which then depends on `libm`).
+    pub libm: bool,
 }
 
 fn lit(x: f64) -> Literal {
@@ -120,6 +123,29 @@ fn uses_angle(m: &PolyMatrix) -> Vec<(usize, bool, bool)> {
     out
 }
 
+/// `let c_x = …; let s_x = …;` for the angles `m` uses.
+fn trig_tokens(m: &PolyMatrix, params: &[Param], libm: bool) -> Vec<TokenStream> {
+    uses_angle(m)
+        .into_iter()
+        .map(|(id, sin, cos)| {
+            let p = &params[id];
+            let (s, cn) = trig_idents(p);
+            let i = param_ident(p);
+            match (sin, cos, libm) {
+                (true, true, false) => quote!(let (#s, #cn) = p.#i.sin_cos();),
+                (true, false, false) => quote!(let #s = p.#i.sin();),
+                (_, _, false) => quote!(let #cn = p.#i.cos();),
+                (true, true, true) => {
+                    quote!(let (#s, #cn) = (libm::sin(p.#i), libm::cos(p.#i));)
+                }
+                (true, false, true) => quote!(let #s = libm::sin(p.#i);),
+                (_, _, true) => quote!(let #cn = libm::cos(p.#i);),
+            }
+        })
+        .collect()
+}
+
+#[allow(clippy::too_many_arguments)]
 fn matrix_fn(
     name: &str,
     doc: &str,
@@ -128,22 +154,11 @@ fn matrix_fn(
     row_names: &[String],
     col_names: &[String],
     params: &[Param],
+    libm: bool,
 ) -> TokenStream {
     let fname = format_ident!("{name}");
     let (r, c) = (m.rows, m.cols);
-    let trig: Vec<TokenStream> = uses_angle(m)
-        .into_iter()
-        .map(|(id, sin, cos)| {
-            let p = &params[id];
-            let (s, cn) = trig_idents(p);
-            let i = param_ident(p);
-            match (sin, cos) {
-                (true, true) => quote!(let (#s, #cn) = p.#i.sin_cos();),
-                (true, false) => quote!(let #s = p.#i.sin();),
-                _ => quote!(let #cn = p.#i.cos();),
-            }
-        })
-        .collect();
+    let trig = trig_tokens(m, params, libm);
     let mut stmts = Vec::new();
     for (i, row_name) in row_names.iter().enumerate().take(r) {
         for (j, col_name) in col_names.iter().enumerate().take(c) {
@@ -260,7 +275,7 @@ fn params_tokens(params: &[Param], arm: &str, source: &str) -> TokenStream {
     }
 }
 
-fn model_tokens(model: &SymbolicModel) -> TokenStream {
+fn model_tokens(model: &SymbolicModel, libm: bool) -> TokenStream {
     let m = format_ident!("{}", model.name);
     let n = model.n_dof();
     let nl = Literal::usize_unsuffixed(n);
@@ -299,6 +314,7 @@ fn model_tokens(model: &SymbolicModel) -> TokenStream {
         coords,
         coords,
         ps,
+        libm,
     );
     let stiff = matrix_fn(
         "stiffness",
@@ -308,6 +324,7 @@ fn model_tokens(model: &SymbolicModel) -> TokenStream {
         coords,
         coords,
         ps,
+        libm,
     );
     let input = matrix_fn(
         "input",
@@ -317,6 +334,7 @@ fn model_tokens(model: &SymbolicModel) -> TokenStream {
         coords,
         inputs,
         ps,
+        libm,
     );
     let output = matrix_fn(
         "output",
@@ -326,7 +344,9 @@ fn model_tokens(model: &SymbolicModel) -> TokenStream {
         &out_names,
         coords,
         ps,
+        libm,
     );
+    let structure = structure_tokens(model, libm);
     let doc = format!(
         " Model `{}` of `{}`: technique `{}`{}, {} joints, {n} degrees of freedom.",
         model.name,
@@ -381,7 +401,63 @@ fn model_tokens(model: &SymbolicModel) -> TokenStream {
             #stiff
             #input
             #output
+            #structure
         }
+    }
+}
+
+/// Coordinates whose stiffness row and column are structurally zero (the rigid ones) and the
+/// others (the flexible ones).
+pub fn stiffness_structure(model: &SymbolicModel) -> (Vec<usize>, Vec<usize>, bool) {
+    let k = &model.stiffness;
+    let n = model.n_dof();
+    let (rigid, flexible): (Vec<usize>, Vec<usize>) =
+        (0..n).partition(|&i| (0..n).all(|j| k.get(i, j).is_zero() && k.get(j, i).is_zero()));
+    let diagonal = flexible
+        .iter()
+        .all(|&i| flexible.iter().all(|&j| i == j || k.get(i, j).is_zero()));
+    (rigid, flexible, diagonal)
+}
+
+/// The structural knowledge the analysis and control code use: which coordinates carry
+/// stiffness, whether K is diagonal on them, and that diagonal as a vector.
+fn structure_tokens(model: &SymbolicModel, libm: bool) -> TokenStream {
+    let (rigid, flexible, diagonal) = stiffness_structure(model);
+    let nr = Literal::usize_unsuffixed(rigid.len());
+    let nf = Literal::usize_unsuffixed(flexible.len());
+    let r = rigid.iter().map(|&i| Literal::usize_unsuffixed(i));
+    let f = flexible.iter().map(|&i| Literal::usize_unsuffixed(i));
+    let mut diag = PolyMatrix::zeros(flexible.len(), 1);
+    for (a, &i) in flexible.iter().enumerate() {
+        *diag.get_mut(a, 0) = model.stiffness.get(i, i).clone();
+    }
+    let names: Vec<String> = flexible
+        .iter()
+        .map(|&i| model.coordinates[i].clone())
+        .collect();
+    let diag_fn = matrix_fn(
+        "stiffness_diagonal",
+        " The diagonal of K on `FLEXIBLE_COORDINATES`, N m/rad (all of K when `STIFFNESS_DIAGONAL`).",
+        &diag,
+        false,
+        &names,
+        &["k".to_string()],
+        &model.params,
+        libm,
+    );
+    quote! {
+        /// Number of coordinates without stiffness (zero row and column of K).
+        pub const N_RIGID: usize = #nr;
+        /// Number of coordinates with stiffness.
+        pub const N_FLEXIBLE: usize = #nf;
+        /// Coordinates without stiffness (K's row and column are structurally zero).
+        pub const RIGID_COORDINATES: [usize; #nr] = [#(#r),*];
+        /// Coordinates with stiffness.
+        pub const FLEXIBLE_COORDINATES: [usize; #nf] = [#(#f),*];
+        /// True if K is structurally diagonal on `FLEXIBLE_COORDINATES` (so that the rigid
+        /// coordinates condense out exactly).
+        pub const STIFFNESS_DIAGONAL: bool = #diagonal;
+        #diag_fn
     }
 }
 
@@ -416,7 +492,7 @@ pub fn emit(
 ) -> Result<String, Error> {
     let mut items = params_tokens(params, arm, &opts.source_name);
     for m in models {
-        items.extend(model_tokens(m));
+        items.extend(model_tokens(m, opts.libm));
     }
     if let Some(cb) = &opts.callback_macro {
         let cb = format_ident!("{cb}");
@@ -426,7 +502,8 @@ pub fn emit(
             let sz = |k: usize| Literal::usize_unsuffixed(k);
             let (n0, n1, n2) = (sz(n), sz(n.saturating_sub(1)), sz(n.saturating_sub(2)));
             let (nu, ny) = (sz(m.inputs.len()), sz(m.outputs.len()));
-            quote!((#name, #n0, #n1, #n2, #nu, #ny))
+            let nf = sz(stiffness_structure(m).1.len());
+            quote!((#name, #n0, #n1, #n2, #nu, #ny, #nf))
         });
         items.extend(quote! { #cb! { #(#entries)* } });
     }

@@ -41,6 +41,7 @@ pub struct Config {
     display: Option<String>,
     callback: Option<String>,
     out_name: Option<String>,
+    libm: bool,
 }
 
 impl Config {
@@ -51,6 +52,7 @@ impl Config {
             display: None,
             callback: None,
             out_name: None,
+            libm: false,
         }
     }
 
@@ -68,7 +70,15 @@ impl Config {
         self
     }
 
-    /// Ends the output with `name! { (module, n, n − 1, n − 2, inputs, outputs) … }`.
+    /// Calls `libm::sin` / `libm::cos` in the generated code instead of the `f64` methods, so
+    /// that it builds in a `#![no_std]` crate (which depends on `libm`).
+    pub fn libm(mut self, yes: bool) -> Self {
+        self.libm = yes;
+        self
+    }
+
+    /// Ends the output with `name! { (module, n, n − 1, n − 2, inputs, outputs, flexible) … }`
+    /// (`flexible`: the number of coordinates with stiffness).
     pub fn callback_macro(mut self, name: impl Into<String>) -> Self {
         self.callback = Some(name.into());
         self
@@ -92,7 +102,18 @@ impl Config {
     /// Generates the source of all models listed in the spec.
     pub fn generate(&self) -> Result<String, Error> {
         let arm = self.arm()?;
-        generate_arm(&arm, &self.shown(), self.callback.clone())
+        self.generate_checked(&arm)
+    }
+
+    fn generate_checked(&self, arm: &Arm) -> Result<String, Error> {
+        generate_arm_with(
+            arm,
+            &emit::EmitOptions {
+                source_name: self.shown(),
+                callback_macro: self.callback.clone(),
+                libm: self.libm,
+            },
+        )
     }
 
     /// From a build script: writes `$OUT_DIR/<arm>.rs` (or [`Config::out_file_name`]; only if its content changed), prints
@@ -100,7 +121,7 @@ impl Config {
     pub fn write_to_out_dir(&self) -> Result<PathBuf, Error> {
         println!("cargo:rerun-if-changed={}", self.spec.display());
         let arm = self.arm()?;
-        let code = generate_arm(&arm, &self.shown(), self.callback.clone())?;
+        let code = self.generate_checked(&arm)?;
         let out = std::env::var_os("OUT_DIR")
             .map(PathBuf::from)
             .ok_or_else(|| {
@@ -130,18 +151,22 @@ pub fn generate_arm(
     source_name: &str,
     callback: Option<String>,
 ) -> Result<String, Error> {
+    generate_arm_with(
+        arm,
+        &emit::EmitOptions {
+            source_name: source_name.to_string(),
+            callback_macro: callback,
+            libm: false,
+        },
+    )
+}
+
+/// [`generate_arm`] with every emitter option.
+pub fn generate_arm_with(arm: &Arm, opts: &emit::EmitOptions) -> Result<String, Error> {
     let models = arm
         .models
         .iter()
         .map(|m| derive_with(arm, &m.name, m.technique, m.joints))
         .collect::<Result<Vec<_>, _>>()?;
-    emit::emit(
-        &models,
-        &arm.params,
-        &arm.name,
-        &emit::EmitOptions {
-            source_name: source_name.to_string(),
-            callback_macro: callback,
-        },
-    )
+    emit::emit(&models, &arm.params, &arm.name, opts)
 }

@@ -72,10 +72,24 @@ where
     pub m22: f64,
 }
 
-impl<D> TwoJointSystem<D>
+/// Everything of a data sheet but the free modes: the zeros of the five transfers and the two
+/// locked-joint cases.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ZeroSets<D1: Dim, D2: Dim>
 where
-    D: SquareDim,
-    DefaultAllocator: EigAlloc<D>,
+    DefaultAllocator: Allocator<D1> + Allocator<D2>,
+{
+    /// nj11, nj12, nj22, ne1, ne2.
+    pub zeros: [Spectrum<D1>; 5],
+    /// Joint 1 locked.
+    pub locked1: Locked<D1, D2>,
+    /// Joint 2 locked.
+    pub locked2: Locked<D1, D2>,
+}
+
+impl<D: Dim> TwoJointSystem<D>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
 {
     /// Inertia seen from joint k with the rest of the arm rigid: `eᵀ M e` for the motion `e`
     /// that turns joint k (its angle, and its motor with it when the joint is flexible).
@@ -88,14 +102,21 @@ where
             m[(a, a)] + m[(d, d)] + 2.0 * m[(a, d)]
         }
     }
+}
 
-    /// Computes the data sheet; `d1`, `d2` are the dimensions `n − 1` and `n − 2`.
-    pub fn datasheet<D1, D2>(
+impl<D> TwoJointSystem<D>
+where
+    D: SquareDim,
+    DefaultAllocator: EigAlloc<D>,
+{
+    /// The zero sets with the locked cases; `d1`, `d2` are the dimensions `n − 1` and `n − 2`.
+    /// The general algorithm: every set its own pencil ([`zeros`], [`free_modes`]).
+    pub fn zero_sets<D1, D2>(
         &self,
         d1: D1,
         d2: D2,
         tol: &Tolerances,
-    ) -> Result<DataSheet<D, D1, D2>, AnalysisError>
+    ) -> Result<ZeroSets<D1, D2>, AnalysisError>
     where
         D1: SquareDim,
         D2: SquareDim,
@@ -120,18 +141,57 @@ where
                 tip: zeros(&ml, &kl, &bl, &wl, d2, tol)?,
             })
         };
-        Ok(DataSheet {
-            free_modes: free_modes(m, k, tol)?.spectrum,
-            nj11: z(b1, c1)?,
-            nj12: z(b2, c1)?,
-            nj22: z(b2, c2)?,
-            ne1: z(b1, cw)?,
-            ne2: z(b2, cw)?,
+        Ok(ZeroSets {
+            zeros: [z(b1, c1)?, z(b2, c1)?, z(b2, c2)?, z(b1, cw)?, z(b2, cw)?],
             locked1: locked(self.joints[0], b2, c2)?,
             locked2: locked(self.joints[1], b1, c1)?,
-            m11: self.rigid_inertia(0),
-            m22: self.rigid_inertia(1),
         })
+    }
+
+    /// Computes the data sheet; `d1`, `d2` are the dimensions `n − 1` and `n − 2`.
+    pub fn datasheet<D1, D2>(
+        &self,
+        d1: D1,
+        d2: D2,
+        tol: &Tolerances,
+    ) -> Result<DataSheet<D, D1, D2>, AnalysisError>
+    where
+        D1: SquareDim,
+        D2: SquareDim,
+        DefaultAllocator: EigAlloc<D1> + EigAlloc<D2>,
+    {
+        let free = free_modes(&self.mass, &self.stiffness, tol)?.spectrum;
+        Ok(DataSheet::from_parts(
+            free,
+            self.zero_sets(d1, d2, tol)?,
+            self,
+        ))
+    }
+}
+
+impl<D: Dim, D1: Dim, D2: Dim> DataSheet<D, D1, D2>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D> + Allocator<D1> + Allocator<D2>,
+{
+    /// The data sheet of `sys` from its free modes and zero sets.
+    pub fn from_parts(
+        free_modes: Spectrum<D>,
+        z: ZeroSets<D1, D2>,
+        sys: &TwoJointSystem<D>,
+    ) -> Self {
+        let [nj11, nj12, nj22, ne1, ne2] = z.zeros;
+        DataSheet {
+            free_modes,
+            nj11,
+            nj12,
+            nj22,
+            ne1,
+            ne2,
+            locked1: z.locked1,
+            locked2: z.locked2,
+            m11: sys.rigid_inertia(0),
+            m22: sys.rigid_inertia(1),
+        }
     }
 }
 

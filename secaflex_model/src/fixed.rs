@@ -1,12 +1,104 @@
 //! The fixed-size path: data sheets of the generated models on `SMatrix`, no heap until the
-//! owned [`Report`] is built.
+//! owned [`Report`] is built. When the generator says that K is diagonal on the flexible
+//! coordinates and zero on the others ([`FixedDef::structure`]) the analysis runs on the
+//! condensed problems of [`crate::condensed`]; otherwise (or when the values at run time break
+//! the structure, e.g. a zero spring) it runs the generic algorithm of [`crate::analysis`].
 
 use nalgebra::{Const, DefaultAllocator, SMatrix, SVector};
 
-use crate::analysis::{EigAlloc, SquareDim};
-use crate::datasheet::{DataSheet, Report, TwoJointSystem};
+use crate::analysis::{free_modes, EigAlloc, FreeModes, SquareDim};
+use crate::condensed::{self, Structure};
+use crate::datasheet::{DataSheet, Report, TwoJointSystem, ZeroSets};
+use crate::generated::Params;
 use crate::roots::Tolerances;
-use crate::Error;
+use crate::{AnalysisError, Error};
+
+/// A generated model: its functions and what the generator knows of its structure. One
+/// constant per model in [`crate::generated::defs`].
+#[derive(Debug, Clone, Copy)]
+pub struct FixedDef<const N: usize, const NU: usize, const NY: usize, const NF: usize> {
+    /// Module name in [`crate::generated`].
+    pub name: &'static str,
+    /// Technique name.
+    pub technique: &'static str,
+    /// Springs / modes / elements per link.
+    pub per_link: usize,
+    /// Joint model: `rigid` or `flexible`.
+    pub joint_model: &'static str,
+    /// M.
+    pub mass: fn(&Params) -> SMatrix<f64, N, N>,
+    /// K.
+    pub stiffness: fn(&Params) -> SMatrix<f64, N, N>,
+    /// B.
+    pub input: fn(&Params) -> SMatrix<f64, N, NU>,
+    /// C.
+    pub output: fn(&Params) -> SMatrix<f64, NY, N>,
+    /// Sensor kind and joint/link index of each output row.
+    pub sensors: &'static [(&'static str, usize); NY],
+    /// Drive coordinate of each joint.
+    pub joints: &'static [usize],
+    /// Link-side angle of each joint.
+    pub angles: &'static [usize],
+    /// Coordinates without stiffness.
+    pub rigid: &'static [usize],
+    /// Coordinates with stiffness.
+    pub flexible: &'static [usize; NF],
+    /// K structurally diagonal on `flexible`.
+    pub stiffness_diagonal: bool,
+}
+
+impl<const N: usize, const NU: usize, const NY: usize, const NF: usize> FixedDef<N, NU, NY, NF> {
+    /// M, K, B, C at `p`.
+    #[inline]
+    pub fn model(&self, p: &Params) -> FixedModel<'static, N, NU, NY> {
+        FixedModel {
+            technique: self.technique,
+            per_link: self.per_link,
+            joint_model: self.joint_model,
+            mass: (self.mass)(p),
+            stiffness: (self.stiffness)(p),
+            input: (self.input)(p),
+            output: (self.output)(p),
+            sensors: self.sensors,
+            joints: self.joints,
+            angles: self.angles,
+        }
+    }
+
+    /// The structure that lets the rigid coordinates condense out, if the model has it.
+    pub fn structure(&self) -> Option<Structure<'static, NF>> {
+        (self.stiffness_diagonal && self.rigid.len() <= 2).then_some(Structure {
+            rigid: self.rigid,
+            flexible: self.flexible,
+        })
+    }
+}
+
+/// `m` as an `OMatrix`: the same type, but a function with the allocator bounds of the generic
+/// solvers sees `SMatrix` and `OMatrix` of `Const` dimensions as different types; this one,
+/// without them, converts.
+pub fn owned<const R: usize, const C: usize>(
+    m: &SMatrix<f64, R, C>,
+) -> nalgebra::OMatrix<f64, Const<R>, Const<C>> {
+    *m
+}
+
+/// Free modes on the fixed-size path: condensed when `s` applies, generic otherwise.
+pub fn fixed_free_modes<const N: usize, const NF: usize>(
+    m: &SMatrix<f64, N, N>,
+    k: &SMatrix<f64, N, N>,
+    s: Option<&Structure<'_, NF>>,
+    tol: &Tolerances,
+) -> Result<FreeModes<Const<N>>, AnalysisError>
+where
+    Const<N>: SquareDim,
+    DefaultAllocator: EigAlloc<Const<N>>,
+{
+    if let Some(fm) = s.and_then(|s| condensed::free_modes(m, k, s, tol)) {
+        return Ok(fm);
+    }
+    free_modes(&owned(m), &owned(k), tol)
+}
 
 /// The matrices of a generated model with its metadata.
 #[derive(Debug, Clone)]
@@ -86,9 +178,48 @@ impl<const N: usize, const NU: usize, const NY: usize> FixedModel<'_, N, NU, NY>
         const { assert!(N1 + 1 == N && N2 + 2 == N) };
         Ok(self.system()?.datasheet(Const::<N1>, Const::<N2>, tol)?)
     }
+
+    /// The data sheet, condensed when `s` applies (generic otherwise, with the same results
+    /// to round-off).
+    pub fn datasheet_with<const N1: usize, const N2: usize, const NF: usize>(
+        &self,
+        s: Option<&Structure<'_, NF>>,
+        tol: &Tolerances,
+    ) -> Result<DataSheet<Const<N>, Const<N1>, Const<N2>>, Error>
+    where
+        Const<N>: SquareDim,
+        Const<N1>: SquareDim,
+        Const<N2>: SquareDim,
+        DefaultAllocator: EigAlloc<Const<N>> + EigAlloc<Const<N1>> + EigAlloc<Const<N2>>,
+    {
+        let sys = self.system()?;
+        if let Some(ds) = s.and_then(|s| condensed::datasheet::<N, N1, N2, NF>(&sys, s, tol)) {
+            return Ok(ds);
+        }
+        Ok(sys.datasheet(Const::<N1>, Const::<N2>, tol)?)
+    }
+
+    /// The zero sets with the locked cases, condensed when `s` applies.
+    pub fn zero_sets<const N1: usize, const N2: usize, const NF: usize>(
+        &self,
+        s: Option<&Structure<'_, NF>>,
+        tol: &Tolerances,
+    ) -> Result<ZeroSets<Const<N1>, Const<N2>>, Error>
+    where
+        Const<N>: SquareDim,
+        Const<N1>: SquareDim,
+        Const<N2>: SquareDim,
+        DefaultAllocator: EigAlloc<Const<N>> + EigAlloc<Const<N1>> + EigAlloc<Const<N2>>,
+    {
+        let sys = self.system()?;
+        if let Some(z) = s.and_then(|s| condensed::zero_sets::<N, N1, N2, NF>(&sys, s, tol)) {
+            return Ok(z);
+        }
+        Ok(sys.zero_sets(Const::<N1>, Const::<N2>, tol)?)
+    }
 }
 
-/// The owned data-sheet report of a fixed-size model.
+/// The owned data-sheet report of a fixed-size model (generic algorithm).
 pub fn report<const N: usize, const N1: usize, const N2: usize, const NU: usize, const NY: usize>(
     model: &FixedModel<'_, N, NU, NY>,
     theta2_deg: f64,
@@ -104,4 +235,29 @@ where
     let mut r = ds.report(model.technique, model.per_link, theta2_deg, N);
     r.joints = model.joint_model.to_string();
     Ok(r)
+}
+
+/// The owned data-sheet report of a generated model at `p`: assembly, the condensed analysis
+/// where the structure applies, the report.
+pub fn def_report<
+    const N: usize,
+    const N1: usize,
+    const N2: usize,
+    const NU: usize,
+    const NY: usize,
+    const NF: usize,
+>(
+    def: &FixedDef<N, NU, NY, NF>,
+    p: &Params,
+    tol: &Tolerances,
+) -> Result<Report, Error>
+where
+    Const<N>: SquareDim,
+    Const<N1>: SquareDim,
+    Const<N2>: SquareDim,
+    DefaultAllocator: EigAlloc<Const<N>> + EigAlloc<Const<N1>> + EigAlloc<Const<N2>>,
+{
+    let model = def.model(p);
+    let ds = model.datasheet_with::<N1, N2, NF>(def.structure().as_ref(), tol)?;
+    Ok(ds.report(def.technique, def.per_link, p.theta2.to_degrees(), N))
 }

@@ -14,6 +14,8 @@ pub mod bode;
 pub mod calibrate;
 pub mod commands;
 pub mod convergence;
+pub mod bench;
+pub mod condensed;
 pub mod datasheet;
 pub mod dynamic;
 pub mod exact;
@@ -24,6 +26,8 @@ pub mod roots;
 pub mod study;
 pub mod targets;
 pub mod transfer;
+
+pub use modelgen_rt::small;
 
 pub use analysis::AnalysisError;
 pub use datasheet::Report;
@@ -88,9 +92,9 @@ pub struct ModelLayout {
 }
 
 /// Called by the generated code with every model and its sizes `(module, n, n − 1, n − 2,
-/// inputs, outputs)`: registers them for dispatch by name.
+/// inputs, outputs, flexible coordinates)`: registers them for dispatch by name.
 macro_rules! register_models {
-    ($( ($name:ident, $n:literal, $n1:literal, $n2:literal, $nu:literal, $ny:literal) )*) => {
+    ($( ($name:ident, $n:literal, $n1:literal, $n2:literal, $nu:literal, $ny:literal, $nf:literal) )*) => {
         /// Every model generated from the spec.
         pub const MODELS: &[crate::GeneratedModel] = &[$(crate::GeneratedModel {
             name: stringify!($name),
@@ -99,6 +103,31 @@ macro_rules! register_models {
             joints: $name::JOINTS,
             n_dof: $n,
         }),*];
+
+        /// One [`crate::fixed::FixedDef`] per generated model, named after its module.
+        #[allow(non_upper_case_globals)]
+        pub mod defs {
+            use super::*;
+            $(
+                #[doc = concat!("The definition of [`", stringify!($name), "`](super::", stringify!($name), ").")]
+                pub const $name: crate::fixed::FixedDef<$n, $nu, $ny, $nf> = crate::fixed::FixedDef {
+                    name: stringify!($name),
+                    technique: $name::TECHNIQUE,
+                    per_link: $name::PER_LINK,
+                    joint_model: $name::JOINTS,
+                    mass: $name::mass,
+                    stiffness: $name::stiffness,
+                    input: $name::input,
+                    output: $name::output,
+                    sensors: &$name::OUTPUT_SENSORS,
+                    joints: &$name::JOINT_COORDINATES,
+                    angles: &$name::JOINT_ANGLES,
+                    rigid: &$name::RIGID_COORDINATES,
+                    flexible: &$name::FLEXIBLE_COORDINATES,
+                    stiffness_diagonal: $name::STIFFNESS_DIAGONAL,
+                };
+            )*
+        }
 
         /// M, K, B, C of the generated model `name`, copied into dynamic matrices (for
         /// comparisons with the evaluator); `None` if there is no such model.
@@ -131,8 +160,8 @@ macro_rules! register_models {
             None
         }
 
-        /// The data sheet of the generated model `name`, computed on fixed-size matrices;
-        /// `None` if there is no such model.
+        /// The data sheet of the generated model `name`, computed on fixed-size matrices
+        /// (condensed where the structure applies); `None` if there is no such model.
         pub fn datasheet(
             name: &str,
             p: &Params,
@@ -140,22 +169,39 @@ macro_rules! register_models {
         ) -> Option<Result<crate::Report, crate::Error>> {
             $(
                 if name == stringify!($name) {
-                    return Some(crate::fixed::report::<$n, $n1, $n2, $nu, $ny>(
-                        &crate::fixed::FixedModel {
-                            technique: $name::TECHNIQUE,
-                            per_link: $name::PER_LINK,
-                            joint_model: $name::JOINTS,
-                            mass: $name::mass(p),
-                            stiffness: $name::stiffness(p),
-                            input: $name::input(p),
-                            output: $name::output(p),
-                            sensors: &$name::OUTPUT_SENSORS,
-                            joints: &$name::JOINT_COORDINATES,
-                            angles: &$name::JOINT_ANGLES,
-                        },
-                        p.theta2.to_degrees(),
-                        tol,
+                    return Some(crate::fixed::def_report::<$n, $n1, $n2, $nu, $ny, $nf>(
+                        &defs::$name, p, tol,
                     ));
+                }
+            )*
+            None
+        }
+
+        /// The data sheet of the generated model `name` by the generic algorithm on
+        /// fixed-size matrices (no condensation); `None` if there is no such model.
+        pub fn datasheet_generic(
+            name: &str,
+            p: &Params,
+            tol: &crate::Tolerances,
+        ) -> Option<Result<crate::Report, crate::Error>> {
+            $(
+                if name == stringify!($name) {
+                    return Some(crate::fixed::report::<$n, $n1, $n2, $nu, $ny>(
+                        &defs::$name.model(p), p.theta2.to_degrees(), tol,
+                    ));
+                }
+            )*
+            None
+        }
+
+        /// `secaflex bench` for the generated model `name`; `None` if there is no such model.
+        pub fn bench(
+            name: &str,
+            opts: &crate::bench::Options,
+        ) -> Option<Result<crate::bench::ModelBench, crate::Error>> {
+            $(
+                if name == stringify!($name) {
+                    return Some(crate::bench::run::<$n, $n1, $n2, $nu, $ny, $nf>(&defs::$name, opts));
                 }
             )*
             None

@@ -47,6 +47,8 @@ enum Command {
     Locus(commands::LocusArgs),
     /// The paper's whole parametric study (§3.5): DIR/report.md and SVG figures.
     Study(commands::StudyArgs),
+    /// Measures the fixed-size path against the dynamic one (a few seconds; medians, ratios).
+    Bench(secaflex_model::bench::BenchArgs),
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -185,6 +187,9 @@ fn main() -> ExitCode {
         Command::Bode(a) => run(commands::bode_cmd(&a)),
         Command::Locus(a) => run(commands::locus_cmd(&a)),
         Command::Study(a) => run(commands::study_cmd(&a)),
+        Command::Bench(a) => secaflex_model::bench::command(&a)
+            .map(|text| emit(&text))
+            .map_err(Failure::Model),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

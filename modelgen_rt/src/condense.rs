@@ -1,0 +1,331 @@
+//! Exact condensation of the rigid coordinates.
+//!
+//! When `K = diag(0_r, K_f)` with `K_f > 0` diagonal (the fictitious-joints model: the real
+//! joints carry no stiffness, each spring one), a pencil `det(E λ + K') = 0` whose stiffness
+//! `K'` is `K` restricted to the same rows and columns has, with `R`, `C` the rigid rows and
+//! columns (`|R| = |C| = p ≤ 2`) and `f` the flexible ones,
+//!
+//! `det(E λ + K') = λ^p det(E_RC) det(λ G + K_f)`, `G = E_ff − E_fC E_RC⁻¹ E_Rf`,
+//!
+//! so its roots are `p` at `λ = 0` and `λ = −1/μ` for the eigenvalues `μ` of the `NF × NF`
+//! matrix `A = K_f^{-1/2} G K_f^{-1/2}`, symmetric when `E` is. For the free modes (`E = M`)
+//! `μ = 1/ω²` and the orthonormal eigenvectors `ψ` of `A` give the mass-normalised shapes
+//! `φ_f = K_f^{-1/2} ψ / √μ`, `φ_r = −M_rr⁻¹ M_rf φ_f` (`φᵀ M φ = φ_fᵀ G φ_f = 1`); the rigid
+//! modes are `(L⁻ᵀ, 0)` with `M_rr = L Lᵀ` (M-orthogonal to the others since `(Mφ)_r = 0`).
+//! No Cholesky factorisation of M, no `N × N` eigenproblem.
+
+use nalgebra::{SMatrix, SVector};
+
+use crate::small::jacobi;
+
+/// Which coordinates carry stiffness, as the generator knows it: `K` is zero on the rows and
+/// columns of `rigid` and diagonal on `flexible`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Structure<'a, const NF: usize> {
+    /// Coordinates without stiffness (the real joints of the fictitious-joints model).
+    pub rigid: &'a [usize],
+    /// Coordinates with a diagonal stiffness, in order.
+    pub flexible: &'a [usize; NF],
+}
+
+/// `K_f^{-1/2}` (one entry per flexible coordinate) if `k` has the structure `s` — every entry
+/// but the flexible diagonal exactly zero, that diagonal positive and finite — and every
+/// entry of `m` is finite; at most 2 rigid coordinates.
+pub fn scaling<const N: usize, const NF: usize>(
+    m: &SMatrix<f64, N, N>,
+    k: &SMatrix<f64, N, N>,
+    s: &Structure<'_, NF>,
+) -> Option<[f64; NF]> {
+    if s.rigid.len() + NF != N || s.rigid.len() > 2 || !m.iter().all(|x| x.is_finite()) {
+        return None;
+    }
+    let mut flexible = [false; N];
+    let mut dinv = [0.0; NF];
+    for (d, &f) in dinv.iter_mut().zip(s.flexible) {
+        let kf = *k.get((f, f))?;
+        if !(kf > 0.0 && kf.is_finite()) || flexible[f] {
+            return None;
+        }
+        flexible[f] = true;
+        *d = 1.0 / libm::sqrt(kf);
+    }
+    for j in 0..N {
+        for i in 0..N {
+            if !(i == j && flexible[i]) && k[(i, j)] != 0.0 {
+                return None;
+            }
+        }
+    }
+    Some(dinv)
+}
+
+/// Up to two rigid coordinates left in a problem.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Rigid {
+    /// The coordinates, the first `len` meaningful.
+    pub idx: [usize; 2],
+    /// How many.
+    pub len: usize,
+}
+
+impl Rigid {
+    /// The coordinates of `all` except `drop` (at most the first two kept).
+    pub fn without(all: &[usize], drop: [Option<usize>; 2]) -> Rigid {
+        let mut r = Rigid {
+            idx: [0; 2],
+            len: 0,
+        };
+        for &i in all {
+            if Some(i) != drop[0] && Some(i) != drop[1] && r.len < 2 {
+                r.idx[r.len] = i;
+                r.len += 1;
+            }
+        }
+        r
+    }
+
+    /// The coordinates.
+    pub fn as_slice(&self) -> &[usize] {
+        &self.idx[..self.len]
+    }
+}
+
+/// `E_RC⁻¹` (`p ≤ 2`; zero-padded to 2 × 2); `None` if it is singular relative to `singular`
+/// (the pivot against the largest entry of its rows and columns).
+pub fn block_inverse(
+    e: &impl Fn(usize, usize) -> f64,
+    r: &Rigid,
+    c: &Rigid,
+    flex: &[usize],
+    singular: f64,
+) -> Option<[[f64; 2]; 2]> {
+    match r.len {
+        0 => Some([[0.0; 2]; 2]),
+        1 => {
+            let (r0, c0) = (r.idx[0], c.idx[0]);
+            let piv = e(r0, c0);
+            let scale = flex
+                .iter()
+                .fold(piv.abs(), |a, &f| a.max(e(r0, f).abs()).max(e(f, c0).abs()));
+            (piv.abs() > singular * scale).then(|| [[1.0 / piv, 0.0], [0.0, 0.0]])
+        }
+        _ => {
+            let (a, b) = (e(r.idx[0], c.idx[0]), e(r.idx[0], c.idx[1]));
+            let (cc, d) = (e(r.idx[1], c.idx[0]), e(r.idx[1], c.idx[1]));
+            let det = a * d - b * cc;
+            let size = (a * d).abs() + (b * cc).abs();
+            if !(det.abs() > singular * size) {
+                return None;
+            }
+            let inv = 1.0 / det;
+            Some([[d * inv, -b * inv], [-cc * inv, a * inv]])
+        }
+    }
+}
+
+/// `A = K_f^{-1/2} (E_ff − E_fC E_RC⁻¹ E_Rf) K_f^{-1/2}` for the entries `e(row, column)` of
+/// the reduced pencil (`dinv` = `K_f^{-1/2}`); `None` if `E_RC` is singular.
+pub fn condensed_matrix<const NF: usize>(
+    e: &impl Fn(usize, usize) -> f64,
+    r: &Rigid,
+    c: &Rigid,
+    flex: &[usize; NF],
+    dinv: &[f64; NF],
+    singular: f64,
+) -> Option<[[f64; NF]; NF]> {
+    let x = block_inverse(e, r, c, flex, singular)?;
+    let p = r.len;
+    // Y = E_RC⁻¹ E_Rf (p × NF).
+    let mut erf = [[0.0; NF]; 2];
+    for (a, row) in erf.iter_mut().enumerate().take(p) {
+        for (v, &f) in row.iter_mut().zip(flex) {
+            *v = e(r.idx[a], f);
+        }
+    }
+    let mut y = [[0.0; NF]; 2];
+    for (a, row) in y.iter_mut().enumerate().take(p) {
+        for (l, v) in row.iter_mut().enumerate() {
+            *v = (0..p).map(|bb| x[a][bb] * erf[bb][l]).sum();
+        }
+    }
+    let mut out = [[0.0; NF]; NF];
+    for (i, row) in out.iter_mut().enumerate() {
+        let fi = flex[i];
+        let mut efc = [0.0; 2];
+        for (a, v) in efc.iter_mut().enumerate().take(p) {
+            *v = e(fi, c.idx[a]);
+        }
+        for (l, v) in row.iter_mut().enumerate() {
+            let mut g = e(fi, flex[l]);
+            for a in 0..p {
+                g -= efc[a] * y[a][l];
+            }
+            *v = dinv[i] * g * dinv[l];
+        }
+    }
+    Some(out)
+}
+
+/// Makes `a` exactly symmetric (the condensation of a symmetric `E` is, up to round-off).
+pub fn symmetrise<const NF: usize>(a: &mut [[f64; NF]; NF]) {
+    for i in 0..NF {
+        for j in i + 1..NF {
+            let v = 0.5 * (a[i][j] + a[j][i]);
+            a[i][j] = v;
+            a[j][i] = v;
+        }
+    }
+}
+
+/// Jacobi sweeps allowed (a 4 × 4 problem converges in 3–5).
+pub const SWEEPS: usize = 60;
+
+/// Eigenvalues `μ` of a colocated (symmetric positive definite) condensed problem; `None` if
+/// Jacobi does not converge or `A` is not positive definite.
+pub fn symmetric_mu<const NF: usize>(mut a: [[f64; NF]; NF], eps: f64) -> Option<[f64; NF]> {
+    symmetrise(&mut a);
+    let (mu, _) = jacobi(a, false, eps, SWEEPS)?;
+    mu.iter().all(|&m| m > 0.0).then_some(mu)
+}
+
+/// The modes of `M q̈ + K q = 0`: `ω²` ascending (the rigid ones, exactly 0, first) and the
+/// mass-normalised shapes, one per column (`Φᵀ M Φ = I`, `Φᵀ K Φ = diag ω²`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Modes<const N: usize> {
+    /// `ω²`, rad²/s², ascending.
+    pub omega2: SVector<f64, N>,
+    /// Shapes, one per column, in the order of `omega2`.
+    pub shapes: SMatrix<f64, N, N>,
+    /// Number of rigid modes (the first columns).
+    pub rigid: usize,
+}
+
+/// The modes by condensation; `None` if `(m, k)` lacks the structure `s`, `M_rr` is not
+/// positive definite or Jacobi does not converge (`eps`: its relative threshold, e.g.
+/// `f64::EPSILON`).
+pub fn modes<const N: usize, const NF: usize>(
+    m: &SMatrix<f64, N, N>,
+    k: &SMatrix<f64, N, N>,
+    s: &Structure<'_, NF>,
+    eps: f64,
+) -> Option<Modes<N>> {
+    let dinv = scaling(m, k, s)?;
+    let r = Rigid::without(s.rigid, [None, None]);
+    let e = |i: usize, l: usize| m[(i, l)];
+    let x = block_inverse(&e, &r, &r, s.flexible, 1e-11)?;
+    let mut a = condensed_matrix(&e, &r, &r, s.flexible, &dinv, 1e-11)?;
+    symmetrise(&mut a);
+    let (mu, v) = jacobi(a, true, eps, SWEEPS)?;
+    if !mu.iter().all(|&x| x > 0.0) {
+        return None;
+    }
+    // Flexible modes by ascending ω² = 1/μ: descending μ (insertion sort, NF is small).
+    let mut order = [0usize; NF];
+    for (i, o) in order.iter_mut().enumerate() {
+        *o = i;
+    }
+    for i in 1..NF {
+        let mut j = i;
+        while j > 0 && mu[order[j - 1]] < mu[order[j]] {
+            order.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+    let p = r.len;
+    let mut omega2 = SVector::<f64, N>::zeros();
+    let mut shapes = SMatrix::<f64, N, N>::zeros();
+    match p {
+        1 => {
+            let m00 = m[(r.idx[0], r.idx[0])];
+            if !(m00 > 0.0) {
+                return None;
+            }
+            shapes[(r.idx[0], 0)] = 1.0 / libm::sqrt(m00);
+        }
+        2 => {
+            let (i0, i1) = (r.idx[0], r.idx[1]);
+            let m00 = m[(i0, i0)];
+            if !(m00 > 0.0) {
+                return None;
+            }
+            let l00 = libm::sqrt(m00);
+            let l10 = m[(i1, i0)] / l00;
+            let d = m[(i1, i1)] - l10 * l10;
+            if !(d > 0.0) {
+                return None;
+            }
+            let l11 = libm::sqrt(d);
+            shapes[(i0, 0)] = 1.0 / l00;
+            shapes[(i0, 1)] = -l10 / (l00 * l11);
+            shapes[(i1, 1)] = 1.0 / l11;
+        }
+        _ => {}
+    }
+    for (col, &o) in order.iter().enumerate() {
+        let c = p + col;
+        let w = 1.0 / libm::sqrt(mu[o]);
+        omega2[c] = 1.0 / mu[o];
+        for (i, &f) in s.flexible.iter().enumerate() {
+            shapes[(f, c)] = dinv[i] * v[i][o] * w;
+        }
+        // φ_r = −M_rr⁻¹ M_rf φ_f.
+        let mut mrf = [0.0; 2];
+        for (a, t) in mrf.iter_mut().enumerate().take(p) {
+            *t = s
+                .flexible
+                .iter()
+                .map(|&f| m[(r.idx[a], f)] * shapes[(f, c)])
+                .sum();
+        }
+        for a in 0..p {
+            shapes[(r.idx[a], c)] = -(0..p).map(|bb| x[a][bb] * mrf[bb]).sum::<f64>();
+        }
+    }
+    Some(Modes {
+        omega2,
+        shapes,
+        rigid: p,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn modes_diagonalise_the_pencil() {
+        // A 4-coordinate chain: two rigid coordinates (0, 2), two springs (1, 3).
+        let m = SMatrix::<f64, 4, 4>::new(
+            5.0, 1.0, 0.5, 0.2, 1.0, 3.0, 0.3, 0.1, 0.5, 0.3, 2.0, 0.4, 0.2, 0.1, 0.4, 1.0,
+        );
+        let mut k = SMatrix::<f64, 4, 4>::zeros();
+        k[(1, 1)] = 40.0;
+        k[(3, 3)] = 9.0;
+        let s = Structure {
+            rigid: &[0, 2],
+            flexible: &[1, 3],
+        };
+        let md = modes(&m, &k, &s, f64::EPSILON).unwrap();
+        assert_eq!(md.rigid, 2);
+        assert_eq!((md.omega2[0], md.omega2[1]), (0.0, 0.0));
+        assert!(md.omega2[2] < md.omega2[3]);
+        let phi = md.shapes;
+        let gram = phi.transpose() * m * phi;
+        let kk = phi.transpose() * k * phi;
+        for i in 0..4 {
+            for j in 0..4 {
+                let want = if i == j { 1.0 } else { 0.0 };
+                assert!((gram[(i, j)] - want).abs() < 1e-13, "{gram}");
+                let want = if i == j { md.omega2[i] } else { 0.0 };
+                assert!((kk[(i, j)] - want).abs() < 1e-12 * md.omega2[3], "{kk}");
+            }
+        }
+        // Not the structure: a stiffness on a rigid coordinate, or a non-positive spring.
+        let mut k2 = k;
+        k2[(0, 0)] = 1.0;
+        assert!(modes(&m, &k2, &s, f64::EPSILON).is_none());
+        k2 = k;
+        k2[(3, 3)] = 0.0;
+        assert!(modes(&m, &k2, &s, f64::EPSILON).is_none());
+    }
+}

@@ -1,0 +1,23 @@
+//! # modelgen_rt
+//!
+//! The `#![no_std]` runtime of the models that `modelgen` generates: everything here works on
+//! fixed-size, stack-allocated matrices and allocates nothing, so that it can run inside
+//! control code (embedded targets included: nalgebra without default features, `libm` for the
+//! square roots and the transcendental functions).
+//!
+//! - [`small`]: eigenvalues of small matrices in plain arrays (cyclic Jacobi, Hessenberg QR);
+//! - [`condense`]: exact condensation of the rigid coordinates of a model whose stiffness is
+//!   diagonal on its flexible coordinates and zero on the others, and the modal decomposition
+//!   it gives;
+//! - [`discrete`]: the zero-order-hold discrete-time form of the modal model with modal
+//!   damping, from the matrix exponential of each mode's first-order system.
+
+#![no_std]
+#![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
+
+#[cfg(test)]
+extern crate std;
+
+pub mod condense;
+pub mod discrete;
+pub mod small;

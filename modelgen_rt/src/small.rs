@@ -1,0 +1,494 @@
+//! Eigenvalue solvers for small fixed-size matrices held in plain arrays (`[[f64; N]; N]`,
+//! row-major, on the stack): what the condensed fixed-size path runs its `NF × NF` problems
+//! on. Both have an iteration cap and report non-convergence as `None`; neither allocates.
+//!
+//! - [`jacobi`]: cyclic Jacobi for symmetric matrices, with or without eigenvectors. Each
+//!   rotation zeroes `a_pq` (Rutishauser's formulation); an off-diagonal entry counts as zero
+//!   once `a_pq² ≤ ε² |a_pp a_qq|`, the relative criterion that gives small eigenvalues of
+//!   scaled definite matrices to high relative accuracy (Demmel & Veselić).
+//! - [`hessenberg_qr`]: eigenvalues of a general real matrix by stabilised elementary
+//!   reduction to Hessenberg form and the Francis double-shift QR iteration (EISPACK `elmhes`
+//!   + `hqr`), with the exceptional shifts at iterations 10 and 20.
+
+use nalgebra::Complex;
+
+/// Eigenvalues (unsorted) of the symmetric matrix `a` and, if `vectors`, its orthonormal
+/// eigenvectors as the columns of the returned matrix (identity otherwise). Only the full
+/// matrix is read (it should be symmetric). `None` if `max_sweeps` sweeps do not converge.
+pub fn jacobi<const N: usize>(
+    mut a: [[f64; N]; N],
+    vectors: bool,
+    eps: f64,
+    max_sweeps: usize,
+) -> Option<([f64; N], [[f64; N]; N])> {
+    let mut v = [[0.0; N]; N];
+    for (i, row) in v.iter_mut().enumerate() {
+        row[i] = 1.0;
+    }
+    let eps2 = eps * eps;
+    let order = &RoundRobin::<N>::TABLE;
+    for _ in 0..max_sweeps {
+        let mut rotated = false;
+        for &(p, q) in order.pairs() {
+            let apq = a[p][q];
+            let (app, aqq) = (a[p][p], a[q][q]);
+            if apq * apq <= eps2 * (app * aqq).abs() {
+                a[p][q] = 0.0;
+                a[q][p] = 0.0;
+                continue;
+            }
+            rotated = true;
+            // t = tan φ, the smaller root of t² + 2θt − 1 = 0 with θ = (a_qq − a_pp)/(2 a_pq),
+            // written without the division by a_pq.
+            let d = aqq - app;
+            let r = libm::sqrt(d * d + 4.0 * apq * apq);
+            let t = 2.0 * apq / (d.abs() + r) * if d < 0.0 { -1.0 } else { 1.0 };
+            let h = libm::sqrt(t * t + 1.0);
+            let (c, s) = (1.0 / h, t / h);
+            a[p][p] = app - t * apq;
+            a[q][q] = aqq + t * apq;
+            a[p][q] = 0.0;
+            a[q][p] = 0.0;
+            for k in 0..N {
+                if k != p && k != q {
+                    let (g, h) = (a[k][p], a[k][q]);
+                    let gp = c * g - s * h;
+                    let hq = s * g + c * h;
+                    a[k][p] = gp;
+                    a[p][k] = gp;
+                    a[k][q] = hq;
+                    a[q][k] = hq;
+                }
+            }
+            if vectors {
+                for row in v.iter_mut() {
+                    let (g, h) = (row[p], row[q]);
+                    row[p] = c * g - s * h;
+                    row[q] = s * g + c * h;
+                }
+            }
+        }
+        if !rotated {
+            let mut d = [0.0; N];
+            for (i, x) in d.iter_mut().enumerate() {
+                *x = a[i][i];
+            }
+            return Some((d, v));
+        }
+    }
+    None
+}
+
+/// The pairs `(p, q)`, `p < q`, of an `N × N` matrix in round-robin (tournament) order: the
+/// `N/2` rotations of a round touch disjoint rows, so their latency chains overlap.
+struct RoundRobin<const N: usize> {
+    pairs: [(usize, usize); 120],
+    len: usize,
+}
+
+impl<const N: usize> RoundRobin<N> {
+    /// The table, built at compile time.
+    const TABLE: Self = Self::new();
+
+    const fn new() -> Self {
+        assert!(N <= 16, "jacobi: N ≤ 16");
+        let mut pairs = [(0, 0); 120];
+        let mut len = 0;
+        // Circle method on M = N rounded up to even players; player M − 1 is a bye if N is odd.
+        let m = N + N % 2;
+        let mut round = 0;
+        while round + 1 < m {
+            let mut k = 0;
+            while k < m / 2 {
+                let x = if k == 0 { m - 1 } else { (round + k) % (m - 1) };
+                let y = (round + m - 1 - k) % (m - 1);
+                let (p, q) = if x < y { (x, y) } else { (y, x) };
+                if q < N {
+                    pairs[len] = (p, q);
+                    len += 1;
+                }
+                k += 1;
+            }
+            round += 1;
+        }
+        RoundRobin { pairs, len }
+    }
+
+    fn pairs(&self) -> &[(usize, usize)] {
+        &self.pairs[..self.len]
+    }
+}
+
+/// Eigenvalues (unsorted, conjugate pairs adjacent) of the general real matrix `a`. `None`
+/// if an entry is not finite or the QR iteration needs more than `max_iter` iterations.
+pub fn hessenberg_qr<const N: usize>(
+    mut a: [[f64; N]; N],
+    max_iter: usize,
+) -> Option<[Complex<f64>; N]> {
+    if a.iter().flatten().any(|x| !x.is_finite()) {
+        return None;
+    }
+    elmhes(&mut a);
+    let mut wr = [0.0; N];
+    let mut wi = [0.0; N];
+    if N == 0 {
+        return Some([Complex::new(0.0, 0.0); N]);
+    }
+    let mut anorm = 0.0;
+    for (i, row) in a.iter().enumerate() {
+        for x in &row[i.saturating_sub(1)..] {
+            anorm += x.abs();
+        }
+    }
+    let mut total = 0usize;
+    // Index of the last row of the active block (as isize: it goes below 0 at the end).
+    let mut nn = N as isize - 1;
+    let mut t = 0.0;
+    while nn >= 0 {
+        let mut its = 0;
+        loop {
+            let n = nn as usize;
+            // Look for a single small subdiagonal element.
+            let mut l = n;
+            while l >= 1 {
+                let mut s = a[l - 1][l - 1].abs() + a[l][l].abs();
+                if s == 0.0 {
+                    s = anorm;
+                }
+                if a[l][l - 1].abs() + s == s {
+                    a[l][l - 1] = 0.0;
+                    break;
+                }
+                l -= 1;
+            }
+            let mut x = a[n][n];
+            if l == n {
+                // One root found.
+                wr[n] = x + t;
+                wi[n] = 0.0;
+                nn -= 1;
+                break;
+            }
+            let mut y = a[n - 1][n - 1];
+            let mut w = a[n][n - 1] * a[n - 1][n];
+            if l == n - 1 {
+                // Two roots found.
+                let p = 0.5 * (y - x);
+                let q = p * p + w;
+                let z = libm::sqrt(q.abs());
+                x += t;
+                if q >= 0.0 {
+                    let z = p + z.copysign(p);
+                    wr[n - 1] = x + z;
+                    wr[n] = if z != 0.0 { x - w / z } else { x + z };
+                    wi[n - 1] = 0.0;
+                    wi[n] = 0.0;
+                } else {
+                    wr[n - 1] = x + p;
+                    wr[n] = x + p;
+                    wi[n - 1] = -z;
+                    wi[n] = z;
+                }
+                nn -= 2;
+                break;
+            }
+            if total >= max_iter {
+                return None;
+            }
+            if its == 10 || its == 20 {
+                // Exceptional shift.
+                t += x;
+                for (i, row) in a.iter_mut().enumerate().take(n + 1) {
+                    row[i] -= x;
+                }
+                let s = a[n][n - 1].abs() + a[n - 1][n - 2].abs();
+                x = 0.75 * s;
+                y = x;
+                w = -0.4375 * s * s;
+            }
+            its += 1;
+            total += 1;
+            // Look for two consecutive small subdiagonal elements.
+            let mut m = n - 2;
+            let (mut p, mut q, mut r);
+            loop {
+                let z = a[m][m];
+                let rr = x - z;
+                let ss = y - z;
+                p = (rr * ss - w) / a[m + 1][m] + a[m][m + 1];
+                q = a[m + 1][m + 1] - z - rr - ss;
+                r = a[m + 2][m + 1];
+                let s = p.abs() + q.abs() + r.abs();
+                p /= s;
+                q /= s;
+                r /= s;
+                if m == l {
+                    break;
+                }
+                let u = a[m][m - 1].abs() * (q.abs() + r.abs());
+                let v = p.abs() * (a[m - 1][m - 1].abs() + z.abs() + a[m + 1][m + 1].abs());
+                if u + v == v {
+                    break;
+                }
+                m -= 1;
+            }
+            for i in m + 2..=n {
+                a[i][i - 2] = 0.0;
+                if i != m + 2 {
+                    a[i][i - 3] = 0.0;
+                }
+            }
+            // Double QR step on rows l..=n and columns m..=n.
+            for k in m..n {
+                if k != m {
+                    p = a[k][k - 1];
+                    q = a[k + 1][k - 1];
+                    r = if k != n - 1 { a[k + 2][k - 1] } else { 0.0 };
+                    x = p.abs() + q.abs() + r.abs();
+                    if x != 0.0 {
+                        p /= x;
+                        q /= x;
+                        r /= x;
+                    }
+                }
+                let s = libm::sqrt(p * p + q * q + r * r).copysign(p);
+                if s != 0.0 {
+                    if k == m {
+                        if l != m {
+                            a[k][k - 1] = -a[k][k - 1];
+                        }
+                    } else {
+                        a[k][k - 1] = -s * x;
+                    }
+                    p += s;
+                    x = p / s;
+                    y = q / s;
+                    let z = r / s;
+                    q /= p;
+                    r /= p;
+                    for j in k..=n {
+                        let mut pp = a[k][j] + q * a[k + 1][j];
+                        if k != n - 1 {
+                            pp += r * a[k + 2][j];
+                            a[k + 2][j] -= pp * z;
+                        }
+                        a[k + 1][j] -= pp * y;
+                        a[k][j] -= pp * x;
+                    }
+                    let mmin = if n < k + 3 { n } else { k + 3 };
+                    for row in a.iter_mut().take(mmin + 1).skip(l) {
+                        let mut pp = x * row[k] + y * row[k + 1];
+                        if k != n - 1 {
+                            pp += z * row[k + 2];
+                            row[k + 2] -= pp * r;
+                        }
+                        row[k + 1] -= pp * q;
+                        row[k] -= pp;
+                    }
+                }
+            }
+        }
+    }
+    let mut out = [Complex::new(0.0, 0.0); N];
+    for (o, (re, im)) in out.iter_mut().zip(wr.iter().zip(&wi)) {
+        *o = Complex::new(*re, *im);
+    }
+    Some(out)
+}
+
+/// `a⁻¹` by Gauss–Jordan elimination with partial pivoting; `None` if the smallest pivot is
+/// below `singular` times the largest (or not finite).
+pub fn inverse<const N: usize>(mut a: [[f64; N]; N], singular: f64) -> Option<[[f64; N]; N]> {
+    let mut inv = [[0.0; N]; N];
+    for (i, row) in inv.iter_mut().enumerate() {
+        row[i] = 1.0;
+    }
+    let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+    for col in 0..N {
+        let mut piv = col;
+        for i in col + 1..N {
+            if a[i][col].abs() > a[piv][col].abs() {
+                piv = i;
+            }
+        }
+        a.swap(piv, col);
+        inv.swap(piv, col);
+        let d = a[col][col];
+        if !(d != 0.0 && d.is_finite()) {
+            return None;
+        }
+        lo = lo.min(d.abs());
+        hi = hi.max(d.abs());
+        let r = 1.0 / d;
+        for j in 0..N {
+            a[col][j] *= r;
+            inv[col][j] *= r;
+        }
+        for i in 0..N {
+            if i != col {
+                let f = a[i][col];
+                if f != 0.0 {
+                    for j in 0..N {
+                        a[i][j] -= f * a[col][j];
+                        inv[i][j] -= f * inv[col][j];
+                    }
+                }
+            }
+        }
+    }
+    (lo > singular * hi).then_some(inv)
+}
+
+/// Reduction to upper Hessenberg form by stabilised elementary similarity transformations
+/// (row and column interchanges for pivoting); the entries below the subdiagonal are zeroed.
+fn elmhes<const N: usize>(a: &mut [[f64; N]; N]) {
+    for m in 1..N.saturating_sub(1) {
+        let mut x: f64 = 0.0;
+        let mut i = m;
+        for (j, row) in a.iter().enumerate().skip(m) {
+            if row[m - 1].abs() > x.abs() {
+                x = row[m - 1];
+                i = j;
+            }
+        }
+        if i != m {
+            a.swap(i, m);
+            for row in a.iter_mut() {
+                row.swap(i, m);
+            }
+        }
+        if x != 0.0 {
+            for i in m + 1..N {
+                let mut y = a[i][m - 1];
+                if y != 0.0 {
+                    y /= x;
+                    a[i][m - 1] = 0.0;
+                    for j in m..N {
+                        a[i][j] -= y * a[m][j];
+                    }
+                    for row in a.iter_mut() {
+                        row[m] += y * row[i];
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use nalgebra::SMatrix;
+    use std::vec::Vec;
+
+    fn lcg(seed: &mut u64) -> f64 {
+        *seed = seed
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+    }
+
+    fn sorted(mut v: Vec<Complex<f64>>) -> Vec<Complex<f64>> {
+        v.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
+        v
+    }
+
+    #[test]
+    fn jacobi_matches_nalgebra_and_vectors_diagonalise() {
+        let mut seed = 7;
+        for _ in 0..200 {
+            let mut a = [[0.0; 5]; 5];
+            for i in 0..5 {
+                for j in 0..=i {
+                    let x = lcg(&mut seed) * libm::pow(10.0, lcg(&mut seed) * 2.0);
+                    a[i][j] = x;
+                    a[j][i] = x;
+                }
+            }
+            let (d, v) = jacobi(a, true, f64::EPSILON, 50).unwrap();
+            let m = SMatrix::<f64, 5, 5>::from_fn(|i, j| a[i][j]);
+            let mut want: Vec<f64> = m.symmetric_eigenvalues().iter().copied().collect();
+            want.sort_by(f64::total_cmp);
+            let mut got = d.to_vec();
+            got.sort_by(f64::total_cmp);
+            let scale = m.norm();
+            for (g, w) in got.iter().zip(&want) {
+                assert!((g - w).abs() <= 1e-13 * scale, "{got:?} vs {want:?}");
+            }
+            let vm = SMatrix::<f64, 5, 5>::from_fn(|i, j| v[i][j]);
+            let r = vm.transpose() * m * vm;
+            for i in 0..5 {
+                assert!((r[(i, i)] - d[i]).abs() <= 1e-13 * scale);
+                for j in 0..5 {
+                    if i != j {
+                        assert!(r[(i, j)].abs() <= 1e-13 * scale);
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn inverse_inverts() {
+        let a = [[4.0, 1.0, 0.5], [2.0, 0.1, 3.0], [0.3, 5.0, 1.0]];
+        let inv = inverse(a, 1e-12).unwrap();
+        for i in 0..3 {
+            for j in 0..3 {
+                let v: f64 = (0..3).map(|k| a[i][k] * inv[k][j]).sum();
+                assert!((v - if i == j { 1.0 } else { 0.0 }).abs() < 1e-14);
+            }
+        }
+        assert!(inverse([[1.0, 2.0], [2.0, 4.0]], 1e-12).is_none());
+    }
+
+    #[test]
+    fn hessenberg_qr_matches_nalgebra() {
+        let mut seed = 11;
+        for _ in 0..300 {
+            let mut a = [[0.0; 4]; 4];
+            for row in a.iter_mut() {
+                for x in row.iter_mut() {
+                    *x = lcg(&mut seed);
+                }
+            }
+            let got = sorted(hessenberg_qr(a, 200).unwrap().to_vec());
+            let m = SMatrix::<f64, 4, 4>::from_fn(|i, j| a[i][j]);
+            let want = sorted(m.complex_eigenvalues().iter().copied().collect());
+            for (g, w) in got.iter().zip(&want) {
+                assert!((g - w).norm() <= 1e-10, "{got:?} vs {want:?}");
+            }
+        }
+        // Sizes 1, 2, 3 and 6, and a matrix that is already triangular.
+        let tri = [[1.0, 2.0, 3.0], [0.0, 4.0, 5.0], [0.0, 0.0, 6.0]];
+        let e = sorted(hessenberg_qr(tri, 100).unwrap().to_vec());
+        assert_eq!(e.iter().map(|z| z.re).collect::<Vec<_>>(), [1.0, 4.0, 6.0]);
+        assert_eq!(
+            hessenberg_qr([[3.0]], 10).unwrap()[0],
+            Complex::new(3.0, 0.0)
+        );
+        let rot = sorted(
+            hessenberg_qr([[0.0, -1.0], [1.0, 0.0]], 10)
+                .unwrap()
+                .to_vec(),
+        );
+        assert_eq!(rot, [Complex::new(0.0, -1.0), Complex::new(0.0, 1.0)]);
+        let mut b = [[0.0; 6]; 6];
+        for row in b.iter_mut() {
+            for x in row.iter_mut() {
+                *x = lcg(&mut seed);
+            }
+        }
+        let got = sorted(hessenberg_qr(b, 200).unwrap().to_vec());
+        let want = sorted(
+            SMatrix::<f64, 6, 6>::from_fn(|i, j| b[i][j])
+                .complex_eigenvalues()
+                .iter()
+                .copied()
+                .collect(),
+        );
+        for (g, w) in got.iter().zip(&want) {
+            assert!((g - w).norm() <= 1e-10);
+        }
+        assert!(hessenberg_qr([[f64::NAN, 0.0], [0.0, 1.0]], 10).is_none());
+    }
+}

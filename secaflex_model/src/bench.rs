@@ -1,0 +1,491 @@
+//! `secaflex bench`: a short in-process measurement of the fixed-size path against the
+//! dynamic one, without the criterion harness (the benches in `benches/` measure the same
+//! operations with it).
+//!
+//! Operations, at the spec's parameters and a given θ2:
+//! - `assembly`: M, K, B, C (generated code vs the evaluator's `DMatrix`);
+//! - `free_modes`: ω² and mass-normalised shapes;
+//! - `zeros`: the five zero sets nj11, nj12, nj22, ne1, ne2 and both locked-joint cases
+//!   (free modes, colocated and tip zeros);
+//! - `datasheet`: assembly, all poles and zeros and the owned [`Report`](crate::Report);
+//! - `sweep`: `points` values of θ2 over [−180°, 180°), assembly and all poles and zeros.
+//!
+//! Three paths: `fixed` (generated code, condensed analysis where the generator's structure
+//! applies), `fixed_generic` (generated code, the generic algorithm on `SMatrix`) and
+//! `dynamic` (modelgen's evaluator, the generic algorithm on `DMatrix`). Each figure is the
+//! median over samples of the time per call; a sample repeats the call enough times to last
+//! about `budget / 25`.
+
+use std::hint::black_box;
+use std::time::{Duration, Instant};
+
+use nalgebra::{Const, DefaultAllocator, Dyn};
+
+use crate::analysis::{free_modes, EigAlloc, SquareDim};
+use crate::condensed;
+use crate::dynamic::DynamicModel;
+use crate::fixed::{def_report, fixed_free_modes, owned, report, FixedDef};
+use crate::generated::Params;
+use crate::roots::Tolerances;
+use crate::Error;
+
+/// What to measure and for how long.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Options {
+    /// Configuration angle, rad.
+    pub theta2: f64,
+    /// Time spent measuring each operation on each path.
+    pub budget: Duration,
+    /// Points of the θ2 sweep.
+    pub sweep_points: usize,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            theta2: 0.0,
+            budget: Duration::from_millis(120),
+            sweep_points: 1000,
+        }
+    }
+}
+
+/// One operation measured on the three paths (median time per call, ns).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Timing {
+    /// Operation name (`assembly`, `free_modes`, `zeros`, `datasheet`, `sweep`).
+    pub op: &'static str,
+    /// Fixed-size path, condensed where possible.
+    pub fixed_ns: f64,
+    /// Fixed-size matrices, generic algorithm.
+    pub fixed_generic_ns: f64,
+    /// Dynamic path.
+    pub dynamic_ns: f64,
+    /// The issue's target for the 6-DOF model, ns.
+    pub target_ns: f64,
+}
+
+impl Timing {
+    /// `dynamic / fixed`.
+    pub fn ratio(&self) -> f64 {
+        self.dynamic_ns / self.fixed_ns
+    }
+}
+
+/// The measurements of one model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelBench {
+    /// Model name.
+    pub model: &'static str,
+    /// Degrees of freedom.
+    pub n_dof: usize,
+    /// θ2, degrees.
+    pub theta2_deg: f64,
+    /// Points of the sweep.
+    pub sweep_points: usize,
+    /// One entry per operation.
+    pub timings: Vec<Timing>,
+}
+
+/// Median time per call of `f`, ns, measured for about `budget`.
+pub fn median_ns(mut f: impl FnMut(), budget: Duration) -> f64 {
+    // Calibrate: double the batch until it lasts budget / 25 (at least one call).
+    let target = budget / 25;
+    let mut batch = 1u64;
+    loop {
+        let t = Instant::now();
+        for _ in 0..batch {
+            f();
+        }
+        let e = t.elapsed();
+        if e >= target || batch >= 1 << 30 {
+            break;
+        }
+        batch = if e.is_zero() {
+            batch * 16
+        } else {
+            // Aim a little past the target.
+            let scale = target.as_secs_f64() / e.as_secs_f64();
+            (batch as f64 * scale.clamp(1.5, 16.0)).ceil() as u64
+        };
+    }
+    let mut samples = Vec::new();
+    let start = Instant::now();
+    while samples.len() < 5 || (start.elapsed() < budget && samples.len() < 1000) {
+        let t = Instant::now();
+        for _ in 0..batch {
+            f();
+        }
+        samples.push(t.elapsed().as_secs_f64() * 1e9 / batch as f64);
+    }
+    samples.sort_by(f64::total_cmp);
+    samples[samples.len() / 2]
+}
+
+/// The targets of issue 7 for the 6-DOF model (ns): assembly, free modes, zeros, data sheet,
+/// sweep of 1000 points.
+pub const TARGETS_NS: [(&str, f64); 5] = [
+    ("assembly", 50.0),
+    ("free_modes", 1_500.0),
+    ("zeros", 20_000.0),
+    ("datasheet", 30_000.0),
+    ("sweep", 30_000_000.0),
+];
+
+/// Required `dynamic / fixed` ratio.
+pub const TARGET_RATIO: f64 = 5.0;
+
+fn target(op: &str) -> f64 {
+    TARGETS_NS
+        .iter()
+        .find(|(n, _)| *n == op)
+        .map_or(f64::NAN, |(_, t)| *t)
+}
+
+/// The θ2 values of a sweep of `n` points over [−π, π).
+pub fn sweep_angles(n: usize) -> impl Iterator<Item = f64> {
+    (0..n).map(move |i| -std::f64::consts::PI + 2.0 * std::f64::consts::PI * i as f64 / n as f64)
+}
+
+/// The dynamic model of the generated model `name`, from the spec it was generated from.
+pub fn dynamic_model(name: &str, theta2: f64) -> Result<DynamicModel, Error> {
+    let arm = modelgen::parse_str(crate::SPEC_NAME, crate::SPEC_TEXT)?;
+    let req = arm
+        .models
+        .iter()
+        .find(|m| m.name == name)
+        .ok_or_else(|| Error::Request(format!("the spec has no model {name}")))?;
+    let mut dm = DynamicModel::new(&arm, req.technique)?;
+    dm.params.set("theta2", theta2)?;
+    Ok(dm)
+}
+
+/// Measures one generated model (called through [`crate::generated::bench`]).
+pub fn run<
+    const N: usize,
+    const N1: usize,
+    const N2: usize,
+    const NU: usize,
+    const NY: usize,
+    const NF: usize,
+>(
+    def: &FixedDef<N, NU, NY, NF>,
+    opts: &Options,
+) -> Result<ModelBench, Error>
+where
+    Const<N>: SquareDim,
+    Const<N1>: SquareDim,
+    Const<N2>: SquareDim,
+    DefaultAllocator: EigAlloc<Const<N>> + EigAlloc<Const<N1>> + EigAlloc<Const<N2>>,
+{
+    let tol = Tolerances::default();
+    let budget = opts.budget;
+    let p = Params {
+        theta2: opts.theta2,
+        ..Params::default()
+    };
+    let structure = def.structure();
+    let s = structure.as_ref();
+    let mut dm = dynamic_model(def.name, opts.theta2)?;
+    let n = N;
+    // Inputs of the analysis operations, built once on each path.
+    let fixed = def.model(&p);
+    let fsys = fixed.system()?;
+    let dmats = dm.matrices();
+    let dsys = dm.system()?;
+    // Check once that each path works (so the timed closures can ignore their results).
+    def_report::<N, N1, N2, NU, NY, NF>(def, &p, &tol)?;
+    dm.report(&tol)?;
+
+    let mut timings = Vec::new();
+    let mut push = |op: &'static str, f: f64, g: f64, d: f64| {
+        timings.push(Timing {
+            op,
+            fixed_ns: f,
+            fixed_generic_ns: g,
+            dynamic_ns: d,
+            target_ns: target(op),
+        });
+    };
+
+    let asm = median_ns(|| drop(black_box(def.model(black_box(&p)))), budget);
+    let asm_dyn = median_ns(|| drop(black_box(black_box(&dm).matrices())), budget);
+    push("assembly", asm, asm, asm_dyn);
+
+    let (m, k) = (&fixed.mass, &fixed.stiffness);
+    let (mo, ko) = (owned(m), owned(k));
+    push(
+        "free_modes",
+        median_ns(
+            || {
+                drop(black_box(fixed_free_modes(
+                    black_box(m),
+                    black_box(k),
+                    s,
+                    &tol,
+                )))
+            },
+            budget,
+        ),
+        median_ns(
+            || drop(black_box(free_modes(black_box(&mo), black_box(&ko), &tol))),
+            budget,
+        ),
+        median_ns(
+            || {
+                drop(black_box(free_modes(
+                    black_box(&dmats.mass),
+                    black_box(&dmats.stiffness),
+                    &tol,
+                )))
+            },
+            budget,
+        ),
+    );
+
+    push(
+        "zeros",
+        median_ns(
+            || {
+                let sys = black_box(&fsys);
+                let z = s.and_then(|s| condensed::zero_sets::<N, N1, N2, NF>(sys, s, &tol));
+                match z {
+                    Some(z) => drop(black_box(z)),
+                    None => drop(black_box(sys.zero_sets(Const::<N1>, Const::<N2>, &tol))),
+                }
+            },
+            budget,
+        ),
+        median_ns(
+            || {
+                drop(black_box(black_box(&fsys).zero_sets(
+                    Const::<N1>,
+                    Const::<N2>,
+                    &tol,
+                )))
+            },
+            budget,
+        ),
+        median_ns(
+            || {
+                drop(black_box(black_box(&dsys).zero_sets(
+                    Dyn(n - 1),
+                    Dyn(n - 2),
+                    &tol,
+                )))
+            },
+            budget,
+        ),
+    );
+
+    push(
+        "datasheet",
+        median_ns(
+            || {
+                drop(black_box(def_report::<N, N1, N2, NU, NY, NF>(
+                    def,
+                    black_box(&p),
+                    &tol,
+                )))
+            },
+            budget,
+        ),
+        median_ns(
+            || {
+                drop(black_box(report::<N, N1, N2, NU, NY>(
+                    &def.model(black_box(&p)),
+                    p.theta2.to_degrees(),
+                    &tol,
+                )))
+            },
+            budget,
+        ),
+        median_ns(|| drop(black_box(black_box(&dm).report(&tol))), budget),
+    );
+
+    let points = opts.sweep_points;
+    let sweep_fixed = |condense: bool| {
+        let mut q = p;
+        for th in sweep_angles(points) {
+            q.theta2 = th;
+            let model = def.model(black_box(&q));
+            let st = if condense { s } else { None };
+            drop(black_box(model.datasheet_with::<N1, N2, NF>(st, &tol)));
+        }
+    };
+    let sf = median_ns(|| sweep_fixed(true), budget);
+    let sg = median_ns(|| sweep_fixed(false), budget);
+    let sd = median_ns(
+        || {
+            for th in sweep_angles(points) {
+                if dm.params.set("theta2", th).is_ok() {
+                    if let Ok(sys) = dm.system() {
+                        drop(black_box(sys.datasheet(Dyn(n - 1), Dyn(n - 2), &tol)));
+                    }
+                }
+            }
+        },
+        budget,
+    );
+    push("sweep", sf, sg, sd);
+
+    Ok(ModelBench {
+        model: def.name,
+        n_dof: N,
+        theta2_deg: opts.theta2.to_degrees(),
+        sweep_points: points,
+        timings,
+    })
+}
+
+/// `12.3 ns`, `4.56 µs`, `7.89 ms`.
+pub fn human(ns: f64) -> String {
+    if ns < 1e3 {
+        format!("{ns:.1} ns")
+    } else if ns < 1e6 {
+        format!("{:.2} µs", ns / 1e3)
+    } else if ns < 1e9 {
+        format!("{:.2} ms", ns / 1e6)
+    } else {
+        format!("{:.2} s", ns / 1e9)
+    }
+}
+
+/// The processor model and the number of hardware threads, as far as the system tells.
+pub fn machine() -> (String, usize) {
+    let cpu = std::fs::read_to_string("/proc/cpuinfo")
+        .ok()
+        .and_then(|t| {
+            t.lines()
+                .find(|l| l.starts_with("model name"))
+                .and_then(|l| l.split_once(':'))
+                .map(|(_, v)| v.trim().to_string())
+        })
+        .unwrap_or_else(|| std::env::consts::ARCH.to_string());
+    let threads = std::thread::available_parallelism().map_or(1, |n| n.get());
+    (cpu, threads)
+}
+
+impl ModelBench {
+    /// The criterion bench name of an operation on a path (`assembly/fixed/6dof`).
+    pub fn bench_name(&self, op: &str, path: &str) -> String {
+        let op = if op == "sweep" {
+            format!("sweep{}", self.sweep_points)
+        } else {
+            op.to_string()
+        };
+        format!("{op}/{path}/{}dof", self.n_dof)
+    }
+
+    /// The text table of `secaflex bench`.
+    pub fn text(&self) -> String {
+        let (cpu, threads) = machine();
+        let mut o = format!(
+            "secaflex bench: model {} ({} DOF), θ2 = {}°, sweep of {} points; {cpu}, {threads} hardware threads\n\
+             Median time per call. fixed = generated code + condensed analysis; fixed-generic = generated code + generic \
+             analysis on SMatrix; dynamic = evaluator DMatrix + generic analysis.\n\n",
+            self.model, self.n_dof, self.theta2_deg, self.sweep_points
+        );
+        o.push_str(&format!(
+            "{:<24} {:>12} {:>14} {:>12} {:>9}  {}\n",
+            "operation", "fixed", "fixed-generic", "dynamic", "dyn/fixed", "target (6 DOF)"
+        ));
+        for t in &self.timings {
+            let verdict = if self.n_dof == 6 {
+                let time_ok = t.fixed_ns <= t.target_ns;
+                let ratio_ok = t.ratio() >= TARGET_RATIO;
+                format!(
+                    "≤ {} {}, ≥ {TARGET_RATIO}× {}",
+                    human(t.target_ns),
+                    if time_ok { "met" } else { "MISSED" },
+                    if ratio_ok { "met" } else { "MISSED" }
+                )
+            } else {
+                "-".to_string()
+            };
+            o.push_str(&format!(
+                "{:<24} {:>12} {:>14} {:>12} {:>8.1}×  {verdict}\n",
+                self.bench_name(t.op, "*"),
+                human(t.fixed_ns),
+                human(t.fixed_generic_ns),
+                human(t.dynamic_ns),
+                t.ratio()
+            ));
+        }
+        o
+    }
+
+    /// The JSON form of `secaflex bench --json`.
+    pub fn to_json(&self) -> serde_json::Value {
+        let (cpu, threads) = machine();
+        let ops: Vec<serde_json::Value> = self
+            .timings
+            .iter()
+            .map(|t| {
+                serde_json::json!({
+                    "op": t.op,
+                    "bench": self.bench_name(t.op, "fixed"),
+                    "fixed_ns": t.fixed_ns,
+                    "fixed_generic_ns": t.fixed_generic_ns,
+                    "dynamic_ns": t.dynamic_ns,
+                    "ratio": t.ratio(),
+                    "target_ns": t.target_ns,
+                })
+            })
+            .collect();
+        serde_json::json!({
+            "model": self.model,
+            "n_dof": self.n_dof,
+            "theta2_deg": self.theta2_deg,
+            "sweep_points": self.sweep_points,
+            "machine": {"cpu": cpu, "threads": threads},
+            "target_ratio": TARGET_RATIO,
+            "operations": ops,
+        })
+    }
+}
+
+/// The command line of `secaflex bench`.
+#[derive(clap::Args, Debug, Clone, PartialEq)]
+pub struct BenchArgs {
+    /// The generated model to measure (`secaflex params` lists them).
+    #[arg(long, default_value = "fictitious2")]
+    pub model: String,
+    /// Configuration angle θ2, degrees.
+    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
+    pub theta2: f64,
+    /// Time spent on each operation and path, ms (15 of them).
+    #[arg(long, default_value_t = 120, value_parser = clap::value_parser!(u64).range(1..=60_000))]
+    pub budget_ms: u64,
+    /// Points of the θ2 sweep.
+    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
+    pub points: u64,
+    /// Print JSON instead of the table.
+    #[arg(long)]
+    pub json: bool,
+}
+
+/// Runs `secaflex bench` and returns what it prints.
+pub fn command(a: &BenchArgs) -> Result<String, Error> {
+    if !a.theta2.is_finite() {
+        return Err(Error::Request("--theta2 must be a finite number".into()));
+    }
+    let opts = Options {
+        theta2: a.theta2.to_radians(),
+        budget: Duration::from_millis(a.budget_ms),
+        sweep_points: usize::try_from(a.points).unwrap_or(1000),
+    };
+    let b = crate::generated::bench(&a.model, &opts).ok_or_else(|| {
+        let have: Vec<&str> = crate::generated::MODELS.iter().map(|m| m.name).collect();
+        Error::Request(format!(
+            "no generated model {:?} (generated: {})",
+            a.model,
+            have.join(", ")
+        ))
+    })??;
+    Ok(if a.json {
+        format!("{}\n", b.to_json())
+    } else {
+        b.text()
+    })
+}

@@ -1,0 +1,261 @@
+//! The specialised fixed-size analysis: exact condensation of the rigid coordinates.
+//!
+//! In the fictitious-joints model (and in any model whose stiffness is diagonal on the
+//! flexible coordinates and zero on the others) `K = diag(0_r, K_f)`, `K_f > 0` diagonal. The
+//! generator knows which coordinates are which ([`Structure`]), so every eigenproblem of the
+//! data sheet can be brought to one small `NF × NF` problem, `NF` = number of flexible
+//! coordinates, with no Cholesky of M:
+//!
+//! **The reduced pencil.** Every problem is `det(E s² + K') = 0` for an `m × m` matrix `E`
+//! built from M and `K'` = K restricted to the same rows and columns: the free modes (`E = M`),
+//! a locked case (M without the locked row and column), or the zeros of `cᵀ (M s² + K)⁻¹ b`
+//! reduced as in [`crate::analysis::zeros`] — but with the eliminated row `j` (largest `|b|`)
+//! and column `k` (largest `|c|`) chosen among the **rigid** coordinates, so that
+//! `K'[i, l] = K[i, l]` exactly (the terms `γ_l K[i, k]` and `β_i K[j, l]` vanish).
+//!
+//! **Condensation.** With `R`, `C` the rigid rows and columns left (`|R| = |C| = p ≤ 2`) and `f`
+//! the flexible ones, `det(E λ + K') = λ^p det(E_RC) det(λ G + K_f)` with the Schur complement
+//! `G = E_ff − E_fC E_RC⁻¹ E_Rf`. So `λ = s²` has `p` roots at the origin and the others are
+//! `λ = −1/μ`, `μ` the eigenvalues of `A = K_f^{-1/2} G K_f^{-1/2}` (for the non-colocated
+//! problems computed as the eigenvalues of `−A⁻¹`, which keeps the relative accuracy of the
+//! high zeros).
+//!
+//! **Colocated problems** (`b ∥ c`, free modes, locked cases) give a symmetric positive
+//! definite `A`: cyclic Jacobi ([`modelgen_rt::small::jacobi`]). The others a general `A`:
+//! Hessenberg + Francis QR ([`modelgen_rt::small::hessenberg_qr`]). A singular `E_RC` or a
+//! (nearly) singular `A` — zeros at infinity — are left to the generic algorithm, as is
+//! anything that does not have the structure (a stiffness on a rigid coordinate, a
+//! non-positive spring, a non-finite entry, an input or output without rigid support).
+//!
+//! **Free modes** with shapes: `ψ` the orthonormal eigenvectors of `A` give
+//! `φ_f = K_f^{-1/2} ψ / √μ`, `φ_r = −M_rr⁻¹ M_rf φ_f` (mass-normalised, since
+//! `φᵀ M φ = φ_fᵀ G φ_f`), and the rigid modes are `(L_rr^{-T}, 0)` with `M_rr = L_rr L_rrᵀ`.
+
+use nalgebra::{Complex, Const, DefaultAllocator, Dim, SMatrix, SVector};
+
+pub use modelgen_rt::condense::Structure;
+use modelgen_rt::condense::{condensed_matrix, modes, scaling, symmetric_mu, Rigid};
+use modelgen_rt::small::{hessenberg_qr, inverse};
+
+use crate::analysis::FreeModes;
+use crate::datasheet::{DataSheet, Locked, TwoJointSystem, ZeroSets};
+use crate::roots::{Spectrum, Tolerances};
+
+/// Smallest pivot of `A` (non-colocated problems), relative to the largest, that the condensed
+/// path accepts; below it some zeros are near infinity and the generic algorithm (which
+/// counts them) takes over.
+pub const NEAR_INFINITE: f64 = 1e-7;
+
+/// Free modes of `M q̈ + K q = 0` on the condensed path; `None` if `(m, k)` does not have the
+/// structure `s` (the caller then uses [`crate::analysis::free_modes`]).
+pub fn free_modes<const N: usize, const NF: usize>(
+    m: &SMatrix<f64, N, N>,
+    k: &SMatrix<f64, N, N>,
+    s: &Structure<'_, NF>,
+    tol: &Tolerances,
+) -> Option<FreeModes<Const<N>>> {
+    let md = modes(m, k, s, tol.eps)?;
+    let spectrum = Spectrum::from_raw(
+        Const::<N>,
+        md.omega2.iter().map(|&w2| Complex::new(-w2, 0.0)),
+        0,
+        tol,
+    );
+    Some(FreeModes {
+        rigid: spectrum.at_origin,
+        omega2: md.omega2,
+        shapes: md.shapes,
+        spectrum,
+    })
+}
+
+/// The `s²` of a colocated problem, `p` of them at the origin, as a spectrum of dimension `d`.
+fn colocated_spectrum<D: Dim, const NF: usize>(
+    d: D,
+    a: [[f64; NF]; NF],
+    p: usize,
+    tol: &Tolerances,
+) -> Option<Spectrum<D>>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<D>,
+{
+    let mu = symmetric_mu(a, tol.eps)?;
+    let zeros = core::iter::repeat_n(Complex::new(0.0, 0.0), p);
+    Some(Spectrum::from_raw(
+        d,
+        zeros.chain(mu.iter().map(|&m| Complex::new(-1.0 / m, 0.0))),
+        0,
+        tol,
+    ))
+}
+
+/// The data-sheet problems of one system on the condensed path.
+struct Problems<'a, const N: usize, const NF: usize> {
+    m: &'a SMatrix<f64, N, N>,
+    s: &'a Structure<'a, NF>,
+    dinv: [f64; NF],
+    tol: &'a Tolerances,
+}
+
+impl<const N: usize, const NF: usize> Problems<'_, N, NF> {
+    /// Free modes of the system with `locked` (up to two coordinates) deleted.
+    fn free<D: Dim>(&self, locked: [Option<usize>; 2], d: D) -> Option<Spectrum<D>>
+    where
+        DefaultAllocator: nalgebra::allocator::Allocator<D>,
+    {
+        let r = Rigid::without(self.s.rigid, locked);
+        let m = self.m;
+        let e = |i: usize, l: usize| m[(i, l)];
+        let a = condensed_matrix(&e, &r, &r, self.s.flexible, &self.dinv, self.tol.singular)?;
+        colocated_spectrum(d, a, r.len, self.tol)
+    }
+
+    /// Zeros of `cᵀ (M s² + K)⁻¹ b` with `locked` deleted (its entries of `b`, `c` ignored).
+    fn zeros<D: Dim>(
+        &self,
+        locked: Option<usize>,
+        b: &SVector<f64, N>,
+        c: &SVector<f64, N>,
+        d: D,
+    ) -> Option<Spectrum<D>>
+    where
+        DefaultAllocator: nalgebra::allocator::Allocator<D>,
+    {
+        // The eliminated row and column: largest |b|, |c| among the rigid coordinates left.
+        let pick = |v: &SVector<f64, N>| {
+            let mut best: Option<usize> = None;
+            for &i in self.s.rigid {
+                if Some(i) != locked && best.is_none_or(|bi| v[i].abs() > v[bi].abs()) {
+                    best = Some(i);
+                }
+            }
+            best.filter(|&i| v[i] != 0.0)
+        };
+        let (j, kx) = (pick(b)?, pick(c)?);
+        if !b.iter().chain(c.iter()).all(|x| x.is_finite()) {
+            return None;
+        }
+        let (bj, ck) = (b[j], c[kx]);
+        let beta = |i: usize| b[i] / bj;
+        let gamma = |l: usize| c[l] / ck;
+        let colocated =
+            j == kx && (0..N).all(|i| Some(i) == locked || (beta(i) - gamma(i)).abs() <= 1e-14);
+        let m = self.m;
+        let e = |i: usize, l: usize| {
+            let (bi, gl) = (beta(i), gamma(l));
+            m[(i, l)] - gl * m[(i, kx)] - bi * m[(j, l)] + bi * gl * m[(j, kx)]
+        };
+        let r = Rigid::without(self.s.rigid, [locked, Some(j)]);
+        let cc = Rigid::without(self.s.rigid, [locked, Some(kx)]);
+        let a = condensed_matrix(&e, &r, &cc, self.s.flexible, &self.dinv, self.tol.singular)?;
+        if colocated {
+            return colocated_spectrum(d, a, r.len, self.tol);
+        }
+        // λ = s² are the eigenvalues of −A⁻¹ (the high zeros, small μ, are then the large
+        // eigenvalues and keep their relative accuracy, as in the generic `−(SMT)⁻¹ SKT`).
+        let ainv = inverse(a, NEAR_INFINITE)?;
+        let nu = hessenberg_qr(ainv, self.tol.max_iter.min(100 * NF.max(1)))?;
+        let zeros = core::iter::repeat_n(Complex::new(0.0, 0.0), r.len);
+        Some(Spectrum::from_raw(
+            d,
+            zeros.chain(nu.iter().map(|&z| -z)),
+            0,
+            self.tol,
+        ))
+    }
+}
+
+/// True if `v` is exactly a multiple of the unit vector on coordinate `i`.
+fn unit_on<const N: usize>(v: &SVector<f64, N>, i: usize) -> bool {
+    v[i] != 0.0 && v.iter().enumerate().all(|(k, x)| k == i || *x == 0.0)
+}
+
+/// The zero sets with the locked cases (everything of the data sheet but the free modes) on
+/// the condensed path, each eigenproblem solved once: when the inputs and outputs of the
+/// joints are unit vectors on their coordinates (checked), the free modes with joint 1 (2)
+/// locked *are* the nj11 (nj22) problem and the colocated zeros of both locked cases are one
+/// both-joints-locked problem. `None` if the structure does not apply.
+pub fn zero_sets<const N: usize, const N1: usize, const N2: usize, const NF: usize>(
+    sys: &TwoJointSystem<Const<N>>,
+    s: &Structure<'_, NF>,
+    tol: &Tolerances,
+) -> Option<ZeroSets<Const<N1>, Const<N2>>> {
+    const { assert!(N1 + 1 == N && N2 + 2 == N) };
+    let pb = Problems {
+        m: &sys.mass,
+        s,
+        dinv: scaling(&sys.mass, &sys.stiffness, s)?,
+        tol,
+    };
+    zero_sets_with(sys, &pb)
+}
+
+fn zero_sets_with<const N: usize, const N1: usize, const N2: usize, const NF: usize>(
+    sys: &TwoJointSystem<Const<N>>,
+    pb: &Problems<'_, N, NF>,
+) -> Option<ZeroSets<Const<N1>, Const<N2>>> {
+    let [b1, b2] = &sys.inputs;
+    let [c1, c2, cw] = &sys.outputs;
+    let [j1, j2] = sys.joints;
+    let (d1, d2) = (Const::<N1>, Const::<N2>);
+    let unit1 = unit_on(b1, j1) && unit_on(c1, j1);
+    let unit2 = unit_on(b2, j2) && unit_on(c2, j2);
+    let (nj11, locked1_free) = if unit1 {
+        let x = pb.free([Some(j1), None], d1)?;
+        (x.clone(), x)
+    } else {
+        (pb.zeros(None, b1, c1, d1)?, pb.free([Some(j1), None], d1)?)
+    };
+    let (nj22, locked2_free) = if unit2 {
+        let x = pb.free([Some(j2), None], d1)?;
+        (x.clone(), x)
+    } else {
+        (pb.zeros(None, b2, c2, d1)?, pb.free([Some(j2), None], d1)?)
+    };
+    let (locked1_col, locked2_col) = if unit1 && unit2 {
+        let x = pb.free([Some(j1), Some(j2)], d2)?;
+        (x.clone(), x)
+    } else {
+        (
+            pb.zeros(Some(j1), b2, c2, d2)?,
+            pb.zeros(Some(j2), b1, c1, d2)?,
+        )
+    };
+    Some(ZeroSets {
+        zeros: [
+            nj11,
+            pb.zeros(None, b2, c1, d1)?,
+            nj22,
+            pb.zeros(None, b1, cw, d1)?,
+            pb.zeros(None, b2, cw, d1)?,
+        ],
+        locked1: Locked {
+            free_modes: locked1_free,
+            colocated: locked1_col,
+            tip: pb.zeros(Some(j1), b2, cw, d2)?,
+        },
+        locked2: Locked {
+            free_modes: locked2_free,
+            colocated: locked2_col,
+            tip: pb.zeros(Some(j2), b1, cw, d2)?,
+        },
+    })
+}
+
+/// The data sheet on the condensed path; `None` if the structure does not apply.
+pub fn datasheet<const N: usize, const N1: usize, const N2: usize, const NF: usize>(
+    sys: &TwoJointSystem<Const<N>>,
+    s: &Structure<'_, NF>,
+    tol: &Tolerances,
+) -> Option<DataSheet<Const<N>, Const<N1>, Const<N2>>> {
+    const { assert!(N1 + 1 == N && N2 + 2 == N) };
+    let pb = Problems {
+        m: &sys.mass,
+        s,
+        dinv: scaling(&sys.mass, &sys.stiffness, s)?,
+        tol,
+    };
+    let free_modes = pb.free([None, None], Const::<N>)?;
+    let z = zero_sets_with::<N, N1, N2, NF>(sys, &pb)?;
+    Some(DataSheet::from_parts(free_modes, z, sys))
+}
