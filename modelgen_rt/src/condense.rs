@@ -36,7 +36,8 @@ pub fn scaling<const N: usize, const NF: usize>(
     k: &SMatrix<f64, N, N>,
     s: &Structure<'_, NF>,
 ) -> Option<[f64; NF]> {
-    if s.rigid.len() + NF != N || s.rigid.len() > 2 || !m.iter().all(|x| x.is_finite()) {
+    // (A sum is finite only if every term is: one pass, no branch per entry.)
+    if s.rigid.len() + NF != N || s.rigid.len() > 2 || !m.iter().sum::<f64>().is_finite() {
         return None;
     }
     let mut flexible = [false; N];
@@ -49,14 +50,15 @@ pub fn scaling<const N: usize, const NF: usize>(
         flexible[f] = true;
         *d = 1.0 / libm::sqrt(kf);
     }
+    // Every entry but the flexible diagonal is zero: the sum of their absolute values is.
+    let mut off = 0.0;
     for j in 0..N {
         for i in 0..N {
-            if !(i == j && flexible[i]) && k[(i, j)] != 0.0 {
-                return None;
-            }
+            let diagonal = i == j && flexible[i];
+            off += if diagonal { 0.0 } else { k[(i, j)].abs() };
         }
     }
-    Some(dinv)
+    (off == 0.0).then_some(dinv)
 }
 
 /// Up to two rigid coordinates left in a problem.
@@ -203,6 +205,7 @@ pub struct Modes<const N: usize> {
 /// The modes by condensation; `None` if `(m, k)` lacks the structure `s`, `M_rr` is not
 /// positive definite or Jacobi does not converge (`eps`: its relative threshold, e.g.
 /// `f64::EPSILON`).
+#[inline]
 pub fn modes<const N: usize, const NF: usize>(
     m: &SMatrix<f64, N, N>,
     k: &SMatrix<f64, N, N>,

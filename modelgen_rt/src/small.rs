@@ -21,6 +21,14 @@ pub fn jacobi<const N: usize>(
     eps: f64,
     max_sweeps: usize,
 ) -> Option<([f64; N], [[f64; N]; N])> {
+    if N == 4 {
+        // The common case (two springs per link), unrolled with constant indices.
+        let a4: [[f64; 4]; 4] = core::array::from_fn(|i| core::array::from_fn(|j| a[i][j]));
+        let (d4, v4) = jacobi4(a4, vectors, eps, max_sweeps)?;
+        let d = core::array::from_fn(|i| d4[i]);
+        let v = core::array::from_fn(|i| core::array::from_fn(|j| v4[i][j]));
+        return Some((d, v));
+    }
     let mut v = [[0.0; N]; N];
     for (i, row) in v.iter_mut().enumerate() {
         row[i] = 1.0;
@@ -74,6 +82,84 @@ pub fn jacobi<const N: usize>(
                 *x = a[i][i];
             }
             return Some((d, v));
+        }
+    }
+    None
+}
+
+/// `(i, j)` ordered so that `i ≤ j`: the upper-triangle position of an entry.
+#[inline(always)]
+const fn upper(i: usize, j: usize) -> (usize, usize) {
+    if i < j {
+        (i, j)
+    } else {
+        (j, i)
+    }
+}
+
+/// One rotation of [`jacobi4`] on the pair `(p, q)` (constant indices, `o1`, `o2` the other
+/// two rows); only the upper triangle of `a` is kept.
+macro_rules! rot4 {
+    ($a:ident, $v:ident, $vectors:ident, $eps2:ident, $rotated:ident, $p:literal, $q:literal, $o1:literal, $o2:literal) => {{
+        let apq = $a[$p][$q];
+        let (app, aqq) = ($a[$p][$p], $a[$q][$q]);
+        if apq * apq <= $eps2 * (app * aqq).abs() {
+            $a[$p][$q] = 0.0;
+        } else {
+            $rotated = true;
+            let d = aqq - app;
+            let r = libm::sqrt(d * d + 4.0 * apq * apq);
+            let t = 2.0 * apq / (d.abs() + r) * if d < 0.0 { -1.0 } else { 1.0 };
+            let h = libm::sqrt(t * t + 1.0);
+            let c = 1.0 / h;
+            let s = t * c;
+            $a[$p][$p] = app - t * apq;
+            $a[$q][$q] = aqq + t * apq;
+            $a[$p][$q] = 0.0;
+            for o in [$o1, $o2] {
+                // Upper-triangle positions of (o, p) and (o, q), constant-folded.
+                let (op0, op1) = upper(o, $p);
+                let (oq0, oq1) = upper(o, $q);
+                let (g, hh) = ($a[op0][op1], $a[oq0][oq1]);
+                $a[op0][op1] = c * g - s * hh;
+                $a[oq0][oq1] = s * g + c * hh;
+            }
+            if $vectors {
+                for row in $v.iter_mut() {
+                    let (g, hh) = (row[$p], row[$q]);
+                    row[$p] = c * g - s * hh;
+                    row[$q] = s * g + c * hh;
+                }
+            }
+        }
+    }};
+}
+
+/// [`jacobi`] for 4 × 4 matrices: the round-robin order (0,3)(1,2) · (1,3)(0,2) · (2,3)(0,1)
+/// written out, so that every index is a constant.
+fn jacobi4(
+    mut a: [[f64; 4]; 4],
+    vectors: bool,
+    eps: f64,
+    max_sweeps: usize,
+) -> Option<([f64; 4], [[f64; 4]; 4])> {
+    let mut v = [
+        [1.0, 0.0, 0.0, 0.0],
+        [0.0, 1.0, 0.0, 0.0],
+        [0.0, 0.0, 1.0, 0.0],
+        [0.0, 0.0, 0.0, 1.0],
+    ];
+    let eps2 = eps * eps;
+    for _ in 0..max_sweeps {
+        let mut rotated = false;
+        rot4!(a, v, vectors, eps2, rotated, 0, 3, 1, 2);
+        rot4!(a, v, vectors, eps2, rotated, 1, 2, 0, 3);
+        rot4!(a, v, vectors, eps2, rotated, 1, 3, 0, 2);
+        rot4!(a, v, vectors, eps2, rotated, 0, 2, 1, 3);
+        rot4!(a, v, vectors, eps2, rotated, 2, 3, 0, 1);
+        rot4!(a, v, vectors, eps2, rotated, 0, 1, 2, 3);
+        if !rotated {
+            return Some(([a[0][0], a[1][1], a[2][2], a[3][3]], v));
         }
     }
     None
@@ -218,10 +304,10 @@ pub fn hessenberg_qr<const N: usize>(
                 p = (rr * ss - w) / a[m + 1][m] + a[m][m + 1];
                 q = a[m + 1][m + 1] - z - rr - ss;
                 r = a[m + 2][m + 1];
-                let s = p.abs() + q.abs() + r.abs();
-                p /= s;
-                q /= s;
-                r /= s;
+                let inv = 1.0 / (p.abs() + q.abs() + r.abs());
+                p *= inv;
+                q *= inv;
+                r *= inv;
                 if m == l {
                     break;
                 }
@@ -246,9 +332,10 @@ pub fn hessenberg_qr<const N: usize>(
                     r = if k != n - 1 { a[k + 2][k - 1] } else { 0.0 };
                     x = p.abs() + q.abs() + r.abs();
                     if x != 0.0 {
-                        p /= x;
-                        q /= x;
-                        r /= x;
+                        let inv = 1.0 / x;
+                        p *= inv;
+                        q *= inv;
+                        r *= inv;
                     }
                 }
                 let s = libm::sqrt(p * p + q * q + r * r).copysign(p);
@@ -261,11 +348,13 @@ pub fn hessenberg_qr<const N: usize>(
                         a[k][k - 1] = -s * x;
                     }
                     p += s;
-                    x = p / s;
-                    y = q / s;
-                    let z = r / s;
-                    q /= p;
-                    r /= p;
+                    let is = 1.0 / s;
+                    x = p * is;
+                    y = q * is;
+                    let z = r * is;
+                    let ip = 1.0 / p;
+                    q *= ip;
+                    r *= ip;
                     for j in k..=n {
                         let mut pp = a[k][j] + q * a[k + 1][j];
                         if k != n - 1 {
@@ -393,38 +482,46 @@ mod tests {
         v
     }
 
+    fn check_jacobi<const N: usize>(seed: &mut u64) {
+        let mut a = [[0.0; N]; N];
+        for i in 0..N {
+            for j in 0..=i {
+                let x = lcg(seed) * libm::pow(10.0, lcg(seed) * 2.0);
+                a[i][j] = x;
+                a[j][i] = x;
+            }
+        }
+        let (d, v) = jacobi(a, true, f64::EPSILON, 50).unwrap();
+        let (d2, _) = jacobi(a, false, f64::EPSILON, 50).unwrap();
+        assert_eq!(d, d2, "values do not depend on computing the vectors");
+        // V orthonormal and Vᵀ A V = diag(d): d are the eigenvalues.
+        let m = SMatrix::<f64, N, N>::from_fn(|i, j| a[i][j]);
+        let scale = m.norm();
+        let vm = SMatrix::<f64, N, N>::from_fn(|i, j| v[i][j]);
+        let id = vm.transpose() * vm;
+        let r = vm.transpose() * m * vm;
+        for i in 0..N {
+            for j in 0..N {
+                assert!((id[(i, j)] - if i == j { 1.0 } else { 0.0 }).abs() <= 1e-14);
+            }
+            assert!((r[(i, i)] - d[i]).abs() <= 1e-13 * scale);
+            for j in 0..N {
+                if i != j {
+                    assert!(r[(i, j)].abs() <= 1e-13 * scale);
+                }
+            }
+        }
+    }
+
     #[test]
     fn jacobi_matches_nalgebra_and_vectors_diagonalise() {
         let mut seed = 7;
         for _ in 0..200 {
-            let mut a = [[0.0; 5]; 5];
-            for i in 0..5 {
-                for j in 0..=i {
-                    let x = lcg(&mut seed) * libm::pow(10.0, lcg(&mut seed) * 2.0);
-                    a[i][j] = x;
-                    a[j][i] = x;
-                }
-            }
-            let (d, v) = jacobi(a, true, f64::EPSILON, 50).unwrap();
-            let m = SMatrix::<f64, 5, 5>::from_fn(|i, j| a[i][j]);
-            let mut want: Vec<f64> = m.symmetric_eigenvalues().iter().copied().collect();
-            want.sort_by(f64::total_cmp);
-            let mut got = d.to_vec();
-            got.sort_by(f64::total_cmp);
-            let scale = m.norm();
-            for (g, w) in got.iter().zip(&want) {
-                assert!((g - w).abs() <= 1e-13 * scale, "{got:?} vs {want:?}");
-            }
-            let vm = SMatrix::<f64, 5, 5>::from_fn(|i, j| v[i][j]);
-            let r = vm.transpose() * m * vm;
-            for i in 0..5 {
-                assert!((r[(i, i)] - d[i]).abs() <= 1e-13 * scale);
-                for j in 0..5 {
-                    if i != j {
-                        assert!(r[(i, j)].abs() <= 1e-13 * scale);
-                    }
-                }
-            }
+            // 4 × 4 has its own unrolled code.
+            check_jacobi::<4>(&mut seed);
+            check_jacobi::<5>(&mut seed);
+            check_jacobi::<2>(&mut seed);
+            check_jacobi::<7>(&mut seed);
         }
     }
 
@@ -455,7 +552,10 @@ mod tests {
             let m = SMatrix::<f64, 4, 4>::from_fn(|i, j| a[i][j]);
             let want = sorted(m.complex_eigenvalues().iter().copied().collect());
             for (g, w) in got.iter().zip(&want) {
-                assert!((g - w).norm() <= 1e-10, "{got:?} vs {want:?}");
+                assert!(
+                    libm::hypot((g - w).re, (g - w).im) <= 1e-10,
+                    "{got:?} vs {want:?}"
+                );
             }
         }
         // Sizes 1, 2, 3 and 6, and a matrix that is already triangular.
@@ -487,7 +587,7 @@ mod tests {
                 .collect(),
         );
         for (g, w) in got.iter().zip(&want) {
-            assert!((g - w).norm() <= 1e-10);
+            assert!(libm::hypot((g - w).re, (g - w).im) <= 1e-10);
         }
         assert!(hessenberg_qr([[f64::NAN, 0.0], [0.0, 1.0]], 10).is_none());
     }

@@ -48,6 +48,7 @@ pub const NEAR_INFINITE: f64 = 1e-7;
 
 /// Free modes of `M q̈ + K q = 0` on the condensed path; `None` if `(m, k)` does not have the
 /// structure `s` (the caller then uses [`crate::analysis::free_modes`]).
+#[inline]
 pub fn free_modes<const N: usize, const NF: usize>(
     m: &SMatrix<f64, N, N>,
     k: &SMatrix<f64, N, N>,

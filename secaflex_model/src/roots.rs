@@ -66,7 +66,7 @@ where
         at_infinity: usize,
         tol: &Tolerances,
     ) -> Self {
-        let scale = raw.clone().fold(0.0f64, |a, v| a.max(v.norm()));
+        let scale = raw.clone().fold(0.0f64, |a, v| a.max(modulus(v)));
         Self::from_raw_with_origin(dim, raw, at_infinity, tol.origin * scale.max(1.0), tol)
     }
 
@@ -84,32 +84,48 @@ where
             nalgebra::U1,
             Complex::new(0.0, 0.0),
         );
-        let mut all: OVector<Complex<f64>, D> = s2.clone();
         let mut n = 0;
         for v in raw {
-            if n < all.len() {
-                all[n] = v;
+            if n < s2.len() {
+                s2[n] = v;
                 n += 1;
             }
         }
+        // Moduli, computed once (on the stack for up to 64 values).
+        let mut small = [0.0f64; 64];
+        let mut big = Vec::new();
+        let moduli: &mut [f64] = if n <= small.len() {
+            &mut small[..n]
+        } else {
+            big.resize(n, 0.0);
+            &mut big
+        };
+        for (r, v) in moduli.iter_mut().zip(s2.iter()) {
+            *r = modulus(*v);
+        }
         let mut len = 0;
         let mut at_origin = 0;
-        for v in all.iter().take(n) {
-            if v.norm() <= origin || !v.re.is_finite() {
+        for i in 0..n {
+            let (v, r) = (s2[i], moduli[i]);
+            if r <= origin || !v.re.is_finite() {
                 if v.re.is_finite() {
                     at_origin += 1;
                 }
                 continue;
             }
-            let v = if v.im.abs() <= tol.real * v.norm() {
-                Complex::new(v.re, 0.0)
+            let (v, r) = if v.im.abs() <= tol.real * r {
+                (Complex::new(v.re, 0.0), v.re.abs())
             } else {
-                *v
+                (v, r)
             };
             s2[len] = v;
+            moduli[len] = r;
             len += 1;
         }
-        sort_by_modulus(&mut s2.as_mut_slice()[..len]);
+        for v in s2.iter_mut().skip(len) {
+            *v = Complex::new(0.0, 0.0);
+        }
+        sort_keyed(&mut s2.as_mut_slice()[..len], &mut moduli[..len]);
         Spectrum {
             s2,
             len,
@@ -139,9 +155,17 @@ where
     /// The roots as the paper quotes them: one entry per ± pair, e.g. `±8.47j`, `±14.21`,
     /// `±3.1±2.0j` (one entry per conjugate pair of `s²`), sorted by modulus.
     pub fn quoted(&self) -> Vec<Quoted> {
-        let mut out = Vec::new();
         let vals = self.values();
-        let mut used = vec![false; vals.len()];
+        let mut out = Vec::with_capacity(vals.len());
+        // Which values were paired already (on the stack for up to 64 values).
+        let mut small = [false; 64];
+        let mut big = Vec::new();
+        let used: &mut [bool] = if vals.len() <= small.len() {
+            &mut small[..vals.len()]
+        } else {
+            big.resize(vals.len(), false);
+            &mut big
+        };
         for (i, v) in vals.iter().enumerate() {
             if used[i] {
                 continue;
@@ -155,7 +179,7 @@ where
             } else {
                 // Its conjugate is the partner of the quadruple.
                 if let Some(j) = (i + 1..vals.len())
-                    .find(|&j| !used[j] && (vals[j] - v.conj()).norm() <= 1e-6 * v.norm())
+                    .find(|&j| !used[j] && modulus(vals[j] - v.conj()) <= 1e-6 * modulus(*v))
                 {
                     used[j] = true;
                 }
@@ -226,13 +250,55 @@ pub fn sqrt_s2(v: Complex<f64>) -> Complex<f64> {
     }
 }
 
+/// `|v|`: `√(re² + im²)`, falling back to `hypot` where the squares would overflow or
+/// underflow.
+fn modulus(v: Complex<f64>) -> f64 {
+    let n2 = v.re * v.re + v.im * v.im;
+    if n2.is_finite() && n2 > 1e-290 {
+        n2.sqrt()
+    } else {
+        v.norm()
+    }
+}
+
+/// Sorts by modulus, then by real and imaginary part; each modulus computed once.
 fn sort_by_modulus(v: &mut [Complex<f64>]) {
-    v.sort_by(|a, b| {
-        a.norm()
-            .total_cmp(&b.norm())
+    if v.len() > 32 {
+        v.sort_by(|a, b| {
+            modulus(*a)
+                .total_cmp(&modulus(*b))
+                .then(a.re.total_cmp(&b.re))
+                .then(a.im.total_cmp(&b.im))
+        });
+        return;
+    }
+    let mut keys = [0.0f64; 32];
+    for (k, x) in keys.iter_mut().zip(v.iter()) {
+        *k = modulus(*x);
+    }
+    sort_keyed(v, &mut keys[..v.len()]);
+}
+
+/// Insertion sort of `v` by `(keys, re, im)` (`keys[i]` the modulus of `v[i]`), moving the keys
+/// along; for the short lists of a spectrum.
+fn sort_keyed(v: &mut [Complex<f64>], keys: &mut [f64]) {
+    let before = |ka: f64, a: &Complex<f64>, kb: f64, b: &Complex<f64>| {
+        ka.total_cmp(&kb)
             .then(a.re.total_cmp(&b.re))
             .then(a.im.total_cmp(&b.im))
-    });
+            .is_lt()
+    };
+    for i in 1..v.len().min(keys.len()) {
+        let (ki, xi) = (keys[i], v[i]);
+        let mut j = i;
+        while j > 0 && before(ki, &xi, keys[j - 1], &v[j - 1]) {
+            keys[j] = keys[j - 1];
+            v[j] = v[j - 1];
+            j -= 1;
+        }
+        keys[j] = ki;
+        v[j] = xi;
+    }
 }
 
 #[cfg(test)]
