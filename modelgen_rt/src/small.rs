@@ -234,6 +234,10 @@ pub fn hessenberg_qr<const N: usize>(
         let mut its = 0;
         loop {
             let n = nn as usize;
+            if n >= N {
+                // (Never: tells the optimiser that every index below is in bounds.)
+                return None;
+            }
             // Look for a single small subdiagonal element.
             let mut l = n;
             while l >= 1 {

@@ -136,16 +136,30 @@ impl<const N: usize, const NF: usize> Problems<'_, N, NF> {
         if !b.iter().chain(c.iter()).all(|x| x.is_finite()) {
             return None;
         }
-        let (bj, ck) = (b[j], c[kx]);
-        let beta = |i: usize| b[i] / bj;
-        let gamma = |l: usize| c[l] / ck;
-        let colocated =
-            j == kx && (0..N).all(|i| Some(i) == locked || (beta(i) - gamma(i)).abs() <= 1e-14);
+        // β = b / b_j, γ = c / c_k (zero on the locked coordinate).
+        let (bj, ck) = (1.0 / b[j], 1.0 / c[kx]);
+        let mut beta = [0.0; N];
+        let mut gamma = [0.0; N];
+        let mut colocated = j == kx;
+        for i in 0..N {
+            if Some(i) != locked {
+                beta[i] = b[i] * bj;
+                gamma[i] = c[i] * ck;
+                colocated &= (beta[i] - gamma[i]).abs() <= 1e-14;
+            }
+        }
+        // The reduced pencil's mass, E = M − M e_k γᵀ − β e_jᵀ M + β γᵀ M_jk, in one pass.
         let m = self.m;
-        let e = |i: usize, l: usize| {
-            let (bi, gl) = (beta(i), gamma(l));
-            m[(i, l)] - gl * m[(i, kx)] - bi * m[(j, l)] + bi * gl * m[(j, kx)]
-        };
+        let mjk = m[(j, kx)];
+        let mut big_e = [[0.0; N]; N];
+        for (i, row) in big_e.iter_mut().enumerate() {
+            let (bi, mik) = (beta[i], m[(i, kx)]);
+            for (l, x) in row.iter_mut().enumerate() {
+                let gl = gamma[l];
+                *x = m[(i, l)] - gl * mik - bi * m[(j, l)] + bi * gl * mjk;
+            }
+        }
+        let e = |i: usize, l: usize| big_e[i][l];
         let r = Rigid::without(self.s.rigid, [locked, Some(j)]);
         let cc = Rigid::without(self.s.rigid, [locked, Some(kx)]);
         let a = condensed_matrix(&e, &r, &cc, self.s.flexible, &self.dinv, self.tol.singular)?;

@@ -284,8 +284,8 @@ fn sort_by_modulus(v: &mut [Complex<f64>]) {
 fn sort_keyed(v: &mut [Complex<f64>], keys: &mut [f64]) {
     let before = |ka: f64, a: &Complex<f64>, kb: f64, b: &Complex<f64>| {
         ka.total_cmp(&kb)
-            .then(a.re.total_cmp(&b.re))
-            .then(a.im.total_cmp(&b.im))
+            .then_with(|| a.re.total_cmp(&b.re))
+            .then_with(|| a.im.total_cmp(&b.im))
             .is_lt()
     };
     for i in 1..v.len().min(keys.len()) {
