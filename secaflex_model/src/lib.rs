@@ -91,6 +91,30 @@ pub struct ModelLayout {
     pub angles: &'static [usize],
 }
 
+/// Something done with each generated model, at its sizes (see
+/// [`generated::visit_models`]): `N` DOF, `N1 = N − 1`, `N2 = N − 2`, `NU` inputs, `NY`
+/// outputs, `NF` coordinates with stiffness.
+pub trait ModelVisitor {
+    /// Called once per model.
+    fn visit<
+        const N: usize,
+        const N1: usize,
+        const N2: usize,
+        const NU: usize,
+        const NY: usize,
+        const NF: usize,
+    >(
+        &mut self,
+        def: &fixed::FixedDef<N, NU, NY, NF>,
+    ) where
+        nalgebra::Const<N>: analysis::SquareDim,
+        nalgebra::Const<N1>: analysis::SquareDim,
+        nalgebra::Const<N2>: analysis::SquareDim,
+        nalgebra::DefaultAllocator: analysis::EigAlloc<nalgebra::Const<N>>
+            + analysis::EigAlloc<nalgebra::Const<N1>>
+            + analysis::EigAlloc<nalgebra::Const<N2>>;
+}
+
 /// Called by the generated code with every model and its sizes `(module, n, n − 1, n − 2,
 /// inputs, outputs, flexible coordinates)`: registers them for dispatch by name.
 macro_rules! register_models {
@@ -192,6 +216,11 @@ macro_rules! register_models {
                 }
             )*
             None
+        }
+
+        /// Calls `v` with every generated model's [`crate::fixed::FixedDef`] and sizes.
+        pub fn visit_models(v: &mut impl crate::ModelVisitor) {
+            $( v.visit::<$n, $n1, $n2, $nu, $ny, $nf>(&defs::$name); )*
         }
 
         /// `secaflex bench` for the generated model `name`; `None` if there is no such model.
