@@ -118,14 +118,17 @@ impl ModelVisitor for Benches<'_> {
         };
         let sweep_name = format!("sweep{SWEEP}");
         c.bench_function(&name(&sweep_name, "fixed"), |b| b.iter(|| sweep(true)));
-        c.bench_function(&name(&sweep_name, "fixed_generic"), |b| b.iter(|| sweep(false)));
+        c.bench_function(&name(&sweep_name, "fixed_generic"), |b| {
+            b.iter(|| sweep(false))
+        });
         c.bench_function(&name(&sweep_name, "dynamic"), |b| {
             b.iter(|| {
                 let mut count = 0;
                 for th in sweep_angles(SWEEP) {
                     if dm.params.set("theta2", th).is_ok() {
                         if let Ok(sys) = dm.system() {
-                            count += usize::from(sys.datasheet(Dyn(N - 1), Dyn(N - 2), &tol).is_ok());
+                            count +=
+                                usize::from(sys.datasheet(Dyn(N - 1), Dyn(N - 2), &tol).is_ok());
                         }
                     }
                 }
