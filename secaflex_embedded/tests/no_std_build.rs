@@ -1,0 +1,33 @@
+//! The crate builds on its own, with nalgebra without its `std` feature: `cargo check` of
+//! this package alone (feature resolution for it only), in a target directory of its own.
+//! (In the workspace build other members switch nalgebra's `std` on.)
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::process::Command;
+
+#[test]
+fn builds_without_std() {
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
+    let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
+    let out = Command::new(cargo)
+        .args(["check", "-p", "secaflex_embedded", "--lib", "--quiet"])
+        .env("CARGO_TARGET_DIR", format!("{root}/target/no-std-check"))
+        .current_dir(root)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // nalgebra was resolved without `std` for this package alone.
+    let tree = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+        .args(["tree", "-p", "secaflex_embedded", "-e", "features", "-i", "nalgebra", "--edges", "normal"])
+        .current_dir(root)
+        .output()
+        .unwrap();
+    let text = String::from_utf8_lossy(&tree.stdout);
+    assert!(tree.status.success(), "{}", String::from_utf8_lossy(&tree.stderr));
+    assert!(!text.contains("nalgebra feature \"std\""), "{text}");
+    assert!(text.contains("nalgebra feature \"libm\""), "{text}");
+}
