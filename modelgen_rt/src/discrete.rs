@@ -44,7 +44,7 @@ pub fn expm<const D: usize>(a: &SMatrix<f64, D, D>) -> Option<SMatrix<f64, D, D>
     let mut den = SMatrix::<f64, D, D>::identity();
     for k in 1..=Q {
         c *= (Q - k + 1) as f64 / ((2 * Q - k + 1) * k) as f64;
-        power = power * x;
+        power *= x;
         num += power * c;
         if k % 2 == 0 {
             den += power * c;

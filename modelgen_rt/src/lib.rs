@@ -13,6 +13,8 @@
 //!   damping, from the matrix exponential of each mode's first-order system.
 
 #![no_std]
+// Matrix code indexes rows and columns by number; `!(x > 0.0)` is meant: it is true for NaN.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
 #[cfg(test)]

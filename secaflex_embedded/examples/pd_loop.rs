@@ -39,9 +39,7 @@ pub struct Comparison {
 const GAINS: [(f64, f64); 2] = [(2000.0, 700.0), (300.0, 100.0)];
 
 fn pd(theta: [f64; 2], rate: [f64; 2], reference: [f64; 2]) -> SVector<f64, 2> {
-    SVector::<f64, 2>::from_fn(|j, _| {
-        GAINS[j].0 * (reference[j] - theta[j]) - GAINS[j].1 * rate[j]
-    })
+    SVector::<f64, 2>::from_fn(|j, _| GAINS[j].0 * (reference[j] - theta[j]) - GAINS[j].1 * rate[j])
 }
 
 /// Runs `samples` periods of the closed loop from rest towards `reference` (rad) on both

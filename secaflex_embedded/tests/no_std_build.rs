@@ -1,5 +1,6 @@
 //! The crate builds on its own, with nalgebra without its `std` feature: `cargo check` of
-//! this package alone (feature resolution for it only), in a target directory of its own.
+//! this package alone (feature resolution for it only), in the target directory that
+//! `secaflex_model/tests/bad_spec_build.rs` uses (they share the build script's dependencies).
 //! (In the workspace build other members switch nalgebra's `std` on.)
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
@@ -11,7 +12,7 @@ fn builds_without_std() {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let out = Command::new(cargo)
         .args(["check", "-p", "secaflex_embedded", "--lib", "--quiet"])
-        .env("CARGO_TARGET_DIR", format!("{root}/target/no-std-check"))
+        .env("CARGO_TARGET_DIR", format!("{root}/target/bad-spec-build"))
         .current_dir(root)
         .output()
         .unwrap();
@@ -22,12 +23,26 @@ fn builds_without_std() {
     );
     // nalgebra was resolved without `std` for this package alone.
     let tree = Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
-        .args(["tree", "-p", "secaflex_embedded", "-e", "features", "-i", "nalgebra", "--edges", "normal"])
+        .args([
+            "tree",
+            "-p",
+            "secaflex_embedded",
+            "-e",
+            "features",
+            "-i",
+            "nalgebra",
+            "--edges",
+            "normal",
+        ])
         .current_dir(root)
         .output()
         .unwrap();
     let text = String::from_utf8_lossy(&tree.stdout);
-    assert!(tree.status.success(), "{}", String::from_utf8_lossy(&tree.stderr));
+    assert!(
+        tree.status.success(),
+        "{}",
+        String::from_utf8_lossy(&tree.stderr)
+    );
     assert!(!text.contains("nalgebra feature \"std\""), "{text}");
     assert!(text.contains("nalgebra feature \"libm\""), "{text}");
 }

@@ -87,13 +87,43 @@ pub struct ModelBench {
     pub timings: Vec<Timing>,
 }
 
-/// Median time per call of `f`, ns, measured for about `budget`.
+/// The clock of the measurements: this thread's CPU time where the system gives it (so that
+/// time slices lost to other processes on a loaded machine do not count), else wall time.
+#[derive(Debug, Clone, Copy)]
+enum Clock {
+    Cpu(cpu_time::ThreadTime),
+    Wall(Instant),
+}
+
+impl Clock {
+    fn now() -> Self {
+        match cpu_time::ThreadTime::try_now() {
+            Ok(t) => Clock::Cpu(t),
+            Err(_) => Clock::Wall(Instant::now()),
+        }
+    }
+
+    fn elapsed(&self) -> Duration {
+        match self {
+            Clock::Cpu(t) => t.elapsed(),
+            Clock::Wall(t) => t.elapsed(),
+        }
+    }
+}
+
+/// True if the measurements use the thread's CPU time.
+pub fn cpu_clock() -> bool {
+    matches!(Clock::now(), Clock::Cpu(_))
+}
+
+/// Median time per call of `f`, ns, measured for about `budget` (thread CPU time where
+/// available).
 pub fn median_ns(mut f: impl FnMut(), budget: Duration) -> f64 {
-    // Calibrate: double the batch until it lasts budget / 25 (at least one call).
+    // Calibrate: grow the batch until it lasts budget / 25 (at least one call).
     let target = budget / 25;
     let mut batch = 1u64;
     loop {
-        let t = Instant::now();
+        let t = Clock::now();
         for _ in 0..batch {
             f();
         }
@@ -110,9 +140,9 @@ pub fn median_ns(mut f: impl FnMut(), budget: Duration) -> f64 {
         };
     }
     let mut samples = Vec::new();
-    let start = Instant::now();
+    let start = Clock::now();
     while samples.len() < 5 || (start.elapsed() < budget && samples.len() < 1000) {
-        let t = Instant::now();
+        let t = Clock::now();
         for _ in 0..batch {
             f();
         }
@@ -208,7 +238,12 @@ where
         });
     };
 
-    let asm = median_ns(|| drop(black_box(def.model(black_box(&p)))), budget);
+    let asm = median_ns(
+        || {
+            black_box(def.model(black_box(&p)));
+        },
+        budget,
+    );
     let asm_dyn = median_ns(|| drop(black_box(black_box(&dm).matrices())), budget);
     push("assembly", asm, asm, asm_dyn);
 
@@ -382,9 +417,13 @@ impl ModelBench {
         let (cpu, threads) = machine();
         let mut o = format!(
             "secaflex bench: model {} ({} DOF), θ2 = {}°, sweep of {} points; {cpu}, {threads} hardware threads\n\
-             Median time per call. fixed = generated code + condensed analysis; fixed-generic = generated code + generic \
+             Median {} per call. fixed = generated code + condensed analysis; fixed-generic = generated code + generic \
              analysis on SMatrix; dynamic = evaluator DMatrix + generic analysis.\n\n",
-            self.model, self.n_dof, self.theta2_deg, self.sweep_points
+            self.model,
+            self.n_dof,
+            self.theta2_deg,
+            self.sweep_points,
+            if cpu_clock() { "thread CPU time" } else { "wall time" }
         );
         o.push_str(&format!(
             "{:<24} {:>12} {:>14} {:>12} {:>9}  {}\n",
@@ -439,6 +478,7 @@ impl ModelBench {
             "theta2_deg": self.theta2_deg,
             "sweep_points": self.sweep_points,
             "machine": {"cpu": cpu, "threads": threads},
+            "clock": if cpu_clock() { "thread_cpu" } else { "wall" },
             "target_ratio": TARGET_RATIO,
             "operations": ops,
         })

@@ -56,12 +56,12 @@ pub fn free_modes<const N: usize, const NF: usize>(
     tol: &Tolerances,
 ) -> Option<FreeModes<Const<N>>> {
     let md = modes(m, k, s, tol.eps)?;
-    let spectrum = Spectrum::from_raw(
-        Const::<N>,
-        md.omega2.iter().map(|&w2| Complex::new(-w2, 0.0)),
-        0,
-        tol,
-    );
+    // ω² ascending, the rigid ones (exactly 0) first: s² = −ω² by ascending modulus.
+    let mut s2 = [0.0; N];
+    for (v, w2) in s2.iter_mut().zip(md.omega2.iter().skip(md.rigid)) {
+        *v = -w2;
+    }
+    let spectrum = Spectrum::from_sorted_real(Const::<N>, md.rigid, &s2[..N - md.rigid], tol);
     Some(FreeModes {
         rigid: spectrum.at_origin,
         omega2: md.omega2,
@@ -80,14 +80,20 @@ fn colocated_spectrum<D: Dim, const NF: usize>(
 where
     DefaultAllocator: nalgebra::allocator::Allocator<D>,
 {
-    let mu = symmetric_mu(a, tol.eps)?;
-    let zeros = core::iter::repeat_n(Complex::new(0.0, 0.0), p);
-    Some(Spectrum::from_raw(
-        d,
-        zeros.chain(mu.iter().map(|&m| Complex::new(-1.0 / m, 0.0))),
-        0,
-        tol,
-    ))
+    let mut mu = symmetric_mu(a, tol.eps)?;
+    // λ = −1/μ by ascending modulus: μ descending (insertion sort, NF is small).
+    for i in 1..NF {
+        let mut j = i;
+        while j > 0 && mu[j - 1] < mu[j] {
+            mu.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+    let mut s2 = [0.0; NF];
+    for (v, m) in s2.iter_mut().zip(&mu) {
+        *v = -1.0 / m;
+    }
+    Some(Spectrum::from_sorted_real(d, p, &s2, tol))
 }
 
 /// The data-sheet problems of one system on the condensed path.

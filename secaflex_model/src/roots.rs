@@ -134,6 +134,36 @@ where
         }
     }
 
+    /// [`Spectrum::from_raw`] for `zeros` values at the origin followed by the real values
+    /// `sorted`, already in ascending modulus: the same classification, no sort.
+    pub fn from_sorted_real(dim: D, zeros: usize, sorted: &[f64], tol: &Tolerances) -> Self {
+        let mut s2 = OVector::<Complex<f64>, D>::from_element_generic(
+            dim,
+            nalgebra::U1,
+            Complex::new(0.0, 0.0),
+        );
+        let n = (zeros + sorted.len()).min(s2.len());
+        let vals = &sorted[..n - zeros.min(n)];
+        let scale = vals.last().map_or(0.0, |v| v.abs());
+        let (mut len, mut at_origin) = (0, zeros.min(n));
+        for &v in vals {
+            if v.abs() <= tol.origin * scale.max(1.0) || !v.is_finite() {
+                if v.is_finite() {
+                    at_origin += 1;
+                }
+                continue;
+            }
+            s2[len] = Complex::new(v, 0.0);
+            len += 1;
+        }
+        Spectrum {
+            s2,
+            len,
+            at_origin,
+            at_infinity: 0,
+        }
+    }
+
     /// The meaningful `s²` values.
     pub fn values(&self) -> &[Complex<f64>] {
         &self.s2.as_slice()[..self.len]

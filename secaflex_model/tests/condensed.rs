@@ -49,8 +49,10 @@ fn max_rel(a: &Report, b: &Report, what: &str) -> f64 {
 }
 
 fn perturbed(k: usize, theta2_deg: f64) -> Params {
-    let mut p = Params::default();
-    p.theta2 = theta2_deg.to_radians();
+    let mut p = Params {
+        theta2: theta2_deg.to_radians(),
+        ..Params::default()
+    };
     for (i, name) in Params::NAMES.iter().enumerate() {
         if *name != "theta2" && (i + k) % 3 == 0 {
             let v = p.get(name).unwrap();
@@ -131,8 +133,11 @@ fn values_that_break_the_structure_fall_back_to_the_generic_algorithm() {
     let tol = Tolerances::default();
     let def = defs::fictitious2;
     let s = def.structure().unwrap();
-    let mut p = Params::default();
-    p.link2_ei = 0.0; // two springs of zero stiffness: K_f not positive definite
+    // Two springs of zero stiffness: K_f not positive definite.
+    let p = Params {
+        link2_ei: 0.0,
+        ..Params::default()
+    };
     let (m, k) = ((def.mass)(&p), (def.stiffness)(&p));
     assert!(condensed::free_modes(&m, &k, &s, &tol).is_none());
     let fm = fixed_free_modes(&m, &k, Some(&s), &tol).unwrap();
