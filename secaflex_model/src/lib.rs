@@ -10,12 +10,12 @@
 
 pub mod analysis;
 pub mod basis;
+pub mod bench;
 pub mod bode;
 pub mod calibrate;
 pub mod commands;
-pub mod convergence;
-pub mod bench;
 pub mod condensed;
+pub mod convergence;
 pub mod datasheet;
 pub mod dynamic;
 pub mod exact;
