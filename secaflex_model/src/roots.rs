@@ -12,6 +12,9 @@ pub struct Tolerances {
     pub origin: f64,
     /// An `s²` whose imaginary part is below `real × |s²|` is real.
     pub real: f64,
+    /// A reduced mass matrix whose smallest LU pivot is below `singular ×` its largest is
+    /// singular (used by the condensed fixed-size zero solver).
+    pub singular: f64,
     /// In the shift-and-invert zero solver, an `s²` below `origin_shifted × |σ|` is at the
     /// origin (its round-off is ~eps·|σ| there, whatever the spread of the other zeros).
     pub origin_shifted: f64,
@@ -29,6 +32,7 @@ impl Default for Tolerances {
         Tolerances {
             origin: 1e-12,
             real: 1e-9,
+            singular: 1e-11,
             origin_shifted: 1e-9,
             infinite: 1e-12,
             eps: f64::EPSILON,
