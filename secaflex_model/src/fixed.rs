@@ -259,5 +259,7 @@ where
 {
     let model = def.model(p);
     let ds = model.datasheet_with::<N1, N2, NF>(def.structure().as_ref(), tol)?;
-    Ok(ds.report(def.technique, def.per_link, p.theta2.to_degrees(), N))
+    let mut r = ds.report(def.technique, def.per_link, p.theta2.to_degrees(), N);
+    r.joints = def.joint_model.to_string();
+    Ok(r)
 }

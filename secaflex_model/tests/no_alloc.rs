@@ -66,7 +66,9 @@ impl ModelVisitor for Check {
         DefaultAllocator: EigAlloc<Const<N>> + EigAlloc<Const<N1>> + EigAlloc<Const<N2>>,
     {
         let tol = Tolerances::default();
-        let s = def.structure().expect("fictitious-joints models condense");
+        // Models without the structure (flexible joints) run the generic path only.
+        let structure = def.structure();
+        let s = structure.as_ref();
         let name = def.name;
         for th in [0.0f64, 37.0, -120.0] {
             let p = Params {
@@ -77,22 +79,22 @@ impl ModelVisitor for Check {
             let model = def.model(&p);
             let (m, k) = (model.mass, model.stiffness);
             no_alloc(&format!("{name}: free modes"), || {
-                fixed_free_modes(&m, &k, Some(&s), &tol).unwrap()
+                fixed_free_modes(&m, &k, s, &tol).unwrap()
             });
             no_alloc(&format!("{name}: free modes, generic"), || {
                 fixed_free_modes(&m, &k, None::<&condensed::Structure<'_, NF>>, &tol).unwrap()
             });
             let sys = model.system().unwrap();
-            no_alloc(&format!("{name}: zero sets"), || {
-                condensed::zero_sets::<N, N1, N2, NF>(&sys, &s, &tol).unwrap()
-            });
+            if let Some(s) = s {
+                no_alloc(&format!("{name}: zero sets"), || {
+                    condensed::zero_sets::<N, N1, N2, NF>(&sys, s, &tol).unwrap()
+                });
+            }
             no_alloc(&format!("{name}: zero sets, generic"), || {
                 sys.zero_sets(Const::<N1>, Const::<N2>, &tol).unwrap()
             });
             no_alloc(&format!("{name}: data sheet"), || {
-                def.model(&p)
-                    .datasheet_with::<N1, N2, NF>(Some(&s), &tol)
-                    .unwrap()
+                def.model(&p).datasheet_with::<N1, N2, NF>(s, &tol).unwrap()
             });
             no_alloc(&format!("{name}: data sheet, generic"), || {
                 def.model(&p)
@@ -100,8 +102,9 @@ impl ModelVisitor for Check {
                     .unwrap()
             });
             // The discrete model: modes, ZOH, a few steps.
+            let Some(s) = s else { continue };
             no_alloc(&format!("{name}: discrete model and steps"), || {
-                let md = modes(&m, &k, &s, f64::EPSILON).unwrap();
+                let md = modes(&m, &k, s, f64::EPSILON).unwrap();
                 let d = Discrete::new(&md, &model.input, 0.01, 1e-3).unwrap();
                 let mut x = State::<N>::default();
                 for _ in 0..10 {
@@ -115,11 +118,7 @@ impl ModelVisitor for Check {
             let mut n = 0;
             for th in sweep_angles(100) {
                 q.theta2 = th;
-                n += usize::from(
-                    def.model(&q)
-                        .datasheet_with::<N1, N2, NF>(Some(&s), &tol)
-                        .is_ok(),
-                );
+                n += usize::from(def.model(&q).datasheet_with::<N1, N2, NF>(s, &tol).is_ok());
             }
             n
         });
