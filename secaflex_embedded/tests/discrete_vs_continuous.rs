@@ -1,5 +1,5 @@
 //! The example's closed loop: the discrete-time no_std model against RK4 on the continuous
-//! equations, at two configurations. Measured: max |Δq| / max |q| = 1.2e-12 (θ2 = 0) — the
+//! equations, at two configurations. Measured: max |Δq| / max |q| = 9.4e-13 over the example's 4 s at θ2 = 0 — the
 //! RK4 error with 20 substeps per millisecond and round-off.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
