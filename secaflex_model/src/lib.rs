@@ -10,9 +10,11 @@
 
 pub mod analysis;
 pub mod basis;
+pub mod bench;
 pub mod bode;
 pub mod calibrate;
 pub mod commands;
+pub mod condensed;
 pub mod convergence;
 pub mod datasheet;
 pub mod dynamic;
@@ -24,6 +26,8 @@ pub mod roots;
 pub mod study;
 pub mod targets;
 pub mod transfer;
+
+pub use modelgen_rt::small;
 
 pub use analysis::AnalysisError;
 pub use datasheet::Report;
@@ -87,10 +91,34 @@ pub struct ModelLayout {
     pub angles: &'static [usize],
 }
 
+/// Something done with each generated model, at its sizes (see
+/// [`generated::visit_models`]): `N` DOF, `N1 = N − 1`, `N2 = N − 2`, `NU` inputs, `NY`
+/// outputs, `NF` coordinates with stiffness.
+pub trait ModelVisitor {
+    /// Called once per model.
+    fn visit<
+        const N: usize,
+        const N1: usize,
+        const N2: usize,
+        const NU: usize,
+        const NY: usize,
+        const NF: usize,
+    >(
+        &mut self,
+        def: &fixed::FixedDef<N, NU, NY, NF>,
+    ) where
+        nalgebra::Const<N>: analysis::SquareDim,
+        nalgebra::Const<N1>: analysis::SquareDim,
+        nalgebra::Const<N2>: analysis::SquareDim,
+        nalgebra::DefaultAllocator: analysis::EigAlloc<nalgebra::Const<N>>
+            + analysis::EigAlloc<nalgebra::Const<N1>>
+            + analysis::EigAlloc<nalgebra::Const<N2>>;
+}
+
 /// Called by the generated code with every model and its sizes `(module, n, n − 1, n − 2,
-/// inputs, outputs)`: registers them for dispatch by name.
+/// inputs, outputs, flexible coordinates)`: registers them for dispatch by name.
 macro_rules! register_models {
-    ($( ($name:ident, $n:literal, $n1:literal, $n2:literal, $nu:literal, $ny:literal) )*) => {
+    ($( ($name:ident, $n:literal, $n1:literal, $n2:literal, $nu:literal, $ny:literal, $nf:literal) )*) => {
         /// Every model generated from the spec.
         pub const MODELS: &[crate::GeneratedModel] = &[$(crate::GeneratedModel {
             name: stringify!($name),
@@ -99,6 +127,31 @@ macro_rules! register_models {
             joints: $name::JOINTS,
             n_dof: $n,
         }),*];
+
+        /// One [`crate::fixed::FixedDef`] per generated model, named after its module.
+        #[allow(non_upper_case_globals)]
+        pub mod defs {
+            use super::*;
+            $(
+                #[doc = concat!("The definition of [`", stringify!($name), "`](super::", stringify!($name), ").")]
+                pub const $name: crate::fixed::FixedDef<$n, $nu, $ny, $nf> = crate::fixed::FixedDef {
+                    name: stringify!($name),
+                    technique: $name::TECHNIQUE,
+                    per_link: $name::PER_LINK,
+                    joint_model: $name::JOINTS,
+                    mass: $name::mass,
+                    stiffness: $name::stiffness,
+                    input: $name::input,
+                    output: $name::output,
+                    sensors: &$name::OUTPUT_SENSORS,
+                    joints: &$name::JOINT_COORDINATES,
+                    angles: &$name::JOINT_ANGLES,
+                    rigid: &$name::RIGID_COORDINATES,
+                    flexible: &$name::FLEXIBLE_COORDINATES,
+                    stiffness_diagonal: $name::STIFFNESS_DIAGONAL,
+                };
+            )*
+        }
 
         /// M, K, B, C of the generated model `name`, copied into dynamic matrices (for
         /// comparisons with the evaluator); `None` if there is no such model.
@@ -131,8 +184,8 @@ macro_rules! register_models {
             None
         }
 
-        /// The data sheet of the generated model `name`, computed on fixed-size matrices;
-        /// `None` if there is no such model.
+        /// The data sheet of the generated model `name`, computed on fixed-size matrices
+        /// (condensed where the structure applies); `None` if there is no such model.
         pub fn datasheet(
             name: &str,
             p: &Params,
@@ -140,22 +193,44 @@ macro_rules! register_models {
         ) -> Option<Result<crate::Report, crate::Error>> {
             $(
                 if name == stringify!($name) {
-                    return Some(crate::fixed::report::<$n, $n1, $n2, $nu, $ny>(
-                        &crate::fixed::FixedModel {
-                            technique: $name::TECHNIQUE,
-                            per_link: $name::PER_LINK,
-                            joint_model: $name::JOINTS,
-                            mass: $name::mass(p),
-                            stiffness: $name::stiffness(p),
-                            input: $name::input(p),
-                            output: $name::output(p),
-                            sensors: &$name::OUTPUT_SENSORS,
-                            joints: &$name::JOINT_COORDINATES,
-                            angles: &$name::JOINT_ANGLES,
-                        },
-                        p.theta2.to_degrees(),
-                        tol,
+                    return Some(crate::fixed::def_report::<$n, $n1, $n2, $nu, $ny, $nf>(
+                        &defs::$name, p, tol,
                     ));
+                }
+            )*
+            None
+        }
+
+        /// The data sheet of the generated model `name` by the generic algorithm on
+        /// fixed-size matrices (no condensation); `None` if there is no such model.
+        pub fn datasheet_generic(
+            name: &str,
+            p: &Params,
+            tol: &crate::Tolerances,
+        ) -> Option<Result<crate::Report, crate::Error>> {
+            $(
+                if name == stringify!($name) {
+                    return Some(crate::fixed::report::<$n, $n1, $n2, $nu, $ny>(
+                        &defs::$name.model(p), p.theta2.to_degrees(), tol,
+                    ));
+                }
+            )*
+            None
+        }
+
+        /// Calls `v` with every generated model's [`crate::fixed::FixedDef`] and sizes.
+        pub fn visit_models(v: &mut impl crate::ModelVisitor) {
+            $( v.visit::<$n, $n1, $n2, $nu, $ny, $nf>(&defs::$name); )*
+        }
+
+        /// `secaflex bench` for the generated model `name`; `None` if there is no such model.
+        pub fn bench(
+            name: &str,
+            opts: &crate::bench::Options,
+        ) -> Option<Result<crate::bench::ModelBench, crate::Error>> {
+            $(
+                if name == stringify!($name) {
+                    return Some(crate::bench::run::<$n, $n1, $n2, $nu, $ny, $nf>(&defs::$name, opts));
                 }
             )*
             None
