@@ -38,32 +38,37 @@ fn trig_idents(p: &Param) -> (proc_macro2::Ident, proc_macro2::Ident) {
     )
 }
 
+/// Tokens of one factor `v`.
+fn var_tokens(v: Var, alone: bool, params: &[Param]) -> TokenStream {
+    match v {
+        Var::Param(id) => {
+            let i = param_ident(&params[id.0]);
+            quote!(p.#i)
+        }
+        Var::Cos(id) => {
+            let (_, c) = trig_idents(&params[id.0]);
+            quote!(#c)
+        }
+        Var::Sin(id) => {
+            let (s, _) = trig_idents(&params[id.0]);
+            quote!(#s)
+        }
+        Var::Series(a, b) => {
+            let (a, b) = (param_ident(&params[a.0]), param_ident(&params[b.0]));
+            if alone {
+                // Alone in its term: no parentheses needed around the quotient.
+                quote!(p.#a * p.#b / (p.#a + p.#b))
+            } else {
+                quote!((p.#a * p.#b / (p.#a + p.#b)))
+            }
+        }
+    }
+}
+
 fn monomial_tokens(m: &Monomial, params: &[Param]) -> Vec<TokenStream> {
     let mut factors = Vec::new();
     for &(v, pow) in &m.0 {
-        let f = match v {
-            Var::Param(id) => {
-                let i = param_ident(&params[id.0]);
-                quote!(p.#i)
-            }
-            Var::Cos(id) => {
-                let (_, c) = trig_idents(&params[id.0]);
-                quote!(#c)
-            }
-            Var::Sin(id) => {
-                let (s, _) = trig_idents(&params[id.0]);
-                quote!(#s)
-            }
-            Var::Series(a, b) => {
-                let (a, b) = (param_ident(&params[a.0]), param_ident(&params[b.0]));
-                if m.0.len() == 1 && pow == 1 {
-                    // Alone in its term: no parentheses needed around the quotient.
-                    quote!(p.#a * p.#b / (p.#a + p.#b))
-                } else {
-                    quote!((p.#a * p.#b / (p.#a + p.#b)))
-                }
-            }
-        };
+        let f = var_tokens(v, m.0.len() == 1 && pow == 1, params);
         for _ in 0..pow {
             factors.push(f.clone());
         }
@@ -71,10 +76,10 @@ fn monomial_tokens(m: &Monomial, params: &[Param]) -> Vec<TokenStream> {
     factors
 }
 
-/// `c0 * p.a + c1 * p.b * c_theta2 - …` for one entry.
-fn poly_tokens(poly: &crate::symbolic::Poly, params: &[Param]) -> TokenStream {
+/// `c0 * p.a + c1 * p.b * c_theta2 - …`: a flat sum of terms.
+fn flat_sum_tokens(terms: &[(Monomial, f64)], params: &[Param]) -> TokenStream {
     let mut out = TokenStream::new();
-    for (i, (m, c)) in poly.terms().enumerate() {
+    for (i, (m, c)) in terms.iter().enumerate() {
         let mut factors = monomial_tokens(m, params);
         let mag = c.abs();
         if mag != 1.0 || factors.is_empty() {
@@ -88,7 +93,7 @@ fn poly_tokens(poly: &crate::symbolic::Poly, params: &[Param]) -> TokenStream {
             }
             term.extend(f);
         }
-        out.extend(match (i, c < 0.0) {
+        out.extend(match (i, *c < 0.0) {
             (0, false) => term,
             (0, true) => quote!(-#term),
             (_, false) => quote!(+ #term),
@@ -96,6 +101,76 @@ fn poly_tokens(poly: &crate::symbolic::Poly, params: &[Param]) -> TokenStream {
         });
     }
     out
+}
+
+/// `m / v` for a monomial containing `v`.
+fn divide(m: &Monomial, v: Var) -> Monomial {
+    Monomial(
+        m.0.iter()
+            .filter_map(|&(w, pow)| match (w == v, pow) {
+                (true, 1) => None,
+                (true, _) => Some((w, pow - 1)),
+                (false, _) => Some((w, pow)),
+            })
+            .collect(),
+    )
+}
+
+/// The variable to factor out of `terms` next: trigonometric factors first (so that an entry
+/// reads `a + c_θ·b + s_θ·c`), then the factor shared by most terms; `None` when no factor is
+/// shared by two terms.
+fn pivot(terms: &[(Monomial, f64)]) -> Option<Var> {
+    let mut counts: Vec<(Var, usize)> = Vec::new();
+    for (m, _) in terms {
+        for &(v, _) in &m.0 {
+            match counts.iter_mut().find(|e| e.0 == v) {
+                Some(e) => e.1 += 1,
+                None => counts.push((v, 1)),
+            }
+        }
+    }
+    let trig = |v: Var| matches!(v, Var::Cos(_) | Var::Sin(_));
+    counts
+        .into_iter()
+        .filter(|&(_, n)| n >= 2)
+        // Most terms first; ties to the first in the monomial order (deterministic).
+        .max_by(|a, b| {
+            (trig(a.0), a.1, std::cmp::Reverse(a.0)).cmp(&(trig(b.0), b.1, std::cmp::Reverse(b.0)))
+        })
+        .map(|(v, _)| v)
+}
+
+/// One entry in nested (multivariate Horner) form: `v · (…) + (…)` with `v` the factor shared
+/// by most terms, recursively. Fewer multiplications than the expanded sum, the same value to
+/// round-off (tests compare the generated code with the evaluator, which reads the expanded
+/// polynomial). Returns the tokens and whether they are a sum (to parenthesise as a factor).
+fn nested_tokens(terms: &[(Monomial, f64)], params: &[Param]) -> (TokenStream, bool) {
+    let Some(v) = pivot(terms) else {
+        return (flat_sum_tokens(terms, params), terms.len() > 1);
+    };
+    let (with, rest): (Vec<_>, Vec<_>) = terms
+        .iter()
+        .cloned()
+        .partition(|(m, _)| m.0.iter().any(|&(w, _)| w == v));
+    let inner: Vec<(Monomial, f64)> = with.iter().map(|(m, c)| (divide(m, v), *c)).collect();
+    let f = var_tokens(v, false, params);
+    let (inner_tokens, inner_sum) = nested_tokens(&inner, params);
+    let product = if inner_sum {
+        quote!(#f * (#inner_tokens))
+    } else {
+        quote!(#f * #inner_tokens)
+    };
+    if rest.is_empty() {
+        return (product, false);
+    }
+    let (rest_tokens, _) = nested_tokens(&rest, params);
+    (quote!(#product + #rest_tokens), true)
+}
+
+/// One entry, in nested form (see [`nested_tokens`]).
+fn poly_tokens(poly: &crate::symbolic::Poly, params: &[Param]) -> TokenStream {
+    let terms: Vec<(Monomial, f64)> = poly.terms().map(|(m, c)| (m.clone(), c)).collect();
+    nested_tokens(&terms, params).0
 }
 
 /// The angle parameters whose sine or cosine an entry uses: `(id, uses_sin, uses_cos)`.
