@@ -21,6 +21,9 @@ pub struct EmitOptions {
     /// Call `libm::sin` / `libm::cos` instead of the `f64` methods, so that the code builds
     /// in a `#![no_std]` crate (which then depends on `libm`).
     pub libm: bool,
+    /// Parameters folded into the generated code as build-time constants (their spec values),
+    /// by index into the arm's parameters: they leave `Params` and are listed in `BUILD_TIME`.
+    pub build_time: Vec<usize>,
 }
 
 fn lit(x: f64) -> Literal {
@@ -350,6 +353,23 @@ fn params_tokens(params: &[Param], arm: &str, source: &str) -> TokenStream {
     }
 }
 
+/// `BUILD_TIME`: the parameters folded into the generated code, with the values used.
+fn build_time_tokens(params: &[Param], build_time: &[usize]) -> TokenStream {
+    let entries: Vec<TokenStream> = build_time
+        .iter()
+        .map(|&i| {
+            let (name, v) = (params[i].name.as_str(), lit(params[i].default));
+            quote!((#name, #v))
+        })
+        .collect();
+    let n = Literal::usize_unsuffixed(entries.len());
+    quote! {
+        /// Parameters fixed at build time in these models (dotted name, SI value from the spec):
+        /// the geometry. To vary one, evaluate the spec with the runtime evaluator.
+        pub const BUILD_TIME: [(&str, f64); #n] = [#(#entries),*];
+    }
+}
+
 fn model_tokens(model: &SymbolicModel, libm: bool) -> TokenStream {
     let m = format_ident!("{}", model.name);
     let n = model.n_dof();
@@ -565,8 +585,33 @@ pub fn emit(
     arm: &str,
     opts: &EmitOptions,
 ) -> Result<String, Error> {
-    let mut items = params_tokens(params, arm, &opts.source_name);
+    let frozen = |id: crate::ir::ParamId| {
+        opts.build_time
+            .contains(&id.0)
+            .then(|| params[id.0].default)
+    };
+    let runtime: Vec<Param> = params
+        .iter()
+        .enumerate()
+        .filter(|(i, _)| !opts.build_time.contains(i))
+        .map(|(_, p)| p.clone())
+        .collect();
+    let mut items = params_tokens(&runtime, arm, &opts.source_name);
+    items.extend(build_time_tokens(params, &opts.build_time));
     for m in models {
+        let folded;
+        let m = if opts.build_time.is_empty() {
+            m
+        } else {
+            folded = SymbolicModel {
+                mass: m.mass.substitute(frozen),
+                stiffness: m.stiffness.substitute(frozen),
+                input: m.input.substitute(frozen),
+                output: m.output.substitute(frozen),
+                ..m.clone()
+            };
+            &folded
+        };
         items.extend(model_tokens(m, opts.libm));
     }
     if let Some(cb) = &opts.callback_macro {

@@ -42,6 +42,7 @@ pub struct Config {
     callback: Option<String>,
     out_name: Option<String>,
     libm: bool,
+    runtime_geometry: bool,
 }
 
 impl Config {
@@ -53,6 +54,7 @@ impl Config {
             callback: None,
             out_name: None,
             libm: false,
+            runtime_geometry: false,
         }
     }
 
@@ -74,6 +76,16 @@ impl Config {
     /// that it builds in a `#![no_std]` crate (which depends on `libm`).
     pub fn libm(mut self, yes: bool) -> Self {
         self.libm = yes;
+        self
+    }
+
+    /// Keeps the geometry (yoke lengths, body positions: the length parameters) as runtime
+    /// fields of `Params` instead of folding their spec values into the code (the default,
+    /// DESIGN.md §1: geometry is fixed at build time). Runtime geometry lets a generated model
+    /// be recalibrated without a rebuild, at the price of a mass matrix several times longer
+    /// to assemble (the positions enter it quadratically).
+    pub fn runtime_geometry(mut self, yes: bool) -> Self {
+        self.runtime_geometry = yes;
         self
     }
 
@@ -112,6 +124,11 @@ impl Config {
                 source_name: self.shown(),
                 callback_macro: self.callback.clone(),
                 libm: self.libm,
+                build_time: if self.runtime_geometry {
+                    Vec::new()
+                } else {
+                    geometry_params(arm)
+                },
             },
         )
     }
@@ -157,8 +174,20 @@ pub fn generate_arm(
             source_name: source_name.to_string(),
             callback_macro: callback,
             libm: false,
+            build_time: geometry_params(arm),
         },
     )
+}
+
+/// Indices of the arm's geometry parameters (yoke lengths, body positions): the ones the
+/// generated code folds in at build time unless asked otherwise.
+pub fn geometry_params(arm: &Arm) -> Vec<usize> {
+    arm.params
+        .iter()
+        .enumerate()
+        .filter(|(_, p)| p.kind == ir::ParamKind::Length)
+        .map(|(i, _)| i)
+        .collect()
 }
 
 /// [`generate_arm`] with every emitter option.

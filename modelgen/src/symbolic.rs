@@ -168,6 +168,29 @@ impl Poly {
         self.0.iter().fold(0.0, |acc, (m, c)| acc + c * m.eval(x))
     }
 
+    /// The polynomial with the parameters for which `value` returns a number replaced by it
+    /// (their powers folded into the coefficients, equal monomials merged).
+    pub fn substitute(&self, value: impl Fn(ParamId) -> Option<f64>) -> Poly {
+        let mut out = Poly::zero();
+        for (m, c) in &self.0 {
+            let mut coef = *c;
+            let mut kept = Vec::new();
+            for &(v, pow) in &m.0 {
+                match v {
+                    Var::Param(id) => match value(id) {
+                        Some(x) => coef *= x.powi(pow as i32),
+                        None => kept.push((v, pow)),
+                    },
+                    _ => kept.push((v, pow)),
+                }
+            }
+            if coef != 0.0 {
+                out.add_term(Monomial(kept), coef);
+            }
+        }
+        out
+    }
+
     /// Terms in a deterministic order.
     pub fn terms(&self) -> impl Iterator<Item = (&Monomial, f64)> {
         self.0.iter().map(|(m, c)| (m, *c))
@@ -271,6 +294,15 @@ impl PolyMatrix {
             && (0..self.rows).all(|i| (0..i).all(|j| self.get(i, j) == self.get(j, i)))
     }
 
+    /// Every entry substituted (see [`Poly::substitute`]).
+    pub fn substitute(&self, value: impl Fn(ParamId) -> Option<f64> + Copy) -> PolyMatrix {
+        PolyMatrix {
+            rows: self.rows,
+            cols: self.cols,
+            data: self.data.iter().map(|p| p.substitute(value)).collect(),
+        }
+    }
+
     /// Prunes every entry (see [`Poly::prune`]).
     pub fn prune(&mut self, rel: f64) {
         for p in &mut self.data {
@@ -293,6 +325,18 @@ mod tests {
         n.prune(1e-12);
         assert_eq!(n.0.len(), 1, "{n:?}");
         assert!((n.eval(&[0.7]) - (0.09 + 2.89)).abs() < 1e-14);
+    }
+
+    #[test]
+    fn substitution_folds_powers_and_merges_terms() {
+        // (1 + a x)² with x = 2 substituted: 1 + 4a + 4a², by hand.
+        let (a, x) = (ParamId(0), ParamId(1));
+        let t = Poly::constant(1.0).add(&Poly::param(a).mul(&Poly::param(x)));
+        let folded = t.mul(&t).substitute(|id| (id == x).then_some(2.0));
+        let expected = Poly::constant(1.0)
+            .add(&Poly::param(a).scale(4.0))
+            .add(&Poly::param(a).mul(&Poly::param(a)).scale(4.0));
+        assert_eq!(folded, expected);
     }
 
     #[test]

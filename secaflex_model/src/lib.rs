@@ -63,6 +63,16 @@ pub fn default_arm() -> Result<modelgen::Arm, Error> {
     Ok(modelgen::parse_str(SPEC_NAME, SPEC_TEXT)?)
 }
 
+/// The first of `names` that the generated models fix at build time (the geometry, see
+/// `generated::BUILD_TIME`), if any: a request that varies it is served by the runtime
+/// evaluator on the same spec ([`default_arm`]), which gives the same matrices at the spec's
+/// values and keeps every parameter free.
+pub fn build_time_param<'a>(names: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    names
+        .into_iter()
+        .find(|n| generated::BUILD_TIME.iter().any(|(b, _)| b == n))
+}
+
 /// A model generated at build time.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct GeneratedModel {

@@ -384,6 +384,7 @@ impl Source {
         match self {
             Source::Generated => generated::Params::NAMES
                 .iter()
+                .chain(generated::BUILD_TIME.iter().map(|(n, _)| n))
                 .map(|s| s.to_string())
                 .collect(),
             Source::Spec(arm) => arm.params.iter().map(|p| p.name.clone()).collect(),
@@ -448,6 +449,12 @@ impl Source {
                 )))
             }
         };
+        if matches!(self, Source::Generated)
+            && crate::build_time_param(req.sets.iter().map(|(n, _)| n.as_str())).is_some()
+        {
+            // The generated models fix the geometry at build time: vary it on the evaluator.
+            return Source::Spec(Box::new(crate::default_arm()?)).model(req);
+        }
         let tech = req.technique.name();
         let jm = req.joints.name();
         let (system, coordinates, theta2) = match self {

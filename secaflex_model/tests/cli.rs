@@ -261,3 +261,33 @@ fn default_datasheet_json_reproduces_the_paper_within_half_a_percent() {
     }
     assert_eq!(n, 28);
 }
+
+#[test]
+fn geometry_set_on_the_generated_path_is_evaluated_at_runtime() {
+    // The generated models fold the geometry in at build time; `--set` of a length must still
+    // work without `--spec`: it is served by the evaluator on the spec the models came from,
+    // so it must equal the explicit `--spec` run, and differ from the default.
+    let set = ["--set", "payload.position_x=1.3"];
+    let base = json(&["datasheet", "--json"]);
+    let a = json(&[&["datasheet", "--json"][..], &set].concat());
+    let b = json(
+        &[
+            &["datasheet", "--json", "--spec", "specs/secaflex.toml"][..],
+            &set,
+        ]
+        .concat(),
+    );
+    let modes = |v: &serde_json::Value| root_arrays(v).remove(0).1;
+    for (x, y) in modes(&a).iter().zip(&modes(&b)) {
+        assert!((x[1] - y[1]).abs() <= 1e-12 * x[1].abs(), "{x:?} vs {y:?}");
+    }
+    // A payload 0.32 m closer to the elbow: less inertia on link 2, so its mode (the second,
+    // mostly link 2 against joint 2; entries come as −ω, +ω) must rise.
+    assert!(modes(&a)[3][1] > 1.05 * modes(&base)[3][1]);
+    let out = secaflex(&[&["datasheet"][..], &set].concat());
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        text.contains("payload.position_x is fixed at build time"),
+        "{text}"
+    );
+}

@@ -28,9 +28,20 @@ fn every_generated_model_equals_the_evaluator() {
         let req = arm.models.iter().find(|m| m.name == entry.name).unwrap();
         let mut dynamic = DynamicModel::new_with(&arm, req.technique, req.joints).unwrap();
         assert_eq!(dynamic.model.n_dof(), entry.n_dof);
-        // Both sides list the same parameters in the same order.
+        // Both sides list the same parameters in the same order, except the geometry that the
+        // generated code folds in at build time, with the evaluator's default values.
         let names: Vec<&str> = dynamic.params.names().iter().map(|s| s.as_str()).collect();
-        assert_eq!(names, Params::NAMES.to_vec());
+        let runtime: Vec<&str> = names
+            .iter()
+            .copied()
+            .filter(|n| !generated::BUILD_TIME.iter().any(|(b, _)| b == n))
+            .collect();
+        assert_eq!(runtime, Params::NAMES.to_vec());
+        assert_eq!(names.len(), runtime.len() + generated::BUILD_TIME.len());
+        assert!(!generated::BUILD_TIME.is_empty());
+        for (name, v) in generated::BUILD_TIME {
+            assert_eq!(dynamic.params.get(name).unwrap(), v, "{name}");
+        }
         for (k, theta2_deg) in [0.0f64, 30.0, 45.0, 90.0, -135.0, 180.0]
             .into_iter()
             .enumerate()

@@ -9,7 +9,9 @@ use secaflex_model::convergence::{default_counts, Convergence};
 use secaflex_model::datasheet::{Report, RootList, ZERO_NAMES};
 use secaflex_model::dynamic::DynamicModel;
 use secaflex_model::roots::Quoted;
-use secaflex_model::{commands, generated, paper, Error, Tolerances};
+use secaflex_model::{
+    build_time_param, commands, default_arm, generated, paper, Error, Tolerances,
+};
 
 #[derive(Parser, Debug)]
 #[command(
@@ -237,15 +239,30 @@ fn print_params() -> String {
     for name in generated::Params::NAMES {
         wln!(o, "  {:<34} {}", name, p.get(name).unwrap_or(f64::NAN));
     }
+    wln!(
+        o,
+        "geometry, fixed at build time in the generated models (--set evaluates the spec at runtime instead):"
+    );
+    for (name, v) in generated::BUILD_TIME {
+        wln!(o, "  {name:<34} {v}");
+    }
     o
 }
 
 fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
     let tol = Tolerances::default();
     let springs = usize::from(a.springs);
-    let (report, source) = match &a.spec {
-        Some(path) => {
-            let arm = modelgen::parse_file(path).map_err(Error::from)?;
+    // The generated models fix the geometry at build time: a --set of a length is evaluated
+    // at runtime on the spec they were generated from.
+    let geometry = build_time_param(a.set.iter().map(|(n, _)| n.as_str()));
+    let built_from = std::path::PathBuf::from(secaflex_model::SPEC_NAME);
+    let spec = match (&a.spec, geometry) {
+        (Some(path), _) => Some((path, modelgen::parse_file(path).map_err(Error::from)?)),
+        (None, Some(_)) => Some((&built_from, default_arm()?)),
+        (None, None) => None,
+    };
+    let (report, source) = match spec {
+        Some((path, arm)) => {
             let technique = match a.technique {
                 TechniqueArg::Fictitious | TechniqueArg::Exact => {
                     modelgen::Technique::Fictitious { springs }
@@ -264,9 +281,15 @@ fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
                     .set("theta2", deg.to_radians())
                     .map_err(|_| Failure::Usage("--theta2: this arm has no joint 2".into()))?;
             }
+            let why = match (&a.spec, geometry) {
+                (None, Some(g)) => {
+                    format!(": {g} is fixed at build time in the generated models")
+                }
+                _ => String::new(),
+            };
             (
                 model.report(&tol)?,
-                format!("dynamic model evaluated from {}", path.display()),
+                format!("dynamic model evaluated from {}{why}", path.display()),
             )
         }
         None => {
