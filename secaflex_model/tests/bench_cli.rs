@@ -2,15 +2,8 @@
 //! asserted: figures belong in the benchmark output, not in tests).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::process::Command;
-
-fn secaflex(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_secaflex"))
-        .args(args)
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
-        .output()
-        .unwrap()
-}
+mod support;
+use support::secaflex;
 
 #[test]
 fn bench_json_lists_every_operation_with_both_paths() {

@@ -3,25 +3,17 @@
 //! and bad command lines and targets files.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod support;
+use support::{secaflex, ROOT};
+
 use std::fmt::Write as _;
 use std::path::PathBuf;
-use std::process::Command;
 
 use modelgen::Technique;
 use secaflex_model::dynamic::DynamicModel;
 use secaflex_model::roots::Quoted;
 use secaflex_model::targets::RootSet;
 use secaflex_model::Tolerances;
-
-const ROOT: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/..");
-
-fn secaflex(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_secaflex"))
-        .args(args)
-        .current_dir(ROOT)
-        .output()
-        .unwrap()
-}
 
 fn scratch(name: &str) -> PathBuf {
     let dir = std::env::temp_dir().join(format!("secaflex-calibrate-{}", std::process::id()));

@@ -2,26 +2,8 @@
 //! bad specs and bad flags.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::process::Command;
-
-fn secaflex(args: &[&str]) -> std::process::Output {
-    // Run from the workspace root, as the README does.
-    Command::new(env!("CARGO_BIN_EXE_secaflex"))
-        .args(args)
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
-        .output()
-        .unwrap()
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = secaflex(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
+mod support;
+use support::{json, secaflex};
 
 /// Every `[re, im]` array of the contract, with its path.
 fn root_arrays(v: &serde_json::Value) -> Vec<(String, Vec<[f64; 2]>)> {

@@ -1,26 +1,10 @@
 //! `secaflex basis | bode | locus | study` as a user runs them: outputs, files, bad values.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+mod support;
+use support::{ok, secaflex};
+
 use std::path::PathBuf;
-use std::process::Command;
-
-fn secaflex(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_secaflex"))
-        .args(args)
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
-        .output()
-        .unwrap()
-}
-
-fn ok(args: &[&str]) -> String {
-    let out = secaflex(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout).unwrap()
-}
 
 fn scratch(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("secaflex-cli-study-{}-{name}", std::process::id()));
