@@ -348,21 +348,16 @@ fn model_tokens(model: &SymbolicModel, libm: bool) -> TokenStream {
     );
     let structure = structure_tokens(model, libm);
     let doc = format!(
-        " Model `{}` of `{}`: technique `{}`{}, {} joints, {n} degrees of freedom.",
+        " Model `{}` of `{}`: technique `{}` with {}, {} joints, {n} degrees of freedom.",
         model.name,
         model.arm,
         model.technique.name(),
-        match model.technique {
-            crate::ir::Technique::Fictitious { springs } =>
-                format!(" with {springs} spring(s) per link"),
-        },
+        model.technique.option_label(),
         model.joints.name(),
     );
     let tech = model.technique.name();
     let joints = model.joints.name();
-    let options = match model.technique {
-        crate::ir::Technique::Fictitious { springs } => Literal::usize_unsuffixed(springs),
-    };
+    let options = Literal::usize_unsuffixed(model.technique.per_link());
     quote! {
         #[doc = #doc]
         pub mod #m {

@@ -216,6 +216,20 @@ impl Technique {
             Technique::Fictitious { .. } => "fictitious",
         }
     }
+
+    /// The technique's size option: springs, modes or elements per link.
+    pub fn per_link(self) -> usize {
+        match self {
+            Technique::Fictitious { springs } => springs,
+        }
+    }
+
+    /// The option in words, for docs and reports (`2 spring(s) per link`).
+    pub fn option_label(self) -> String {
+        match self {
+            Technique::Fictitious { springs } => format!("{springs} spring(s) per link"),
+        }
+    }
 }
 
 /// How the joints are modelled.

@@ -10,6 +10,7 @@
 //! evaluated with suffix sums over bodies (`Σ m`, `Σ m r`, `Σ m r·r + I`) so that it costs
 //! O(n²) polynomial operations for n axes.
 
+use crate::ir::Yoke;
 use crate::symbolic::{vadd, vdot, Poly, PolyMatrix, Vec2};
 
 /// A rigid body of the chain.
@@ -94,18 +95,43 @@ impl Chain {
             }
         }
         for r in &self.rotors {
-            // ½ J (Σ_{a < carried_by} q̇_a + ratio · q̇_spin)²
-            for a in 0..r.carried_by {
-                for b in 0..r.carried_by {
-                    m.add_to(self.coordinate[a], self.coordinate[b], &r.inertia);
-                }
-                let c = r.inertia.mul(&r.ratio);
-                let (i, j) = (self.coordinate[a], r.spin);
-                m.add_to(i, j, &c);
-                m.add_to(j, i, &c);
-            }
-            let d = r.spin;
-            m.add_to(d, d, &r.inertia.mul(&r.ratio).mul(&r.ratio));
+            // The carrier turns at the sum of the axis rates up to `carried_by`.
+            let carrier: Vec<(usize, Poly)> = (0..r.carried_by)
+                .map(|a| (self.coordinate[a], Poly::constant(1.0)))
+                .collect();
+            add_rotor(m, &r.inertia, &r.ratio, r.spin, &carrier);
         }
+    }
+}
+
+/// Adds a geared rotor's kinetic energy `½ J (ω_c + ratio · q̇_spin)²` to the mass matrix `m`
+/// (model coordinates), with the carrier's angular rate `ω_c = Σ c_a q̇_a` given as
+/// `(coordinate, c_a)` terms. Shared by every technique (DESIGN.md §2: rotor 1 on the base,
+/// `carrier` empty; rotor k + 1 on the distal end of link k).
+pub fn add_rotor(
+    m: &mut PolyMatrix,
+    inertia: &Poly,
+    ratio: &Poly,
+    spin: usize,
+    carrier: &[(usize, Poly)],
+) {
+    for (a, ca) in carrier {
+        for (b, cb) in carrier {
+            m.add_to(*a, *b, &inertia.mul(&ca.mul(cb)));
+        }
+        let c = inertia.mul(ratio).mul(ca);
+        m.add_to(*a, spin, &c);
+        m.add_to(spin, *a, &c);
+    }
+    m.add_to(spin, spin, &inertia.mul(ratio).mul(ratio));
+}
+
+/// A yoke's centre of mass from its inner end, m: as the spec gives it, or the middle of its
+/// (runtime) length.
+pub fn yoke_com(y: &Yoke) -> Poly {
+    if y.com_given {
+        Poly::constant(y.com)
+    } else {
+        Poly::param(y.length_param).scale(0.5)
     }
 }

@@ -13,7 +13,7 @@
 //! relative). Inputs: joint torques on θk (ψk). Outputs: encoders read θk (ψk), gyrometers the
 //! sum of all angles up to the distal end of their link, torquemeters the joint spring torque.
 
-use super::chain::{Chain, ChainBody, ChainRotor};
+use super::chain::{yoke_com, Chain, ChainBody, ChainRotor};
 use super::joints::JointLayout;
 use super::SymbolicModel;
 use crate::error::Error;
@@ -125,14 +125,6 @@ pub fn derive(
                 moved_by: chain.axes.len(),
             });
         }
-        // A yoke's centre of mass from its inner end: as given, or the middle of its length.
-        let yoke_com = |y: &crate::ir::Yoke| {
-            if y.com_given {
-                c(y.com)
-            } else {
-                Poly::param(y.length_param).scale(0.5)
-            }
-        };
         if let Some(y) = &link.root_yoke {
             chain.bodies.push(ChainBody {
                 mass: Poly::param(y.mass),

@@ -3,6 +3,7 @@
 //! parameters. Emitter and evaluator read only the [`SymbolicModel`].
 
 pub mod chain;
+pub mod deformable;
 pub mod fictitious;
 pub mod joints;
 
