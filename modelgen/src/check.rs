@@ -135,6 +135,12 @@ fn describe_type(expected: &str) -> &str {
     }
 }
 
+/// The techniques a `[[model]]` may name.
+const TECHNIQUES: &str = "available: \"fictitious\", \"assumed-modes\"";
+
+/// Largest number of assumed modes per link a spec may ask.
+const MAX_MODES: i64 = 32;
+
 /// What a missing required key holds, by table (`link[1].root_yoke` counts as `yoke`).
 fn missing_hint(table: &str, field: &str) -> Option<&'static str> {
     let mut kind = String::new();
@@ -172,7 +178,7 @@ fn missing_hint(table: &str, field: &str) -> Option<&'static str> {
         ("sensor", "name") => "a lower-case identifier, e.g. name = \"theta1\"",
         ("sensor", "kind") => "one of \"encoder\", \"tachometer\", \"gyrometer\"",
         ("model", "name") => "a Rust module name, e.g. name = \"fictitious2\"",
-        ("model", "technique") => "available: \"fictitious\"",
+        ("model", "technique") => TECHNIQUES,
         _ => return None,
     })
 }
@@ -316,6 +322,68 @@ impl Checker<'_> {
             ));
         }
         Ok(x)
+    }
+
+    /// The options of an `assumed-modes` model: `modes = N` (1 ..= 32), `skeleton`.
+    fn assumed_modes(&self, m: &ModelSpec, key: &str) -> Result<Technique, Error> {
+        let s = m.modes.as_ref().ok_or_else(|| {
+            self.err(
+                m.technique.span(),
+                &format!("{key}.modes"),
+                "the assumed-modes technique needs `modes = N`".into(),
+                Some("the number of cantilever-free modes per link, e.g. modes = 2"),
+            )
+        })?;
+        let n = *s.get_ref();
+        if !(1..=MAX_MODES).contains(&n) {
+            return Err(self.err(
+                s.span(),
+                &format!("{key}.modes"),
+                format!("modes must be between 1 and {MAX_MODES} per link, got {n}"),
+                None,
+            ));
+        }
+        let skeleton = match m.skeleton.as_ref().map(|k| (k, k.get_ref().as_str())) {
+            None | Some((_, "yokes")) => Skeleton::Yokes,
+            Some((_, "rough")) => Skeleton::Rough,
+            Some((k, other)) => {
+                return Err(self.err(
+                    k.span(),
+                    &format!("{key}.skeleton"),
+                    format!("unknown skeleton {other:?}"),
+                    Some("one of \"yokes\" (yokes as rigid offsets), \"rough\" (beams joint to joint, paper §3.5.3)"),
+                ))
+            }
+        };
+        Ok(Technique::AssumedModes {
+            modes: n as usize,
+            skeleton,
+        })
+    }
+
+    /// Refuses a technique option given to a technique that does not use it.
+    fn options_belong(&self, m: &ModelSpec, key: &str, t: Technique) -> Result<(), Error> {
+        let assumed = matches!(t, Technique::AssumedModes { .. });
+        let stray = [
+            (
+                "springs",
+                m.springs.as_ref().map(|s| s.span()),
+                !matches!(t, Technique::Fictitious { .. }),
+            ),
+            ("modes", m.modes.as_ref().map(|s| s.span()), !assumed),
+            ("skeleton", m.skeleton.as_ref().map(|s| s.span()), !assumed),
+        ];
+        for (field, span, foreign) in stray {
+            if let (Some(span), true) = (span, foreign) {
+                return Err(self.err(
+                    span,
+                    &format!("{key}.{field}"),
+                    format!("`{field}` is not an option of the {} technique", t.name()),
+                    Some("springs: fictitious; modes, skeleton: assumed-modes"),
+                ));
+            }
+        }
+        Ok(())
     }
 
     fn positive(&self, v: &Spanned<f64>, key: &str, unit: &str) -> Result<f64, Error> {
@@ -846,15 +914,17 @@ impl Checker<'_> {
                         springs: n as usize,
                     }
                 }
+                "assumed-modes" => self.assumed_modes(m, &key)?,
                 other => {
                     return Err(self.err(
                         m.technique.span(),
                         &format!("{key}.technique"),
                         format!("unknown technique {other:?}"),
-                        Some("available: \"fictitious\""),
+                        Some(TECHNIQUES),
                     ))
                 }
             };
+            self.options_belong(m, &key, technique)?;
             let joint_model = match m.joints.as_ref().map(|j| (j, j.get_ref().as_str())) {
                 None | Some((_, "rigid")) => JointModel::Rigid,
                 Some((j, "flexible")) => {

@@ -357,6 +357,7 @@ fn model_tokens(model: &SymbolicModel, libm: bool) -> TokenStream {
     );
     let tech = model.technique.name();
     let joints = model.joints.name();
+    let skeleton = model.technique.skeleton().name();
     let options = Literal::usize_unsuffixed(model.technique.per_link());
     quote! {
         #[doc = #doc]
@@ -368,6 +369,8 @@ fn model_tokens(model: &SymbolicModel, libm: bool) -> TokenStream {
             pub const TECHNIQUE: &str = #tech;
             /// Joint model: `rigid` or `flexible`.
             pub const JOINTS: &str = #joints;
+            /// Skeleton: `yokes` (yokes as rigid offsets) or `rough` (beams joint to joint).
+            pub const SKELETON: &str = #skeleton;
             /// Technique option: springs, modes or elements per link.
             pub const PER_LINK: usize = #options;
             /// Degrees of freedom.

@@ -207,6 +207,33 @@ pub enum Technique {
         /// Springs per link, ≥ 1.
         springs: usize,
     },
+    /// Assumed Euler–Bernoulli cantilever-free modes, `modes` per link (paper §2.2.3).
+    AssumedModes {
+        /// Modes per link, ≥ 1.
+        modes: usize,
+        /// Which skeleton the beams span.
+        skeleton: Skeleton,
+    },
+}
+
+/// The skeleton of a shape-function technique (paper §3.5.3).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Skeleton {
+    /// The spec's yokes are rigid offsets; the beam spans the flexible length only.
+    #[default]
+    Yokes,
+    /// The paper's rough skeleton: yokes ignored as offsets, the beam spans joint to joint.
+    Rough,
+}
+
+impl Skeleton {
+    /// `yokes` or `rough`, as in the spec and the CLI.
+    pub fn name(self) -> &'static str {
+        match self {
+            Skeleton::Yokes => "yokes",
+            Skeleton::Rough => "rough",
+        }
+    }
 }
 
 impl Technique {
@@ -214,6 +241,7 @@ impl Technique {
     pub fn name(self) -> &'static str {
         match self {
             Technique::Fictitious { .. } => "fictitious",
+            Technique::AssumedModes { .. } => "assumed-modes",
         }
     }
 
@@ -221,6 +249,16 @@ impl Technique {
     pub fn per_link(self) -> usize {
         match self {
             Technique::Fictitious { springs } => springs,
+            Technique::AssumedModes { modes, .. } => modes,
+        }
+    }
+
+    /// The skeleton the model's beams span (the fictitious technique always models the yokes
+    /// as rigid offsets).
+    pub fn skeleton(self) -> Skeleton {
+        match self {
+            Technique::Fictitious { .. } => Skeleton::Yokes,
+            Technique::AssumedModes { skeleton, .. } => skeleton,
         }
     }
 
@@ -228,6 +266,9 @@ impl Technique {
     pub fn option_label(self) -> String {
         match self {
             Technique::Fictitious { springs } => format!("{springs} spring(s) per link"),
+            Technique::AssumedModes { modes, skeleton } => {
+                format!("{modes} mode(s) per link, {} skeleton", skeleton.name())
+            }
         }
     }
 }

@@ -30,6 +30,7 @@ pub use check::{parse_file, parse_str};
 pub use error::Error;
 pub use eval::{Matrices, ParamValues};
 pub use ir::JointModel;
+pub use ir::Skeleton;
 pub use ir::{Arm, Technique};
 pub use technique::{derive, derive_with, SymbolicModel};
 

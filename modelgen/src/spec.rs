@@ -185,11 +185,18 @@ pub struct SensorSpec {
 pub struct ModelSpec {
     /// Module name in the generated code (a Rust identifier).
     pub name: Spanned<String>,
-    /// `fictitious` (others land with their issues).
+    /// `fictitious` or `assumed-modes` (others land with their issues).
     pub technique: Spanned<String>,
     /// Fictitious joints: springs per link (≥ 1).
     #[serde(default)]
     pub springs: Option<Spanned<i64>>,
+    /// Assumed modes: cantilever-free modes per link (≥ 1).
+    #[serde(default)]
+    pub modes: Option<Spanned<i64>>,
+    /// Assumed modes: `yokes` (default, yokes as rigid offsets) or `rough` (the paper's
+    /// skeleton, beams joint to joint).
+    #[serde(default)]
+    pub skeleton: Option<Spanned<String>>,
     /// `rigid` (default) or `flexible`: gear and torquemeter stiffnesses in series between a
     /// motor coordinate and the link.
     #[serde(default)]

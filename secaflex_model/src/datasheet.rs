@@ -242,6 +242,8 @@ pub struct Report {
     pub locked2: [RootList; 3],
     /// Rigid inertias seen from joint 1 and joint 2, kg m².
     pub rigid_inertia: [f64; 2],
+    /// Skeleton of a shape-function technique (`yokes` or `rough`); `None` for the others.
+    pub skeleton: Option<String>,
 }
 
 /// Names of the five transfer-function zero sets, in [`Report::zeros`] order.
@@ -283,6 +285,7 @@ where
             locked1: l(&self.locked1),
             locked2: l(&self.locked2),
             rigid_inertia: [self.m11, self.m22],
+            skeleton: None,
         }
     }
 }
@@ -318,7 +321,7 @@ impl Report {
             .zip(&self.zeros)
             .map(|(n, r)| (n.to_string(), serde_json::json!(r.at_infinity)))
             .collect();
-        serde_json::json!({
+        let mut v = serde_json::json!({
             "technique": self.technique,
             "per_link": self.per_link,
             "joints": self.joints,
@@ -340,6 +343,11 @@ impl Report {
                 },
             },
             "rigid_inertia": {"joint1": self.rigid_inertia[0], "joint2": self.rigid_inertia[1]},
-        })
+        });
+        // Added compatibly (issue 10): present for the shape-function techniques only.
+        if let (Some(s), Some(map)) = (&self.skeleton, v.as_object_mut()) {
+            map.insert("skeleton".into(), serde_json::json!(s));
+        }
+        v
     }
 }

@@ -91,6 +91,9 @@ impl DynamicModel {
         let per_link = self.model.technique.per_link();
         let mut r = ds.report(self.model.technique.name(), per_link, theta2, n);
         r.joints = self.model.joints.name().to_string();
+        if matches!(self.model.technique, Technique::AssumedModes { .. }) {
+            r.skeleton = Some(self.model.technique.skeleton().name().to_string());
+        }
         Ok(r)
     }
 }

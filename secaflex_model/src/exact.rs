@@ -1211,6 +1211,7 @@ impl ExactModel {
             locked1: [nj11, both.clone(), ne2l],
             locked2: [nj22, both, ne1l],
             rigid_inertia: [self.rigid_inertia(0), self.rigid_inertia(1)],
+            skeleton: None,
         })
     }
 }

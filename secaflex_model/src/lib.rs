@@ -74,6 +74,8 @@ pub struct GeneratedModel {
     pub per_link: usize,
     /// Joint model: `rigid` or `flexible`.
     pub joints: &'static str,
+    /// Skeleton: `yokes` or `rough` (assumed modes; `yokes` for the fictitious joints).
+    pub skeleton: &'static str,
     /// Degrees of freedom.
     pub n_dof: usize,
 }
@@ -125,6 +127,7 @@ macro_rules! register_models {
             technique: $name::TECHNIQUE,
             per_link: $name::PER_LINK,
             joints: $name::JOINTS,
+            skeleton: $name::SKELETON,
             n_dof: $n,
         }),*];
 

@@ -2,6 +2,7 @@
 //! matrices M, K, B, C of `M q̈ + K q = B u`, `y = C q` as polynomials in the runtime
 //! parameters. Emitter and evaluator read only the [`SymbolicModel`].
 
+pub mod assumed_modes;
 pub mod chain;
 pub mod deformable;
 pub mod fictitious;
@@ -93,5 +94,8 @@ pub fn derive_with(
     }
     match technique {
         Technique::Fictitious { springs } => fictitious::derive(arm, name, springs, joints),
+        Technique::AssumedModes { modes, skeleton } => {
+            assumed_modes::derive(arm, name, modes, skeleton, joints)
+        }
     }
 }

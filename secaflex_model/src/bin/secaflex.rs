@@ -57,6 +57,25 @@ enum TechniqueArg {
     Fictitious,
     /// The exact distributed-parameter Euler–Bernoulli model (dynamic stiffness; rigid joints).
     Exact,
+    /// Assumed Euler–Bernoulli cantilever-free modes (paper §2.2.3), `--modes` per link.
+    AssumedModes,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum SkeletonArg {
+    /// The spec's yokes as rigid offsets, the shapes on the flexible length.
+    Yokes,
+    /// The paper's rough skeleton (§3.5.3): beams joint to joint, yokes riding on them.
+    Rough,
+}
+
+impl SkeletonArg {
+    fn skeleton(self) -> modelgen::Skeleton {
+        match self {
+            SkeletonArg::Yokes => modelgen::Skeleton::Yokes,
+            SkeletonArg::Rough => modelgen::Skeleton::Rough,
+        }
+    }
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -85,6 +104,13 @@ struct DatasheetArgs {
     /// [[model]] entries list (1, 2, 3 for SECAFLEX); `--spec` takes any count ≥ 1.
     #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u16).range(1..=256))]
     springs: u16,
+    /// Modes per link (assumed modes). Generated models exist for the [[model]] entries of the
+    /// spec (2 per link, both skeletons, for SECAFLEX); `--spec` takes any count 1 ..= 32.
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u16).range(1..=32))]
+    modes: u16,
+    /// Skeleton (assumed modes): the yokes as rigid offsets, or the paper's rough one.
+    #[arg(long, value_enum, default_value_t = SkeletonArg::Yokes)]
+    skeleton: SkeletonArg,
     /// Joint model: rigid gears, or gear + torquemeter springs with motor coordinates (the
     /// encoders then read the motor side, the locked cases lock the motor).
     #[arg(long, value_enum, default_value_t = JointsArg::Rigid)]
@@ -240,17 +266,28 @@ fn print_params() -> String {
     o
 }
 
+impl DatasheetArgs {
+    /// The technique asked for (`exact` is handled apart).
+    fn technique(&self) -> modelgen::Technique {
+        match self.technique {
+            TechniqueArg::Fictitious | TechniqueArg::Exact => modelgen::Technique::Fictitious {
+                springs: usize::from(self.springs),
+            },
+            TechniqueArg::AssumedModes => modelgen::Technique::AssumedModes {
+                modes: usize::from(self.modes),
+                skeleton: self.skeleton.skeleton(),
+            },
+        }
+    }
+}
+
 fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
     let tol = Tolerances::default();
-    let springs = usize::from(a.springs);
+    let technique = a.technique();
+    let per_link = technique.per_link();
     let (report, source) = match &a.spec {
         Some(path) => {
             let arm = modelgen::parse_file(path).map_err(Error::from)?;
-            let technique = match a.technique {
-                TechniqueArg::Fictitious | TechniqueArg::Exact => {
-                    modelgen::Technique::Fictitious { springs }
-                }
-            };
             let mut model = DynamicModel::new_with(&arm, technique, a.joints.model())?;
             for (name, v) in &a.set {
                 model
@@ -270,22 +307,26 @@ fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
             )
         }
         None => {
-            let tech = match a.technique {
-                TechniqueArg::Fictitious | TechniqueArg::Exact => "fictitious",
-            };
+            let tech = technique.name();
+            let skeleton = technique.skeleton().name();
             let entry = generated::MODELS
                 .iter()
-                .find(|m| m.technique == tech && m.per_link == springs && m.joints == a.joints.model().name())
+                .find(|m| {
+                    m.technique == tech
+                        && m.per_link == per_link
+                        && m.joints == a.joints.model().name()
+                        && m.skeleton == skeleton
+                })
                 .ok_or_else(|| {
                     let have: Vec<String> = generated::MODELS
                         .iter()
                         .filter(|m| m.technique == tech && m.joints == a.joints.model().name())
-                        .map(|m| m.per_link.to_string())
+                        .map(|m| format!("{} ({} per link, {} skeleton)", m.name, m.per_link, m.skeleton))
                         .collect();
                     Failure::Usage(format!(
-                        "no generated {tech} model with {springs} per link and {} joints (generated: {}); use --spec specs/secaflex.toml to evaluate any count",
+                        "no generated {tech} model with {per_link} per link, the {skeleton} skeleton and {} joints (generated: {}); use --spec specs/secaflex.toml to evaluate any count",
                         a.joints.model().name(),
-                        have.join(", ")
+                        if have.is_empty() { "none".to_string() } else { have.join(", ") }
                     ))
                 })?;
             let mut p = generated::Params::default();
@@ -300,9 +341,12 @@ fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
             if let Some(deg) = a.theta2 {
                 p.theta2 = deg.to_radians();
             }
-            let r = generated::datasheet(entry.name, &p, &tol).ok_or_else(|| {
+            let mut r = generated::datasheet(entry.name, &p, &tol).ok_or_else(|| {
                 Failure::Usage(format!("model {} is not registered", entry.name))
             })??;
+            if matches!(technique, modelgen::Technique::AssumedModes { .. }) {
+                r.skeleton = Some(entry.skeleton.to_string());
+            }
             (r, format!("generated fixed-size model `{}`", entry.name))
         }
     };
@@ -398,6 +442,8 @@ fn print_text(r: &Report, source: &str) -> String {
     let exact = r.technique == "exact";
     let size = if exact {
         "distributed parameters".to_string()
+    } else if let Some(s) = &r.skeleton {
+        format!("{} per link, {s} skeleton", r.per_link)
     } else {
         format!("{} per link", r.per_link)
     };
