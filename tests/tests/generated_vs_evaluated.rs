@@ -24,6 +24,12 @@ fn every_generated_model_equals_the_evaluator() {
     let arm = modelgen::parse_file(SPEC).unwrap();
     assert!(!generated::MODELS.is_empty());
     assert_eq!(generated::MODELS.len(), arm.models.len());
+    // The assumed-modes models of both skeletons are among them.
+    for skeleton in ["yokes", "rough"] {
+        assert!(generated::MODELS
+            .iter()
+            .any(|m| m.technique == "assumed-modes" && m.skeleton == skeleton));
+    }
     for entry in generated::MODELS {
         let req = arm.models.iter().find(|m| m.name == entry.name).unwrap();
         let mut dynamic = DynamicModel::new_with(&arm, req.technique, req.joints).unwrap();
@@ -68,18 +74,22 @@ fn generated_models_are_the_ones_the_spec_asks_for() {
             .iter()
             .find(|m| m.name == req.name)
             .unwrap();
-        let Technique::Fictitious { springs } = req.technique else {
-            panic!("unexpected technique")
-        };
-        assert_eq!(entry.technique, "fictitious");
-        assert_eq!(entry.per_link, springs);
+        assert_eq!(entry.technique, req.technique.name());
+        assert_eq!(entry.per_link, req.technique.per_link());
+        assert_eq!(entry.skeleton, req.technique.skeleton().name());
         assert_eq!(entry.joints, req.joints.name());
-        // Two real joints plus `springs` per link, plus a motor per joint if flexible.
+        let per_link = match req.technique {
+            Technique::Fictitious { springs } => springs,
+            Technique::AssumedModes { modes, .. } => modes,
+            other => panic!("unexpected technique {other:?}"),
+        };
+        // Two real joints plus `per_link` springs or modes per link, plus a motor per joint if
+        // flexible.
         let motors = if req.joints == modelgen::JointModel::Flexible {
             2
         } else {
             0
         };
-        assert_eq!(entry.n_dof, 2 * (1 + springs) + motors);
+        assert_eq!(entry.n_dof, 2 * (1 + per_link) + motors);
     }
 }

@@ -1,0 +1,312 @@
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+//! Technique 2, assumed cantilever-free modes (paper §2.2.3), against closed-form theory and
+//! independent methods:
+//!
+//! - a single clamped link reproduces the textbook `β_k L` (the shapes are exact there);
+//! - the closed-form shape integrals (orthogonality included) equal Gauss–Legendre quadrature
+//!   converged to round-off;
+//! - on SECAFLEX the technique is a Rayleigh–Ritz method: its free modes lie above the exact
+//!   (dynamic-stiffness) ones and fall towards them as modes are added;
+//! - the rough skeleton gives lower frequencies (§3.5.3); the "naked" arm makes the technique
+//!   diverge from fictitious joints and the exact model (§3.5.4);
+//! - the paper's parametrisation (θ2 from the undeformed link 1) is the same system.
+
+use nalgebra::DMatrix;
+
+use modelgen::technique::assumed_modes::{self, beta_l, CantileverMode};
+use modelgen::{JointModel, ParamValues, Skeleton, Technique};
+use secaflex_model::analysis::free_modes;
+use secaflex_model::dynamic::DynamicModel;
+use secaflex_model::exact::{ExactModel, Search};
+use secaflex_model::{Report, Tolerances};
+
+const UNIFORM: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/specs/uniform_beam.toml");
+const CALIBRATED: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../specs/secaflex.toml");
+const PHYSICAL: &str = concat!(
+    env!("CARGO_MANIFEST_DIR"),
+    "/../specs/secaflex-physical.toml"
+);
+
+/// §3.5.4's "naked" arm: rotors removed, local masses 1 kg (as `secaflex study`'s case).
+const NAKED: &[(&str, f64)] = &[
+    ("joint1.motor_inertia", 0.0),
+    ("joint2.motor_inertia", 0.0),
+    ("elbow.mass", 1.0),
+    ("payload.mass", 1.0),
+];
+
+fn assumed(modes: usize, skeleton: Skeleton) -> Technique {
+    Technique::AssumedModes { modes, skeleton }
+}
+
+/// The flexible natural frequencies (rad/s, ascending) of (M, K), rigid modes left out.
+fn omegas(m: &DMatrix<f64>, k: &DMatrix<f64>) -> Vec<f64> {
+    let fm = free_modes(m, k, &Tolerances::default()).unwrap();
+    fm.omega2
+        .iter()
+        .skip(fm.rigid)
+        .map(|w2| w2.sqrt())
+        .collect()
+}
+
+/// Deletes row and column `i` (locks coordinate i).
+fn lock(a: &DMatrix<f64>, i: usize) -> DMatrix<f64> {
+    a.clone().remove_row(i).remove_column(i)
+}
+
+#[test]
+fn single_clamped_link_reproduces_beta_l() {
+    // Textbook roots of cos x cosh x = −1 (16 digits, e.g. Blevins table 8-1a); the paper's
+    // DESIGN values 1.8751, 4.6941, 7.8548 are these rounded to 4 decimals.
+    let book = [
+        1.875_104_068_711_961,
+        4.694_091_132_974_175,
+        7.854_757_438_237_613,
+    ];
+    let paper: [f64; 3] = [1.8751, 4.6941, 7.8548];
+    for (k, (b, p)) in book.iter().zip(paper).enumerate() {
+        assert!((b - p).abs() < 0.5e-4);
+        assert!((beta_l(k + 1) - b).abs() < 1e-13);
+    }
+    // uniform_beam.toml: L = 1 m, EI = 1 N m², m = 1 kg, so ω_k = (β_k L)² rad/s; the joint
+    // locked is the clamped-free beam.
+    let arm = modelgen::parse_file(UNIFORM).unwrap();
+    for n in 1..=3 {
+        let model = modelgen::derive(&arm, "t", assumed(n, Skeleton::Yokes)).unwrap();
+        let e = model.evaluate(&model.default_params());
+        let w = omegas(&lock(&e.mass, 0), &lock(&e.stiffness, 0));
+        assert_eq!(w.len(), n);
+        for (k, wk) in w.iter().enumerate() {
+            let bl = wk.sqrt();
+            assert!(
+                (bl - book[k]).abs() < 1e-6 * book[k],
+                "{n} modes: β{}L = {bl}, textbook {}",
+                k + 1,
+                book[k]
+            );
+        }
+    }
+}
+
+/// Gauss–Legendre nodes and weights on [−1, 1] (Newton on P_n from the Chebyshev guesses).
+fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
+    (0..n)
+        .map(|i| {
+            let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+            let mut dp = 0.0;
+            for _ in 0..100 {
+                let (mut p0, mut p1) = (1.0, x);
+                for k in 2..=n {
+                    let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
+                    p0 = p1;
+                    p1 = p2;
+                }
+                dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
+                let dx = p1 / dp;
+                x -= dx;
+                if dx.abs() < 1e-16 {
+                    break;
+                }
+            }
+            (x, 2.0 / ((1.0 - x * x) * dp * dp))
+        })
+        .collect()
+}
+
+/// ∫₀ᴸ f by composite Gauss–Legendre, `panels` panels of 20 points.
+fn quad(f: impl Fn(f64) -> f64, l: f64, panels: usize) -> f64 {
+    let gl = gauss_legendre(20);
+    let h = l / panels as f64;
+    (0..panels)
+        .map(|p| {
+            let a = p as f64 * h;
+            gl.iter()
+                .map(|(x, w)| w * f(a + 0.5 * h * (x + 1.0)))
+                .sum::<f64>()
+                * 0.5
+                * h
+        })
+        .sum()
+}
+
+#[test]
+fn closed_form_integrals_equal_converged_quadrature() {
+    // Independent method: quadrature of the shapes themselves. 8 and 16 panels of 20 points
+    // agree to round-off (converged), and both equal the closed forms the technique uses.
+    let l = 1.39;
+    let modes: Vec<CantileverMode> = (1..=6).map(|k| CantileverMode::new(k, l)).collect();
+    let shapes = assumed_modes::shape_set(6, l, &[]);
+    let tol = 1e-12;
+    for (i, mi) in modes.iter().enumerate() {
+        let checks: [(&str, f64, &dyn Fn(f64) -> f64); 2] = [
+            ("∫φ", shapes.int_phi[i], &|x| mi.derivatives(x)[0]),
+            ("∫ξφ", shapes.int_xi_phi[i], &|x| {
+                x * mi.derivatives(x)[0]
+            }),
+        ];
+        for (what, closed, f) in checks {
+            let (q8, q16) = (quad(f, l, 8), quad(f, l, 16));
+            assert!(
+                (q8 - q16).abs() < tol * l * l,
+                "{what} mode {i}: not converged"
+            );
+            assert!(
+                (q16 - closed).abs() < tol * l * l,
+                "{what} mode {i}: {q16} vs {closed}"
+            );
+        }
+        for (j, mj) in modes.iter().enumerate() {
+            let pp = quad(|x| mi.derivatives(x)[0] * mj.derivatives(x)[0], l, 16);
+            let cc = quad(|x| mi.derivatives(x)[2] * mj.derivatives(x)[2], l, 16);
+            // Orthogonality: ∫φiφj = L δij, ∫φi''φj'' = β⁴ L δij.
+            assert!(
+                (pp - shapes.int_phi_phi[i][j]).abs() < tol * l,
+                "∫φ{i}φ{j} = {pp}"
+            );
+            let scale = mi.int_curv2().max(mj.int_curv2());
+            assert!(
+                (cc - shapes.int_curv[i][j]).abs() < tol * scale,
+                "∫φ{i}''φ{j}'' = {cc}"
+            );
+        }
+        // Tip values: |φ(L)| = 2 in this normalisation.
+        assert!((shapes.tip_value[i].abs() - 2.0).abs() < 1e-12);
+    }
+}
+
+fn report(spec: &str, technique: Technique, sets: &[(&str, f64)]) -> Report {
+    let arm = modelgen::parse_file(spec).unwrap();
+    let mut m = DynamicModel::new(&arm, technique).unwrap();
+    for (n, v) in sets {
+        m.params.set(n, *v).unwrap();
+    }
+    m.report(&Tolerances::default()).unwrap()
+}
+
+fn free4(r: &Report) -> Vec<f64> {
+    r.free_modes
+        .quoted
+        .iter()
+        .take(4)
+        .map(|q| q.modulus())
+        .collect()
+}
+
+fn exact_free4(spec: &str, sets: &[(&str, f64)]) -> Vec<f64> {
+    let arm = modelgen::parse_file(spec).unwrap();
+    let mut p = ParamValues::defaults(&arm.params);
+    for (n, v) in sets {
+        p.set(n, *v).unwrap();
+    }
+    let m = ExactModel::new(&arm, &p).unwrap();
+    free4(
+        &m.report(4, &Search::default(), &Tolerances::default())
+            .unwrap(),
+    )
+}
+
+#[test]
+fn rayleigh_ritz_bounds_the_exact_free_modes_from_above_and_converges() {
+    // Independent method: the exact dynamic-stiffness model of the same (yoke) skeleton.
+    // Measured (physical spec, θ2 = 0, rad/s): exact 8.28 15.75 44.18 69.05; assumed modes
+    // 2/link 8.36 16.26 51.60 75.37, 4/link 8.31 16.00 47.22 71.47, 8/link 8.29 15.88 45.58
+    // 70.22: slow (the free-tip shapes carry no tip moment, and the elbow's inertia imposes one).
+    let exact = exact_free4(PHYSICAL, &[]);
+    let mut previous = vec![f64::INFINITY; 4];
+    for n in [2, 4, 8] {
+        let w = free4(&report(PHYSICAL, assumed(n, Skeleton::Yokes), &[]));
+        for k in 0..4 {
+            assert!(
+                w[k] >= exact[k] * (1.0 - 1e-9),
+                "{n} modes, mode {k}: {} < exact {}",
+                w[k],
+                exact[k]
+            );
+            assert!(w[k] <= previous[k], "{n} modes, mode {k}: not decreasing");
+        }
+        previous = w;
+    }
+    // 8 modes per link: within 5 % of the exact model on the four lowest free modes.
+    for k in 0..4 {
+        assert!(
+            (previous[k] / exact[k] - 1.0) < 0.05,
+            "mode {k}: {} vs {}",
+            previous[k],
+            exact[k]
+        );
+    }
+}
+
+#[test]
+fn rough_skeleton_lowers_the_frequencies() {
+    // §3.5.3: "a general decrease in the frequencies ... the greater apparent length of the
+    // flexible members due to a more rough skeleton". Both on the calibrated spec, 2 modes.
+    let yokes = free4(&report(CALIBRATED, assumed(2, Skeleton::Yokes), &[]));
+    let rough = free4(&report(CALIBRATED, assumed(2, Skeleton::Rough), &[]));
+    for k in 0..4 {
+        assert!(
+            rough[k] < yokes[k],
+            "mode {k}: rough {} ≥ yokes {}",
+            rough[k],
+            yokes[k]
+        );
+    }
+}
+
+#[test]
+fn naked_arm_makes_assumed_modes_diverge_while_fictitious_joints_stay_coherent() {
+    // §3.5.4. Measured (calibrated spec, θ2 = 0, rad/s): exact 25.72 37.43 70.24 115.92;
+    // fictitious 2 springs 25.30 37.07 73.89 114.43 (≤ 5.2 %); assumed modes 2/link
+    // 27.86 39.02 100.20 181.53 (+43 %, +57 % on modes 3–4). With the arm loaded, the
+    // assumed modes' worst deviation is +23 % (mode 3).
+    let exact = exact_free4(CALIBRATED, NAKED);
+    let fict = free4(&report(
+        CALIBRATED,
+        Technique::Fictitious { springs: 2 },
+        NAKED,
+    ));
+    let am = free4(&report(CALIBRATED, assumed(2, Skeleton::Yokes), NAKED));
+    let dev = |w: &[f64]| -> Vec<f64> { w.iter().zip(&exact).map(|(a, e)| a / e - 1.0).collect() };
+    assert!(
+        dev(&fict).iter().all(|d| d.abs() < 0.06),
+        "fictitious {:?}",
+        dev(&fict)
+    );
+    let d = dev(&am);
+    assert!(d[2] > 0.3 && d[3] > 0.3, "assumed modes {d:?}");
+}
+
+#[test]
+fn paper_parametrisation_is_the_same_system_with_torque_through_the_tip_slopes() {
+    let arm = modelgen::parse_file(PHYSICAL).unwrap();
+    let (n, sk) = (2, Skeleton::Yokes);
+    let rel = assumed_modes::derive(&arm, "r", n, sk, JointModel::Rigid).unwrap();
+    let und = assumed_modes::paper_parametrisation(&arm, "u", n, sk, JointModel::Rigid).unwrap();
+    let p = rel.default_params();
+    let (er, eu) = (rel.evaluate(&p), und.evaluate(&p));
+    // K diagonal (orthogonal shapes) in both; the Γ2 column of B has −φ1j'(L) on link 1's
+    // shapes (coordinates 2, 3) in the paper's coordinates.
+    for e in [&er, &eu] {
+        for i in 0..6 {
+            for j in 0..6 {
+                if i != j {
+                    assert_eq!(e.stiffness[(i, j)], 0.0);
+                }
+            }
+        }
+    }
+    let links = assumed_modes::beam_links(&arm, n, sk);
+    for j in 0..2 {
+        assert_eq!(er.input[(2 + j, 1)], 0.0);
+        let want = -links[0].shapes.tip_slope[j];
+        assert!((eu.input[(2 + j, 1)] - want).abs() < 1e-14 * want.abs());
+    }
+    // Same free modes (a change of coordinates).
+    let (wr, wu) = (
+        omegas(&er.mass, &er.stiffness),
+        omegas(&eu.mass, &eu.stiffness),
+    );
+    for (a, b) in wr.iter().zip(&wu) {
+        assert!((a - b).abs() < 1e-9 * a, "{a} vs {b}");
+    }
+}
