@@ -14,6 +14,7 @@ pub mod bench;
 pub mod bode;
 pub mod calibrate;
 pub mod commands;
+pub mod compare;
 pub mod condensed;
 pub mod convergence;
 pub mod datasheet;

@@ -49,6 +49,9 @@ enum Command {
     Study(commands::StudyArgs),
     /// Measures the fixed-size path against the dynamic one (a few seconds; medians, ratios).
     Bench(secaflex_model::bench::BenchArgs),
+    /// Assumed modes (both skeletons) beside the paper's 2-spring model and the converged beam
+    /// solution, at θ2 = 0, 45, 90° (issue 10).
+    Compare(secaflex_model::compare::CompareArgs),
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -199,6 +202,7 @@ fn main() -> ExitCode {
         Command::Bode(a) => run(commands::bode_cmd(&a)),
         Command::Locus(a) => run(commands::locus_cmd(&a)),
         Command::Study(a) => run(commands::study_cmd(&a)),
+        Command::Compare(a) => run(secaflex_model::compare::compare_cmd(&a)),
         Command::Bench(a) => secaflex_model::bench::command(&a)
             .map(|text| emit(&text))
             .map_err(Failure::Model),

@@ -1,0 +1,280 @@
+//! `secaflex compare`: the assumed-modes technique (both skeletons) beside the paper's
+//! reference model (fictitious joints, 2 springs per link) and the converged beam solution of
+//! the same skeleton (fictitious joints with many springs, which converge to it at O(1/n²),
+//! and the exact dynamic-stiffness model where it applies), at several configurations, with
+//! the relative differences (issue 10).
+
+use std::fmt::Write as _;
+
+use modelgen::{Arm, ParamValues, Skeleton, Technique};
+
+use crate::datasheet::{Report, RootList};
+use crate::dynamic::DynamicModel;
+use crate::exact::{ExactModel, Search};
+use crate::{Error, Tolerances};
+
+/// §3.5.4's "naked" arm: rotor inertias 0, local masses 1 kg.
+pub const NAKED: &[(&str, f64)] = &[
+    ("joint1.motor_inertia", 0.0),
+    ("joint2.motor_inertia", 0.0),
+    ("elbow.mass", 1.0),
+    ("payload.mass", 1.0),
+];
+
+/// How many roots of each set are compared.
+pub const ROOTS: usize = 4;
+
+/// The sets compared: free modes and the colocated zeros.
+pub const SETS: [&str; 3] = ["free modes", "nj11", "nj22"];
+
+/// One model's moduli (rad/s), the `ROOTS` lowest of each of [`SETS`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// What the model is.
+    pub label: String,
+    /// Moduli per set.
+    pub sets: [Vec<f64>; 3],
+}
+
+impl Row {
+    fn of(label: String, r: &Report) -> Row {
+        let m = |l: &RootList| l.quoted.iter().take(ROOTS).map(|q| q.modulus()).collect();
+        Row {
+            label,
+            sets: [m(&r.free_modes), m(&r.zeros[0]), m(&r.zeros[2])],
+        }
+    }
+}
+
+/// The comparison at one configuration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Table {
+    /// θ2, degrees.
+    pub theta2_deg: f64,
+    /// Paper's reference model (fictitious, 2 springs per link).
+    pub reference: Row,
+    /// Converged beam solution (fictitious, many springs per link).
+    pub converged: Row,
+    /// The exact model, or why it does not apply.
+    pub exact: Result<Row, String>,
+    /// Assumed modes, yoke skeleton.
+    pub yokes: Row,
+    /// Assumed modes, rough skeleton.
+    pub rough: Row,
+}
+
+/// What to compare.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Options {
+    /// Assumed modes per link.
+    pub modes: usize,
+    /// Springs per link of the converged solution.
+    pub springs: usize,
+    /// Configurations, degrees.
+    pub theta2_deg: Vec<f64>,
+}
+
+fn report(arm: &Arm, t: Technique, p: &ParamValues, tol: &Tolerances) -> Result<Report, Error> {
+    let mut m = DynamicModel::new(arm, t)?;
+    m.params = p.clone();
+    m.report(tol)
+}
+
+/// Runs the comparison on `arm` at the parameter values `base` (θ2 replaced by each
+/// configuration of `o`).
+pub fn compare(arm: &Arm, base: &ParamValues, o: &Options) -> Result<Vec<Table>, Error> {
+    let tol = Tolerances::default();
+    let am = |skeleton| Technique::AssumedModes {
+        modes: o.modes,
+        skeleton,
+    };
+    o.theta2_deg
+        .iter()
+        .map(|&deg| {
+            let mut p = base.clone();
+            p.set("theta2", deg.to_radians())?;
+            let f = |n| report(arm, Technique::Fictitious { springs: n }, &p, &tol);
+            let exact = ExactModel::new(arm, &p)
+                .and_then(|m| m.report(ROOTS, &Search::default(), &tol))
+                .map(|r| Row::of("exact (dynamic stiffness)".into(), &r))
+                .map_err(|e| e.to_string());
+            Ok(Table {
+                theta2_deg: deg,
+                reference: Row::of("fictitious 2 (paper's reference)".into(), &f(2)?),
+                converged: Row::of(
+                    format!("fictitious {} (converged)", o.springs),
+                    &f(o.springs)?,
+                ),
+                exact,
+                yokes: Row::of(
+                    format!("assumed {}, yokes skeleton", o.modes),
+                    &report(arm, am(Skeleton::Yokes), &p, &tol)?,
+                ),
+                rough: Row::of(
+                    format!("assumed {}, rough skeleton", o.modes),
+                    &report(arm, am(Skeleton::Rough), &p, &tol)?,
+                ),
+            })
+        })
+        .collect()
+}
+
+/// Relative differences `a/b − 1`, element by element.
+pub fn rel(a: &[f64], b: &[f64]) -> Vec<f64> {
+    a.iter().zip(b).map(|(x, y)| x / y - 1.0).collect()
+}
+
+/// The issue's bar for the yoke skeleton against the converged solution: free modes 1–2
+/// within 2 %, 3–4 within 6 %. Returns (max |Δ| of modes 1–2, of modes 3–4).
+pub fn yoke_bar(t: &Table) -> (f64, f64) {
+    let d = rel(&t.yokes.sets[0], &t.converged.sets[0]);
+    let max = |s: &[f64]| s.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    (max(&d[..d.len().min(2)]), max(d.get(2..).unwrap_or(&[])))
+}
+
+const LABEL: usize = 34;
+const CELL: usize = 30;
+
+fn cells(sets: &[Vec<f64>; 3], f: impl Fn(f64) -> String) -> String {
+    sets.iter()
+        .map(|s| {
+            let c: Vec<String> = s.iter().map(|&x| f(x)).collect();
+            format!("{:<CELL$}", c.join(" "))
+        })
+        .collect()
+}
+
+fn values(o: &mut String, r: &Row) {
+    let _ = writeln!(
+        o,
+        "{:<LABEL$}{}",
+        r.label,
+        cells(&r.sets, |x| format!("{x:.2}"))
+    );
+}
+
+fn diffs(o: &mut String, what: &str, r: &Row, against: &Row) {
+    let d: [Vec<f64>; 3] = std::array::from_fn(|i| rel(&r.sets[i], &against.sets[i]));
+    let _ = writeln!(
+        o,
+        "{:<LABEL$}{}",
+        format!("  Δ vs {what}, %"),
+        cells(&d, |x| format!("{:+.1}", 100.0 * x))
+    );
+}
+
+/// The tables as text.
+pub fn text(tables: &[Table], source: &str) -> String {
+    let mut o = String::new();
+    let _ = writeln!(
+        o,
+        "Assumed modes beside the paper's reference model and the converged beam solution ({source})"
+    );
+    let _ = writeln!(
+        o,
+        "Moduli in rad/s, the {ROOTS} lowest of each set; Δ = (model − reference) / reference."
+    );
+    for t in tables {
+        let _ = writeln!(o);
+        let _ = writeln!(o, "θ2 = {}°", t.theta2_deg);
+        let head: String = SETS.iter().map(|s| format!("{s:<CELL$}")).collect();
+        let _ = writeln!(o, "{:<LABEL$}{head}", "model");
+        values(&mut o, &t.reference);
+        diffs(&mut o, "converged", &t.reference, &t.converged);
+        values(&mut o, &t.converged);
+        match &t.exact {
+            Ok(r) => {
+                values(&mut o, r);
+                diffs(&mut o, "converged", r, &t.converged);
+            }
+            Err(e) => {
+                let _ = writeln!(
+                    o,
+                    "{:<LABEL$}not available: {e}",
+                    "exact (dynamic stiffness)"
+                );
+            }
+        }
+        for r in [&t.yokes, &t.rough] {
+            values(&mut o, r);
+            diffs(&mut o, "converged", r, &t.converged);
+            diffs(&mut o, "fictitious 2", r, &t.reference);
+        }
+        let (lo, hi) = yoke_bar(t);
+        let yn = |ok: bool| if ok { "met" } else { "NOT met" };
+        let _ = writeln!(
+            o,
+            "yoke skeleton vs converged: free modes 1–2 max |Δ| {:.1} % (bar 2 %: {}), 3–4 max |Δ| {:.1} % (bar 6 %: {})",
+            100.0 * lo,
+            yn(lo <= 0.02),
+            100.0 * hi,
+            yn(hi <= 0.06)
+        );
+    }
+    o
+}
+
+/// `secaflex compare`.
+#[derive(clap::Args, Debug, Clone)]
+pub struct CompareArgs {
+    /// The spec file (default: the one the generated models come from, the calibrated
+    /// SECAFLEX). `specs/secaflex-physical.toml` is the physical skeleton.
+    #[arg(long)]
+    pub spec: Option<std::path::PathBuf>,
+    /// Assumed modes per link.
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u16).range(1..=32))]
+    pub modes: u16,
+    /// Springs per link of the converged fictitious-joints solution.
+    #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u16).range(1..=256))]
+    pub springs: u16,
+    /// Configurations θ2, degrees.
+    #[arg(
+        long,
+        value_delimiter = ',',
+        default_value = "0,45,90",
+        allow_hyphen_values = true
+    )]
+    pub theta2: Vec<f64>,
+    /// The "naked" arm of §3.5.4: rotor inertias 0, elbow and payload masses 1 kg.
+    #[arg(long)]
+    pub naked: bool,
+    /// Override a runtime parameter, SI units (after `--naked`).
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = crate::commands::parse_set)]
+    pub set: Vec<(String, f64)>,
+}
+
+/// Runs `secaflex compare`; returns what to print.
+pub fn compare_cmd(a: &CompareArgs) -> Result<String, crate::commands::CommandError> {
+    use crate::commands::CommandError;
+    let (arm, name) = match &a.spec {
+        Some(p) => (
+            modelgen::parse_file(p).map_err(Error::from)?,
+            p.display().to_string(),
+        ),
+        None => (crate::default_arm()?, crate::SPEC_NAME.to_string()),
+    };
+    if let Some(bad) = a.theta2.iter().find(|d| !d.is_finite()) {
+        return Err(CommandError::Usage(format!("--theta2 {bad} is not finite")));
+    }
+    let mut p = ParamValues::defaults(&arm.params);
+    let naked: &[(&str, f64)] = if a.naked { NAKED } else { &[] };
+    for (n, v) in naked
+        .iter()
+        .map(|(n, v)| (n.to_string(), *v))
+        .chain(a.set.iter().cloned())
+    {
+        p.set(&n, v)
+            .map_err(|e| CommandError::Usage(e.to_string()))?;
+    }
+    let o = Options {
+        modes: usize::from(a.modes),
+        springs: usize::from(a.springs),
+        theta2_deg: a.theta2.clone(),
+    };
+    let source = if a.naked {
+        format!("{name}, \"naked\" arm: rotors 0, elbow and payload 1 kg")
+    } else {
+        name
+    };
+    Ok(text(&compare(&arm, &p, &o)?, &source))
+}
