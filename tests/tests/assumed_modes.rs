@@ -310,3 +310,42 @@ fn paper_parametrisation_is_the_same_system_with_torque_through_the_tip_slopes()
         assert!((a - b).abs() < 1e-9 * a, "{a} vs {b}");
     }
 }
+
+#[test]
+fn clamped_beam_with_a_tip_mass_converges_to_the_textbook_root_from_above() {
+    // uniform_beam_tip_mass.toml, joint locked: 1 + cos x cosh x + x (cos x sinh x − sin x
+    // cosh x) = 0 (mass ratio 1); its first root by bisection (independent of the model).
+    // Measured: β1L = 1.253958, 1.248855, 1.248044, 1.247934 with 1, 2, 4, 8 modes against
+    // 1.247917 (the tip shear the free-tip shapes lack makes the convergence slow).
+    let f = |x: f64| 1.0 + x.cos() * x.cosh() + x * (x.cos() * x.sinh() - x.sin() * x.cosh());
+    let (mut lo, mut hi) = (1.0f64, 1.5f64);
+    assert!(f(lo) * f(hi) < 0.0);
+    while hi - lo > 1e-14 {
+        let mid = 0.5 * (lo + hi);
+        if (f(mid) < 0.0) == (f(lo) < 0.0) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    let book = 0.5 * (lo + hi);
+    assert!((book - 1.2479).abs() < 1e-4, "{book}");
+    let arm = modelgen::parse_file(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/specs/uniform_beam_tip_mass.toml"
+    ))
+    .unwrap();
+    let mut previous = f64::INFINITY;
+    for n in [1, 2, 4, 8] {
+        let model = modelgen::derive(&arm, "t", assumed(n, Skeleton::Yokes)).unwrap();
+        let e = model.evaluate(&model.default_params());
+        let bl = omegas(&lock(&e.mass, 0), &lock(&e.stiffness, 0))[0].sqrt();
+        assert!(
+            bl >= book * (1.0 - 1e-12) && bl <= previous,
+            "{n} modes: {bl}"
+        );
+        previous = bl;
+        eprintln!("{n} modes: β1L = {bl:.8} (textbook {book:.8})");
+    }
+    assert!(previous / book - 1.0 < 1e-4);
+}
