@@ -129,6 +129,8 @@ fn quad(f: impl Fn(f64) -> f64, l: f64, panels: usize) -> f64 {
         .sum()
 }
 
+type Integrand<'a> = dyn Fn(f64) -> f64 + 'a;
+
 #[test]
 fn closed_form_integrals_equal_converged_quadrature() {
     // Independent method: quadrature of the shapes themselves. 8 and 16 panels of 20 points
@@ -138,7 +140,7 @@ fn closed_form_integrals_equal_converged_quadrature() {
     let shapes = assumed_modes::shape_set(6, l, &[]);
     let tol = 1e-12;
     for (i, mi) in modes.iter().enumerate() {
-        let checks: [(&str, f64, &dyn Fn(f64) -> f64); 2] = [
+        let checks: [(&str, f64, &Integrand); 2] = [
             ("∫φ", shapes.int_phi[i], &|x| mi.derivatives(x)[0]),
             ("∫ξφ", shapes.int_xi_phi[i], &|x| {
                 x * mi.derivatives(x)[0]
