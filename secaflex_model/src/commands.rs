@@ -68,6 +68,17 @@ fn parse_damping(s: &str) -> Result<f64, String> {
 pub enum TechniqueArg {
     /// Fictitious joints: lumped springs (paper §2.2.2).
     Fictitious,
+    /// Assumed cantilever-free modes (paper §2.2.3): `--springs` is then the modes per link.
+    AssumedModes,
+}
+
+/// The skeleton of the assumed-modes technique.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SkeletonArg {
+    /// The yokes as rigid offsets.
+    Yokes,
+    /// The paper's rough skeleton (§3.5.3): beams joint to joint.
+    Rough,
 }
 
 /// The joint model.
@@ -88,6 +99,9 @@ pub struct ModelArgs {
     /// Joint model: rigid gears, or gear + torquemeter springs with motor coordinates.
     #[arg(long, value_enum, default_value_t = JointsArg::Rigid)]
     pub joints: JointsArg,
+    /// Skeleton of the assumed-modes technique.
+    #[arg(long, value_enum, default_value_t = SkeletonArg::Yokes)]
+    pub skeleton: SkeletonArg,
     /// Evaluate this spec file at runtime instead of using the generated models.
     #[arg(long)]
     pub spec: Option<PathBuf>,
@@ -114,6 +128,13 @@ impl ModelArgs {
             TechniqueArg::Fictitious => modelgen::Technique::Fictitious {
                 springs: usize::from(springs),
             },
+            TechniqueArg::AssumedModes => modelgen::Technique::AssumedModes {
+                modes: usize::from(springs),
+                skeleton: match self.skeleton {
+                    SkeletonArg::Yokes => modelgen::Skeleton::Yokes,
+                    SkeletonArg::Rough => modelgen::Skeleton::Rough,
+                },
+            },
         };
         let joints = match self.joints {
             JointsArg::Rigid => modelgen::JointModel::Rigid,
@@ -136,8 +157,8 @@ pub struct BasisArgs {
     /// Model selection.
     #[command(flatten)]
     pub model: ModelArgs,
-    /// Springs per link (fictitious joints).
-    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u16).range(1..=256))]
+    /// Springs per link (fictitious joints), or modes per link (`--modes`, assumed modes).
+    #[arg(long, visible_alias = "modes", default_value_t = 2, value_parser = clap::value_parser!(u16).range(1..=256))]
     pub springs: u16,
     /// Configuration angle θ2, degrees (default: the spec's).
     #[arg(long, allow_hyphen_values = true, value_parser = parse_finite)]
@@ -178,8 +199,8 @@ pub struct BodeArgs {
     /// nj11-locked2, ne1-locked2.
     #[arg(long, value_parser = parse_tf)]
     pub tf: Tf,
-    /// Springs per link; several (`1,2,3`) put several models on one plot.
-    #[arg(long, value_delimiter = ',', default_value = "2",
+    /// Springs (or `--modes`) per link; several (`1,2,3`) put several models on one plot.
+    #[arg(long, visible_alias = "modes", value_delimiter = ',', default_value = "2",
           value_parser = clap::value_parser!(u16).range(1..=256))]
     pub springs: Vec<u16>,
     /// Configuration angle(s) θ2, degrees (default: the spec's); several compare.
@@ -292,8 +313,8 @@ pub struct LocusArgs {
     /// The transfer function whose zeros are followed (poles: its denominator).
     #[arg(long, value_parser = parse_tf, default_value = "ne1")]
     pub tf: Tf,
-    /// Springs per link.
-    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u16).range(1..=256))]
+    /// Springs (or `--modes`) per link.
+    #[arg(long, visible_alias = "modes", default_value_t = 2, value_parser = clap::value_parser!(u16).range(1..=256))]
     pub springs: u16,
     /// First configuration angle θ2, degrees.
     #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = parse_finite)]

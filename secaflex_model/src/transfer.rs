@@ -410,18 +410,12 @@ impl Source {
         technique: modelgen::Technique,
         joints: modelgen::JointModel,
     ) -> Result<(), String> {
-        let (tech, per_link) = match technique {
-            modelgen::Technique::Fictitious { springs } => ("fictitious", springs),
-            other => return Err(format!("technique {} is not available yet", other.name())),
-        };
+        let (tech, per_link) = (technique.name(), technique.per_link());
         match self {
             Source::Spec(_) => Ok(()),
             Source::Generated => {
                 let jm = joints.name();
-                if generated::MODELS
-                    .iter()
-                    .any(|m| m.technique == tech && m.per_link == per_link && m.joints == jm)
-                {
+                if generated_entry(technique, joints).is_some() {
                     return Ok(());
                 }
                 let have: Vec<String> = generated::MODELS
@@ -439,22 +433,12 @@ impl Source {
 
     /// The model asked for.
     pub fn model(&self, req: &ModelRequest) -> Result<ArmModel, Error> {
-        let per_link = match req.technique {
-            modelgen::Technique::Fictitious { springs } => springs,
-            other => {
-                return Err(Error::Request(format!(
-                    "technique {} is not available here yet",
-                    other.name()
-                )))
-            }
-        };
+        let per_link = req.technique.per_link();
         let tech = req.technique.name();
         let jm = req.joints.name();
         let (system, coordinates, theta2) = match self {
             Source::Generated => {
-                let entry = generated::MODELS
-                    .iter()
-                    .find(|m| m.technique == tech && m.per_link == per_link && m.joints == jm)
+                let entry = generated_entry(req.technique, req.joints)
                     .ok_or_else(|| {
                         let have: Vec<String> = generated::MODELS
                             .iter()
@@ -505,6 +489,19 @@ impl Source {
             system,
         })
     }
+}
+
+/// The generated model of a technique (with its size and skeleton) and joint model, if any.
+fn generated_entry(
+    technique: modelgen::Technique,
+    joints: modelgen::JointModel,
+) -> Option<&'static crate::GeneratedModel> {
+    generated::MODELS.iter().find(|m| {
+        m.technique == technique.name()
+            && m.per_link == technique.per_link()
+            && m.skeleton == technique.skeleton().name()
+            && m.joints == joints.name()
+    })
 }
 
 fn two_joint(

@@ -111,3 +111,31 @@ fn compare_prints_both_skeletons_beside_both_references() {
     let out = secaflex(&["compare", "--set", "nope=1"]);
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn basis_and_bode_take_the_assumed_modes_models() {
+    for skeleton in ["yokes", "rough"] {
+        let out = secaflex(&[
+            "basis",
+            "--technique",
+            "assumed-modes",
+            "--modes",
+            "2",
+            "--skeleton",
+            skeleton,
+        ]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = String::from_utf8(out.stdout).unwrap();
+        assert!(text.contains("assumed-modes 2/link"), "{text}");
+    }
+    let out = secaflex(&["bode", "--technique", "assumed-modes", "--tf", "nj22"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+}
