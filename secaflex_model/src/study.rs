@@ -33,6 +33,20 @@ fn fictitious(springs: usize) -> modelgen::Technique {
     modelgen::Technique::Fictitious { springs }
 }
 
+fn assumed_modes(modes: usize) -> modelgen::Technique {
+    modelgen::Technique::AssumedModes {
+        modes,
+        skeleton: modelgen::Skeleton::Yokes,
+    }
+}
+
+fn assumed_modes_rough(modes: usize) -> modelgen::Technique {
+    modelgen::Technique::AssumedModes {
+        modes,
+        skeleton: modelgen::Skeleton::Rough,
+    }
+}
+
 /// The paper's three techniques.
 pub const TECHNIQUES: &[TechniqueEntry] = &[
     TechniqueEntry {
@@ -42,8 +56,13 @@ pub const TECHNIQUES: &[TechniqueEntry] = &[
     },
     TechniqueEntry {
         name: "assumed_modes",
-        paper: "§2.2.3 assumed Euler–Bernoulli cantilever-free modes",
-        build: None,
+        paper: "§2.2.3 assumed Euler–Bernoulli cantilever-free modes (yoke skeleton)",
+        build: Some(assumed_modes),
+    },
+    TechniqueEntry {
+        name: "assumed_modes_rough",
+        paper: "§2.2.3 assumed cantilever-free modes on the paper's rough skeleton (§3.5.3: beams joint to joint)",
+        build: Some(assumed_modes_rough),
     },
     TechniqueEntry {
         name: "polynomial",
@@ -175,6 +194,16 @@ pub const CASES: &[CaseDef] = &[
         ..case(
             "assumed_modes",
             "assumed cantilever-free modes, 2 per link",
+            2,
+            0.0,
+            &[],
+        )
+    },
+    CaseDef {
+        technique: "assumed_modes_rough",
+        ..case(
+            "assumed_modes_rough",
+            "assumed cantilever-free modes, 2 per link, the paper's rough skeleton",
             2,
             0.0,
             &[],
@@ -954,11 +983,50 @@ pub fn claims(results: &[CaseResult], loc: &Locus) -> Result<Vec<Claim>, Error> 
         });
     }
     // §3.5.3 techniques.
-    out.push(na(
-        "§3.5.3",
-        "assumed cantilever-free modes resemble the reference with generally lower frequencies",
-        "the assumed-modes technique",
-    ));
+    {
+        // The paper's implementation ignores the yokes (§3.5.3): the rough skeleton.
+        let r = get("assumed_modes_rough")?;
+        let sets = [
+            ("free modes", r0.free().to_vec(), r.free().to_vec()),
+            (
+                "nj11",
+                r0.zeros(Tf::Nj11).to_vec(),
+                r.zeros(Tf::Nj11).to_vec(),
+            ),
+            (
+                "nj22",
+                r0.zeros(Tf::Nj22).to_vec(),
+                r.zeros(Tf::Nj22).to_vec(),
+            ),
+        ];
+        let (mut lower, mut total, mut worst, mut same_type) = (0, 0, 0.0f64, true);
+        let mut m = String::new();
+        for (name, a, b) in &sets {
+            let d: Vec<f64> = b
+                .iter()
+                .zip(a)
+                .take(4)
+                .map(|(x, y)| x.modulus() / y.modulus() - 1.0)
+                .collect();
+            lower += d.iter().filter(|x| **x < 0.0).count();
+            total += d.len();
+            worst = d.iter().fold(worst, |w, x| w.max(x.abs()));
+            same_type &= b.iter().zip(a).take(4).all(|(x, y)| x.kind() == y.kind());
+            let _ = write!(
+                m,
+                "{name} {} ({}); ",
+                list(&b[..b.len().min(4)]),
+                d.iter().map(|x| pct(*x)).collect::<Vec<_>>().join(", ")
+            );
+        }
+        out.push(Claim {
+            section: "§3.5.3",
+            claim: "assumed cantilever-free modes resemble the reference with generally lower frequencies (the rough skeleton, yokes ignored)",
+            criterion: "rough skeleton, 2 modes per link, against the reference: at least 3/4 of the lowest four free modes, nj11 and nj22 zeros lower; each within 20 % and of the same type (resembles: a loose bar of ours)".into(),
+            measured: format!("{}{lower}/{total} lower, worst |Δ| {:.1} %", m, 100.0 * worst),
+            verdict: Verdict::of(&[4 * lower >= 3 * total, worst < 0.2 && same_type]),
+        });
+    }
     out.push(na(
         "§3.5.3",
         "polynomial shapes (12th order) differ very slightly; 4 complex symmetric zeros instead of a double pair of non-minimum-phase zeros",
