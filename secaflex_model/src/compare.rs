@@ -13,13 +13,8 @@ use crate::dynamic::DynamicModel;
 use crate::exact::{ExactModel, Search};
 use crate::{Error, Tolerances};
 
-/// §3.5.4's "naked" arm: rotor inertias 0, local masses 1 kg.
-pub const NAKED: &[(&str, f64)] = &[
-    ("joint1.motor_inertia", 0.0),
-    ("joint2.motor_inertia", 0.0),
-    ("elbow.mass", 1.0),
-    ("payload.mass", 1.0),
-];
+/// §3.5.4's "naked" arm, as the study defines it.
+pub use crate::study::NAKED;
 
 /// How many roots of each set are compared.
 pub const ROOTS: usize = 4;

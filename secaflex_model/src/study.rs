@@ -113,7 +113,8 @@ const fn case(
 
 const NO_ROTORS: &[(&str, f64)] = &[("joint1.motor_inertia", 0.0), ("joint2.motor_inertia", 0.0)];
 const MASSES_1KG: &[(&str, f64)] = &[("elbow.mass", 1.0), ("payload.mass", 1.0)];
-const NAKED: &[(&str, f64)] = &[
+/// §3.5.4's "naked" arm: rotor inertias 0, local (elbow, payload) masses 1 kg.
+pub const NAKED: &[(&str, f64)] = &[
     ("joint1.motor_inertia", 0.0),
     ("joint2.motor_inertia", 0.0),
     ("elbow.mass", 1.0),

@@ -492,7 +492,7 @@ impl Source {
 }
 
 /// The generated model of a technique (with its size and skeleton) and joint model, if any.
-fn generated_entry(
+pub fn generated_entry(
     technique: modelgen::Technique,
     joints: modelgen::JointModel,
 ) -> Option<&'static crate::GeneratedModel> {

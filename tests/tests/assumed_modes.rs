@@ -27,13 +27,8 @@ const PHYSICAL: &str = concat!(
     "/../specs/secaflex-physical.toml"
 );
 
-/// §3.5.4's "naked" arm: rotors removed, local masses 1 kg (as `secaflex study`'s case).
-const NAKED: &[(&str, f64)] = &[
-    ("joint1.motor_inertia", 0.0),
-    ("joint2.motor_inertia", 0.0),
-    ("elbow.mass", 1.0),
-    ("payload.mass", 1.0),
-];
+/// §3.5.4's "naked" arm: rotors removed, local masses 1 kg (`secaflex study`'s case).
+use secaflex_model::study::NAKED;
 
 fn assumed(modes: usize, skeleton: Skeleton) -> Technique {
     Technique::AssumedModes { modes, skeleton }

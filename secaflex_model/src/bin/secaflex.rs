@@ -313,14 +313,7 @@ fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
         None => {
             let tech = technique.name();
             let skeleton = technique.skeleton().name();
-            let entry = generated::MODELS
-                .iter()
-                .find(|m| {
-                    m.technique == tech
-                        && m.per_link == per_link
-                        && m.joints == a.joints.model().name()
-                        && m.skeleton == skeleton
-                })
+            let entry = secaflex_model::transfer::generated_entry(technique, a.joints.model())
                 .ok_or_else(|| {
                     let have: Vec<String> = generated::MODELS
                         .iter()
