@@ -443,21 +443,17 @@ fn model_tokens(model: &SymbolicModel, libm: bool) -> TokenStream {
     );
     let structure = structure_tokens(model, libm);
     let doc = format!(
-        " Model `{}` of `{}`: technique `{}`{}, {} joints, {n} degrees of freedom.",
+        " Model `{}` of `{}`: technique `{}` with {}, {} joints, {n} degrees of freedom.",
         model.name,
         model.arm,
         model.technique.name(),
-        match model.technique {
-            crate::ir::Technique::Fictitious { springs } =>
-                format!(" with {springs} spring(s) per link"),
-        },
+        model.technique.option_label(),
         model.joints.name(),
     );
     let tech = model.technique.name();
     let joints = model.joints.name();
-    let options = match model.technique {
-        crate::ir::Technique::Fictitious { springs } => Literal::usize_unsuffixed(springs),
-    };
+    let skeleton = model.technique.skeleton().name();
+    let options = Literal::usize_unsuffixed(model.technique.per_link());
     quote! {
         #[doc = #doc]
         pub mod #m {
@@ -468,6 +464,8 @@ fn model_tokens(model: &SymbolicModel, libm: bool) -> TokenStream {
             pub const TECHNIQUE: &str = #tech;
             /// Joint model: `rigid` or `flexible`.
             pub const JOINTS: &str = #joints;
+            /// Skeleton: `yokes` (yokes as rigid offsets) or `rough` (beams joint to joint).
+            pub const SKELETON: &str = #skeleton;
             /// Technique option: springs, modes or elements per link.
             pub const PER_LINK: usize = #options;
             /// Degrees of freedom.

@@ -14,6 +14,7 @@ pub mod bench;
 pub mod bode;
 pub mod calibrate;
 pub mod commands;
+pub mod compare;
 pub mod condensed;
 pub mod convergence;
 pub mod datasheet;
@@ -84,6 +85,8 @@ pub struct GeneratedModel {
     pub per_link: usize,
     /// Joint model: `rigid` or `flexible`.
     pub joints: &'static str,
+    /// Skeleton: `yokes` or `rough` (assumed modes; `yokes` for the fictitious joints).
+    pub skeleton: &'static str,
     /// Degrees of freedom.
     pub n_dof: usize,
 }
@@ -135,6 +138,7 @@ macro_rules! register_models {
             technique: $name::TECHNIQUE,
             per_link: $name::PER_LINK,
             joints: $name::JOINTS,
+            skeleton: $name::SKELETON,
             n_dof: $n,
         }),*];
 
