@@ -172,7 +172,7 @@ fn missing_hint(table: &str, field: &str) -> Option<&'static str> {
         ("sensor", "name") => "a lower-case identifier, e.g. name = \"theta1\"",
         ("sensor", "kind") => "one of \"encoder\", \"tachometer\", \"gyrometer\"",
         ("model", "name") => "a Rust module name, e.g. name = \"fictitious2\"",
-        ("model", "technique") => "available: \"fictitious\"",
+        ("model", "technique") => "available: \"fictitious\", \"polynomial\"",
         _ => return None,
     })
 }
@@ -786,12 +786,12 @@ impl Checker<'_> {
                 "torquemeter" => SensorKind::Torquemeter {
                     joint: joint(&self, "a")?,
                 },
-                "gyrometer" => {
+                kind @ ("gyrometer" | "tip_position") => {
                     if let Some(j) = &s.joint {
                         return Err(self.err(
                             j.span(),
                             &format!("{key}.joint"),
-                            "a gyrometer reads a link, `joint` does not apply".into(),
+                            format!("a {kind} reads a link, `joint` does not apply"),
                             Some("remove it, or use kind = \"encoder\" or \"tachometer\" for a joint"),
                         ));
                     }
@@ -799,19 +799,23 @@ impl Checker<'_> {
                         self.err(
                             s.kind.span(),
                             &format!("{key}.link"),
-                            "a gyrometer needs `link = \"…\"`".into(),
+                            format!("a {kind} needs `link = \"…\"`"),
                             None,
                         )
                     })?;
                     let link = link_ref(&self, l, &format!("{key}.link"))?;
-                    SensorKind::Gyrometer { link }
+                    if kind == "gyrometer" {
+                        SensorKind::Gyrometer { link }
+                    } else {
+                        SensorKind::TipPosition { link }
+                    }
                 }
                 other => {
                     return Err(self.err(
                         s.kind.span(),
                         &format!("{key}.kind"),
                         format!("unknown sensor kind {other:?}"),
-                        Some("one of \"encoder\", \"tachometer\", \"gyrometer\", \"torquemeter\""),
+                        Some("one of \"encoder\", \"tachometer\", \"gyrometer\", \"torquemeter\", \"tip_position\""),
                     ))
                 }
             };
@@ -846,15 +850,47 @@ impl Checker<'_> {
                         springs: n as usize,
                     }
                 }
+                "polynomial" => {
+                    if let Some(s) = &m.springs {
+                        return Err(self.err(
+                            s.span(),
+                            &format!("{key}.springs"),
+                            "the polynomial technique has one superelement per link, `springs` does not apply".into(),
+                            Some("remove it, or use reduce = \"truncate\" or \"project\" for 2 shape coordinates per link"),
+                        ));
+                    }
+                    let reduce = match m.reduce.as_ref().map(|r| (r, r.get_ref().as_str())) {
+                        None => None,
+                        Some((_, "truncate")) => Some(Reduction::Truncate),
+                        Some((_, "project")) => Some(Reduction::Project),
+                        Some((r, other)) => {
+                            return Err(self.err(
+                                r.span(),
+                                &format!("{key}.reduce"),
+                                format!("unknown reduction {other:?}"),
+                                Some("one of \"truncate\", \"project\" (or no `reduce` for the full model)"),
+                            ))
+                        }
+                    };
+                    Technique::Polynomial { reduce }
+                }
                 other => {
                     return Err(self.err(
                         m.technique.span(),
                         &format!("{key}.technique"),
                         format!("unknown technique {other:?}"),
-                        Some("available: \"fictitious\""),
+                        Some("available: \"fictitious\", \"polynomial\""),
                     ))
                 }
             };
+            if let (Technique::Fictitious { .. }, Some(r)) = (technique, &m.reduce) {
+                return Err(self.err(
+                    r.span(),
+                    &format!("{key}.reduce"),
+                    "`reduce` applies to the polynomial technique only".into(),
+                    Some("remove it, or use technique = \"polynomial\""),
+                ));
+            }
             let joint_model = match m.joints.as_ref().map(|j| (j, j.get_ref().as_str())) {
                 None | Some((_, "rigid")) => JointModel::Rigid,
                 Some((j, "flexible")) => {

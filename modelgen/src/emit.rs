@@ -291,6 +291,7 @@ fn model_tokens(model: &SymbolicModel, libm: bool) -> TokenStream {
             crate::ir::SensorKind::Tachometer { joint } => ("tachometer", joint),
             crate::ir::SensorKind::Gyrometer { link } => ("gyrometer", link),
             crate::ir::SensorKind::Torquemeter { joint } => ("torquemeter", joint),
+            crate::ir::SensorKind::TipPosition { link } => ("tip_position", link),
         };
         let idx = Literal::usize_unsuffixed(idx);
         quote!((#kind, #idx))
@@ -358,6 +359,7 @@ fn model_tokens(model: &SymbolicModel, libm: bool) -> TokenStream {
     let tech = model.technique.name();
     let joints = model.joints.name();
     let options = Literal::usize_unsuffixed(model.technique.per_link());
+    let variant = model.technique.variant();
     quote! {
         #[doc = #doc]
         pub mod #m {
@@ -370,6 +372,8 @@ fn model_tokens(model: &SymbolicModel, libm: bool) -> TokenStream {
             pub const JOINTS: &str = #joints;
             /// Technique option: springs, modes or elements per link.
             pub const PER_LINK: usize = #options;
+            /// Technique variant: `""`, or the polynomial reduction (`truncate`, `project`).
+            pub const VARIANT: &str = #variant;
             /// Degrees of freedom.
             pub const N_DOF: usize = #nl;
             /// Number of inputs.

@@ -177,6 +177,12 @@ pub enum SensorKind {
         /// Joint index.
         joint: usize,
     },
+    /// Linearised position of the distal end of a link, m: its displacement normal to the
+    /// link's undeformed direction (for a 1-dof arm, the tip position `y = L θ + w(L) + …`).
+    TipPosition {
+        /// Link index.
+        link: usize,
+    },
 }
 
 impl SensorKind {
@@ -207,13 +213,49 @@ pub enum Technique {
         /// Springs per link, ≥ 1.
         springs: usize,
     },
+    /// One 5th-order polynomial superelement per link (paper §2.2.4), the full model (`reduce`
+    /// `None`: 4 shape coordinates per link, 3 on the last) or its reduction to 2 per link.
+    Polynomial {
+        /// How the model is reduced, if it is.
+        reduce: Option<Reduction>,
+    },
+}
+
+/// How the polynomial model is reduced to 2 shape coordinates per link (paper §2.2.4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reduction {
+    /// Modal truncation: the first 2 × links flexible free modes of the full model at the
+    /// spec's defaults (rigid joints).
+    Truncate,
+    /// Projection of each link's kinematic parameters on its first two cantilever-free modes.
+    Project,
+}
+
+impl Reduction {
+    /// `truncate` or `project`, as in the spec and the CLI.
+    pub fn name(self) -> &'static str {
+        match self {
+            Reduction::Truncate => "truncate",
+            Reduction::Project => "project",
+        }
+    }
 }
 
 impl Technique {
-    /// Name used in the CLI and the JSON (`fictitious`).
+    /// Name used in the CLI and the JSON (`fictitious`, `polynomial`).
     pub fn name(self) -> &'static str {
         match self {
             Technique::Fictitious { .. } => "fictitious",
+            Technique::Polynomial { .. } => "polynomial",
+        }
+    }
+
+    /// The technique's variant beside its name: `""`, or the polynomial reduction
+    /// (`truncate`, `project`).
+    pub fn variant(self) -> &'static str {
+        match self {
+            Technique::Polynomial { reduce: Some(r) } => r.name(),
+            _ => "",
         }
     }
 
@@ -221,6 +263,9 @@ impl Technique {
     pub fn per_link(self) -> usize {
         match self {
             Technique::Fictitious { springs } => springs,
+            // Shape coordinates per link: 4 (3 on the last link) in full, 2 once reduced.
+            Technique::Polynomial { reduce: None } => 4,
+            Technique::Polynomial { reduce: Some(_) } => 2,
         }
     }
 
@@ -228,6 +273,13 @@ impl Technique {
     pub fn option_label(self) -> String {
         match self {
             Technique::Fictitious { springs } => format!("{springs} spring(s) per link"),
+            Technique::Polynomial { reduce: None } => {
+                "one quintic superelement per link (full)".to_string()
+            }
+            Technique::Polynomial { reduce: Some(r) } => format!(
+                "one quintic superelement per link, reduced by {} to 2 per link",
+                r.name()
+            ),
         }
     }
 }

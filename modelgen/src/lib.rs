@@ -20,6 +20,7 @@ pub mod emit;
 pub mod error;
 pub mod eval;
 pub mod ir;
+pub mod rational;
 pub mod spec;
 pub mod symbolic;
 pub mod technique;
@@ -30,7 +31,7 @@ pub use check::{parse_file, parse_str};
 pub use error::Error;
 pub use eval::{Matrices, ParamValues};
 pub use ir::JointModel;
-pub use ir::{Arm, Technique};
+pub use ir::{Arm, Reduction, Technique};
 pub use technique::{derive, derive_with, SymbolicModel};
 
 /// Code-generation configuration, in the manner of `prost-build`: build it, then

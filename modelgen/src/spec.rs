@@ -185,11 +185,15 @@ pub struct SensorSpec {
 pub struct ModelSpec {
     /// Module name in the generated code (a Rust identifier).
     pub name: Spanned<String>,
-    /// `fictitious` (others land with their issues).
+    /// `fictitious` or `polynomial` (others land with their issues).
     pub technique: Spanned<String>,
     /// Fictitious joints: springs per link (≥ 1).
     #[serde(default)]
     pub springs: Option<Spanned<i64>>,
+    /// Polynomial superelements: `truncate` (modal truncation) or `project` (projection on the
+    /// cantilever-free modes) reduces to 2 shape coordinates per link; absent: the full model.
+    #[serde(default)]
+    pub reduce: Option<Spanned<String>>,
     /// `rigid` (default) or `flexible`: gear and torquemeter stiffnesses in series between a
     /// motor coordinate and the link.
     #[serde(default)]

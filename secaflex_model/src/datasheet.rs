@@ -228,6 +228,8 @@ pub struct Report {
     pub per_link: usize,
     /// Joint model: `rigid` or `flexible`.
     pub joints: String,
+    /// Technique variant: `""`, or the polynomial reduction (`truncate`, `project`).
+    pub variant: String,
     /// Configuration angle, degrees.
     pub theta2_deg: f64,
     /// Degrees of freedom.
@@ -270,6 +272,7 @@ where
             technique: technique.to_string(),
             per_link,
             joints: "rigid".to_string(),
+            variant: String::new(),
             theta2_deg,
             n_dof,
             free_modes: (&self.free_modes).into(),
@@ -318,7 +321,7 @@ impl Report {
             .zip(&self.zeros)
             .map(|(n, r)| (n.to_string(), serde_json::json!(r.at_infinity)))
             .collect();
-        serde_json::json!({
+        let mut v = serde_json::json!({
             "technique": self.technique,
             "per_link": self.per_link,
             "joints": self.joints,
@@ -340,6 +343,11 @@ impl Report {
                 },
             },
             "rigid_inertia": {"joint1": self.rigid_inertia[0], "joint2": self.rigid_inertia[1]},
-        })
+        });
+        // Polynomial reductions only (added compatibly: other outputs are unchanged).
+        if let (false, Some(o)) = (self.variant.is_empty(), v.as_object_mut()) {
+            o.insert("reduce".into(), serde_json::json!(self.variant));
+        }
+        v
     }
 }

@@ -55,6 +55,7 @@ impl DynamicModel {
                 SensorKind::Tachometer { joint } => ("tachometer", joint),
                 SensorKind::Gyrometer { link } => ("gyrometer", link),
                 SensorKind::Torquemeter { joint } => ("torquemeter", joint),
+                SensorKind::TipPosition { link } => ("tip_position", link),
             })
             .collect();
         let rows = datasheet_rows(&sensors, self.model.joint_coordinates.len())?;
@@ -91,6 +92,7 @@ impl DynamicModel {
         let per_link = self.model.technique.per_link();
         let mut r = ds.report(self.model.technique.name(), per_link, theta2, n);
         r.joints = self.model.joints.name().to_string();
+        r.variant = self.model.technique.variant().to_string();
         Ok(r)
     }
 }

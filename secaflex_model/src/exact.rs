@@ -1154,7 +1154,8 @@ impl ExactModel {
                 self.theta.get(joint).copied()
             }
             SensorKind::Gyrometer { link } => self.tip_rotation.get(link).copied(),
-            SensorKind::Torquemeter { .. } => None,
+            // The exact model reads rotations only: no tip translation coordinate.
+            SensorKind::Torquemeter { .. } | SensorKind::TipPosition { .. } => None,
         }
     }
 
@@ -1204,6 +1205,7 @@ impl ExactModel {
             technique: "exact".into(),
             per_link: 0,
             joints: "rigid".into(),
+            variant: String::new(),
             theta2_deg: self.theta2.to_degrees(),
             n_dof: 0,
             free_modes: free,

@@ -23,6 +23,8 @@ pub struct FixedDef<const N: usize, const NU: usize, const NY: usize, const NF: 
     pub technique: &'static str,
     /// Springs / modes / elements per link.
     pub per_link: usize,
+    /// Technique variant: `""`, or the polynomial reduction (`truncate`, `project`).
+    pub variant: &'static str,
     /// Joint model: `rigid` or `flexible`.
     pub joint_model: &'static str,
     /// M.
@@ -261,5 +263,6 @@ where
     let ds = model.datasheet_with::<N1, N2, NF>(def.structure().as_ref(), tol)?;
     let mut r = ds.report(def.technique, def.per_link, p.theta2.to_degrees(), N);
     r.joints = def.joint_model.to_string();
+    r.variant = def.variant.to_string();
     Ok(r)
 }

@@ -72,6 +72,8 @@ pub struct GeneratedModel {
     pub technique: &'static str,
     /// Springs / modes / elements per link.
     pub per_link: usize,
+    /// Technique variant: `""`, or the polynomial reduction (`truncate`, `project`).
+    pub variant: &'static str,
     /// Joint model: `rigid` or `flexible`.
     pub joints: &'static str,
     /// Degrees of freedom.
@@ -124,6 +126,7 @@ macro_rules! register_models {
             name: stringify!($name),
             technique: $name::TECHNIQUE,
             per_link: $name::PER_LINK,
+            variant: $name::VARIANT,
             joints: $name::JOINTS,
             n_dof: $n,
         }),*];
@@ -138,6 +141,7 @@ macro_rules! register_models {
                     name: stringify!($name),
                     technique: $name::TECHNIQUE,
                     per_link: $name::PER_LINK,
+                    variant: $name::VARIANT,
                     joint_model: $name::JOINTS,
                     mass: $name::mass,
                     stiffness: $name::stiffness,

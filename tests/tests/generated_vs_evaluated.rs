@@ -68,18 +68,29 @@ fn generated_models_are_the_ones_the_spec_asks_for() {
             .iter()
             .find(|m| m.name == req.name)
             .unwrap();
-        let Technique::Fictitious { springs } = req.technique else {
-            panic!("unexpected technique")
-        };
-        assert_eq!(entry.technique, "fictitious");
-        assert_eq!(entry.per_link, springs);
         assert_eq!(entry.joints, req.joints.name());
-        // Two real joints plus `springs` per link, plus a motor per joint if flexible.
         let motors = if req.joints == modelgen::JointModel::Flexible {
             2
         } else {
             0
         };
-        assert_eq!(entry.n_dof, 2 * (1 + springs) + motors);
+        match req.technique {
+            Technique::Fictitious { springs } => {
+                assert_eq!(entry.technique, "fictitious");
+                assert_eq!(entry.per_link, springs);
+                assert_eq!(entry.variant, "");
+                // Two real joints plus `springs` per link, plus a motor per joint if flexible.
+                assert_eq!(entry.n_dof, 2 * (1 + springs) + motors);
+            }
+            Technique::Polynomial { reduce } => {
+                assert_eq!(entry.technique, "polynomial");
+                assert_eq!(entry.variant, reduce.map_or("", |r| r.name()));
+                // Paper eq. 2.3: 2 joints + 4 + 3 kinematic parameters (18th order), or
+                // 2 + 2 × 2 once reduced (12th order).
+                let shapes = if reduce.is_some() { 4 } else { 7 };
+                assert_eq!(entry.n_dof, 2 + shapes + motors);
+            }
+            other => panic!("unexpected technique {other:?}"),
+        }
     }
 }

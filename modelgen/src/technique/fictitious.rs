@@ -11,7 +11,9 @@
 //! Coordinates: the real joint angles θ1 … θL first, the motor coordinates ψ1 … ψL when the
 //! joints are flexible ([`super::joints`]), then the spring angles of link 1, link 2 … (all
 //! relative). Inputs: joint torques on θk (ψk). Outputs: encoders read θk (ψk), gyrometers the
-//! sum of all angles up to the distal end of their link, torquemeters the joint spring torque.
+//! sum of all angles up to the distal end of their link, torquemeters the joint spring torque,
+//! tip-position sensors `Σ_a (P − p_a)·e q_a` over the axes up to the link's end P (e its
+//! undeformed direction).
 
 use super::chain::{yoke_com, Chain, ChainBody, ChainRotor};
 use super::joints::JointLayout;
@@ -19,7 +21,8 @@ use super::SymbolicModel;
 use crate::error::Error;
 use crate::ir::{Arm, JointModel, Technique};
 use crate::symbolic::{
-    rot_angle, rot_apply, rot_identity, rot_mul, vadd, vec2, Poly, PolyMatrix, Rot2, Vec2,
+    rot_angle, rot_apply, rot_identity, rot_mul, vadd, vdot, vec2, vsub, Poly, PolyMatrix, Rot2,
+    Vec2,
 };
 
 /// Relative threshold below which a coefficient left by an exact trigonometric cancellation is
@@ -59,6 +62,8 @@ pub fn derive(
     let mut stiffness = PolyMatrix::zeros(n_dof, n_dof);
     // Kinematic prefix length at the distal end of each link (for gyrometers).
     let mut tip_prefix = Vec::new();
+    // Distal end and undeformed direction of each link (for tip-position sensors).
+    let mut ends: Vec<(Vec2, Vec2)> = Vec::new();
 
     let mut origin: Vec2 = vec2(0.0, 0.0);
     let mut rot: Rot2 = rot_identity();
@@ -164,6 +169,10 @@ pub fn derive(
         });
         tip_prefix.push(chain.axes.len());
         origin = at(&end);
+        ends.push((
+            origin.clone(),
+            rot_apply(&rot, &[Poly::constant(1.0), Poly::zero()]),
+        ));
     }
 
     let mut mass = PolyMatrix::zeros(n_dof, n_dof);
@@ -179,11 +188,27 @@ pub fn derive(
     let mut input = PolyMatrix::zeros(n_dof, arm.joints.len());
     layout.add_inputs(&mut input);
     // The absolute angle of link l's distal end: the sum of every angle up to it.
-    let (output, outputs) = layout.outputs(arm, n_dof, |link| {
-        (0..tip_prefix[link])
-            .map(|a| (chain.coordinate[a], Poly::constant(1.0)))
-            .collect()
-    });
+    // Its displacement normal to the link: a rotation q̇ about axis a moves the end point P by
+    // q̇ ẑ × (P − p_a), whose component on n = ẑ × e is (P − p_a)·e.
+    let (output, outputs) = layout.outputs_with_position(
+        arm,
+        n_dof,
+        |link| {
+            (0..tip_prefix[link])
+                .map(|a| (chain.coordinate[a], Poly::constant(1.0)))
+                .collect()
+        },
+        |link| {
+            let (end, e) = &ends[link];
+            (0..tip_prefix[link])
+                .map(|a| {
+                    let mut p = vdot(&vsub(end, &chain.axes[a]), e);
+                    p.prune(PRUNE);
+                    (chain.coordinate[a], p)
+                })
+                .collect()
+        },
+    );
 
     Ok(SymbolicModel {
         name: name.to_string(),

@@ -103,11 +103,28 @@ impl JointLayout {
     /// the drive coordinates, gyrometers on `tip(link)` (the technique's expression of the
     /// absolute angle of the link's distal end, as `(coordinate, coefficient)` terms),
     /// torquemeters `k_eq (ψk − θk)` (left out of rigid-joint models, which have no spring).
+    ///
+    /// A [`SensorKind::TipPosition`] row is left zero here: a technique that supports it fills
+    /// it with [`JointLayout::outputs_with_position`]; [`super::derive_with`] refuses a model
+    /// that leaves such a row zero.
     pub fn outputs(
         &self,
         arm: &Arm,
         n_dof: usize,
         tip: impl Fn(usize) -> Vec<(usize, Poly)>,
+    ) -> (PolyMatrix, Vec<Output>) {
+        self.outputs_with_position(arm, n_dof, tip, |_| Vec::new())
+    }
+
+    /// [`JointLayout::outputs`], with `position(link)` the technique's expression of the
+    /// linearised displacement of the link's distal end normal to its undeformed direction
+    /// (for [`SensorKind::TipPosition`]).
+    pub fn outputs_with_position(
+        &self,
+        arm: &Arm,
+        n_dof: usize,
+        tip: impl Fn(usize) -> Vec<(usize, Poly)>,
+        position: impl Fn(usize) -> Vec<(usize, Poly)>,
     ) -> (PolyMatrix, Vec<Output>) {
         let kept: Vec<_> = arm
             .sensors
@@ -126,6 +143,11 @@ impl JointLayout {
                 }
                 SensorKind::Gyrometer { link } => {
                     for (i, p) in tip(link) {
+                        c.add_to(r, i, &p);
+                    }
+                }
+                SensorKind::TipPosition { link } => {
+                    for (i, p) in position(link) {
                         c.add_to(r, i, &p);
                     }
                 }

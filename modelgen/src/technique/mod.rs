@@ -6,6 +6,7 @@ pub mod chain;
 pub mod deformable;
 pub mod fictitious;
 pub mod joints;
+pub mod polynomial;
 
 use crate::error::Error;
 use crate::ir::{Arm, JointModel, Param, SensorKind, Technique};
@@ -91,7 +92,22 @@ pub fn derive_with(
             )));
         }
     }
-    match technique {
+    let model = match technique {
         Technique::Fictitious { springs } => fictitious::derive(arm, name, springs, joints),
+        Technique::Polynomial { reduce } => polynomial::derive(arm, name, reduce, joints),
+    }?;
+    // A technique that does not express a tip position leaves its row zero: refuse it.
+    for (r, o) in model.outputs.iter().enumerate() {
+        if matches!(o.kind, SensorKind::TipPosition { .. })
+            && (0..model.output.cols).all(|i| model.output.get(r, i).is_zero())
+        {
+            return Err(Error::Request(format!(
+                "{}: sensor {}: the {} technique does not provide tip positions",
+                arm.file.display(),
+                o.name,
+                technique.name()
+            )));
+        }
     }
+    Ok(model)
 }

@@ -57,6 +57,26 @@ enum TechniqueArg {
     Fictitious,
     /// The exact distributed-parameter Euler–Bernoulli model (dynamic stiffness; rigid joints).
     Exact,
+    /// One 5th-order polynomial superelement per link (paper §2.2.4): the full model, or with
+    /// --reduce its 2-per-link reduction.
+    Polynomial,
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum ReduceArg {
+    /// Modal truncation on the full model's free modes at the spec's defaults.
+    Truncate,
+    /// Projection of each link's kinematic parameters on its first two cantilever-free modes.
+    Project,
+}
+
+impl ReduceArg {
+    fn model(self) -> modelgen::Reduction {
+        match self {
+            ReduceArg::Truncate => modelgen::Reduction::Truncate,
+            ReduceArg::Project => modelgen::Reduction::Project,
+        }
+    }
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -102,6 +122,10 @@ struct DatasheetArgs {
     /// Print the JSON contract instead of the text data sheet.
     #[arg(long)]
     json: bool,
+    /// Polynomial technique: reduce the full model (4 shape coordinates per link, 3 on the
+    /// last) to 2 per link.
+    #[arg(long, value_enum)]
+    reduce: Option<ReduceArg>,
     /// Exact technique: roots reported per set (the lowest by modulus).
     #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u16).range(1..=64))]
     roots: u16,
@@ -243,6 +267,12 @@ fn print_params() -> String {
 fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
     let tol = Tolerances::default();
     let springs = usize::from(a.springs);
+    if a.reduce.is_some() && a.technique != TechniqueArg::Polynomial {
+        return Err(Failure::Usage(
+            "--reduce applies to --technique polynomial only".into(),
+        ));
+    }
+    let reduce = a.reduce.map(ReduceArg::model);
     let (report, source) = match &a.spec {
         Some(path) => {
             let arm = modelgen::parse_file(path).map_err(Error::from)?;
@@ -250,6 +280,7 @@ fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
                 TechniqueArg::Fictitious | TechniqueArg::Exact => {
                     modelgen::Technique::Fictitious { springs }
                 }
+                TechniqueArg::Polynomial => modelgen::Technique::Polynomial { reduce },
             };
             let mut model = DynamicModel::new_with(&arm, technique, a.joints.model())?;
             for (name, v) in &a.set {
@@ -272,11 +303,25 @@ fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
         None => {
             let tech = match a.technique {
                 TechniqueArg::Fictitious | TechniqueArg::Exact => "fictitious",
+                TechniqueArg::Polynomial => "polynomial",
             };
+            let variant = reduce.map_or("", modelgen::Reduction::name);
             let entry = generated::MODELS
                 .iter()
-                .find(|m| m.technique == tech && m.per_link == springs && m.joints == a.joints.model().name())
+                .find(|m| {
+                    m.technique == tech
+                        && (tech == "polynomial" || m.per_link == springs)
+                        && m.variant == variant
+                        && m.joints == a.joints.model().name()
+                })
                 .ok_or_else(|| {
+                    if tech == "polynomial" {
+                        return Failure::Usage(format!(
+                            "no generated polynomial model{} with {} joints; use --spec specs/secaflex.toml to evaluate it",
+                            if variant.is_empty() { String::new() } else { format!(" reduced by {variant}") },
+                            a.joints.model().name()
+                        ));
+                    }
                     let have: Vec<String> = generated::MODELS
                         .iter()
                         .filter(|m| m.technique == tech && m.joints == a.joints.model().name())
@@ -398,6 +443,11 @@ fn print_text(r: &Report, source: &str) -> String {
     let exact = r.technique == "exact";
     let size = if exact {
         "distributed parameters".to_string()
+    } else if r.technique == "polynomial" {
+        match r.variant.as_str() {
+            "" => "one quintic per link, full".to_string(),
+            v => format!("one quintic per link, reduced by {v} to 2 per link"),
+        }
     } else {
         format!("{} per link", r.per_link)
     };
