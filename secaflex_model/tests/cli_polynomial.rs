@@ -1,0 +1,71 @@
+//! `secaflex datasheet --technique polynomial [--reduce truncate|project]`: the JSON contract
+//! (technique "polynomial", `reduce` added), generated fixed-size models against the dynamic
+//! evaluation of the same spec, and the refusals.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use std::process::Command;
+
+fn secaflex(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_secaflex"))
+        .args(args)
+        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
+        .output()
+        .unwrap()
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let out = secaflex(args);
+    assert!(
+        out.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
+fn roots(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p[0].as_f64().unwrap().hypot(p[1].as_f64().unwrap()))
+        .collect()
+}
+
+#[test]
+fn generated_polynomial_models_match_the_dynamic_path() {
+    for (reduce, n_dof) in [(None, 9), (Some("truncate"), 6), (Some("project"), 6)] {
+        let mut args = vec!["datasheet", "--technique", "polynomial", "--json"];
+        if let Some(r) = reduce {
+            args.extend(["--reduce", r]);
+        }
+        let g = json(&args);
+        args.extend(["--spec", "specs/secaflex.toml"]);
+        let d = json(&args);
+        for v in [&g, &d] {
+            assert_eq!(v["technique"], "polynomial");
+            assert_eq!(v["n_dof"], n_dof);
+            match reduce {
+                Some(r) => assert_eq!(v["reduce"], r),
+                None => assert!(v.get("reduce").is_none()),
+            }
+        }
+        let (a, b) = (roots(&g["free_modes"]), roots(&d["free_modes"]));
+        assert_eq!(a.len(), b.len());
+        for (x, y) in a.iter().zip(&b) {
+            assert!((x - y).abs() <= 1e-9 * y, "{reduce:?}: {x} vs {y}");
+        }
+    }
+    // The fictitious contract is unchanged: no `reduce` key.
+    assert!(json(&["datasheet", "--json"]).get("reduce").is_none());
+}
+
+#[test]
+fn reduce_without_the_polynomial_technique_is_a_usage_error() {
+    let out = secaflex(&["datasheet", "--reduce", "truncate"]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        err.contains("--reduce applies to --technique polynomial only"),
+        "{err}"
+    );
+}
