@@ -218,6 +218,20 @@ fn one_link_tip_position_has_non_minimum_phase_zeros() {
     // the fictitious joints with 64 springs (a consistent discretisation, O(1/n²)).
     let poly = one_link(FULL);
     let fic = one_link(Technique::Fictitious { springs: 64 });
+    // The C rows by hand (L = 1 m, no yokes): y = L θ + w(L), i.e. [L, 0, 1, 0] on
+    // (θ, κ0, y, α); with springs at ξ_k = (2k − 1)/128, y = L θ + Σ (L − ξ_k) φ_k.
+    let x = poly.params.as_slice();
+    let row: Vec<f64> = (0..4)
+        .map(|i| poly.model.output.get(1, i).eval(x))
+        .collect();
+    assert_eq!(row, [1.0, 0.0, 1.0, 0.0]);
+    for k in 1..=64 {
+        let c = fic.model.output.get(1, k).eval(fic.params.as_slice());
+        assert!(
+            (c - (1.0 - (2 * k - 1) as f64 / 128.0)).abs() < 1e-14,
+            "spring {k}: {c}"
+        );
+    }
     let zp = transfer_zeros(&poly, 1);
     let zf = transfer_zeros(&fic, 1);
     println!("polynomial tip zeros: {:?}", &zp[..zp.len().min(6)]);
@@ -234,9 +248,6 @@ fn one_link_tip_position_has_non_minimum_phase_zeros() {
     // The colocated hub-angle transfer has only imaginary zeros (minimum phase).
     let zc = transfer_zeros(&poly, 0);
     assert!(zc.iter().all(|z| z.re.abs() <= 1e-9 * z.im.abs()), "{zc:?}");
-    // And the exact model refuses the translation sensor only where it reads it (here: no
-    // refusal is needed; the fictitious and polynomial techniques both express it).
-    assert!(poly.model.output.rows == 2 && fic.model.output.rows == 2);
 }
 
 fn report(technique: Technique, sets: &[(&str, f64)]) -> Report {

@@ -68,10 +68,12 @@
 //! energy formulation (Lagrange's equations of `T − V`) makes the moment balance at the root a
 //! *natural* boundary condition. For a hub of inertia `J_h` turning with θ and the beam
 //! clamped on it, the exact equations give `J_h θ̈ = Γ + EI w''(0)`: in a free motion
-//! (Γ = 0) `EI q3 = J_h q̈2` with `q3 = κ0`, `q2 = θ`. With a cubic (κ0 ≡ 0 would be the
-//! constraint of a clamped Hermite element pinned at κ0) the condition could not hold; with
-//! the quintic the Ritz solution satisfies it in the weak sense, and to the accuracy of the
-//! modes: `tests/tests/polynomial.rs` checks it on the free modes of the 1-dof arm.
+//! (Γ = 0) `EI q3 = J_h q̈2` with `q3 = κ0`, `q2 = θ`. Lagrange's equation of θ is the weak
+//! form of that balance, so the Ritz solution satisfies it to the accuracy of the modes, and
+//! the quintic makes both sides readable: the root moment is `EI` times a coordinate
+//! (`tests/tests/polynomial.rs` checks it on the free modes of the 1-dof arm: 0.7 % on mode 1).
+//! Imposing it instead (eliminating κ0 through `J_h`) would make the shapes depend on a
+//! runtime parameter; leaving it natural keeps the element constants.
 //!
 //! # Reductions to 2 shape coordinates per link (12th order for SECAFLEX)
 //!
