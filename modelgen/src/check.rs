@@ -170,7 +170,9 @@ fn missing_hint(table: &str, field: &str) -> Option<&'static str> {
         }
         ("body", "mass") => "the body's mass in kg, e.g. mass = 5.0",
         ("sensor", "name") => "a lower-case identifier, e.g. name = \"theta1\"",
-        ("sensor", "kind") => "one of \"encoder\", \"tachometer\", \"gyrometer\"",
+        ("sensor", "kind") => {
+            "one of \"encoder\", \"tachometer\", \"gyrometer\", \"torquemeter\", \"tip_position\""
+        }
         ("model", "name") => "a Rust module name, e.g. name = \"fictitious2\"",
         ("model", "technique") => "available: \"fictitious\", \"polynomial\"",
         _ => return None,

@@ -33,7 +33,14 @@
 //! name = "fictitious2"
 //! technique = "fictitious"
 //! springs = 2
+//! [[model]]           # one quintic superelement per link (paper §2.2.4)
+//! name = "polynomial12_truncate"
+//! technique = "polynomial"
+//! reduce = "truncate" # optional: "truncate" or "project" (2 per link); absent: full
 //! ```
+//!
+//! A `[[sensor]]` of `kind = "tip_position"` with `link = "…"` reads the linearised
+//! displacement (m) of that link's distal end normal to the link.
 
 use serde::Deserialize;
 use toml::Spanned;
@@ -168,13 +175,14 @@ pub struct SensorSpec {
     /// Name of the output.
     pub name: Spanned<String>,
     /// `encoder` (joint angle), `tachometer` (joint rate), `gyrometer` (absolute angular rate of
-    /// a link's distal end), `torquemeter` (joint spring torque; flexible-joint models only).
+    /// a link's distal end), `torquemeter` (joint spring torque; flexible-joint models only),
+    /// `tip_position` (linearised displacement of a link's distal end normal to the link, m).
     /// With flexible joints, encoders and tachometers read the motor side (÷ N).
     pub kind: Spanned<String>,
     /// For encoders and tachometers.
     #[serde(default)]
     pub joint: Option<Spanned<String>>,
-    /// For gyrometers.
+    /// For gyrometers and tip-position sensors.
     #[serde(default)]
     pub link: Option<Spanned<String>>,
 }

@@ -249,10 +249,15 @@ fn print_params() -> String {
     for m in generated::MODELS {
         wln!(
             o,
-            "  {:<14} {} ({} per link), {} DOF",
+            "  {:<14} {} ({} per link{}), {} DOF",
             m.name,
             m.technique,
             m.per_link,
+            if m.variant.is_empty() {
+                String::new()
+            } else {
+                format!(", reduced by {}", m.variant)
+            },
             m.n_dof
         );
     }
