@@ -75,6 +75,16 @@
 //! Imposing it instead (eliminating κ0 through `J_h`) would make the shapes depend on a
 //! runtime parameter; leaving it natural keeps the element constants.
 //!
+//! # Interface with the yokes
+//!
+//! The root yoke is rigid and turns with the joint: the beam is clamped into it, which is the
+//! frame condition `w(0) = w'(0) = 0` (the kinematic parameters `yH`, `αH` are identically
+//! zero). The tip yoke, and everything beyond it, follows the beam tip through `y` and `α`
+//! (translation `y n`, rotation `α` about the beam tip). The moments at the yoke faces are
+//! `EI κ0` and `EI κL`; like the hub's they balance the yokes' inertia as natural conditions:
+//! at the tip, `EI κL` against the rotational inertia of all that is carried beyond the beam
+//! (why link 1 keeps κL: the elbow is there), at a free tip with no payload `κL = 0`.
+//!
 //! # Reductions to 2 shape coordinates per link (12th order for SECAFLEX)
 //!
 //! Both are constant changes of coordinates `q = T q_r` ([`super::deformable::transformed`]),
