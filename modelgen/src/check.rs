@@ -874,7 +874,10 @@ impl Checker<'_> {
                             ))
                         }
                     };
-                    Technique::Polynomial { reduce }
+                    Technique::Polynomial {
+                        reduce,
+                        tip_curvature: m.tip_curvature.as_ref().is_some_and(|t| *t.get_ref()),
+                    }
                 }
                 other => {
                     return Err(self.err(
@@ -890,6 +893,14 @@ impl Checker<'_> {
                     r.span(),
                     &format!("{key}.reduce"),
                     "`reduce` applies to the polynomial technique only".into(),
+                    Some("remove it, or use technique = \"polynomial\""),
+                ));
+            }
+            if let (Technique::Fictitious { .. }, Some(t)) = (technique, &m.tip_curvature) {
+                return Err(self.err(
+                    t.span(),
+                    &format!("{key}.tip_curvature"),
+                    "`tip_curvature` applies to the polynomial technique only".into(),
                     Some("remove it, or use technique = \"polynomial\""),
                 ));
             }

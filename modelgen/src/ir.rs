@@ -218,6 +218,9 @@ pub enum Technique {
     Polynomial {
         /// How the model is reduced, if it is.
         reduce: Option<Reduction>,
+        /// Keep the last link's tip curvature as a coordinate (4 on every link: 20th order for
+        /// SECAFLEX) instead of the paper's moment-free tip (9 parameters, 18th order).
+        tip_curvature: bool,
     },
 }
 
@@ -250,11 +253,21 @@ impl Technique {
         }
     }
 
-    /// The technique's variant beside its name: `""`, or the polynomial reduction
-    /// (`truncate`, `project`).
+    /// The technique's variant beside its name: `""`, or for the polynomial technique its
+    /// reduction (`truncate`, `project`) and/or `tip_curvature`, joined by `+`.
     pub fn variant(self) -> &'static str {
         match self {
-            Technique::Polynomial { reduce: Some(r) } => r.name(),
+            Technique::Polynomial {
+                reduce,
+                tip_curvature,
+            } => match (reduce, tip_curvature) {
+                (None, false) => "",
+                (None, true) => "tip_curvature",
+                (Some(Reduction::Truncate), false) => "truncate",
+                (Some(Reduction::Truncate), true) => "truncate+tip_curvature",
+                (Some(Reduction::Project), false) => "project",
+                (Some(Reduction::Project), true) => "project+tip_curvature",
+            },
             _ => "",
         }
     }
@@ -264,8 +277,10 @@ impl Technique {
         match self {
             Technique::Fictitious { springs } => springs,
             // Shape coordinates per link: 4 (3 on the last link) in full, 2 once reduced.
-            Technique::Polynomial { reduce: None } => 4,
-            Technique::Polynomial { reduce: Some(_) } => 2,
+            Technique::Polynomial { reduce: None, .. } => 4,
+            Technique::Polynomial {
+                reduce: Some(_), ..
+            } => 2,
         }
     }
 
@@ -273,12 +288,20 @@ impl Technique {
     pub fn option_label(self) -> String {
         match self {
             Technique::Fictitious { springs } => format!("{springs} spring(s) per link"),
-            Technique::Polynomial { reduce: None } => {
-                "one quintic superelement per link (full)".to_string()
-            }
-            Technique::Polynomial { reduce: Some(r) } => format!(
-                "one quintic superelement per link, reduced by {} to 2 per link",
-                r.name()
+            Technique::Polynomial {
+                reduce,
+                tip_curvature,
+            } => format!(
+                "one quintic superelement per link{}{}",
+                reduce.map_or(" (full)".to_string(), |r| format!(
+                    ", reduced by {} to 2 per link",
+                    r.name()
+                )),
+                if tip_curvature {
+                    ", last tip curvature kept"
+                } else {
+                    ""
+                }
             ),
         }
     }

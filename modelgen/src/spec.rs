@@ -202,6 +202,10 @@ pub struct ModelSpec {
     /// cantilever-free modes) reduces to 2 shape coordinates per link; absent: the full model.
     #[serde(default)]
     pub reduce: Option<Spanned<String>>,
+    /// Polynomial superelements: `true` keeps the last link's tip curvature (4 coordinates on
+    /// every link) instead of the paper's moment-free tip.
+    #[serde(default)]
+    pub tip_curvature: Option<Spanned<bool>>,
     /// `rigid` (default) or `flexible`: gear and torquemeter stiffnesses in series between a
     /// motor coordinate and the link.
     #[serde(default)]

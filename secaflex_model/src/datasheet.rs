@@ -344,9 +344,16 @@ impl Report {
             },
             "rigid_inertia": {"joint1": self.rigid_inertia[0], "joint2": self.rigid_inertia[1]},
         });
-        // Polynomial reductions only (added compatibly: other outputs are unchanged).
-        if let (false, Some(o)) = (self.variant.is_empty(), v.as_object_mut()) {
-            o.insert("reduce".into(), serde_json::json!(self.variant));
+        // Polynomial variants only (added compatibly: other outputs are unchanged):
+        // "reduce": "truncate" | "project", "tip_curvature": true.
+        if let Some(o) = v.as_object_mut() {
+            for part in self.variant.split('+').filter(|s| !s.is_empty()) {
+                if part == "tip_curvature" {
+                    o.insert(part.into(), serde_json::json!(true));
+                } else {
+                    o.insert("reduce".into(), serde_json::json!(part));
+                }
+            }
         }
         v
     }

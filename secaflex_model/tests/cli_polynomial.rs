@@ -60,6 +60,26 @@ fn generated_polynomial_models_match_the_dynamic_path() {
 }
 
 #[test]
+fn tip_curvature_adds_a_coordinate_and_a_json_field() {
+    let v = json(&[
+        "datasheet",
+        "--technique",
+        "polynomial",
+        "--tip-curvature",
+        "--spec",
+        "specs/secaflex.toml",
+        "--json",
+    ]);
+    assert_eq!(v["n_dof"], 10);
+    assert_eq!(v["tip_curvature"], true);
+    assert!(v.get("reduce").is_none());
+    // No generated model has it: a usage error naming the way out.
+    let out = secaflex(&["datasheet", "--technique", "polynomial", "--tip-curvature"]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("use --spec"));
+}
+
+#[test]
 fn reduce_without_the_polynomial_technique_is_a_usage_error() {
     let out = secaflex(&["datasheet", "--reduce", "truncate"]);
     assert_eq!(out.status.code(), Some(2));

@@ -82,7 +82,10 @@ fn generated_models_are_the_ones_the_spec_asks_for() {
                 // Two real joints plus `springs` per link, plus a motor per joint if flexible.
                 assert_eq!(entry.n_dof, 2 * (1 + springs) + motors);
             }
-            Technique::Polynomial { reduce } => {
+            Technique::Polynomial {
+                reduce,
+                tip_curvature: false,
+            } => {
                 assert_eq!(entry.technique, "polynomial");
                 assert_eq!(entry.variant, reduce.map_or("", |r| r.name()));
                 // Paper eq. 2.3: 2 joints + 4 + 3 kinematic parameters (18th order), or

@@ -156,7 +156,10 @@ fn one_link(technique: Technique) -> DynamicModel {
     DynamicModel::new_with(&arm, technique, JointModel::Rigid).unwrap()
 }
 
-const FULL: Technique = Technique::Polynomial { reduce: None };
+const FULL: Technique = Technique::Polynomial {
+    reduce: None,
+    tip_curvature: false,
+};
 
 #[test]
 fn hub_interface_condition_holds_on_the_free_modes() {
@@ -290,12 +293,14 @@ fn secaflex_reduced_models_against_the_converged_beam_solution() {
     let trunc = report(
         Technique::Polynomial {
             reduce: Some(Reduction::Truncate),
+            tip_curvature: false,
         },
         &[],
     );
     let proj = report(
         Technique::Polynomial {
             reduce: Some(Reduction::Project),
+            tip_curvature: false,
         },
         &[],
     );
@@ -312,6 +317,19 @@ fn secaflex_reduced_models_against_the_converged_beam_solution() {
     );
     assert!(t12 < 0.02 && t34 < 0.06, "truncate {t12} {t34}");
     assert!(p12 < 0.045 && p34 < 0.19, "project {p12} {p34}");
+    // Keeping the last link's tip curvature (20th order) instead of the paper's moment-free
+    // tip closes the rest: the payload's inertia loads link 2's tip. Measured ≤ 0.05 %.
+    let curv = report(
+        Technique::Polynomial {
+            reduce: None,
+            tip_curvature: true,
+        },
+        &[],
+    );
+    assert_eq!(curv.n_dof, 10);
+    let c14 = worst(&curv, &truth, 0, 4);
+    println!("full with tip curvature: {:.3} %", 100.0 * c14);
+    assert!(c14 < 0.005, "tip curvature {c14}");
     // At the defaults, truncation keeps the full model's first four free modes exactly.
     let (a, b) = (moduli(&trunc.free_modes), moduli(&full.free_modes));
     for i in 0..4 {

@@ -94,7 +94,10 @@ pub fn derive_with(
     }
     let model = match technique {
         Technique::Fictitious { springs } => fictitious::derive(arm, name, springs, joints),
-        Technique::Polynomial { reduce } => polynomial::derive(arm, name, reduce, joints),
+        Technique::Polynomial {
+            reduce,
+            tip_curvature,
+        } => polynomial::derive(arm, name, reduce, tip_curvature, joints),
     }?;
     // A technique that does not express a tip position leaves its row zero: refuse it.
     for (r, o) in model.outputs.iter().enumerate() {

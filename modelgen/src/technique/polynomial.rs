@@ -55,7 +55,10 @@
 //! link 2 at the tip. θ2 is measured from the *deformed* tip of link 1 (the paper's moving frame
 //! of rate `θ̇1 + α̇E + θ̇2`). As in the paper, the last link keeps no tip curvature: its
 //! tip is taken moment-free (`κL = 0`, exact for a free end, an approximation when a payload's
-//! inertia loads it), which gives 9 coordinates and the 18th-order model for SECAFLEX.
+//! inertia loads it), which gives 9 coordinates and the 18th-order model for SECAFLEX;
+//! `tip_curvature = true` (CLI `--tip-curvature`) keeps it (10 coordinates, 20th order): with
+//! SECAFLEX's 5.6 kg payload at link 2's tip that is what closes the last few per cent to the
+//! converged beam solution (README, "Polynomial superelements").
 //! **Deviation:** the paper's rough skeleton (Figure A.4) spans each beam joint to joint; here
 //! the beam spans the spec's flexible length between rigid yokes (the skeleton of the other
 //! techniques and of the exact model), so `q1H`, `q1E`, `q2E` are curvatures at the yoke faces,
@@ -276,9 +279,10 @@ pub fn cantilever_end_values(l: f64) -> Vec<[f64; 4]> {
         .collect()
 }
 
-/// Number of kinematic parameters of link `l` of `n` links: 4, 3 on the last (moment-free tip).
-pub fn shape_count(l: usize, n: usize) -> usize {
-    if l + 1 == n {
+/// Number of kinematic parameters of link `l` of `n` links: 4, 3 on the last (moment-free tip)
+/// unless `tip_curvature`.
+pub fn shape_count(l: usize, n: usize, tip_curvature: bool) -> usize {
+    if l + 1 == n && !tip_curvature {
         3
     } else {
         4
@@ -290,16 +294,19 @@ pub fn derive(
     arm: &Arm,
     name: &str,
     reduce: Option<Reduction>,
+    tip_curvature: bool,
     joints: JointModel,
 ) -> Result<SymbolicModel, Error> {
-    let full = derive_full(arm, name, joints)?;
+    let full = derive_full(arm, name, tip_curvature, joints)?;
     let Some(r) = reduce else {
         return Ok(full);
     };
     let layout = JointLayout::new(arm, joints);
     let nj = layout.first_free();
     let n_links = arm.links.len();
-    let counts: Vec<usize> = (0..n_links).map(|l| shape_count(l, n_links)).collect();
+    let counts: Vec<usize> = (0..n_links)
+        .map(|l| shape_count(l, n_links, tip_curvature))
+        .collect();
     let n_shapes: usize = counts.iter().sum();
     let n_red = 2 * n_links;
     // Shape block of T (n_shapes × n_red).
@@ -324,7 +331,7 @@ pub fn derive(
             let rigid = if joints == JointModel::Rigid {
                 full.clone()
             } else {
-                derive_full(arm, name, JointModel::Rigid)?
+                derive_full(arm, name, tip_curvature, JointModel::Rigid)?
             };
             let t = truncation_basis(&rigid, arm.joints.len(), n_red)?;
             (t, (1..=n_red).map(|m| format!("mode{m}")).collect())
@@ -341,7 +348,10 @@ pub fn derive(
     let mut coordinates: Vec<String> = full.coordinates[..nj].to_vec();
     coordinates.extend(names);
     let mut reduced = deformable::transformed(&full, &t, coordinates);
-    reduced.technique = Technique::Polynomial { reduce };
+    reduced.technique = Technique::Polynomial {
+        reduce,
+        tip_curvature,
+    };
     Ok(reduced)
 }
 
@@ -396,17 +406,29 @@ fn truncation_basis(
 }
 
 /// The full model: `θ` (and motor) coordinates, then each link's kinematic parameters.
-fn derive_full(arm: &Arm, name: &str, joints: JointModel) -> Result<SymbolicModel, Error> {
+fn derive_full(
+    arm: &Arm,
+    name: &str,
+    tip_curvature: bool,
+    joints: JointModel,
+) -> Result<SymbolicModel, Error> {
     let n_links = arm.links.len();
     let mut links = Vec::new();
     for (l, link) in arm.links.iter().enumerate() {
         let abscissae = deformable::beam_abscissae(arm, l, true);
         links.push(BeamLink {
-            shapes: shape_set(link.length, shape_count(l, n_links), &abscissae),
+            shapes: shape_set(
+                link.length,
+                shape_count(l, n_links, tip_curvature),
+                &abscissae,
+            ),
             yokes: true,
         });
     }
-    let technique = Technique::Polynomial { reduce: None };
+    let technique = Technique::Polynomial {
+        reduce: None,
+        tip_curvature,
+    };
     let mut model = deformable::derive(arm, name, technique, joints, &links)?;
     fill_tip_positions(arm, joints, &links, &mut model);
     Ok(model)

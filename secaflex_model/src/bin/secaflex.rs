@@ -126,6 +126,10 @@ struct DatasheetArgs {
     /// last) to 2 per link.
     #[arg(long, value_enum)]
     reduce: Option<ReduceArg>,
+    /// Polynomial technique: keep the last link's tip curvature (4 coordinates on every link,
+    /// 20th order) instead of the paper's moment-free tip. Needs --spec (no generated model).
+    #[arg(long)]
+    tip_curvature: bool,
     /// Exact technique: roots reported per set (the lowest by modulus).
     #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u16).range(1..=64))]
     roots: u16,
@@ -256,7 +260,7 @@ fn print_params() -> String {
             if m.variant.is_empty() {
                 String::new()
             } else {
-                format!(", reduced by {}", m.variant)
+                format!(", {}", m.variant)
             },
             m.n_dof
         );
@@ -277,7 +281,16 @@ fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
             "--reduce applies to --technique polynomial only".into(),
         ));
     }
+    if a.tip_curvature && a.technique != TechniqueArg::Polynomial {
+        return Err(Failure::Usage(
+            "--tip-curvature applies to --technique polynomial only".into(),
+        ));
+    }
     let reduce = a.reduce.map(ReduceArg::model);
+    let polynomial = modelgen::Technique::Polynomial {
+        reduce,
+        tip_curvature: a.tip_curvature,
+    };
     let (report, source) = match &a.spec {
         Some(path) => {
             let arm = modelgen::parse_file(path).map_err(Error::from)?;
@@ -285,7 +298,7 @@ fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
                 TechniqueArg::Fictitious | TechniqueArg::Exact => {
                     modelgen::Technique::Fictitious { springs }
                 }
-                TechniqueArg::Polynomial => modelgen::Technique::Polynomial { reduce },
+                TechniqueArg::Polynomial => polynomial,
             };
             let mut model = DynamicModel::new_with(&arm, technique, a.joints.model())?;
             for (name, v) in &a.set {
@@ -310,7 +323,7 @@ fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
                 TechniqueArg::Fictitious | TechniqueArg::Exact => "fictitious",
                 TechniqueArg::Polynomial => "polynomial",
             };
-            let variant = reduce.map_or("", modelgen::Reduction::name);
+            let variant = polynomial.variant();
             let entry = generated::MODELS
                 .iter()
                 .find(|m| {
@@ -323,7 +336,7 @@ fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
                     if tech == "polynomial" {
                         return Failure::Usage(format!(
                             "no generated polynomial model{} with {} joints; use --spec specs/secaflex.toml to evaluate it",
-                            if variant.is_empty() { String::new() } else { format!(" reduced by {variant}") },
+                            if variant.is_empty() { String::new() } else { format!(" ({variant})") },
                             a.joints.model().name()
                         ));
                     }
@@ -449,10 +462,17 @@ fn print_text(r: &Report, source: &str) -> String {
     let size = if exact {
         "distributed parameters".to_string()
     } else if r.technique == "polynomial" {
-        match r.variant.as_str() {
-            "" => "one quintic per link, full".to_string(),
-            v => format!("one quintic per link, reduced by {v} to 2 per link"),
-        }
+        let mut v = r.variant.split('+').filter(|s| !s.is_empty()).peekable();
+        let reduce = match v.peek() {
+            Some(&s) if s != "tip_curvature" => format!("reduced by {s} to 2 per link"),
+            _ => "full".to_string(),
+        };
+        let tip = if r.variant.contains("tip_curvature") {
+            ", last tip curvature kept"
+        } else {
+            ""
+        };
+        format!("one quintic per link, {reduce}{tip}")
     } else {
         format!("{} per link", r.per_link)
     };
