@@ -136,7 +136,7 @@ fn describe_type(expected: &str) -> &str {
 }
 
 /// The techniques a `[[model]]` may name.
-const TECHNIQUES: &str = "available: \"fictitious\", \"assumed-modes\"";
+const TECHNIQUES: &str = "available: \"fictitious\", \"assumed-modes\", \"polynomial\"";
 
 /// Largest number of assumed modes per link a spec may ask.
 const MAX_MODES: i64 = 32;
@@ -176,7 +176,9 @@ fn missing_hint(table: &str, field: &str) -> Option<&'static str> {
         }
         ("body", "mass") => "the body's mass in kg, e.g. mass = 5.0",
         ("sensor", "name") => "a lower-case identifier, e.g. name = \"theta1\"",
-        ("sensor", "kind") => "one of \"encoder\", \"tachometer\", \"gyrometer\"",
+        ("sensor", "kind") => {
+            "one of \"encoder\", \"tachometer\", \"gyrometer\", \"torquemeter\", \"tip_position\""
+        }
         ("model", "name") => "a Rust module name, e.g. name = \"fictitious2\"",
         ("model", "technique") => TECHNIQUES,
         _ => return None,
@@ -373,13 +375,15 @@ impl Checker<'_> {
             ("modes", m.modes.as_ref().map(|s| s.span()), !assumed),
             ("skeleton", m.skeleton.as_ref().map(|s| s.span()), !assumed),
         ];
+        // (`reduce` and `tip_curvature` off the polynomial technique are refused before, with
+        // their own message.)
         for (field, span, foreign) in stray {
             if let (Some(span), true) = (span, foreign) {
                 return Err(self.err(
                     span,
                     &format!("{key}.{field}"),
                     format!("`{field}` is not an option of the {} technique", t.name()),
-                    Some("springs: fictitious; modes, skeleton: assumed-modes"),
+                    Some("springs: fictitious; modes, skeleton: assumed-modes; reduce, tip_curvature: polynomial"),
                 ));
             }
         }
@@ -854,12 +858,12 @@ impl Checker<'_> {
                 "torquemeter" => SensorKind::Torquemeter {
                     joint: joint(&self, "a")?,
                 },
-                "gyrometer" => {
+                kind @ ("gyrometer" | "tip_position") => {
                     if let Some(j) = &s.joint {
                         return Err(self.err(
                             j.span(),
                             &format!("{key}.joint"),
-                            "a gyrometer reads a link, `joint` does not apply".into(),
+                            format!("a {kind} reads a link, `joint` does not apply"),
                             Some("remove it, or use kind = \"encoder\" or \"tachometer\" for a joint"),
                         ));
                     }
@@ -867,19 +871,23 @@ impl Checker<'_> {
                         self.err(
                             s.kind.span(),
                             &format!("{key}.link"),
-                            "a gyrometer needs `link = \"…\"`".into(),
+                            format!("a {kind} needs `link = \"…\"`"),
                             None,
                         )
                     })?;
                     let link = link_ref(&self, l, &format!("{key}.link"))?;
-                    SensorKind::Gyrometer { link }
+                    if kind == "gyrometer" {
+                        SensorKind::Gyrometer { link }
+                    } else {
+                        SensorKind::TipPosition { link }
+                    }
                 }
                 other => {
                     return Err(self.err(
                         s.kind.span(),
                         &format!("{key}.kind"),
                         format!("unknown sensor kind {other:?}"),
-                        Some("one of \"encoder\", \"tachometer\", \"gyrometer\", \"torquemeter\""),
+                        Some("one of \"encoder\", \"tachometer\", \"gyrometer\", \"torquemeter\", \"tip_position\""),
                     ))
                 }
             };
@@ -915,6 +923,33 @@ impl Checker<'_> {
                     }
                 }
                 "assumed-modes" => self.assumed_modes(m, &key)?,
+                "polynomial" => {
+                    if let Some(s) = &m.springs {
+                        return Err(self.err(
+                            s.span(),
+                            &format!("{key}.springs"),
+                            "the polynomial technique has one superelement per link, `springs` does not apply".into(),
+                            Some("remove it, or use reduce = \"truncate\" or \"project\" for 2 shape coordinates per link"),
+                        ));
+                    }
+                    let reduce = match m.reduce.as_ref().map(|r| (r, r.get_ref().as_str())) {
+                        None => None,
+                        Some((_, "truncate")) => Some(Reduction::Truncate),
+                        Some((_, "project")) => Some(Reduction::Project),
+                        Some((r, other)) => {
+                            return Err(self.err(
+                                r.span(),
+                                &format!("{key}.reduce"),
+                                format!("unknown reduction {other:?}"),
+                                Some("one of \"truncate\", \"project\" (or no `reduce` for the full model)"),
+                            ))
+                        }
+                    };
+                    Technique::Polynomial {
+                        reduce,
+                        tip_curvature: m.tip_curvature.as_ref().is_some_and(|t| *t.get_ref()),
+                    }
+                }
                 other => {
                     return Err(self.err(
                         m.technique.span(),
@@ -924,6 +959,26 @@ impl Checker<'_> {
                     ))
                 }
             };
+            if let (false, Some(r)) = (matches!(technique, Technique::Polynomial { .. }), &m.reduce)
+            {
+                return Err(self.err(
+                    r.span(),
+                    &format!("{key}.reduce"),
+                    "`reduce` applies to the polynomial technique only".into(),
+                    Some("remove it, or use technique = \"polynomial\""),
+                ));
+            }
+            if let (false, Some(t)) = (
+                matches!(technique, Technique::Polynomial { .. }),
+                &m.tip_curvature,
+            ) {
+                return Err(self.err(
+                    t.span(),
+                    &format!("{key}.tip_curvature"),
+                    "`tip_curvature` applies to the polynomial technique only".into(),
+                    Some("remove it, or use technique = \"polynomial\""),
+                ));
+            }
             self.options_belong(m, &key, technique)?;
             let joint_model = match m.joints.as_ref().map(|j| (j, j.get_ref().as_str())) {
                 None | Some((_, "rigid")) => JointModel::Rigid,

@@ -386,6 +386,7 @@ fn model_tokens(model: &SymbolicModel, libm: bool) -> TokenStream {
             crate::ir::SensorKind::Tachometer { joint } => ("tachometer", joint),
             crate::ir::SensorKind::Gyrometer { link } => ("gyrometer", link),
             crate::ir::SensorKind::Torquemeter { joint } => ("torquemeter", joint),
+            crate::ir::SensorKind::TipPosition { link } => ("tip_position", link),
         };
         let idx = Literal::usize_unsuffixed(idx);
         quote!((#kind, #idx))
@@ -454,6 +455,7 @@ fn model_tokens(model: &SymbolicModel, libm: bool) -> TokenStream {
     let joints = model.joints.name();
     let skeleton = model.technique.skeleton().name();
     let options = Literal::usize_unsuffixed(model.technique.per_link());
+    let variant = model.technique.variant();
     quote! {
         #[doc = #doc]
         pub mod #m {
@@ -468,6 +470,8 @@ fn model_tokens(model: &SymbolicModel, libm: bool) -> TokenStream {
             pub const SKELETON: &str = #skeleton;
             /// Technique option: springs, modes or elements per link.
             pub const PER_LINK: usize = #options;
+            /// Technique variant: `""`, or the polynomial reduction (`truncate`, `project`).
+            pub const VARIANT: &str = #variant;
             /// Degrees of freedom.
             pub const N_DOF: usize = #nl;
             /// Number of inputs.

@@ -177,6 +177,12 @@ pub enum SensorKind {
         /// Joint index.
         joint: usize,
     },
+    /// Linearised position of the distal end of a link, m: its displacement normal to the
+    /// link's undeformed direction (for a 1-dof arm, the tip position `y = L θ + w(L) + …`).
+    TipPosition {
+        /// Link index.
+        link: usize,
+    },
 }
 
 impl SensorKind {
@@ -214,6 +220,15 @@ pub enum Technique {
         /// Which skeleton the beams span.
         skeleton: Skeleton,
     },
+    /// One 5th-order polynomial superelement per link (paper §2.2.4), the full model (`reduce`
+    /// `None`: 4 shape coordinates per link, 3 on the last) or its reduction to 2 per link.
+    Polynomial {
+        /// How the model is reduced, if it is.
+        reduce: Option<Reduction>,
+        /// Keep the last link's tip curvature as a coordinate (4 on every link: 20th order for
+        /// SECAFLEX) instead of the paper's moment-free tip (9 parameters, 18th order).
+        tip_curvature: bool,
+    },
 }
 
 /// The skeleton of a shape-function technique (paper §3.5.3).
@@ -236,12 +251,52 @@ impl Skeleton {
     }
 }
 
+/// How the polynomial model is reduced to 2 shape coordinates per link (paper §2.2.4).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Reduction {
+    /// Modal truncation: the first 2 × links flexible free modes of the full model at the
+    /// spec's defaults (rigid joints).
+    Truncate,
+    /// Projection of each link's kinematic parameters on its first two cantilever-free modes.
+    Project,
+}
+
+impl Reduction {
+    /// `truncate` or `project`, as in the spec and the CLI.
+    pub fn name(self) -> &'static str {
+        match self {
+            Reduction::Truncate => "truncate",
+            Reduction::Project => "project",
+        }
+    }
+}
+
 impl Technique {
-    /// Name used in the CLI and the JSON (`fictitious`).
+    /// Name used in the CLI and the JSON (`fictitious`, `assumed-modes`, `polynomial`).
     pub fn name(self) -> &'static str {
         match self {
             Technique::Fictitious { .. } => "fictitious",
             Technique::AssumedModes { .. } => "assumed-modes",
+            Technique::Polynomial { .. } => "polynomial",
+        }
+    }
+
+    /// The technique's variant beside its name: `""`, or for the polynomial technique its
+    /// reduction (`truncate`, `project`) and/or `tip_curvature`, joined by `+`.
+    pub fn variant(self) -> &'static str {
+        match self {
+            Technique::Polynomial {
+                reduce,
+                tip_curvature,
+            } => match (reduce, tip_curvature) {
+                (None, false) => "",
+                (None, true) => "tip_curvature",
+                (Some(Reduction::Truncate), false) => "truncate",
+                (Some(Reduction::Truncate), true) => "truncate+tip_curvature",
+                (Some(Reduction::Project), false) => "project",
+                (Some(Reduction::Project), true) => "project+tip_curvature",
+            },
+            _ => "",
         }
     }
 
@@ -250,6 +305,11 @@ impl Technique {
         match self {
             Technique::Fictitious { springs } => springs,
             Technique::AssumedModes { modes, .. } => modes,
+            // Shape coordinates per link: 4 (3 on the last link) in full, 2 once reduced.
+            Technique::Polynomial { reduce: None, .. } => 4,
+            Technique::Polynomial {
+                reduce: Some(_), ..
+            } => 2,
         }
     }
 
@@ -259,6 +319,7 @@ impl Technique {
         match self {
             Technique::Fictitious { .. } => Skeleton::Yokes,
             Technique::AssumedModes { skeleton, .. } => skeleton,
+            Technique::Polynomial { .. } => Skeleton::Yokes,
         }
     }
 
@@ -269,6 +330,21 @@ impl Technique {
             Technique::AssumedModes { modes, skeleton } => {
                 format!("{modes} mode(s) per link, {} skeleton", skeleton.name())
             }
+            Technique::Polynomial {
+                reduce,
+                tip_curvature,
+            } => format!(
+                "one quintic superelement per link{}{}",
+                reduce.map_or(" (full)".to_string(), |r| format!(
+                    ", reduced by {} to 2 per link",
+                    r.name()
+                )),
+                if tip_curvature {
+                    ", last tip curvature kept"
+                } else {
+                    ""
+                }
+            ),
         }
     }
 }

@@ -228,6 +228,8 @@ pub struct Report {
     pub per_link: usize,
     /// Joint model: `rigid` or `flexible`.
     pub joints: String,
+    /// Technique variant: `""`, or the polynomial reduction (`truncate`, `project`).
+    pub variant: String,
     /// Configuration angle, degrees.
     pub theta2_deg: f64,
     /// Degrees of freedom.
@@ -272,6 +274,7 @@ where
             technique: technique.to_string(),
             per_link,
             joints: "rigid".to_string(),
+            variant: String::new(),
             theta2_deg,
             n_dof,
             free_modes: (&self.free_modes).into(),
@@ -347,6 +350,17 @@ impl Report {
         // Added compatibly (issue 10): present for the shape-function techniques only.
         if let (Some(s), Some(map)) = (&self.skeleton, v.as_object_mut()) {
             map.insert("skeleton".into(), serde_json::json!(s));
+        }
+        // Polynomial variants only (added compatibly: other outputs are unchanged):
+        // "reduce": "truncate" | "project", "tip_curvature": true.
+        if let Some(o) = v.as_object_mut() {
+            for part in self.variant.split('+').filter(|s| !s.is_empty()) {
+                if part == "tip_curvature" {
+                    o.insert(part.into(), serde_json::json!(true));
+                } else {
+                    o.insert("reduce".into(), serde_json::json!(part));
+                }
+            }
         }
         v
     }

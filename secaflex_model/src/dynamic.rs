@@ -55,6 +55,7 @@ impl DynamicModel {
                 SensorKind::Tachometer { joint } => ("tachometer", joint),
                 SensorKind::Gyrometer { link } => ("gyrometer", link),
                 SensorKind::Torquemeter { joint } => ("torquemeter", joint),
+                SensorKind::TipPosition { link } => ("tip_position", link),
             })
             .collect();
         let rows = datasheet_rows(&sensors, self.model.joint_coordinates.len())?;
@@ -94,6 +95,7 @@ impl DynamicModel {
         if matches!(self.model.technique, Technique::AssumedModes { .. }) {
             r.skeleton = Some(self.model.technique.skeleton().name().to_string());
         }
+        r.variant = self.model.technique.variant().to_string();
         Ok(r)
     }
 }

@@ -83,6 +83,8 @@ pub struct GeneratedModel {
     pub technique: &'static str,
     /// Springs / modes / elements per link.
     pub per_link: usize,
+    /// Technique variant: `""`, or the polynomial reduction (`truncate`, `project`).
+    pub variant: &'static str,
     /// Joint model: `rigid` or `flexible`.
     pub joints: &'static str,
     /// Skeleton: `yokes` or `rough` (assumed modes; `yokes` for the fictitious joints).
@@ -137,6 +139,7 @@ macro_rules! register_models {
             name: stringify!($name),
             technique: $name::TECHNIQUE,
             per_link: $name::PER_LINK,
+            variant: $name::VARIANT,
             joints: $name::JOINTS,
             skeleton: $name::SKELETON,
             n_dof: $n,
@@ -152,6 +155,7 @@ macro_rules! register_models {
                     name: stringify!($name),
                     technique: $name::TECHNIQUE,
                     per_link: $name::PER_LINK,
+                    variant: $name::VARIANT,
                     joint_model: $name::JOINTS,
                     mass: $name::mass,
                     stiffness: $name::stiffness,

@@ -507,6 +507,7 @@ pub fn generated_entry(
         m.technique == technique.name()
             && m.per_link == technique.per_link()
             && m.skeleton == technique.skeleton().name()
+            && m.variant == technique.variant()
             && m.joints == joints.name()
     })
 }

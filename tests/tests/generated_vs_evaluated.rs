@@ -88,19 +88,29 @@ fn generated_models_are_the_ones_the_spec_asks_for() {
         assert_eq!(entry.technique, req.technique.name());
         assert_eq!(entry.per_link, req.technique.per_link());
         assert_eq!(entry.skeleton, req.technique.skeleton().name());
+        assert_eq!(entry.variant, req.technique.variant());
         assert_eq!(entry.joints, req.joints.name());
-        let per_link = match req.technique {
-            Technique::Fictitious { springs } => springs,
-            Technique::AssumedModes { modes, .. } => modes,
-            other => panic!("unexpected technique {other:?}"),
-        };
-        // Two real joints plus `per_link` springs or modes per link, plus a motor per joint if
-        // flexible.
         let motors = if req.joints == modelgen::JointModel::Flexible {
             2
         } else {
             0
         };
-        assert_eq!(entry.n_dof, 2 * (1 + per_link) + motors);
+        match req.technique {
+            // Two real joints plus `springs` springs or `modes` modes per link, plus a motor
+            // per joint if flexible.
+            Technique::Fictitious { springs: n } | Technique::AssumedModes { modes: n, .. } => {
+                assert_eq!(entry.n_dof, 2 * (1 + n) + motors);
+            }
+            Technique::Polynomial {
+                reduce,
+                tip_curvature: false,
+            } => {
+                // Paper eq. 2.3: 2 joints + 4 + 3 kinematic parameters (18th order), or
+                // 2 + 2 × 2 once reduced (12th order).
+                let shapes = if reduce.is_some() { 4 } else { 7 };
+                assert_eq!(entry.n_dof, 2 + shapes + motors);
+            }
+            other => panic!("unexpected technique {other:?}"),
+        }
     }
 }

@@ -64,6 +64,9 @@ enum TechniqueArg {
     Exact,
     /// Assumed Euler–Bernoulli cantilever-free modes (paper §2.2.3), `--modes` per link.
     AssumedModes,
+    /// One 5th-order polynomial superelement per link (paper §2.2.4): the full model, or with
+    /// --reduce its 2-per-link reduction.
+    Polynomial,
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -79,6 +82,23 @@ impl SkeletonArg {
         match self {
             SkeletonArg::Yokes => modelgen::Skeleton::Yokes,
             SkeletonArg::Rough => modelgen::Skeleton::Rough,
+        }
+    }
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum ReduceArg {
+    /// Modal truncation on the full model's free modes at the spec's defaults.
+    Truncate,
+    /// Projection of each link's kinematic parameters on its first two cantilever-free modes.
+    Project,
+}
+
+impl ReduceArg {
+    fn model(self) -> modelgen::Reduction {
+        match self {
+            ReduceArg::Truncate => modelgen::Reduction::Truncate,
+            ReduceArg::Project => modelgen::Reduction::Project,
         }
     }
 }
@@ -133,6 +153,14 @@ struct DatasheetArgs {
     /// Print the JSON contract instead of the text data sheet.
     #[arg(long)]
     json: bool,
+    /// Polynomial technique: reduce the full model (4 shape coordinates per link, 3 on the
+    /// last) to 2 per link.
+    #[arg(long, value_enum)]
+    reduce: Option<ReduceArg>,
+    /// Polynomial technique: keep the last link's tip curvature (4 coordinates on every link,
+    /// 20th order) instead of the paper's moment-free tip. Needs --spec (no generated model).
+    #[arg(long)]
+    tip_curvature: bool,
     /// Exact technique: roots reported per set (the lowest by modulus).
     #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u16).range(1..=64))]
     roots: u16,
@@ -257,10 +285,15 @@ fn print_params() -> String {
     for m in generated::MODELS {
         wln!(
             o,
-            "  {:<14} {} ({} per link), {} DOF",
+            "  {:<14} {} ({} per link{}), {} DOF",
             m.name,
             m.technique,
             m.per_link,
+            if m.variant.is_empty() {
+                String::new()
+            } else {
+                format!(", {}", m.variant)
+            },
             m.n_dof
         );
     }
@@ -290,12 +323,26 @@ impl DatasheetArgs {
                 modes: usize::from(self.modes),
                 skeleton: self.skeleton.skeleton(),
             },
+            TechniqueArg::Polynomial => modelgen::Technique::Polynomial {
+                reduce: self.reduce.map(ReduceArg::model),
+                tip_curvature: self.tip_curvature,
+            },
         }
     }
 }
 
 fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
     let tol = Tolerances::default();
+    if a.reduce.is_some() && a.technique != TechniqueArg::Polynomial {
+        return Err(Failure::Usage(
+            "--reduce applies to --technique polynomial only".into(),
+        ));
+    }
+    if a.tip_curvature && a.technique != TechniqueArg::Polynomial {
+        return Err(Failure::Usage(
+            "--tip-curvature applies to --technique polynomial only".into(),
+        ));
+    }
     let technique = a.technique();
     let per_link = technique.per_link();
     // The generated models fix the geometry at build time: a --set of a length is evaluated
@@ -335,9 +382,17 @@ fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
         }
         None => {
             let tech = technique.name();
+            let variant = technique.variant();
             let skeleton = technique.skeleton().name();
             let entry = secaflex_model::transfer::generated_entry(technique, a.joints.model())
                 .ok_or_else(|| {
+                    if tech == "polynomial" {
+                        return Failure::Usage(format!(
+                            "no generated polynomial model{} with {} joints; use --spec specs/secaflex.toml to evaluate it",
+                            if variant.is_empty() { String::new() } else { format!(" ({variant})") },
+                            a.joints.model().name()
+                        ));
+                    }
                     let have: Vec<String> = generated::MODELS
                         .iter()
                         .filter(|m| m.technique == tech && m.joints == a.joints.model().name())
@@ -462,6 +517,18 @@ fn print_text(r: &Report, source: &str) -> String {
     let exact = r.technique == "exact";
     let size = if exact {
         "distributed parameters".to_string()
+    } else if r.technique == "polynomial" {
+        let mut v = r.variant.split('+').filter(|s| !s.is_empty()).peekable();
+        let reduce = match v.peek() {
+            Some(&s) if s != "tip_curvature" => format!("reduced by {s} to 2 per link"),
+            _ => "full".to_string(),
+        };
+        let tip = if r.variant.contains("tip_curvature") {
+            ", last tip curvature kept"
+        } else {
+            ""
+        };
+        format!("one quintic per link, {reduce}{tip}")
     } else if let Some(s) = &r.skeleton {
         format!("{} per link, {s} skeleton", r.per_link)
     } else {
