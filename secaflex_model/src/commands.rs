@@ -70,6 +70,56 @@ pub enum TechniqueArg {
     Fictitious,
     /// Assumed cantilever-free modes (paper §2.2.3): `--springs` is then the modes per link.
     AssumedModes,
+    /// One 5th-order polynomial superelement per link (paper §2.2.4): the full model, or with
+    /// `--reduce` its 2-per-link reduction; `--springs` does not apply.
+    Polynomial,
+}
+
+/// How the polynomial model is reduced to 2 shape coordinates per link.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ReduceArg {
+    /// Modal truncation on the full model's free modes at the spec's defaults.
+    Truncate,
+    /// Projection of each link's kinematic parameters on its first two cantilever-free modes.
+    Project,
+}
+
+/// The polynomial technique's options, shared by `datasheet`, `basis`, `bode` and `locus`.
+#[derive(clap::Args, Debug, Clone, Copy, Default)]
+pub struct PolynomialArgs {
+    /// Polynomial technique: reduce the full model (4 shape coordinates per link, 3 on the
+    /// last) to 2 per link.
+    #[arg(long, value_enum)]
+    pub reduce: Option<ReduceArg>,
+    /// Polynomial technique: keep the last link's tip curvature (4 coordinates on every link,
+    /// 20th order) instead of the paper's moment-free tip. Needs --spec (no generated model).
+    #[arg(long)]
+    pub tip_curvature: bool,
+}
+
+impl PolynomialArgs {
+    /// `Err` (a one-line usage message) when an option is given without the polynomial
+    /// technique.
+    pub fn check(&self, polynomial: bool) -> Result<(), String> {
+        if self.reduce.is_some() && !polynomial {
+            return Err("--reduce applies to --technique polynomial only".into());
+        }
+        if self.tip_curvature && !polynomial {
+            return Err("--tip-curvature applies to --technique polynomial only".into());
+        }
+        Ok(())
+    }
+
+    /// The polynomial technique these options select.
+    pub fn technique(&self) -> modelgen::Technique {
+        modelgen::Technique::Polynomial {
+            reduce: self.reduce.map(|r| match r {
+                ReduceArg::Truncate => modelgen::Reduction::Truncate,
+                ReduceArg::Project => modelgen::Reduction::Project,
+            }),
+            tip_curvature: self.tip_curvature,
+        }
+    }
 }
 
 /// The skeleton of the assumed-modes technique.
@@ -108,6 +158,9 @@ pub struct ModelArgs {
     /// Override a runtime parameter, SI units (rad for angles); `secaflex params` lists them.
     #[arg(long = "set", value_name = "NAME=VALUE", value_parser = parse_set)]
     pub set: Vec<(String, f64)>,
+    /// The polynomial technique's options.
+    #[command(flatten)]
+    pub polynomial: PolynomialArgs,
 }
 
 impl ModelArgs {
@@ -124,6 +177,9 @@ impl ModelArgs {
 
     /// The request, checked against what `src` can build.
     fn request(&self, src: &Source, springs: u16, theta2: Option<f64>) -> Res<ModelRequest> {
+        self.polynomial
+            .check(self.technique == TechniqueArg::Polynomial)
+            .map_err(CommandError::Usage)?;
         let technique = match self.technique {
             TechniqueArg::Fictitious => modelgen::Technique::Fictitious {
                 springs: usize::from(springs),
@@ -135,6 +191,7 @@ impl ModelArgs {
                     SkeletonArg::Rough => modelgen::Skeleton::Rough,
                 },
             },
+            TechniqueArg::Polynomial => self.polynomial.technique(),
         };
         let joints = match self.joints {
             JointsArg::Rigid => modelgen::JointModel::Rigid,
@@ -260,6 +317,9 @@ pub fn bode_cmd(a: &BodeArgs) -> Res<String> {
     } else {
         a.theta2.iter().copied().map(Some).collect()
     };
+    if a.model.technique == TechniqueArg::Polynomial && a.springs.len() > 1 {
+        return usage("--springs does not apply to --technique polynomial (one model; --reduce selects its size)");
+    }
     let mut tfs = Vec::new();
     for &springs in &a.springs {
         for &theta in &thetas {

@@ -424,8 +424,12 @@ impl Source {
                     .filter(|m| m.technique == tech && m.joints == jm)
                     .map(|m| m.per_link.to_string())
                     .collect();
+                let variant = match technique.variant() {
+                    "" => String::new(),
+                    v => format!(" ({v})"),
+                };
                 Err(format!(
-                    "no generated {tech} model with {per_link} per link and {jm} joints (generated: {}); use --spec specs/secaflex.toml to evaluate any count",
+                    "no generated {tech} model{variant} with {per_link} per link and {jm} joints (generated: {}); use --spec specs/secaflex.toml to evaluate any count",
                     have.join(", ")
                 ))
             }

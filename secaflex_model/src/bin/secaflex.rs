@@ -87,23 +87,6 @@ impl SkeletonArg {
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-enum ReduceArg {
-    /// Modal truncation on the full model's free modes at the spec's defaults.
-    Truncate,
-    /// Projection of each link's kinematic parameters on its first two cantilever-free modes.
-    Project,
-}
-
-impl ReduceArg {
-    fn model(self) -> modelgen::Reduction {
-        match self {
-            ReduceArg::Truncate => modelgen::Reduction::Truncate,
-            ReduceArg::Project => modelgen::Reduction::Project,
-        }
-    }
-}
-
-#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 enum JointsArg {
     /// Rigid gears (paper §3.1).
     Rigid,
@@ -153,14 +136,9 @@ struct DatasheetArgs {
     /// Print the JSON contract instead of the text data sheet.
     #[arg(long)]
     json: bool,
-    /// Polynomial technique: reduce the full model (4 shape coordinates per link, 3 on the
-    /// last) to 2 per link.
-    #[arg(long, value_enum)]
-    reduce: Option<ReduceArg>,
-    /// Polynomial technique: keep the last link's tip curvature (4 coordinates on every link,
-    /// 20th order) instead of the paper's moment-free tip. Needs --spec (no generated model).
-    #[arg(long)]
-    tip_curvature: bool,
+    /// The polynomial technique's options (--reduce, --tip-curvature).
+    #[command(flatten)]
+    polynomial: commands::PolynomialArgs,
     /// Exact technique: roots reported per set (the lowest by modulus).
     #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u16).range(1..=64))]
     roots: u16,
@@ -323,26 +301,16 @@ impl DatasheetArgs {
                 modes: usize::from(self.modes),
                 skeleton: self.skeleton.skeleton(),
             },
-            TechniqueArg::Polynomial => modelgen::Technique::Polynomial {
-                reduce: self.reduce.map(ReduceArg::model),
-                tip_curvature: self.tip_curvature,
-            },
+            TechniqueArg::Polynomial => self.polynomial.technique(),
         }
     }
 }
 
 fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
     let tol = Tolerances::default();
-    if a.reduce.is_some() && a.technique != TechniqueArg::Polynomial {
-        return Err(Failure::Usage(
-            "--reduce applies to --technique polynomial only".into(),
-        ));
-    }
-    if a.tip_curvature && a.technique != TechniqueArg::Polynomial {
-        return Err(Failure::Usage(
-            "--tip-curvature applies to --technique polynomial only".into(),
-        ));
-    }
+    a.polynomial
+        .check(a.technique == TechniqueArg::Polynomial)
+        .map_err(Failure::Usage)?;
     let technique = a.technique();
     let per_link = technique.per_link();
     // The generated models fix the geometry at build time: a --set of a length is evaluated
@@ -465,6 +433,7 @@ fn params_for(
 }
 
 fn exact_datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
+    a.polynomial.check(false).map_err(Failure::Usage)?;
     if a.joints == JointsArg::Flexible {
         return Err(Failure::Usage(
             "--technique exact models rigid joints only; drop --joints flexible".into(),
