@@ -47,6 +47,16 @@ fn assumed_modes_rough(modes: usize) -> modelgen::Technique {
     }
 }
 
+/// The polynomial technique: 2 per link is the paper's 12th-order model (modal truncation of
+/// the full one at the spec's defaults), any other count the full 18th-order model (4 shape
+/// coordinates per link, 3 on the last).
+fn polynomial(per_link: usize) -> modelgen::Technique {
+    modelgen::Technique::Polynomial {
+        reduce: (per_link == 2).then_some(modelgen::Reduction::Truncate),
+        tip_curvature: false,
+    }
+}
+
 /// The paper's three techniques.
 pub const TECHNIQUES: &[TechniqueEntry] = &[
     TechniqueEntry {
@@ -66,8 +76,8 @@ pub const TECHNIQUES: &[TechniqueEntry] = &[
     },
     TechniqueEntry {
         name: "polynomial",
-        paper: "§2.2.4 5th-order polynomial superelements, reduced to 12th order",
-        build: None,
+        paper: "§2.2.4 5th-order polynomial superelements: 2 per link the 12th-order modal truncation the paper uses, 4 per link the full 18th-order model",
+        build: Some(polynomial),
     },
 ];
 
@@ -214,8 +224,18 @@ pub const CASES: &[CaseDef] = &[
         technique: "polynomial",
         ..case(
             "polynomial",
-            "polynomial superelements reduced to 12th order",
+            "polynomial superelements reduced to 12th order (modal truncation)",
             2,
+            0.0,
+            &[],
+        )
+    },
+    CaseDef {
+        technique: "polynomial",
+        ..case(
+            "polynomial_full",
+            "polynomial superelements, the full 18th-order model",
+            4,
             0.0,
             &[],
         )
@@ -231,11 +251,31 @@ pub const CASES: &[CaseDef] = &[
         )
     },
     CaseDef {
+        technique: "assumed_modes_rough",
+        ..case(
+            "naked_assumed_modes_rough",
+            "\"naked\" arm with assumed modes, the paper's rough skeleton",
+            2,
+            0.0,
+            NAKED,
+        )
+    },
+    CaseDef {
         technique: "polynomial",
         ..case(
             "naked_polynomial",
-            "\"naked\" arm with polynomial shapes",
+            "\"naked\" arm with polynomial shapes, 12th order (truncated on the nominal arm's modes)",
             2,
+            0.0,
+            NAKED,
+        )
+    },
+    CaseDef {
+        technique: "polynomial",
+        ..case(
+            "naked_polynomial_full",
+            "\"naked\" arm with polynomial shapes, the full 18th-order model",
+            4,
             0.0,
             NAKED,
         )
@@ -720,6 +760,16 @@ pub fn run(src: &Source, progress: &mut dyn FnMut(&str)) -> Result<StudyOutput, 
             .ok_or_else(|| Error::Request(format!("study: case {id} missing")))
     };
     let reference = get("reference")?;
+    let converged = converged_modes(src)?;
+    progress(&format!(
+        "converged beam solution ({CONVERGED_SPRINGS} springs per link, free modes only): {}",
+        converged
+            .iter()
+            .take(4)
+            .map(|w| format!("±{w:.2}j"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    ));
 
     // Figures.
     progress("figures: A.5 (nj22), A.6 (ne2), A.7 (ne1 locus), comparisons");
@@ -825,7 +875,7 @@ pub fn run(src: &Source, progress: &mut dyn FnMut(&str)) -> Result<StudyOutput, 
     ));
 
     progress("claims");
-    let claims = claims(&results, &loc)?;
+    let claims = claims(&results, &loc, &converged)?;
     let report = report_md(
         &results,
         &missing,
@@ -842,8 +892,30 @@ pub fn run(src: &Source, progress: &mut dyn FnMut(&str)) -> Result<StudyOutput, 
     })
 }
 
-/// Checks every claim of §3.5 and §4 on the computed cases.
-pub fn claims(results: &[CaseResult], loc: &Locus) -> Result<Vec<Claim>, Error> {
+/// Springs per link of the converged beam solution (README: 64 is converged to 0.01 %).
+pub const CONVERGED_SPRINGS: usize = 64;
+
+/// The flexible free modes (rad/s, ascending) of the converged beam solution at θ2 = 0°:
+/// fictitious joints with [`CONVERGED_SPRINGS`] per link, evaluated at runtime on the spec of
+/// `src` (the generated models' spec for [`Source::Generated`]).
+pub fn converged_modes(src: &Source) -> Result<Vec<f64>, Error> {
+    let spec;
+    let src = match src {
+        Source::Generated => {
+            spec = Source::Spec(Box::new(crate::default_arm()?));
+            &spec
+        }
+        Source::Spec(_) => src,
+    };
+    let m = src.model(&ModelRequest::fictitious(CONVERGED_SPRINGS).theta2(0.0))?;
+    let modes =
+        crate::analysis::free_modes(&m.system.mass, &m.system.stiffness, &Tolerances::default())?;
+    Ok(crate::transfer::frequencies(&modes)[modes.rigid..].to_vec())
+}
+
+/// Checks every claim of §3.5 and §4 on the computed cases; `converged` is the converged beam
+/// solution's free modes ([`converged_modes`]).
+pub fn claims(results: &[CaseResult], loc: &Locus, converged: &[f64]) -> Result<Vec<Claim>, Error> {
     let get = |id: &str| -> Result<&CaseResult, Error> {
         results
             .iter()
@@ -852,13 +924,6 @@ pub fn claims(results: &[CaseResult], loc: &Locus) -> Result<Vec<Claim>, Error> 
     };
     let r0 = get("reference")?;
     let mut out = Vec::new();
-    let na = |section, claim, what: &str| Claim {
-        section,
-        claim,
-        criterion: format!("needs {what}"),
-        measured: "—".into(),
-        verdict: Verdict::NotAvailable,
-    };
     let free = |r: &CaseResult, k: usize| r.free().get(k).map_or(f64::NAN, |q| q.modulus());
 
     // §3.5.2 colocated interlacing.
@@ -1028,11 +1093,69 @@ pub fn claims(results: &[CaseResult], loc: &Locus) -> Result<Vec<Claim>, Error> 
             verdict: Verdict::of(&[4 * lower >= 3 * total, worst < 0.2 && same_type]),
         });
     }
-    out.push(na(
-        "§3.5.3",
-        "polynomial shapes (12th order) differ very slightly; 4 complex symmetric zeros instead of a double pair of non-minimum-phase zeros",
-        "the polynomial technique",
-    ));
+    // §3.5.3 polynomial shapes.
+    {
+        let p12 = get("polynomial")?;
+        let p18 = get("polynomial_full")?;
+        let mut worst_low = 0.0f64;
+        let mut m = String::new();
+        for (name, a, b) in [
+            ("free modes", r0.free(), p12.free()),
+            ("nj11", r0.zeros(Tf::Nj11), p12.zeros(Tf::Nj11)),
+            ("nj22", r0.zeros(Tf::Nj22), p12.zeros(Tf::Nj22)),
+        ] {
+            let d: Vec<f64> = (0..4)
+                .map(|k| match (b.get(k), a.get(k)) {
+                    (Some(x), Some(y)) if x.kind() == y.kind() => rel(x.modulus(), y.modulus()),
+                    _ => f64::INFINITY,
+                })
+                .collect();
+            worst_low = d.iter().take(2).fold(worst_low, |w, x| w.max(x.abs()));
+            let _ = write!(
+                m,
+                "{name} {} ({}); ",
+                list(&b[..b.len().min(4)]),
+                d.iter().map(|x| pct(*x)).collect::<Vec<_>>().join(", ")
+            );
+        }
+        let conv = |k: usize| converged.get(k).copied().unwrap_or(f64::NAN);
+        let d18: Vec<String> = (2..4)
+            .map(|k| {
+                format!(
+                    "mode {}: converged {}, 18th {}",
+                    k + 1,
+                    pct(rel(conv(k), free(r0, k))),
+                    pct(rel(free(p18, k), free(r0, k)))
+                )
+            })
+            .collect();
+        let d18c = (0..4)
+            .map(|k| rel(free(p18, k), conv(k)).abs())
+            .fold(0.0f64, f64::max);
+        let count = |q: &[Quoted], kind: &str| q.iter().filter(|x| x.kind() == kind).count();
+        let (z0, z12, z18) = (r0.zeros(Tf::Ne1), p12.zeros(Tf::Ne1), p18.zeros(Tf::Ne1));
+        let quadruple =
+            count(z0, "complex") == 0 && count(z0, "real") >= 2 && count(z12, "complex") >= 1;
+        out.push(Claim {
+            section: "§3.5.3",
+            claim: "polynomial shapes (12th order) differ very slightly from the fictitious joints; 4 complex symmetric zeros instead of a double pair of non-minimum-phase zeros (ne1)",
+            criterion: format!(
+                "12th-order polynomial (modal truncation) against the 2-spring reference: the 2 lowest free modes, nj11 and nj22 zeros of the same type and within {} (modes 3–4 reported, not judged); ne1: the reference has no complex quadruple and ≥ 2 real pairs, the 12th-order model a complex quadruple",
+                pct(SMALL).trim_start_matches('+')
+            ),
+            measured: format!(
+                "{m}worst of the 2 lowest {}; against the reference, {}: the converged beam solution (64 springs/link) itself is that far below the 2-spring model, whose discretisation error it is (the 18th-order model is within {} of the converged one on the 4 lowest modes); ne1 reference {}, 12th {}, 18th {} ({} complex quadruple(s) in the full model's ne1)",
+                pct(worst_low).trim_start_matches('+'),
+                d18.join("; "),
+                pct(d18c).trim_start_matches('+'),
+                list(z0),
+                list(z12),
+                list(z18),
+                count(z18, "complex")
+            ),
+            verdict: Verdict::of(&[worst_low <= SMALL, quadruple]),
+        });
+    }
     // §3.5.4 damping.
     {
         // Peaks and notches are only defined for the dipoles still visible at ζ = 0.01.
@@ -1385,11 +1508,51 @@ pub fn claims(results: &[CaseResult], loc: &Locus) -> Result<Vec<Claim>, Error> 
             verdict: Verdict::of(&[few && sum(&db) < rotor_effect, sum(&de) > sum(&dp), slight]),
         });
     }
-    out.push(na(
-        "§3.5.4",
-        "\"naked\" arm: fictitious joints and polynomial shapes stay coherent, analytical assumed modes differ",
-        "the assumed-modes and polynomial techniques (the naked fictitious case is in the tables)",
-    ));
+    // §3.5.4 the naked arm.
+    let low2 = |a: &CaseResult, b: &CaseResult| {
+        (0..2)
+            .map(|k| rel(free(a, k), free(b, k)).abs())
+            .fold(
+                0.0f64,
+                |w, x| if x.is_nan() { f64::INFINITY } else { w.max(x) },
+            )
+    };
+    let naked = get("naked")?;
+    let naked_p12 = get("naked_polynomial")?;
+    let naked_p18 = get("naked_polynomial_full")?;
+    let naked_am = get("naked_assumed_modes")?;
+    let naked_amr = get("naked_assumed_modes_rough")?;
+    {
+        let (dp, dpf, da, dar) = (
+            low2(naked_p12, naked),
+            low2(naked_p18, naked),
+            low2(naked_am, naked),
+            low2(naked_amr, naked),
+        );
+        let f2 = |r: &CaseResult| list(&r.free()[..r.free().len().min(2)]);
+        out.push(Claim {
+            section: "§3.5.4",
+            claim: "\"naked\" arm: fictitious joints and polynomial shapes stay coherent, analytical assumed modes differ",
+            criterion: format!(
+                "naked arm, the 2 lowest free modes against the 2-spring fictitious joints: the 12th-order polynomial within {} (coherent), the assumed modes on the paper's rough skeleton more than {} away (differ); the 18th-order polynomial and the yoke-skeleton assumed modes reported",
+                pct(CLOSE).trim_start_matches('+'),
+                pct(CLOSE).trim_start_matches('+')
+            ),
+            measured: format!(
+                "fictitious {}; polynomial 12th {} ({}), 18th {} ({}); assumed modes rough {} ({}), yokes {} ({})",
+                f2(naked),
+                f2(naked_p12),
+                pct(dp).trim_start_matches('+'),
+                f2(naked_p18),
+                pct(dpf).trim_start_matches('+'),
+                f2(naked_amr),
+                pct(dar).trim_start_matches('+'),
+                f2(naked_am),
+                pct(da).trim_start_matches('+'),
+            ),
+            verdict: Verdict::of(&[dp <= CLOSE, dar > CLOSE]),
+        });
+    }
     // §4.
     {
         let mut per_mode = 0;
@@ -1413,11 +1576,42 @@ pub fn claims(results: &[CaseResult], loc: &Locus) -> Result<Vec<Claim>, Error> 
             verdict: Verdict::of(&[s22 > s11, 2 * per_mode > n]),
         });
     }
-    out.push(na(
-        "§4",
-        "the three techniques give equivalent results with the local masses and inertias; the concentrated inertias regularise the model",
-        "the assumed-modes and polynomial techniques",
-    ));
+    // §4 the techniques with and without the local masses.
+    {
+        let nominal = [r0, get("assumed_modes_rough")?, get("polynomial")?];
+        let bare = [naked, naked_amr, naked_p12];
+        let spread = |cs: &[&CaseResult; 3]| {
+            let mut w = 0.0f64;
+            for a in cs {
+                for b in cs {
+                    w = w.max(low2(a, b));
+                }
+            }
+            w
+        };
+        let (s_nom, s_bare) = (spread(&nominal), spread(&bare));
+        // Reported, not judged: the same with the assumed modes on the yoke skeleton.
+        let (y_nom, y_bare) = (
+            spread(&[r0, get("assumed_modes")?, nominal[2]]),
+            spread(&[naked, naked_am, naked_p12]),
+        );
+        out.push(Claim {
+            section: "§4",
+            claim: "the three techniques give equivalent results with the local masses and inertias; the concentrated inertias regularise the model",
+            criterion: format!(
+                "fictitious 2/link, assumed modes (rough skeleton) and 12th-order polynomial: on the nominal arm their 2 lowest free modes pairwise within {}; the spread between them is larger on the naked arm (rotors → 0, local masses → 1 kg)",
+                pct(CLOSE).trim_start_matches('+')
+            ),
+            measured: format!(
+                "largest pairwise difference of the 2 lowest free modes: nominal {}, naked {} (assumed modes on the yoke skeleton instead: nominal {}, naked {})",
+                pct(s_nom).trim_start_matches('+'),
+                pct(s_bare).trim_start_matches('+'),
+                pct(y_nom).trim_start_matches('+'),
+                pct(y_bare).trim_start_matches('+')
+            ),
+            verdict: Verdict::of(&[s_nom <= CLOSE, s_bare > s_nom]),
+        });
+    }
     {
         let lb = get("light_beams")?;
         let d1 = rel(free(lb, 0), free(r0, 0));
@@ -1499,7 +1693,7 @@ fn report_md(
     );
     let _ = writeln!(w, "SECAFLEX is a two-joint planar arm with flexible links, driven by geared DC motors. Its linear model is `M q̈ + D q̇ + K q = B Γ`, outputs `y = C q`: the inputs are the joint torques Γ1 (shoulder) and Γ2 (elbow), the outputs the joint angles θ1, θ2 (encoders, *colocated* with the torques) and the payload's absolute angular rate ω (a gyrometer at the tip, *non-colocated*). The reference model replaces each flexible link by rigid pieces joined by 2 torsion springs (\"fictitious joints\"), the arm is stretched out (θ2 = 0°) and undamped; each case below changes one thing.\n");
     let _ = writeln!(w, "How to read the numbers (rad/s): a transfer function's **poles** are the free vibration modes (both joints torque-free); its **zeros** are the frequencies the output cannot see. `±8.45j` is an imaginary pair (a lightly damped resonance or notch), `±14.25` a real pair (one zero in the right half plane: *non-minimum phase*, it inverts the phase), `±a±bj` a complex quadruple. In a colocated transfer every pole follows a zero: a **dipole**, whose size is its **relative residue** ρ = r_k / r_rigid (the mode's weight against the rigid-body term; ρ ≈ 2 × the relative zero–pole spacing). Transfer names: nj11 = θ1/Γ1, nj12 = θ1/Γ2, nj22 = θ2/Γ2, ne1 = ω/Γ1, ne2 = ω/Γ2 (paper eq. 3.5); \"locked\" cases hold the other joint fixed (eq. 3.6). Damping is modal: ratio ζ on every flexible mode (ζ = 0 for poles and zeros, 0.001 and 0.01 for the plots).\n");
-    let _ = writeln!(w, "The skeleton's local masses are chosen (the paper's Figure A.1 is missing), see `specs/secaflex.toml`; the comparison with the paper's own numbers below says how close that is. Computed in {seconds:.2} s.\n");
+    let _ = writeln!(w, "The paper's Figure A.1 (the skeleton's local masses) is missing: `specs/secaflex-physical.toml` is the chosen physical skeleton, and `specs/secaflex.toml`, used here, is that skeleton calibrated on the paper's data sheet (README, \"The SECAFLEX specs\"); the comparison with the paper's own numbers below says how close that is. Computed in {seconds:.2} s.\n");
 
     let _ = writeln!(w, "## 1. Reference data sheet against the paper (§3.4)\n");
     let _ = writeln!(
