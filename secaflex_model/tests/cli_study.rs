@@ -125,7 +125,19 @@ fn study_writes_the_report_and_the_figures() {
         err.lines().filter(|l| l.starts_with('[')).count() >= 10,
         "a progress line per case"
     );
-    assert!(err.contains("not available yet"));
+    // Every technique exists now: no case waits for one.
+    assert!(!err.contains("not available yet"), "{err}");
+    for case in [
+        "polynomial ",
+        "polynomial_full",
+        "naked_polynomial",
+        "naked_assumed_modes_rough",
+    ] {
+        assert!(
+            err.lines().any(|l| l.contains(case) && l.contains("DOF")),
+            "case {case} computed: {err}"
+        );
+    }
     let report = std::fs::read_to_string(d.join("report.md")).unwrap();
     for section in ["## 1.", "## 2.", "## 3.", "## 4.", "## 5.", "## 6."] {
         assert!(report.contains(section), "{section}");
@@ -162,6 +174,29 @@ fn study_writes_the_report_and_the_figures() {
             "{c}"
         );
     }
+    // The claims that waited for the polynomial technique have computed verdicts.
+    let rows: Vec<&str> = report
+        .lines()
+        .skip_while(|l| !l.starts_with("## 6."))
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| #"))
+        .collect();
+    for needle in [
+        "polynomial shapes (12th order) differ very slightly",
+        "\"naked\" arm: fictitious joints and polynomial shapes stay coherent",
+        "the three techniques give equivalent results",
+    ] {
+        let row = rows
+            .iter()
+            .find(|r| r.contains(needle))
+            .unwrap_or_else(|| panic!("claim {needle:?} in the report"));
+        assert!(!row.contains("not available yet"), "{row}");
+        assert!(!row.contains("| — |"), "numbers measured: {row}");
+    }
+    assert!(report.contains("0 not available yet"), "summary line");
+    assert!(
+        report.contains("`specs/secaflex-physical.toml` is the chosen physical skeleton"),
+        "spec wording"
+    );
     std::fs::remove_dir_all(d).ok();
 }
 
@@ -185,6 +220,24 @@ fn bad_values_exit_with_2_and_an_error_line() {
         &["locus", "--steps", "1"],
         &["locus", "--radius", "0"],
         &["locus", "--spec", "specs/secaflex.toml", "--set", "nope=1"],
+        // The polynomial options need the polynomial technique, as for `datasheet`.
+        &["basis", "--reduce", "truncate"],
+        &["bode", "--tf", "ne2", "--reduce", "project"],
+        &["locus", "--technique", "assumed-modes", "--tip-curvature"],
+        &["datasheet", "--technique", "exact", "--reduce", "truncate"],
+        // One polynomial model: several --springs make no sense.
+        &[
+            "bode",
+            "--tf",
+            "ne2",
+            "--technique",
+            "polynomial",
+            "--springs",
+            "1,2",
+        ],
+        // No generated 20th-order model.
+        &["basis", "--technique", "polynomial", "--tip-curvature"],
+        &["basis", "--technique", "polynomial", "--reduce", "bogus"],
     ] {
         let out = secaflex(args);
         let err = String::from_utf8(out.stderr).unwrap();
@@ -194,4 +247,97 @@ fn bad_values_exit_with_2_and_an_error_line() {
     }
     assert!(!png.exists());
     std::fs::remove_dir_all(d).ok();
+}
+
+/// The flexible free modes (rad/s) of `secaflex datasheet ARGS --json`, ascending.
+fn datasheet_modes(args: &[&str]) -> Vec<f64> {
+    let mut a = vec!["datasheet", "--json"];
+    a.extend_from_slice(args);
+    let v = support::json(&a);
+    let mut w: Vec<f64> = v["free_modes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|p| p[1].as_f64().unwrap().abs())
+        .collect();
+    w.sort_by(f64::total_cmp);
+    w.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * b.abs());
+    w
+}
+
+#[test]
+fn polynomial_basis_and_bode_poles_are_the_datasheet_free_modes() {
+    for (variant, n_dof) in [(&["--reduce", "truncate"][..], 6), (&[][..], 9)] {
+        let sheet = datasheet_modes(&[&["--technique", "polynomial"][..], variant].concat());
+        assert!(sheet.len() >= 4, "{sheet:?}");
+        // The common modal basis of the same model has the same frequencies.
+        let mut a = vec!["basis", "--json", "--technique", "polynomial"];
+        a.extend_from_slice(variant);
+        let b = support::json(&a);
+        assert_eq!(b["n_dof"], n_dof, "{variant:?}");
+        let omega: Vec<f64> = b["omega"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|v| v.as_f64().unwrap())
+            .filter(|w| *w > 0.0)
+            .collect();
+        for (w, s) in omega.iter().zip(&sheet) {
+            assert!(
+                (w / s - 1.0).abs() < 1e-6,
+                "{variant:?}: basis {omega:?} vs {sheet:?}"
+            );
+        }
+        // Independent check: the resonance peaks of the frequency response (ζ = 0.001, peak at
+        // ω√(1 − 2ζ²)) read off the CSV as local maxima of the magnitude, against the data sheet's
+        // free modes (eigenvalues of M⁻¹K).
+        let mut a = vec![
+            "bode",
+            "--tf",
+            "nj11",
+            "--damping",
+            "0.001",
+            "--technique",
+            "polynomial",
+        ];
+        a.extend_from_slice(variant);
+        let csv = ok(&a);
+        let rows: Vec<(f64, f64)> = csv
+            .lines()
+            .skip(1)
+            .map(|l| {
+                let f: Vec<f64> = l.split(',').map(|x| x.parse().unwrap()).collect();
+                (f[0], f[1])
+            })
+            .collect();
+        let peaks: Vec<f64> = rows
+            .windows(3)
+            .filter(|w| w[1].1 > w[0].1 && w[1].1 > w[2].1)
+            .map(|w| w[1].0)
+            .collect();
+        assert_eq!(
+            peaks.len(),
+            sheet.len(),
+            "{variant:?}: peaks {peaks:?} vs {sheet:?}"
+        );
+        for (k, s) in sheet.iter().enumerate() {
+            assert!(
+                (peaks[k] / s - 1.0).abs() < 1e-3,
+                "{variant:?}: mode {}: bode peak {} vs data sheet {s} ({peaks:?})",
+                k + 1,
+                peaks[k]
+            );
+        }
+    }
+    // The locus runs on the polynomial model too.
+    let csv = ok(&[
+        "locus",
+        "--technique",
+        "polynomial",
+        "--reduce",
+        "truncate",
+        "--steps",
+        "3",
+    ]);
+    assert!(csv.lines().any(|l| l.starts_with("90,zero,")), "{csv}");
 }
