@@ -528,6 +528,11 @@ fn pct(x: f64) -> String {
     format!("{:+.1} %", 100.0 * x)
 }
 
+/// A size (a positive relative change or threshold) as `5.0 %`.
+fn mag(x: f64) -> String {
+    format!("{:.1} %", 100.0 * x)
+}
+
 fn list(q: &[Quoted]) -> String {
     if q.is_empty() {
         return "—".into();
@@ -1141,13 +1146,13 @@ pub fn claims(results: &[CaseResult], loc: &Locus, converged: &[f64]) -> Result<
             claim: "polynomial shapes (12th order) differ very slightly from the fictitious joints; 4 complex symmetric zeros instead of a double pair of non-minimum-phase zeros (ne1)",
             criterion: format!(
                 "12th-order polynomial (modal truncation) against the 2-spring reference: the 2 lowest free modes, nj11 and nj22 zeros of the same type and within {} (modes 3–4 reported, not judged); ne1: the reference has no complex quadruple and ≥ 2 real pairs, the 12th-order model a complex quadruple",
-                pct(SMALL).trim_start_matches('+')
+                mag(SMALL)
             ),
             measured: format!(
                 "{m}worst of the 2 lowest {}; against the reference, {}: the converged beam solution (64 springs/link) itself is that far below the 2-spring model, whose discretisation error it is (the 18th-order model is within {} of the converged one on the 4 lowest modes); ne1 reference {}, 12th {}, 18th {} ({} complex quadruple(s) in the full model's ne1)",
-                pct(worst_low).trim_start_matches('+'),
+                mag(worst_low),
                 d18.join("; "),
-                pct(d18c).trim_start_matches('+'),
+                mag(d18c),
                 list(z0),
                 list(z12),
                 list(z18),
@@ -1178,7 +1183,7 @@ pub fn claims(results: &[CaseResult], loc: &Locus, converged: &[f64]) -> Result<
             criterion: format!(
                 "poles keep |p| = ω exactly (modal damping); the peaks and notches of |H|ω² of the nj11, nj22 dipoles still visible at ζ = {} lie within {} of the undamped poles and zeros",
                 DAMPINGS[1],
-                pct(SMALL).trim_start_matches('+')
+                mag(SMALL)
             ),
             measured: format!(
                 "largest peak/notch shift {:.2} % over {counted} dipoles",
@@ -1263,7 +1268,7 @@ pub fn claims(results: &[CaseResult], loc: &Locus, converged: &[f64]) -> Result<
             claim: "one mode per link gives almost the same low-frequency modes as two, the global modes being clearly related to each link",
             criterion: format!(
                 "the 2 free modes with 1 spring/link within {} of the 2-spring ones (\"almost the same\": the paper's own 8.90 vs 8.47 is +5.1 %); each of the 2 lowest modes keeps ≥ 80 % of its strain energy in one link",
-                pct(CLOSE).trim_start_matches('+')
+                mag(CLOSE)
             ),
             measured: m.trim_end().to_string(),
             verdict: Verdict::of(&[d1.abs() <= CLOSE && d2.abs() <= CLOSE, related]),
@@ -1336,9 +1341,9 @@ pub fn claims(results: &[CaseResult], loc: &Locus, converged: &[f64]) -> Result<
             claim: "three modes per link simply add higher-frequency dipoles without changing much the low-frequency properties",
             criterion: format!(
                 "3 springs/link: 2 more flexible modes, all above the 2-spring ones; the 2 lowest poles and zeros of every transfer keep their type and move less than {}",
-                pct(SMALL).trim_start_matches('+')
+                mag(SMALL)
             ),
-            measured: format!("{m}; largest change {}; {added} more modes", pct(worst).trim_start_matches('+')),
+            measured: format!("{m}; largest change {}; {added} more modes", mag(worst)),
             verdict: Verdict::of(&[added == 2, worst <= SMALL]),
         });
     }
@@ -1379,12 +1384,12 @@ pub fn claims(results: &[CaseResult], loc: &Locus, converged: &[f64]) -> Result<
             claim: "the angular configuration changes the rigid-mode coefficients a lot but the free flexible modes little; the numerator roots change more, ne1 most",
             criterion: format!(
                 "over θ2 = 0, 45, 90°: free modes move less than {}; the zeros of every transfer move more than the free modes, ne1's the most (a type change counts as 100 %); M[θ1,θ1] changes",
-                pct(SMALL).trim_start_matches('+')
+                mag(SMALL)
             ),
             measured: format!(
                 "free modes {}; zeros: {}; M[θ1,θ1] = {} kg m²",
-                pct(fm).trim_start_matches('+'),
-                zs.iter().map(|(n, x)| format!("{n} {}", pct(*x).trim_start_matches('+'))).collect::<Vec<_>>().join(", "),
+                mag(fm),
+                zs.iter().map(|(n, x)| format!("{n} {}", mag(*x))).collect::<Vec<_>>().join(", "),
                 m11.join(" / ")
             ),
             verdict: Verdict::of(&[fm <= SMALL, zs.iter().all(|x| x.1 > fm), ne1 >= max_other]),
@@ -1460,7 +1465,7 @@ pub fn claims(results: &[CaseResult], loc: &Locus, converged: &[f64]) -> Result<
             claim: "without rotor inertias the lowest zero of the colocated transfers varies very little",
             criterion: format!(
                 "lowest zero of nj11 and of nj22 moves less than {}",
-                pct(SMALL).trim_start_matches('+')
+                mag(SMALL)
             ),
             measured: format!("nj11 {}, nj22 {}", pct(c1), pct(c2)),
             verdict: Verdict::of(&[c1.abs() <= SMALL, c2.abs() <= SMALL]),
@@ -1498,7 +1503,7 @@ pub fn claims(results: &[CaseResult], loc: &Locus, converged: &[f64]) -> Result<
             claim: "local masses → 1 kg have less effect than the rotors: the frequencies increase by a few rad/s; the elbow mass matters more than the tip mass, which only affects slightly the lowest mode",
             criterion: format!(
                 "both masses → 1 kg: the 2 lowest free modes rise by 0–10 rad/s and Σ|Δf| stays below the rotors' Σ|Δf|; Σ|Δf| of elbow > of payload; payload → 1 kg moves the lowest mode less than {} (the reading \"affects only the lowest mode\" is reported, not judged)",
-                pct(SMALL).trim_start_matches('+')
+                mag(SMALL)
             ),
             measured: format!(
                 "Δf (rad/s) elbow {}; payload {}; both {}; Σ|Δf| elbow {:.2}, payload {:.2}, both {:.2}, rotors {:.2}; the payload's largest change {} the lowest mode",
@@ -1535,20 +1540,20 @@ pub fn claims(results: &[CaseResult], loc: &Locus, converged: &[f64]) -> Result<
             claim: "\"naked\" arm: fictitious joints and polynomial shapes stay coherent, analytical assumed modes differ",
             criterion: format!(
                 "naked arm, the 2 lowest free modes against the 2-spring fictitious joints: the 12th-order polynomial within {} (coherent), the assumed modes on the paper's rough skeleton more than {} away (differ); the 18th-order polynomial and the yoke-skeleton assumed modes reported",
-                pct(CLOSE).trim_start_matches('+'),
-                pct(CLOSE).trim_start_matches('+')
+                mag(CLOSE),
+                mag(CLOSE)
             ),
             measured: format!(
                 "fictitious {}; polynomial 12th {} ({}), 18th {} ({}); assumed modes rough {} ({}), yokes {} ({})",
                 f2(naked),
                 f2(naked_p12),
-                pct(dp).trim_start_matches('+'),
+                mag(dp),
                 f2(naked_p18),
-                pct(dpf).trim_start_matches('+'),
+                mag(dpf),
                 f2(naked_amr),
-                pct(dar).trim_start_matches('+'),
+                mag(dar),
                 f2(naked_am),
-                pct(da).trim_start_matches('+'),
+                mag(da),
             ),
             verdict: Verdict::of(&[dp <= CLOSE, dar > CLOSE]),
         });
@@ -1600,14 +1605,14 @@ pub fn claims(results: &[CaseResult], loc: &Locus, converged: &[f64]) -> Result<
             claim: "the three techniques give equivalent results with the local masses and inertias; the concentrated inertias regularise the model",
             criterion: format!(
                 "fictitious 2/link, assumed modes (rough skeleton) and 12th-order polynomial: on the nominal arm their 2 lowest free modes pairwise within {}; the spread between them is larger on the naked arm (rotors → 0, local masses → 1 kg)",
-                pct(CLOSE).trim_start_matches('+')
+                mag(CLOSE)
             ),
             measured: format!(
                 "largest pairwise difference of the 2 lowest free modes: nominal {}, naked {} (assumed modes on the yoke skeleton instead: nominal {}, naked {})",
-                pct(s_nom).trim_start_matches('+'),
-                pct(s_bare).trim_start_matches('+'),
-                pct(y_nom).trim_start_matches('+'),
-                pct(y_bare).trim_start_matches('+')
+                mag(s_nom),
+                mag(s_bare),
+                mag(y_nom),
+                mag(y_bare)
             ),
             verdict: Verdict::of(&[s_nom <= CLOSE, s_bare > s_nom]),
         });
@@ -1645,13 +1650,13 @@ pub fn claims(results: &[CaseResult], loc: &Locus, converged: &[f64]) -> Result<
             claim: "2 modes per link are quite sufficient, 1 mode per link gives a satisfactory reduced model for control",
             criterion: format!(
                 "2 → 3 springs: the 2 lowest free modes move less than {}; 1 → 2 springs: less than 10 %",
-                pct(SMALL).trim_start_matches('+')
+                mag(SMALL)
             ),
             measured: format!(
                 "2 lowest modes: 1 vs 2 springs {}, 3 vs 2 springs {}; all 4 modes 3 vs 2 springs {}",
-                pct(c12).trim_start_matches('+'),
-                pct(c23).trim_start_matches('+'),
-                pct(c23_all).trim_start_matches('+')
+                mag(c12),
+                mag(c23),
+                mag(c23_all)
             ),
             verdict: Verdict::of(&[c23 <= SMALL, c12 <= 0.10]),
         });
@@ -1899,7 +1904,7 @@ fn report_md(
     }
 
     let _ = writeln!(w, "\n## 6. The paper's claims, one by one\n");
-    let _ = writeln!(w, "Every verdict is computed from the numbers shown, by the criterion shown (thresholds: \"small\" = {}, dipole visible ≥ {VISIBLE_DB} dB, gone < {GONE_DB} dB).\n", pct(SMALL).trim_start_matches('+'));
+    let _ = writeln!(w, "Every verdict is computed from the numbers shown, by the criterion shown (thresholds: \"small\" = {}, dipole visible ≥ {VISIBLE_DB} dB, gone < {GONE_DB} dB).\n", mag(SMALL));
     let _ = writeln!(
         w,
         "| # | where | claim | criterion | measured | verdict |\n|---|---|---|---|---|---|"
