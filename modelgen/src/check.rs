@@ -357,9 +357,22 @@ impl Checker<'_> {
                 ))
             }
         };
+        let shapes = match m.shapes.as_ref().map(|k| (k, k.get_ref().as_str())) {
+            None | Some((_, "free")) => Shapes::Free,
+            Some((_, "loaded")) => Shapes::Loaded,
+            Some((k, other)) => {
+                return Err(self.err(
+                    k.span(),
+                    &format!("{key}.shapes"),
+                    format!("unknown shapes {other:?}"),
+                    Some("one of \"free\" (cantilever-free modes, the paper's), \"loaded\" (modes of the beam carrying its tip load)"),
+                ))
+            }
+        };
         Ok(Technique::AssumedModes {
             modes: n as usize,
             skeleton,
+            shapes,
         })
     }
 
@@ -374,6 +387,7 @@ impl Checker<'_> {
             ),
             ("modes", m.modes.as_ref().map(|s| s.span()), !assumed),
             ("skeleton", m.skeleton.as_ref().map(|s| s.span()), !assumed),
+            ("shapes", m.shapes.as_ref().map(|s| s.span()), !assumed),
         ];
         // (`reduce` and `tip_curvature` off the polynomial technique are refused before, with
         // their own message.)
@@ -383,7 +397,7 @@ impl Checker<'_> {
                     span,
                     &format!("{key}.{field}"),
                     format!("`{field}` is not an option of the {} technique", t.name()),
-                    Some("springs: fictitious; modes, skeleton: assumed-modes; reduce, tip_curvature: polynomial"),
+                    Some("springs: fictitious; modes, skeleton, shapes: assumed-modes; reduce, tip_curvature: polynomial"),
                 ));
             }
         }

@@ -219,6 +219,8 @@ pub enum Technique {
         modes: usize,
         /// Which skeleton the beams span.
         skeleton: Skeleton,
+        /// Which shape family: the paper's cantilever-free modes or the loaded-beam modes.
+        shapes: Shapes,
     },
     /// One 5th-order polynomial superelement per link (paper §2.2.4), the full model (`reduce`
     /// `None`: 4 shape coordinates per link, 3 on the last) or its reduction to 2 per link.
@@ -247,6 +249,28 @@ impl Skeleton {
         match self {
             Skeleton::Yokes => "yokes",
             Skeleton::Rough => "rough",
+        }
+    }
+}
+
+/// The shape family of the assumed-modes technique.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Shapes {
+    /// The paper's cantilever-free modes (zero moment and shear at the beam tip).
+    #[default]
+    Free,
+    /// The exact modes of the segment clamped at its root and carrying at its tip the rigid
+    /// load of the spec (tip yoke, bodies beyond the beam end, the links beyond the distal
+    /// joint as a point mass there): `assumed_modes::LoadedMode`.
+    Loaded,
+}
+
+impl Shapes {
+    /// `free` or `loaded`, as in the spec and the CLI.
+    pub fn name(self) -> &'static str {
+        match self {
+            Shapes::Free => "free",
+            Shapes::Loaded => "loaded",
         }
     }
 }
@@ -296,6 +320,10 @@ impl Technique {
                 (Some(Reduction::Project), false) => "project",
                 (Some(Reduction::Project), true) => "project+tip_curvature",
             },
+            Technique::AssumedModes {
+                shapes: Shapes::Loaded,
+                ..
+            } => "loaded",
             _ => "",
         }
     }
@@ -323,13 +351,31 @@ impl Technique {
         }
     }
 
+    /// The shape family of the assumed-modes technique (`free` for the others, unused).
+    pub fn shapes(self) -> Shapes {
+        match self {
+            Technique::AssumedModes { shapes, .. } => shapes,
+            _ => Shapes::Free,
+        }
+    }
+
     /// The option in words, for docs and reports (`2 spring(s) per link`).
     pub fn option_label(self) -> String {
         match self {
             Technique::Fictitious { springs } => format!("{springs} spring(s) per link"),
-            Technique::AssumedModes { modes, skeleton } => {
-                format!("{modes} mode(s) per link, {} skeleton", skeleton.name())
-            }
+            Technique::AssumedModes {
+                modes,
+                skeleton,
+                shapes,
+            } => format!(
+                "{modes} {}mode(s) per link, {} skeleton",
+                if shapes == Shapes::Loaded {
+                    "loaded "
+                } else {
+                    ""
+                },
+                skeleton.name()
+            ),
             Technique::Polynomial {
                 reduce,
                 tip_curvature,

@@ -31,7 +31,7 @@ pub use check::{parse_file, parse_str};
 pub use error::Error;
 pub use eval::{Matrices, ParamValues};
 pub use ir::JointModel;
-pub use ir::{Arm, Reduction, Skeleton, Technique};
+pub use ir::{Arm, Reduction, Shapes, Skeleton, Technique};
 pub use technique::{derive, derive_with, SymbolicModel};
 
 /// Code-generation configuration, in the manner of `prost-build`: build it, then

@@ -205,6 +205,10 @@ pub struct ModelSpec {
     /// skeleton, beams joint to joint).
     #[serde(default)]
     pub skeleton: Option<Spanned<String>>,
+    /// Assumed modes: `free` (default, the paper's cantilever-free modes) or `loaded` (the
+    /// modes of the segment carrying its tip load).
+    #[serde(default)]
+    pub shapes: Option<Spanned<String>>,
     /// Polynomial superelements: `truncate` (modal truncation) or `project` (projection on the
     /// cantilever-free modes) reduces to 2 shape coordinates per link; absent: the full model.
     #[serde(default)]

@@ -81,6 +81,15 @@ pub enum SkeletonArg {
     Rough,
 }
 
+/// The shape family of the assumed-modes technique.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ShapesArg {
+    /// The paper's cantilever-free modes.
+    Free,
+    /// The exact modes of each beam carrying its tip load (spec values).
+    Loaded,
+}
+
 /// The joint model.
 #[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 pub enum JointsArg {
@@ -102,6 +111,9 @@ pub struct ModelArgs {
     /// Skeleton of the assumed-modes technique.
     #[arg(long, value_enum, default_value_t = SkeletonArg::Yokes)]
     pub skeleton: SkeletonArg,
+    /// Shape family of the assumed-modes technique.
+    #[arg(long, value_enum, default_value_t = ShapesArg::Free)]
+    pub shapes: ShapesArg,
     /// Evaluate this spec file at runtime instead of using the generated models.
     #[arg(long)]
     pub spec: Option<PathBuf>,
@@ -133,6 +145,10 @@ impl ModelArgs {
                 skeleton: match self.skeleton {
                     SkeletonArg::Yokes => modelgen::Skeleton::Yokes,
                     SkeletonArg::Rough => modelgen::Skeleton::Rough,
+                },
+                shapes: match self.shapes {
+                    ShapesArg::Free => modelgen::Shapes::Free,
+                    ShapesArg::Loaded => modelgen::Shapes::Loaded,
                 },
             },
         };

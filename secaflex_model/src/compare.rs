@@ -82,6 +82,7 @@ pub fn compare(arm: &Arm, base: &ParamValues, o: &Options) -> Result<Vec<Table>,
     let am = |skeleton| Technique::AssumedModes {
         modes: o.modes,
         skeleton,
+        shapes: modelgen::Shapes::Free,
     };
     o.theta2_deg
         .iter()

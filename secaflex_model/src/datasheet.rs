@@ -348,12 +348,19 @@ impl Report {
             "rigid_inertia": {"joint1": self.rigid_inertia[0], "joint2": self.rigid_inertia[1]},
         });
         // Added compatibly (issue 10): present for the shape-function techniques only.
+        // With it (assumed modes), "shapes": "free" | "loaded" (the variant, loaded shapes).
         if let (Some(s), Some(map)) = (&self.skeleton, v.as_object_mut()) {
             map.insert("skeleton".into(), serde_json::json!(s));
+            let shapes = if self.variant == "loaded" {
+                "loaded"
+            } else {
+                "free"
+            };
+            map.insert("shapes".into(), serde_json::json!(shapes));
         }
         // Polynomial variants only (added compatibly: other outputs are unchanged):
         // "reduce": "truncate" | "project", "tip_curvature": true.
-        if let Some(o) = v.as_object_mut() {
+        if let (None, Some(o)) = (&self.skeleton, v.as_object_mut()) {
             for part in self.variant.split('+').filter(|s| !s.is_empty()) {
                 if part == "tip_curvature" {
                     o.insert(part.into(), serde_json::json!(true));

@@ -37,6 +37,7 @@ fn assumed_modes(modes: usize) -> modelgen::Technique {
     modelgen::Technique::AssumedModes {
         modes,
         skeleton: modelgen::Skeleton::Yokes,
+        shapes: modelgen::Shapes::Free,
     }
 }
 
@@ -44,6 +45,7 @@ fn assumed_modes_rough(modes: usize) -> modelgen::Technique {
     modelgen::Technique::AssumedModes {
         modes,
         skeleton: modelgen::Skeleton::Rough,
+        shapes: modelgen::Shapes::Free,
     }
 }
 

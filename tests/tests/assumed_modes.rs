@@ -14,7 +14,7 @@
 use nalgebra::DMatrix;
 
 use modelgen::technique::assumed_modes::{self, beta_l, CantileverMode};
-use modelgen::{JointModel, ParamValues, Skeleton, Technique};
+use modelgen::{JointModel, ParamValues, Shapes, Skeleton, Technique};
 use secaflex_model::analysis::free_modes;
 use secaflex_model::dynamic::DynamicModel;
 use secaflex_model::exact::{ExactModel, Search};
@@ -31,7 +31,11 @@ const PHYSICAL: &str = concat!(
 use secaflex_model::study::NAKED;
 
 fn assumed(modes: usize, skeleton: Skeleton) -> Technique {
-    Technique::AssumedModes { modes, skeleton }
+    Technique::AssumedModes {
+        modes,
+        skeleton,
+        shapes: Shapes::Free,
+    }
 }
 
 /// The flexible natural frequencies (rad/s, ascending) of (M, K), rigid modes left out.
@@ -345,4 +349,72 @@ fn clamped_beam_with_a_tip_mass_converges_to_the_textbook_root_from_above() {
         eprintln!("{n} modes: β1L = {bl:.8} (textbook {book:.8})");
     }
     assert!(previous / book - 1.0 < 1e-4);
+}
+
+fn loaded(modes: usize) -> Technique {
+    Technique::AssumedModes {
+        modes,
+        skeleton: Skeleton::Yokes,
+        shapes: Shapes::Loaded,
+    }
+}
+
+/// Four lowest moduli of a root list.
+fn four(r: &secaflex_model::datasheet::RootList) -> Vec<f64> {
+    r.quoted.iter().take(4).map(|q| q.modulus()).collect()
+}
+
+fn exact_report(spec: &str) -> Report {
+    let arm = modelgen::parse_file(spec).unwrap();
+    let p = ParamValues::defaults(&arm.params);
+    ExactModel::new(&arm, &p)
+        .unwrap()
+        .report(4, &Search::default(), &Tolerances::default())
+        .unwrap()
+}
+
+#[test]
+#[ignore]
+fn measure_loaded_variants() {
+    use assumed_modes::Beyond;
+    for spec in [CALIBRATED, PHYSICAL] {
+        let ex = exact_report(spec);
+        println!(
+            "{spec}\n exact free {:?} nj11 {:?} nj22 {:?}",
+            four(&ex.free_modes),
+            four(&ex.zeros[0]),
+            four(&ex.zeros[2])
+        );
+        let arm = modelgen::parse_file(spec).unwrap();
+        for beyond in [Beyond::Ignored, Beyond::PointMass] {
+            for n in [1, 2, 3] {
+                let sm = assumed_modes::derive_beyond(
+                    &arm,
+                    "m",
+                    n,
+                    Skeleton::Yokes,
+                    Shapes::Loaded,
+                    beyond,
+                    JointModel::Rigid,
+                )
+                .unwrap();
+                let params = sm.default_params();
+                let m = DynamicModel { model: sm, params };
+                let r = m.report(&Tolerances::default()).unwrap();
+                let rel = |a: Vec<f64>, b: Vec<f64>| {
+                    a.iter()
+                        .zip(&b)
+                        .map(|(x, y)| format!("{x:.2} ({:+.1}%)", 100.0 * (x / y - 1.0)))
+                        .collect::<Vec<_>>()
+                        .join(" ")
+                };
+                println!(
+                    " {beyond:?} {n}: free {}\n    nj11 {}\n    nj22 {}",
+                    rel(four(&r.free_modes), four(&ex.free_modes)),
+                    rel(four(&r.zeros[0]), four(&ex.zeros[0])),
+                    rel(four(&r.zeros[2]), four(&ex.zeros[2]))
+                );
+            }
+        }
+    }
 }

@@ -33,7 +33,7 @@
 use super::deformable::{self, beam_abscissae, beam_span, BeamLink, BeamPoint, ShapeSet};
 use super::SymbolicModel;
 use crate::error::Error;
-use crate::ir::{Arm, JointModel, Skeleton, Technique};
+use crate::ir::{Arm, JointModel, Shapes, Skeleton, Technique};
 
 /// `β_k L`, the k-th (1-based) positive root of `cos x cosh x = −1` (clamped-free beam),
 /// written `cos x + 1/cosh x = 0`; the root lies in `((k − 1)π, kπ)`, where that function
@@ -179,7 +179,7 @@ pub fn shape_set(modes: usize, length: f64, points: &[f64]) -> ShapeSet {
     }
 }
 
-/// The beam links of `arm` for `modes` modes per link on `skeleton`.
+/// The beam links of `arm` for `modes` cantilever-free modes per link on `skeleton`.
 pub fn beam_links(arm: &Arm, modes: usize, skeleton: Skeleton) -> Vec<BeamLink> {
     let yokes = skeleton == Skeleton::Yokes;
     arm.links
@@ -196,8 +196,39 @@ pub fn beam_links(arm: &Arm, modes: usize, skeleton: Skeleton) -> Vec<BeamLink> 
         .collect()
 }
 
-/// Derives the assumed-modes model (relative coordinates: θ1, θ2 (ψ1, ψ2), then
-/// `link1.mode1 …`, `link2.mode1 …`).
+/// The beam links of `arm` for `modes` modes per link of the family `shapes` on `skeleton`
+/// (loaded shapes: the tip load of [`tip_load`] with `beyond`, spec values).
+pub fn shaped_beam_links(
+    arm: &Arm,
+    modes: usize,
+    skeleton: Skeleton,
+    shapes: Shapes,
+    beyond: Beyond,
+) -> Result<Vec<BeamLink>, Error> {
+    if shapes == Shapes::Free {
+        return Ok(beam_links(arm, modes, skeleton));
+    }
+    let yokes = skeleton == Skeleton::Yokes;
+    arm.links
+        .iter()
+        .enumerate()
+        .map(|(l, link)| {
+            let beam_mass = arm.params.get(link.mass.0).map_or(0.0, |p| p.default);
+            let shapes = loaded_shape_set(
+                modes,
+                beam_span(link, yokes).1,
+                beam_mass,
+                tip_load(arm, l, skeleton, beyond),
+                &beam_abscissae(arm, l, yokes),
+            )
+            .map_err(|e| Error::Request(format!("{}: {}: {e}", arm.file.display(), link.name)))?;
+            Ok(BeamLink { shapes, yokes })
+        })
+        .collect()
+}
+
+/// Derives the assumed-modes model with cantilever-free shapes (relative coordinates: θ1, θ2
+/// (ψ1, ψ2), then `link1.mode1 …`, `link2.mode1 …`).
 pub fn derive(
     arm: &Arm,
     name: &str,
@@ -205,16 +236,47 @@ pub fn derive(
     skeleton: Skeleton,
     joints: JointModel,
 ) -> Result<SymbolicModel, Error> {
+    derive_shapes(arm, name, modes, skeleton, Shapes::Free, joints)
+}
+
+/// Derives the assumed-modes model with the shape family `shapes` (loaded shapes: the links
+/// beyond as [`LOADED_BEYOND`]).
+pub fn derive_shapes(
+    arm: &Arm,
+    name: &str,
+    modes: usize,
+    skeleton: Skeleton,
+    shapes: Shapes,
+    joints: JointModel,
+) -> Result<SymbolicModel, Error> {
+    derive_beyond(arm, name, modes, skeleton, shapes, LOADED_BEYOND, joints)
+}
+
+/// [`derive_shapes`] with the links beyond each distal joint seen as `beyond` by the loaded
+/// shapes (to measure the variants).
+pub fn derive_beyond(
+    arm: &Arm,
+    name: &str,
+    modes: usize,
+    skeleton: Skeleton,
+    shapes: Shapes,
+    beyond: Beyond,
+    joints: JointModel,
+) -> Result<SymbolicModel, Error> {
     if modes == 0 {
         return Err(Error::Request(
             "the assumed-modes technique needs at least 1 mode per link".into(),
         ));
     }
-    let links = beam_links(arm, modes, skeleton);
+    let links = shaped_beam_links(arm, modes, skeleton, shapes, beyond)?;
     deformable::derive(
         arm,
         name,
-        Technique::AssumedModes { modes, skeleton },
+        Technique::AssumedModes {
+            modes,
+            skeleton,
+            shapes,
+        },
         joints,
         &links,
     )
@@ -236,6 +298,420 @@ pub fn paper_parametrisation(
         &relative,
         &beam_links(arm, modes, skeleton),
     ))
+}
+
+/// The rigid load a link's flexible segment carries at its tip, referred to the beam tip point
+/// (spec values): `mass` m, first moment `offset_moment` S = Σ m e (e the centre of mass's
+/// abscissa beyond the beam tip along the link), rotary inertia `inertia` J = Σ (I + m (e² + y²))
+/// about the beam tip (y the lateral offset, whose axial motion −y θ the inextensible beam
+/// transmits).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct TipLoad {
+    /// m, kg.
+    pub mass: f64,
+    /// S, kg m.
+    pub offset_moment: f64,
+    /// J about the beam tip, kg m².
+    pub inertia: f64,
+}
+
+impl TipLoad {
+    fn add(&mut self, mass: f64, inertia: f64, e: f64, y: f64) {
+        self.mass += mass;
+        self.offset_moment += mass * e;
+        self.inertia += inertia + mass * (e * e + y * y);
+    }
+}
+
+/// What of the links beyond link k's distal joint its loaded shapes see.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Beyond {
+    /// Nothing (the distal joint's side is cut off).
+    Ignored,
+    /// Everything beyond the joint as one point mass at the joint (no rotary inertia: the
+    /// joint is free).
+    PointMass,
+}
+
+/// What [`Shapes::Loaded`] uses for the links beyond the distal joint (measured in
+/// `tests/tests/assumed_modes.rs`, README "Assumed modes").
+pub const LOADED_BEYOND: Beyond = Beyond::PointMass;
+
+/// The tip load of link `l`'s segment on `skeleton`: the link's rigid bodies distal to the beam
+/// tip (its tip yoke on the yoke skeleton, the `[[body]]`s at or beyond the beam end), and with
+/// [`Beyond::PointMass`] the mass of everything beyond its distal joint at that joint.
+pub fn tip_load(arm: &Arm, l: usize, skeleton: Skeleton, beyond: Beyond) -> TipLoad {
+    let value = |p: crate::ir::ParamId| arm.params.get(p.0).map_or(0.0, |p| p.default);
+    let mut load = TipLoad::default();
+    let Some(link) = arm.links.get(l) else {
+        return load;
+    };
+    let yokes = skeleton == Skeleton::Yokes;
+    let (start, length) = beam_span(link, yokes);
+    let end = start + length;
+    if let Some(y) = &link.tip_yoke {
+        let x = link.beam_end() + y.com;
+        if x >= end {
+            load.add(value(y.mass), value(y.inertia), x - end, 0.0);
+        }
+    }
+    for b in arm.bodies.iter().filter(|b| b.link == l) {
+        if b.position[0] >= end {
+            load.add(
+                value(b.mass),
+                value(b.inertia),
+                b.position[0] - end,
+                b.position[1],
+            );
+        }
+    }
+    if beyond == Beyond::PointMass && l + 1 < arm.links.len() {
+        let mut m = 0.0;
+        for (k, next) in arm.links.iter().enumerate().skip(l + 1) {
+            m += value(next.mass);
+            m += [&next.root_yoke, &next.tip_yoke]
+                .iter()
+                .filter_map(|y| y.as_ref().map(|y| value(y.mass)))
+                .sum::<f64>();
+            m += arm
+                .bodies
+                .iter()
+                .filter(|b| b.link == k)
+                .map(|b| value(b.mass))
+                .sum::<f64>();
+        }
+        load.add(m, 0.0, link.total_length() - end, 0.0);
+    }
+    load
+}
+
+/// The tip-load parameters of the loaded characteristic equation, made dimensionless with the
+/// beam's mass `M = μL` and length: `α = m/M`, `s = S/(M L)`, `j = J/(M L²)`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoadRatios {
+    /// α = m / (μL).
+    pub mass: f64,
+    /// s = S / (μL²).
+    pub moment: f64,
+    /// j = J / (μL³).
+    pub inertia: f64,
+}
+
+impl LoadRatios {
+    /// The ratios of `load` on a beam of mass `beam_mass` and length `length`.
+    pub fn new(load: TipLoad, beam_mass: f64, length: f64) -> Self {
+        LoadRatios {
+            mass: load.mass / beam_mass,
+            moment: load.offset_moment / (beam_mass * length),
+            inertia: load.inertia / (beam_mass * length * length),
+        }
+    }
+}
+
+/// Values at the tip (s = 1) of the n-th s-derivative divided by xⁿ (n = 0 ..= 3) of the two
+/// root-clamped solutions of `φ_ssss = x⁴ φ` on s ∈ [0, 1] that [`LoadedMode`] combines:
+/// `A = e^{x(s−1)} − e^{−x} e^{−xs} − 2e^{−x} sin xs` and `C = cos xs − e^{−xs} − sin xs`.
+fn tip_derivatives(x: f64) -> ([f64; 4], [f64; 4]) {
+    let e = (-x).exp();
+    let (sn, cs) = x.sin_cos();
+    let g2 = [e, -e, e, -e];
+    let g3 = [cs, -sn, -cs, sn];
+    let g4 = [sn, cs, -sn, -cs];
+    let mut a = [0.0; 4];
+    let mut c = [0.0; 4];
+    for n in 0..4 {
+        a[n] = 1.0 - e * g2[n] - 2.0 * e * g4[n];
+        c[n] = g3[n] - g2[n] - g4[n];
+    }
+    (a, c)
+}
+
+/// The 2 × 2 tip matrix `N(x)` acting on the (A, C) coefficients: rows the moment condition
+/// `D2 − x² s D0 − x³ j D1 = 0` and the shear condition `D3 + x α D0 + x² s D1 = 0`
+/// (`Dn` the n-th s-derivative over xⁿ at s = 1).
+fn tip_matrix(x: f64, r: LoadRatios) -> [[f64; 2]; 2] {
+    let (a, c) = tip_derivatives(x);
+    let moment = |d: &[f64; 4]| d[2] - x * x * r.moment * d[0] - x.powi(3) * r.inertia * d[1];
+    let shear = |d: &[f64; 4]| d[3] + x * r.mass * d[0] + x * x * r.moment * d[1];
+    [[moment(&a), moment(&c)], [shear(&a), shear(&c)]]
+}
+
+/// The loaded characteristic function `det N(x)`, bounded (no exponential cancellation): its
+/// positive roots are the `βL` of [`LoadedMode`].
+pub fn loaded_characteristic(x: f64, r: LoadRatios) -> f64 {
+    let n = tip_matrix(x, r);
+    n[0][0] * n[1][1] - n[0][1] * n[1][0]
+}
+
+/// Bisection of `f` on a sign-changing bracket until it stops shrinking: full precision.
+fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
+    let f_lo = f(lo);
+    loop {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        let fm = f(mid);
+        if fm == 0.0 {
+            return mid;
+        }
+        if (fm < 0.0) == (f_lo < 0.0) {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    if f(lo).abs() <= f(hi).abs() {
+        lo
+    } else {
+        hi
+    }
+}
+
+/// The first `count` roots `βL` of the loaded characteristic equation. Adding tip mass lowers
+/// every eigenvalue (Rayleigh), so root k is at most the clamped-free [`beta_l`]`(k)`: the
+/// roots are bracketed by a scan of `(0, beta_l(count)]` in steps of 1/200 and bisected to the
+/// last bit; fewer than `count` sign changes there (two roots closer than the step) is an
+/// error, as is a load that is not a rigid body (`S² > m J`).
+pub fn loaded_beta_l(count: usize, r: LoadRatios) -> Result<Vec<f64>, Error> {
+    if ![r.mass, r.moment, r.inertia].iter().all(|v| v.is_finite())
+        || r.mass < 0.0
+        || r.inertia < 0.0
+        || r.moment * r.moment > r.mass * r.inertia * (1.0 + 1e-12)
+    {
+        return Err(Error::Request(format!(
+            "loaded shapes: the tip load is not a rigid body (ratios {r:?})"
+        )));
+    }
+    let f = |x: f64| loaded_characteristic(x, r);
+    let top = beta_l(count) * (1.0 + 1e-12);
+    let step = 5e-3;
+    let mut roots = Vec::with_capacity(count);
+    let mut lo = step;
+    let mut f_lo = f(lo);
+    while roots.len() < count && lo < top {
+        let hi = (lo + step).min(top);
+        let f_hi = f(hi);
+        if f_hi == 0.0 {
+            roots.push(hi);
+            lo = hi + 0.5 * step;
+            f_lo = f(lo);
+            continue;
+        }
+        if (f_hi < 0.0) != (f_lo < 0.0) {
+            roots.push(bisect(f, lo, hi));
+        }
+        lo = hi;
+        f_lo = f_hi;
+    }
+    if roots.len() < count {
+        return Err(Error::Request(format!(
+            "loaded shapes: found {} of {count} roots of the characteristic equation below the clamped-free bound {top} (ratios {r:?})",
+            roots.len()
+        )));
+    }
+    Ok(roots)
+}
+
+/// One exact mode of a uniform Euler–Bernoulli segment of length `L`, clamped at its root,
+/// carrying at its tip a rigid load ([`TipLoad`]: m, S = m e, J about the tip). With
+/// `s = ξ/L`, `x = βL`:
+///
+/// ```text
+/// φ(s) = a e^{x(s−1)} + b e^{−xs} + c cos xs + d sin xs
+/// root (clamped):  φ(0) = φ'(0) = 0  ⇒  b = −a e^{−x} − c,  d = −2a e^{−x} − c
+/// tip, from δ[ω² T̂ − Û] = 0 with T̂_tip = ½(m φ(L)² + 2S φ(L) φ'(L) + J φ'(L)²)
+/// (the load's centre of mass moves by w + e w', it turns by w'):
+///   EI φ''(L)  =  ω² (S φ(L) + J φ'(L))        (moment)
+///   EI φ'''(L) = −ω² (m φ(L) + S φ'(L))        (shear)
+/// with ω² = β⁴ EI/μ, α = m/(μL), s = S/(μL²), j = J/(μL³):
+///   φ_ss = x⁴ (s φ + j φ_s),   φ_sss = −x⁴ (α φ + s φ_s)   at s = 1.
+/// ```
+///
+/// With no load these are the cantilever-free modes; with a point mass, the textbook
+/// `1 + cos x cosh x + α x (cos x sinh x − sin x cosh x) = 0`. The bounded basis keeps every
+/// term O(1), so the roots and shapes stay accurate for any number of modes. Normalised to
+/// `∫₀ᴸ φ² dξ = L` (the cantilever-free modes' normalisation), sign `φ(L) ≥ 0`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LoadedMode {
+    /// βL.
+    pub beta_l: f64,
+    /// Segment length L, m.
+    pub length: f64,
+    /// Coefficients (a, b, c, d) of the normalised shape.
+    coef: [f64; 4],
+}
+
+impl LoadedMode {
+    /// The mode of root `x = βL` (a root of [`loaded_characteristic`]) for the ratios `r`.
+    pub fn new(x: f64, r: LoadRatios, length: f64) -> Self {
+        let n = tip_matrix(x, r);
+        // Null vector of N from its larger row.
+        let row = if n[0][0].hypot(n[0][1]) >= n[1][0].hypot(n[1][1]) {
+            n[0]
+        } else {
+            n[1]
+        };
+        let (a, c) = if row[0] == 0.0 && row[1] == 0.0 {
+            (1.0, 0.0)
+        } else {
+            (row[1], -row[0])
+        };
+        let e = (-x).exp();
+        let mut mode = LoadedMode {
+            beta_l: x,
+            length,
+            coef: [a, -a * e - c, c, -2.0 * a * e - c],
+        };
+        let norm = gauss(|xi| mode.derivatives(xi)[0].powi(2), length, x, QUAD_ORDER) / length;
+        let sign = if mode.derivatives(length)[0] < 0.0 {
+            -1.0
+        } else {
+            1.0
+        };
+        let scale = sign / norm.sqrt();
+        for k in &mut mode.coef {
+            *k *= scale;
+        }
+        mode
+    }
+
+    /// φ(ξ) and its first three derivatives.
+    pub fn derivatives(&self, xi: f64) -> [f64; 4] {
+        let x = self.beta_l;
+        let s = xi / self.length;
+        let [a, b, c, d] = self.coef;
+        let g1 = (x * (s - 1.0)).exp();
+        let g2 = (-x * s).exp();
+        let (sn, cs) = (x * s).sin_cos();
+        let k = x / self.length;
+        [
+            a * g1 + b * g2 + c * cs + d * sn,
+            k * (a * g1 - b * g2 - c * sn + d * cs),
+            k * k * (a * g1 + b * g2 - c * cs - d * sn),
+            k * k * k * (a * g1 - b * g2 + c * sn - d * cs),
+        ]
+    }
+}
+
+/// Gauss–Legendre points per panel of the loaded shapes' integrals.
+pub const QUAD_ORDER: usize = 20;
+
+/// Gauss–Legendre nodes and weights on [−1, 1] (Newton on P_n from the Chebyshev guesses).
+pub fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
+    (0..n)
+        .map(|i| {
+            let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
+            let mut dp = 1.0;
+            for _ in 0..100 {
+                let (mut p0, mut p1) = (1.0, x);
+                for k in 2..=n {
+                    let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
+                    p0 = p1;
+                    p1 = p2;
+                }
+                dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
+                let dx = p1 / dp;
+                x -= dx;
+                if dx.abs() < 1e-16 {
+                    break;
+                }
+            }
+            (x, 2.0 / ((1.0 - x * x) * dp * dp))
+        })
+        .collect()
+}
+
+/// ∫₀ᴸ f by composite Gauss–Legendre of `order` points on panels of at most a quarter wave of
+/// the highest shape (`x = βL`): the smooth integrands are integrated to round-off.
+fn gauss(f: impl Fn(f64) -> f64, length: f64, x: f64, order: usize) -> f64 {
+    let panels = ((x / std::f64::consts::FRAC_PI_2).ceil() as usize).max(2);
+    let gl = gauss_legendre(order);
+    let h = length / panels as f64;
+    (0..panels)
+        .map(|p| {
+            let a = p as f64 * h;
+            gl.iter()
+                .map(|(t, w)| w * f(a + 0.5 * h * (t + 1.0)))
+                .sum::<f64>()
+                * 0.5
+                * h
+        })
+        .sum()
+}
+
+/// The first `modes` loaded shapes of a segment of length `length` and mass `beam_mass` with
+/// tip load `load`, their integrals by `order`-point composite Gauss–Legendre (the shapes are
+/// not orthogonal in the beam's own mass: full matrices), their values at `points`.
+pub fn loaded_shape_set_with(
+    modes: usize,
+    length: f64,
+    beam_mass: f64,
+    load: TipLoad,
+    points: &[f64],
+    order: usize,
+) -> Result<ShapeSet, Error> {
+    if !(length > 0.0 && beam_mass > 0.0 && length.is_finite() && beam_mass.is_finite()) {
+        return Err(Error::Request(format!(
+            "loaded shapes need a beam of positive length and mass (L = {length} m, m = {beam_mass} kg)"
+        )));
+    }
+    let r = LoadRatios::new(load, beam_mass, length);
+    let roots = loaded_beta_l(modes, r)?;
+    let m: Vec<LoadedMode> = roots
+        .iter()
+        .map(|&x| LoadedMode::new(x, r, length))
+        .collect();
+    let top = roots.last().copied().unwrap_or(1.0);
+    let q = |f: &dyn Fn(f64) -> f64| gauss(f, length, top, order);
+    let pair = |d: usize| -> Vec<Vec<f64>> {
+        (0..modes)
+            .map(|i| {
+                (0..modes)
+                    .map(|j| q(&|xi| m[i].derivatives(xi)[d] * m[j].derivatives(xi)[d]))
+                    .collect()
+            })
+            .collect()
+    };
+    let root: Vec<[f64; 4]> = m.iter().map(|s| s.derivatives(0.0)).collect();
+    let tip: Vec<[f64; 4]> = m.iter().map(|s| s.derivatives(length)).collect();
+    Ok(ShapeSet {
+        names: (1..=modes).map(|k| format!("mode{k}")).collect(),
+        length,
+        root_value: root.iter().map(|d| d[0]).collect(),
+        root_slope: root.iter().map(|d| d[1]).collect(),
+        int_phi: m.iter().map(|s| q(&|xi| s.derivatives(xi)[0])).collect(),
+        int_xi_phi: m
+            .iter()
+            .map(|s| q(&|xi| xi * s.derivatives(xi)[0]))
+            .collect(),
+        int_phi_phi: pair(0),
+        int_curv: pair(2),
+        tip_value: tip.iter().map(|d| d[0]).collect(),
+        tip_slope: tip.iter().map(|d| d[1]).collect(),
+        at: points
+            .iter()
+            .map(|&xi| {
+                let d: Vec<[f64; 4]> = m.iter().map(|s| s.derivatives(xi)).collect();
+                BeamPoint {
+                    xi,
+                    value: d.iter().map(|d| d[0]).collect(),
+                    slope: d.iter().map(|d| d[1]).collect(),
+                }
+            })
+            .collect(),
+    })
+}
+
+/// The loaded shapes' [`ShapeSet`] at the default quadrature order.
+pub fn loaded_shape_set(
+    modes: usize,
+    length: f64,
+    beam_mass: f64,
+    load: TipLoad,
+    points: &[f64],
+) -> Result<ShapeSet, Error> {
+    loaded_shape_set_with(modes, length, beam_mass, load, points, QUAD_ORDER)
 }
 
 #[cfg(test)]

@@ -95,9 +95,11 @@ pub fn derive_with(
     }
     let model = match technique {
         Technique::Fictitious { springs } => fictitious::derive(arm, name, springs, joints),
-        Technique::AssumedModes { modes, skeleton } => {
-            assumed_modes::derive(arm, name, modes, skeleton, joints)
-        }
+        Technique::AssumedModes {
+            modes,
+            skeleton,
+            shapes,
+        } => assumed_modes::derive_shapes(arm, name, modes, skeleton, shapes, joints),
         Technique::Polynomial {
             reduce,
             tip_curvature,

@@ -87,6 +87,24 @@ impl SkeletonArg {
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum ShapesArg {
+    /// The paper's cantilever-free modes (zero moment and shear at the beam tip).
+    Free,
+    /// The exact modes of each beam clamped at its root and carrying its tip load (spec
+    /// values: tip yoke, bodies beyond the beam end, the links beyond as a point mass).
+    Loaded,
+}
+
+impl ShapesArg {
+    fn shapes(self) -> modelgen::Shapes {
+        match self {
+            ShapesArg::Free => modelgen::Shapes::Free,
+            ShapesArg::Loaded => modelgen::Shapes::Loaded,
+        }
+    }
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
 enum ReduceArg {
     /// Modal truncation on the full model's free modes at the spec's defaults.
     Truncate,
@@ -136,6 +154,10 @@ struct DatasheetArgs {
     /// Skeleton (assumed modes): the yokes as rigid offsets, or the paper's rough one.
     #[arg(long, value_enum, default_value_t = SkeletonArg::Yokes)]
     skeleton: SkeletonArg,
+    /// Shape family (assumed modes): the paper's cantilever-free modes, or the modes of each
+    /// beam carrying its tip load.
+    #[arg(long, value_enum, default_value_t = ShapesArg::Free)]
+    shapes: ShapesArg,
     /// Joint model: rigid gears, or gear + torquemeter springs with motor coordinates (the
     /// encoders then read the motor side, the locked cases lock the motor).
     #[arg(long, value_enum, default_value_t = JointsArg::Rigid)]
@@ -322,6 +344,7 @@ impl DatasheetArgs {
             TechniqueArg::AssumedModes => modelgen::Technique::AssumedModes {
                 modes: usize::from(self.modes),
                 skeleton: self.skeleton.skeleton(),
+                shapes: self.shapes.shapes(),
             },
             TechniqueArg::Polynomial => modelgen::Technique::Polynomial {
                 reduce: self.reduce.map(ReduceArg::model),
@@ -421,6 +444,7 @@ fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
             })??;
             if matches!(technique, modelgen::Technique::AssumedModes { .. }) {
                 r.skeleton = Some(entry.skeleton.to_string());
+                r.variant = entry.variant.to_string();
             }
             (r, format!("generated fixed-size model `{}`", entry.name))
         }
@@ -530,7 +554,8 @@ fn print_text(r: &Report, source: &str) -> String {
         };
         format!("one quintic per link, {reduce}{tip}")
     } else if let Some(s) = &r.skeleton {
-        format!("{} per link, {s} skeleton", r.per_link)
+        let shapes = if r.variant == "loaded" { " loaded" } else { "" };
+        format!("{}{shapes} per link, {s} skeleton", r.per_link)
     } else {
         format!("{} per link", r.per_link)
     };
