@@ -374,6 +374,191 @@ fn exact_report(spec: &str) -> Report {
 }
 
 #[test]
+fn loaded_roots_reduce_to_the_textbook_values() {
+    use assumed_modes::{loaded_beta_l, LoadRatios};
+    // No load: the cantilever-free roots (closed form, `cos x cosh x = −1`).
+    let none = LoadRatios {
+        mass: 0.0,
+        moment: 0.0,
+        inertia: 0.0,
+    };
+    for (k, x) in loaded_beta_l(5, none).unwrap().iter().enumerate() {
+        assert!((x - beta_l(k + 1)).abs() < 1e-13, "{k}: {x}");
+    }
+    // Tip mass equal to the beam's: β₁L = 1.2479 (Blevins table 8-8, the value the tip-mass
+    // test above uses), the root of 1 + cos x cosh x + x (cos x sinh x − sin x cosh x) = 0.
+    let unit = LoadRatios {
+        mass: 1.0,
+        moment: 0.0,
+        inertia: 0.0,
+    };
+    let roots = loaded_beta_l(3, unit).unwrap();
+    assert!((roots[0] - 1.2479).abs() < 5e-5, "{}", roots[0]);
+    let book = |x: f64| 1.0 + x.cos() * x.cosh() + x * (x.cos() * x.sinh() - x.sin() * x.cosh());
+    for x in &roots {
+        // The textbook function grows like eˣ: relative zero.
+        assert!(
+            book(*x).abs() < 1e-12 * x.cosh() * (1.0 + x),
+            "{x}: {}",
+            book(*x)
+        );
+    }
+    // A load that is not a rigid body (S² > m J) is refused, not a panic.
+    let bad = LoadRatios {
+        mass: 1.0,
+        moment: 2.0,
+        inertia: 1.0,
+    };
+    assert!(loaded_beta_l(2, bad).is_err());
+}
+
+#[test]
+fn loaded_shapes_satisfy_their_boundary_conditions_and_converged_quadrature() {
+    use assumed_modes::{loaded_shape_set_with, LoadRatios, LoadedMode, TipLoad};
+    // SECAFLEX-like link 1 load: beam 6.5 kg, 1.39 m; 21 kg at 0.13 m with 0.5 kg m².
+    let (l, mb) = (1.39, 6.5);
+    let load = TipLoad {
+        mass: 21.0,
+        offset_moment: 21.0 * 0.13,
+        inertia: 0.5 + 21.0 * 0.13 * 0.13,
+    };
+    let r = LoadRatios::new(load, mb, l);
+    let roots = assumed_modes::loaded_beta_l(6, r).unwrap();
+    for &x in &roots {
+        let m = LoadedMode::new(x, r, l);
+        let [w0, s0, ..] = m.derivatives(0.0);
+        let [w, s, c, t] = m.derivatives(l);
+        let b = x / l;
+        assert!(
+            w0.abs() < 1e-12 && s0.abs() < 1e-12 * b,
+            "{x}: root {w0} {s0}"
+        );
+        // EI φ'' = ω² (S φ + J φ'), EI φ''' = −ω² (m φ + S φ'), ω²/EI = β⁴/μ.
+        let k = b.powi(4) / (mb / l);
+        let scale = b.powi(3) * (1.0 + w.abs() + s.abs());
+        assert!(
+            (c - k * (load.offset_moment * w + load.inertia * s)).abs() < 1e-9 * scale,
+            "{x}: moment"
+        );
+        assert!(
+            (t + k * (load.mass * w + load.offset_moment * s)).abs() < 1e-9 * scale,
+            "{x}: shear"
+        );
+    }
+    // Two quadrature orders agree to round-off.
+    let a = loaded_shape_set_with(6, l, mb, load, &[0.3], 20).unwrap();
+    let b = loaded_shape_set_with(6, l, mb, load, &[0.3], 28).unwrap();
+    let close = |x: f64, y: f64, s: f64| assert!((x - y).abs() <= 1e-13 * s, "{x} vs {y}");
+    for i in 0..6 {
+        close(a.int_phi[i], b.int_phi[i], l);
+        close(a.int_xi_phi[i], b.int_xi_phi[i], l * l);
+        // ∫φ² = L (the normalisation).
+        close(a.int_phi_phi[i][i], l, l);
+        for j in 0..6 {
+            close(a.int_phi_phi[i][j], b.int_phi_phi[i][j], l);
+            let s = (a.int_curv[i][i] * a.int_curv[j][j]).sqrt();
+            close(a.int_curv[i][j], b.int_curv[i][j], s);
+            // Exact modes of a mass-loaded beam are stiffness-orthogonal.
+            if i != j {
+                assert!(
+                    a.int_curv[i][j].abs() < 1e-9 * s,
+                    "{i}{j}: {}",
+                    a.int_curv[i][j]
+                );
+            }
+        }
+    }
+}
+
+/// Free modes, nj11, nj22 (four lowest each) of a report.
+fn roots12(r: &Report) -> [Vec<f64>; 3] {
+    [four(&r.free_modes), four(&r.zeros[0]), four(&r.zeros[2])]
+}
+
+#[test]
+fn loaded_shapes_meet_the_issue_bar_and_converge_on_both_specs() {
+    // Independent method: the exact dynamic-stiffness model. Tolerances: the issue's bar (free
+    // modes 1–2 within 2 %, 3–4 within 6 %) with 2 modes per link, 1 % with 3; Rayleigh–Ritz
+    // from above. Measured (calibrated, Δ to exact): 1 mode +0.2 +4.7 %, 2 modes 8.34 14.75
+    // 38.64 60.73 rad/s (+0.0 +0.6 +1.0 +1.3 %), 3 modes +0.0 +0.1 +0.1 +0.1 %.
+    for spec in [CALIBRATED, PHYSICAL] {
+        let exact = roots12(&exact_report(spec));
+        let mut previous: Option<[Vec<f64>; 3]> = None;
+        for n in [1, 2, 3] {
+            let got = roots12(&report(spec, loaded(n), &[]));
+            let count = if n == 1 { 2 } else { 4 };
+            for (what, (g, e)) in ["free", "nj11", "nj22"].iter().zip(got.iter().zip(&exact)) {
+                for k in 0..count {
+                    let d = g[k] / e[k] - 1.0;
+                    assert!(
+                        d > -1e-9,
+                        "{spec} {n} {what} {k}: {} below exact {}",
+                        g[k],
+                        e[k]
+                    );
+                    let bar = match (n, k) {
+                        (1, _) => 0.06,
+                        (2, 0 | 1) => 0.02,
+                        (2, _) => 0.06,
+                        _ => 0.01,
+                    };
+                    assert!(d < bar, "{spec} {n} {what} {k}: {:+.2} %", 100.0 * d);
+                }
+            }
+            if let Some(p) = &previous {
+                for (g, q) in got.iter().zip(p) {
+                    for k in 0..2 {
+                        assert!(g[k] <= q[k] * (1.0 + 1e-9), "{spec} {n}: not decreasing");
+                    }
+                }
+            }
+            previous = Some(got);
+        }
+        // Better than the free shapes at 2 modes per link on every one of the four free modes.
+        let free = free4(&report(spec, assumed(2, Skeleton::Yokes), &[]));
+        let load = free4(&report(spec, loaded(2), &[]));
+        for k in 0..4 {
+            assert!(load[k] < free[k], "{spec} {k}");
+        }
+    }
+}
+
+#[test]
+fn lumping_the_links_beyond_is_a_small_improvement() {
+    // Measured (calibrated, 2 modes, rad/s): cut 8.33996 14.75459 38.64562 60.73078, lumped
+    // 8.33986 14.75419 38.64105 60.73469: within 0.02 %, lower on three of the four
+    // (Rayleigh–Ritz: lower is closer to the exact model).
+    use assumed_modes::Beyond;
+    let arm = modelgen::parse_file(CALIBRATED).unwrap();
+    let run = |beyond| {
+        let sm = assumed_modes::derive_beyond(
+            &arm,
+            "m",
+            2,
+            Skeleton::Yokes,
+            Shapes::Loaded,
+            beyond,
+            JointModel::Rigid,
+        )
+        .unwrap();
+        let params = sm.default_params();
+        free4(
+            &DynamicModel { model: sm, params }
+                .report(&Tolerances::default())
+                .unwrap(),
+        )
+    };
+    let (cut, lumped) = (run(Beyond::Ignored), run(Beyond::PointMass));
+    for k in 0..4 {
+        assert!(
+            lumped[k] <= cut[k] * (1.0 + 1e-9) && cut[k] / lumped[k] - 1.0 < 5e-4,
+            "{k}: {cut:?} {lumped:?}"
+        );
+    }
+    assert_eq!(assumed_modes::LOADED_BEYOND, Beyond::PointMass);
+}
+
+#[test]
 #[ignore]
 fn measure_loaded_variants() {
     use assumed_modes::Beyond;
