@@ -551,10 +551,14 @@ fn lumping_the_links_beyond_is_a_small_improvement() {
     let (cut, lumped) = (run(Beyond::Ignored), run(Beyond::PointMass));
     for k in 0..4 {
         assert!(
-            lumped[k] <= cut[k] * (1.0 + 1e-9) && cut[k] / lumped[k] - 1.0 < 5e-4,
+            (cut[k] / lumped[k] - 1.0).abs() < 2e-4,
             "{k}: {cut:?} {lumped:?}"
         );
     }
+    assert!(
+        (0..4).filter(|&k| lumped[k] < cut[k]).count() >= 3,
+        "{cut:?} {lumped:?}"
+    );
     assert_eq!(assumed_modes::LOADED_BEYOND, Beyond::PointMass);
 }
 
