@@ -139,3 +139,36 @@ fn basis_and_bode_take_the_assumed_modes_models() {
         String::from_utf8_lossy(&out.stderr)
     );
 }
+
+#[test]
+fn loaded_shapes_through_the_cli_generated_and_evaluated() {
+    let base = [
+        "datasheet",
+        "--technique",
+        "assumed-modes",
+        "--shapes",
+        "loaded",
+    ];
+    let g = json(&[&base[..], &["--json"]].concat());
+    assert_eq!(g["shapes"], "loaded");
+    assert_eq!(g["skeleton"], "yokes");
+    assert!(g.get("reduce").is_none());
+    let d = json(&[&base[..], &["--spec", "specs/secaflex.toml", "--json"]].concat());
+    assert_eq!(d["shapes"], "loaded");
+    let (fg, fd) = (free_modes(&g), free_modes(&d));
+    assert_eq!(fg.len(), fd.len());
+    for (a, b) in fg.iter().zip(&fd) {
+        assert!((a - b).abs() < 1e-9 * a, "{a} vs {b}");
+    }
+    // The free shapes say so; a bad family is a usage error, not a panic.
+    let f = json(&["datasheet", "--technique", "assumed-modes", "--json"]);
+    assert_eq!(f["shapes"], "free");
+    let bad = secaflex(&[
+        "datasheet",
+        "--technique",
+        "assumed-modes",
+        "--shapes",
+        "clamped",
+    ]);
+    assert!(!bad.status.success());
+}

@@ -29,6 +29,12 @@
 //! flexible length; `rough`, the paper's (§3.5.3): the beam spans joint to joint (shapes of
 //! that longer length, the link's flexible mass spread over it, EI unchanged), the yokes ride
 //! on it as rigid bodies at their centres of mass.
+//!
+//! Shape families ([`Shapes`]): `free`, the cantilever-free modes above (the paper's); `loaded`,
+//! the exact modes of the segment clamped at its root and carrying its tip load ([`TipLoad`],
+//! [`LoadedMode`]: boundary conditions derived there), roots by [`loaded_beta_l`], integrals by
+//! converged composite Gauss–Legendre. The links beyond the distal joint enter as a point mass
+//! at the joint ([`LOADED_BEYOND`]).
 
 use super::deformable::{self, beam_abscissae, beam_span, BeamLink, BeamPoint, ShapeSet};
 use super::SymbolicModel;
