@@ -2,25 +2,8 @@
 //! the JSON contract with its new `skeleton` field, generated against dynamic, bad flags.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::process::Command;
-
-fn secaflex(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_secaflex"))
-        .args(args)
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
-        .output()
-        .unwrap()
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = secaflex(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
+mod support;
+use support::{json, secaflex};
 
 fn free_modes(v: &serde_json::Value) -> Vec<f64> {
     v["free_modes"]

@@ -3,25 +3,8 @@
 //! evaluation of the same spec, and the refusals.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use std::process::Command;
-
-fn secaflex(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_secaflex"))
-        .args(args)
-        .current_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/.."))
-        .output()
-        .unwrap()
-}
-
-fn json(args: &[&str]) -> serde_json::Value {
-    let out = secaflex(args);
-    assert!(
-        out.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    serde_json::from_slice(&out.stdout).unwrap()
-}
+mod support;
+use support::{json, secaflex};
 
 fn roots(v: &serde_json::Value) -> Vec<f64> {
     v.as_array()

@@ -13,7 +13,7 @@
 
 use nalgebra::DMatrix;
 
-use modelgen::technique::assumed_modes::{self, beta_l, CantileverMode};
+use modelgen::technique::assumed_modes::{self, beta_l, gauss_legendre, CantileverMode};
 use modelgen::{JointModel, ParamValues, Shapes, Skeleton, Technique};
 use secaflex_model::analysis::free_modes;
 use secaflex_model::dynamic::DynamicModel;
@@ -85,31 +85,6 @@ fn single_clamped_link_reproduces_beta_l() {
             );
         }
     }
-}
-
-/// Gauss–Legendre nodes and weights on [−1, 1] (Newton on P_n from the Chebyshev guesses).
-fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
-    (0..n)
-        .map(|i| {
-            let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
-            let mut dp = 0.0;
-            for _ in 0..100 {
-                let (mut p0, mut p1) = (1.0, x);
-                for k in 2..=n {
-                    let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
-                    p0 = p1;
-                    p1 = p2;
-                }
-                dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
-                let dx = p1 / dp;
-                x -= dx;
-                if dx.abs() < 1e-16 {
-                    break;
-                }
-            }
-            (x, 2.0 / ((1.0 - x * x) * dp * dp))
-        })
-        .collect()
 }
 
 /// ∫₀ᴸ f by composite Gauss–Legendre, `panels` panels of 20 points.

@@ -32,30 +32,12 @@ fn hand_cardinal(j: usize, s: f64) -> [f64; 3] {
     [v, d1, d2]
 }
 
-/// Gauss–Legendre nodes and weights on [0, 1] (n points, exact to degree 2n − 1), by Newton on
-/// the Legendre polynomial.
+/// Gauss–Legendre nodes and weights on [0, 1] (n points, exact to degree 2n − 1): the
+/// library's rule on [−1, 1], mapped.
 fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
-    (1..=n)
-        .map(|i| {
-            let mut x = (std::f64::consts::PI * (i as f64 - 0.25) / (n as f64 + 0.5)).cos();
-            let mut dp = 0.0;
-            for _ in 0..100 {
-                let (mut p0, mut p1) = (1.0, x);
-                for k in 2..=n {
-                    let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
-                    p0 = p1;
-                    p1 = p2;
-                }
-                dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
-                let dx = p1 / dp;
-                x -= dx;
-                if dx.abs() < 1e-16 {
-                    break;
-                }
-            }
-            let w = 2.0 / ((1.0 - x * x) * dp * dp);
-            (0.5 * (x + 1.0), 0.5 * w)
-        })
+    modelgen::technique::assumed_modes::gauss_legendre(n)
+        .into_iter()
+        .map(|(x, w)| (0.5 * (x + 1.0), 0.5 * w))
         .collect()
 }
 

@@ -47,28 +47,11 @@ use crate::ir::{Arm, JointModel, Shapes, Skeleton, Technique};
 pub fn beta_l(k: usize) -> f64 {
     let f = |x: f64| x.cos() + 2.0 * (-x).exp() / (1.0 + (-2.0 * x).exp());
     let k = k.max(1) as f64;
-    let (mut lo, mut hi) = ((k - 1.0) * std::f64::consts::PI, k * std::f64::consts::PI);
-    let f_lo = f(lo);
-    loop {
-        let mid = 0.5 * (lo + hi);
-        if mid <= lo || mid >= hi {
-            break;
-        }
-        let fm = f(mid);
-        if fm == 0.0 {
-            return mid;
-        }
-        if (fm < 0.0) == (f_lo < 0.0) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    if f(lo).abs() <= f(hi).abs() {
-        lo
-    } else {
-        hi
-    }
+    bisect(
+        f,
+        (k - 1.0) * std::f64::consts::PI,
+        k * std::f64::consts::PI,
+    )
 }
 
 /// One cantilever-free mode of a uniform beam of length `L`.
@@ -723,6 +706,27 @@ pub fn loaded_shape_set(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn gauss_legendre_is_exact_to_degree_2n_minus_1() {
+        // ∫₋₁¹ xᵏ dx = 2/(k + 1) for even k, 0 for odd k (closed form).
+        for n in [1usize, 2, 8, 20] {
+            let rule = gauss_legendre(n);
+            assert!((rule.iter().map(|r| r.1).sum::<f64>() - 2.0).abs() < 1e-14);
+            for k in 0..2 * n {
+                let q: f64 = rule.iter().map(|&(x, w)| w * x.powi(k as i32)).sum();
+                let exact = if k % 2 == 0 {
+                    2.0 / (k + 1) as f64
+                } else {
+                    0.0
+                };
+                assert!(
+                    (q - exact).abs() < 1e-14,
+                    "n = {n}, k = {k}: {q} vs {exact}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn roots_are_the_textbook_constants() {
