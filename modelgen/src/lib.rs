@@ -20,6 +20,7 @@ pub mod emit;
 pub mod error;
 pub mod eval;
 pub mod ir;
+pub mod numeric;
 pub mod rational;
 pub mod spec;
 pub mod symbolic;

@@ -13,7 +13,8 @@
 
 use nalgebra::DMatrix;
 
-use modelgen::technique::assumed_modes::{self, beta_l, gauss_legendre, CantileverMode};
+use modelgen::numeric::gauss_legendre;
+use modelgen::technique::assumed_modes::{self, beta_l, CantileverMode};
 use modelgen::{JointModel, ParamValues, Shapes, Skeleton, Technique};
 use secaflex_model::analysis::free_modes;
 use secaflex_model::dynamic::DynamicModel;

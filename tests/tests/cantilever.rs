@@ -9,6 +9,7 @@
 //! The constants `β_k L` are computed here by bisection, an independent check of the
 //! textbook values.
 
+use modelgen::numeric::bisect;
 use nalgebra::DMatrix;
 
 use modelgen::Technique;
@@ -20,21 +21,6 @@ const SPEC: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/specs/uniform_beam.toml
 const EI: f64 = 1.0;
 const MASS: f64 = 1.0;
 const LENGTH: f64 = 1.0;
-
-/// A root of `f` in `[lo, hi]` (sign change required) by bisection, to `1e-12` in x.
-fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
-    let flo = f(lo);
-    assert!(flo * f(hi) < 0.0, "no sign change in [{lo}, {hi}]");
-    while hi - lo > 1e-12 {
-        let mid = 0.5 * (lo + hi);
-        if (f(mid) < 0.0) == (flo < 0.0) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
-}
 
 /// `β_k L` of the clamped-free beam: `cos x cosh x = −1`, written `cos x + 1/cosh x = 0`.
 fn clamped_free(k: usize) -> f64 {

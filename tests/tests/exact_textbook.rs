@@ -15,6 +15,7 @@
 //! No missed or duplicated roots: the Wittrick–Williams counts against the argument
 //! principle (an independent count of the zeros of the entire characteristic function).
 
+use modelgen::numeric::bisect;
 use modelgen::ParamValues;
 use secaflex_model::exact::{ExactModel, Search};
 
@@ -40,21 +41,6 @@ fn beta_l(m: &ExactModel, locked: bool, k: usize) -> Vec<f64> {
     let r = m.lowest_roots(&p, k, &Search::default()).unwrap();
     assert!(r.real.is_empty() && r.complex.is_empty());
     r.imaginary.iter().map(|w| w.sqrt()).collect()
-}
-
-/// A root of `f` in `[lo, hi]` by bisection to 1e-13.
-fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
-    let flo = f(lo);
-    assert!(flo * f(hi) < 0.0, "no sign change in [{lo}, {hi}]");
-    while hi - lo > 1e-13 {
-        let mid = 0.5 * (lo + hi);
-        if (f(mid) < 0.0) == (flo < 0.0) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    0.5 * (lo + hi)
 }
 
 fn close(x: f64, y: f64, tol: f64, what: &str) {

@@ -35,7 +35,7 @@ fn hand_cardinal(j: usize, s: f64) -> [f64; 3] {
 /// Gauss–Legendre nodes and weights on [0, 1] (n points, exact to degree 2n − 1): the
 /// library's rule on [−1, 1], mapped.
 fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
-    modelgen::technique::assumed_modes::gauss_legendre(n)
+    modelgen::numeric::gauss_legendre(n)
         .into_iter()
         .map(|(x, w)| (0.5 * (x + 1.0), 0.5 * w))
         .collect()

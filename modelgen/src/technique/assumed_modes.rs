@@ -40,6 +40,7 @@ use super::deformable::{self, beam_abscissae, beam_span, BeamLink, BeamPoint, Sh
 use super::SymbolicModel;
 use crate::error::Error;
 use crate::ir::{Arm, JointModel, Shapes, Skeleton, Technique};
+use crate::numeric::{bisect, gauss_legendre};
 
 /// `β_k L`, the k-th (1-based) positive root of `cos x cosh x = −1` (clamped-free beam),
 /// written `cos x + 1/cosh x = 0`; the root lies in `((k − 1)π, kπ)`, where that function
@@ -432,31 +433,6 @@ pub fn loaded_characteristic(x: f64, r: LoadRatios) -> f64 {
     n[0][0] * n[1][1] - n[0][1] * n[1][0]
 }
 
-/// Bisection of `f` on a sign-changing bracket until it stops shrinking: full precision.
-fn bisect(f: impl Fn(f64) -> f64, mut lo: f64, mut hi: f64) -> f64 {
-    let f_lo = f(lo);
-    loop {
-        let mid = 0.5 * (lo + hi);
-        if mid <= lo || mid >= hi {
-            break;
-        }
-        let fm = f(mid);
-        if fm == 0.0 {
-            return mid;
-        }
-        if (fm < 0.0) == (f_lo < 0.0) {
-            lo = mid;
-        } else {
-            hi = mid;
-        }
-    }
-    if f(lo).abs() <= f(hi).abs() {
-        lo
-    } else {
-        hi
-    }
-}
-
 /// The first `count` roots `βL` of the loaded characteristic equation. Adding tip mass lowers
 /// every eigenvalue (Rayleigh), so root k is at most the clamped-free [`beta_l`]`(k)`: the
 /// roots are bracketed by a scan of `(0, beta_l(count)]` in steps of 1/200 and bisected to the
@@ -586,31 +562,6 @@ impl LoadedMode {
 /// Gauss–Legendre points per panel of the loaded shapes' integrals.
 pub const QUAD_ORDER: usize = 20;
 
-/// Gauss–Legendre nodes and weights on [−1, 1] (Newton on P_n from the Chebyshev guesses).
-pub fn gauss_legendre(n: usize) -> Vec<(f64, f64)> {
-    (0..n)
-        .map(|i| {
-            let mut x = (std::f64::consts::PI * (i as f64 + 0.75) / (n as f64 + 0.5)).cos();
-            let mut dp = 1.0;
-            for _ in 0..100 {
-                let (mut p0, mut p1) = (1.0, x);
-                for k in 2..=n {
-                    let p2 = ((2 * k - 1) as f64 * x * p1 - (k - 1) as f64 * p0) / k as f64;
-                    p0 = p1;
-                    p1 = p2;
-                }
-                dp = n as f64 * (x * p1 - p0) / (x * x - 1.0);
-                let dx = p1 / dp;
-                x -= dx;
-                if dx.abs() < 1e-16 {
-                    break;
-                }
-            }
-            (x, 2.0 / ((1.0 - x * x) * dp * dp))
-        })
-        .collect()
-}
-
 /// ∫₀ᴸ f by composite Gauss–Legendre of `order` points on panels of at most a quarter wave of
 /// the highest shape (`x = βL`): the smooth integrands are integrated to round-off.
 fn gauss(f: impl Fn(f64) -> f64, length: f64, x: f64, order: usize) -> f64 {
@@ -706,27 +657,6 @@ pub fn loaded_shape_set(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn gauss_legendre_is_exact_to_degree_2n_minus_1() {
-        // ∫₋₁¹ xᵏ dx = 2/(k + 1) for even k, 0 for odd k (closed form).
-        for n in [1usize, 2, 8, 20] {
-            let rule = gauss_legendre(n);
-            assert!((rule.iter().map(|r| r.1).sum::<f64>() - 2.0).abs() < 1e-14);
-            for k in 0..2 * n {
-                let q: f64 = rule.iter().map(|&(x, w)| w * x.powi(k as i32)).sum();
-                let exact = if k % 2 == 0 {
-                    2.0 / (k + 1) as f64
-                } else {
-                    0.0
-                };
-                assert!(
-                    (q - exact).abs() < 1e-14,
-                    "n = {n}, k = {k}: {q} vs {exact}"
-                );
-            }
-        }
-    }
 
     #[test]
     fn roots_are_the_textbook_constants() {
