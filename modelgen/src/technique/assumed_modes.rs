@@ -142,31 +142,27 @@ pub fn shape_set(modes: usize, length: f64, points: &[f64]) -> ShapeSet {
             })
             .collect()
     };
-    let root: Vec<[f64; 4]> = m.iter().map(|s| s.derivatives(0.0)).collect();
-    let tip: Vec<[f64; 4]> = m.iter().map(|s| s.derivatives(length)).collect();
+    let at = |xi: f64| beam_point(xi, m.iter().map(|s| s.derivatives(xi)));
+    let (root, tip) = (at(0.0), at(length));
     ShapeSet {
         names: (1..=modes).map(|k| format!("mode{k}")).collect(),
         length,
-        root_value: root.iter().map(|d| d[0]).collect(),
-        root_slope: root.iter().map(|d| d[1]).collect(),
+        root_value: root.value,
+        root_slope: root.slope,
         int_phi: m.iter().map(CantileverMode::int_phi).collect(),
         int_xi_phi: m.iter().map(CantileverMode::int_xi_phi).collect(),
         int_phi_phi: diag(&CantileverMode::int_phi2),
         int_curv: diag(&CantileverMode::int_curv2),
-        tip_value: tip.iter().map(|d| d[0]).collect(),
-        tip_slope: tip.iter().map(|d| d[1]).collect(),
-        at: points
-            .iter()
-            .map(|&xi| {
-                let d: Vec<[f64; 4]> = m.iter().map(|s| s.derivatives(xi)).collect();
-                BeamPoint {
-                    xi,
-                    value: d.iter().map(|d| d[0]).collect(),
-                    slope: d.iter().map(|d| d[1]).collect(),
-                }
-            })
-            .collect(),
+        tip_value: tip.value,
+        tip_slope: tip.slope,
+        at: points.iter().map(|&xi| at(xi)).collect(),
     }
+}
+
+/// Values and slopes of every shape at `xi`, from each shape's derivatives `[φ, φ′, φ″, φ‴]`.
+fn beam_point(xi: f64, derivatives: impl Iterator<Item = [f64; 4]>) -> BeamPoint {
+    let (value, slope) = derivatives.map(|d| (d[0], d[1])).unzip();
+    BeamPoint { xi, value, slope }
 }
 
 /// The beam links of `arm` for `modes` cantilever-free modes per link on `skeleton`.
@@ -613,13 +609,13 @@ pub fn loaded_shape_set_with(
             })
             .collect()
     };
-    let root: Vec<[f64; 4]> = m.iter().map(|s| s.derivatives(0.0)).collect();
-    let tip: Vec<[f64; 4]> = m.iter().map(|s| s.derivatives(length)).collect();
+    let at = |xi: f64| beam_point(xi, m.iter().map(|s| s.derivatives(xi)));
+    let (root, tip) = (at(0.0), at(length));
     Ok(ShapeSet {
         names: (1..=modes).map(|k| format!("mode{k}")).collect(),
         length,
-        root_value: root.iter().map(|d| d[0]).collect(),
-        root_slope: root.iter().map(|d| d[1]).collect(),
+        root_value: root.value,
+        root_slope: root.slope,
         int_phi: m.iter().map(|s| q(&|xi| s.derivatives(xi)[0])).collect(),
         int_xi_phi: m
             .iter()
@@ -627,19 +623,9 @@ pub fn loaded_shape_set_with(
             .collect(),
         int_phi_phi: pair(0),
         int_curv: pair(2),
-        tip_value: tip.iter().map(|d| d[0]).collect(),
-        tip_slope: tip.iter().map(|d| d[1]).collect(),
-        at: points
-            .iter()
-            .map(|&xi| {
-                let d: Vec<[f64; 4]> = m.iter().map(|s| s.derivatives(xi)).collect();
-                BeamPoint {
-                    xi,
-                    value: d.iter().map(|d| d[0]).collect(),
-                    slope: d.iter().map(|d| d[1]).collect(),
-                }
-            })
-            .collect(),
+        tip_value: tip.value,
+        tip_slope: tip.slope,
+        at: points.iter().map(|&xi| at(xi)).collect(),
     })
 }
 
