@@ -22,11 +22,11 @@ use std::time::{Duration, Instant};
 use nalgebra::{Const, DefaultAllocator, Dyn};
 
 use crate::analysis::{free_modes, EigAlloc, SquareDim};
-use crate::condensed;
-use crate::dynamic::DynamicModel;
-use crate::fixed::{def_report, fixed_free_modes, owned, report, FixedDef};
+use crate::model::condensed;
+use crate::model::dynamic::DynamicModel;
+use crate::model::fixed::{def_report, fixed_free_modes, owned, report, FixedDef};
 use crate::generated::Params;
-use crate::roots::Tolerances;
+use crate::analysis::roots::Tolerances;
 use crate::Error;
 
 /// What to measure and for how long.
@@ -61,7 +61,7 @@ pub struct Timing {
     pub fixed_generic_ns: f64,
     /// Dynamic path.
     pub dynamic_ns: f64,
-    /// The issue's target for the 6-DOF model, ns.
+    /// The target for the 6-DOF model, ns.
     pub target_ns: f64,
 }
 
@@ -152,7 +152,7 @@ pub fn median_ns(mut f: impl FnMut(), budget: Duration) -> f64 {
     samples[samples.len() / 2]
 }
 
-/// The targets of issue 7 for the 6-DOF model (ns): assembly, free modes, zeros, data sheet,
+/// The targets for the 6-DOF model (ns): assembly, free modes, zeros, data sheet,
 /// sweep of 1000 points.
 pub const TARGETS_NS: [(&str, f64); 5] = [
     ("assembly", 50.0),
@@ -190,7 +190,7 @@ pub fn dynamic_model(name: &str, theta2: f64) -> Result<DynamicModel, Error> {
     Ok(dm)
 }
 
-/// Measures one generated model (called through [`crate::generated::bench`]).
+/// Measures one generated model (see [`measure`]).
 pub fn run<
     const N: usize,
     const N1: usize,
@@ -485,47 +485,47 @@ impl ModelBench {
     }
 }
 
-/// The command line of `secaflex bench`.
-#[derive(clap::Args, Debug, Clone, PartialEq)]
-pub struct BenchArgs {
-    /// The generated model to measure (`secaflex params` lists them).
-    #[arg(long, default_value = "fictitious2")]
-    pub model: String,
-    /// Configuration angle θ2, degrees.
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true)]
-    pub theta2: f64,
-    /// Time spent on each operation and path, ms (15 of them).
-    #[arg(long, default_value_t = 120, value_parser = clap::value_parser!(u64).range(1..=60_000))]
-    pub budget_ms: u64,
-    /// Points of the θ2 sweep.
-    #[arg(long, default_value_t = 1000, value_parser = clap::value_parser!(u64).range(1..=1_000_000))]
-    pub points: u64,
-    /// Print JSON instead of the table.
-    #[arg(long)]
-    pub json: bool,
-}
-
-/// Runs `secaflex bench` and returns what it prints.
-pub fn command(a: &BenchArgs) -> Result<String, Error> {
-    if !a.theta2.is_finite() {
-        return Err(Error::Request("--theta2 must be a finite number".into()));
+/// Measures the generated model `name` (`Err` naming the generated models if there is no
+/// such model).
+pub fn measure(name: &str, opts: &Options) -> Result<ModelBench, Error> {
+    struct Find<'a> {
+        name: &'a str,
+        opts: &'a Options,
+        out: Option<Result<ModelBench, Error>>,
     }
-    let opts = Options {
-        theta2: a.theta2.to_radians(),
-        budget: Duration::from_millis(a.budget_ms),
-        sweep_points: usize::try_from(a.points).unwrap_or(1000),
+    impl crate::model::ModelVisitor for Find<'_> {
+        fn visit<
+            const N: usize,
+            const N1: usize,
+            const N2: usize,
+            const NU: usize,
+            const NY: usize,
+            const NF: usize,
+        >(
+            &mut self,
+            def: &FixedDef<N, NU, NY, NF>,
+        ) where
+            Const<N>: SquareDim,
+            Const<N1>: SquareDim,
+            Const<N2>: SquareDim,
+            DefaultAllocator: EigAlloc<Const<N>> + EigAlloc<Const<N1>> + EigAlloc<Const<N2>>,
+        {
+            if self.out.is_none() && def.name == self.name {
+                self.out = Some(run::<N, N1, N2, NU, NY, NF>(def, self.opts));
+            }
+        }
+    }
+    let mut find = Find {
+        name,
+        opts,
+        out: None,
     };
-    let b = crate::generated::bench(&a.model, &opts).ok_or_else(|| {
+    crate::generated::visit_models(&mut find);
+    find.out.unwrap_or_else(|| {
         let have: Vec<&str> = crate::generated::MODELS.iter().map(|m| m.name).collect();
-        Error::Request(format!(
-            "no generated model {:?} (generated: {})",
-            a.model,
+        Err(Error::Request(format!(
+            "no generated model {name:?} (generated: {})",
             have.join(", ")
-        ))
-    })??;
-    Ok(if a.json {
-        format!("{}\n", b.to_json())
-    } else {
-        b.text()
+        )))
     })
 }

@@ -10,9 +10,9 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use modelgen::Technique;
-use secaflex_model::dynamic::DynamicModel;
-use secaflex_model::roots::Quoted;
-use secaflex_model::targets::RootSet;
+use secaflex_model::model::dynamic::DynamicModel;
+use secaflex_model::analysis::roots::Quoted;
+use secaflex_model::calibrate::targets::RootSet;
 use secaflex_model::Tolerances;
 
 fn scratch(name: &str) -> PathBuf {

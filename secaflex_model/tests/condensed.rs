@@ -6,9 +6,9 @@
 
 use nalgebra::{Complex, Const};
 use secaflex_model::analysis::{delete, free_modes};
-use secaflex_model::condensed;
-use secaflex_model::datasheet::{Report, RootList};
-use secaflex_model::fixed::{fixed_free_modes, owned};
+use secaflex_model::model::condensed;
+use secaflex_model::analysis::datasheet::{Report, RootList};
+use secaflex_model::model::fixed::{fixed_free_modes, owned};
 use secaflex_model::generated::{self, defs, Params};
 use secaflex_model::Tolerances;
 

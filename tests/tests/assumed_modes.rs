@@ -17,8 +17,8 @@ use modelgen::numeric::gauss_legendre;
 use modelgen::technique::assumed_modes::{self, beta_l, CantileverMode};
 use modelgen::{JointModel, ParamValues, Shapes, Skeleton, Technique};
 use secaflex_model::analysis::free_modes;
-use secaflex_model::dynamic::DynamicModel;
-use secaflex_model::exact::{ExactModel, Search};
+use secaflex_model::model::dynamic::DynamicModel;
+use secaflex_model::model::exact::{ExactModel, Search};
 use secaflex_model::{Report, Tolerances};
 
 const UNIFORM: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/specs/uniform_beam.toml");
@@ -29,7 +29,7 @@ const PHYSICAL: &str = concat!(
 );
 
 /// §3.5.4's "naked" arm: rotors removed, local masses 1 kg (`secaflex study`'s case).
-use secaflex_model::study::NAKED;
+use secaflex_model::paper::study::NAKED;
 
 fn assumed(modes: usize, skeleton: Skeleton) -> Technique {
     Technique::AssumedModes {
@@ -336,7 +336,7 @@ fn loaded(modes: usize) -> Technique {
 }
 
 /// Four lowest moduli of a root list.
-fn four(r: &secaflex_model::datasheet::RootList) -> Vec<f64> {
+fn four(r: &secaflex_model::analysis::datasheet::RootList) -> Vec<f64> {
     r.quoted.iter().take(4).map(|q| q.modulus()).collect()
 }
 

@@ -5,7 +5,7 @@
 use modelgen::{JointModel, Technique};
 use nalgebra::{Const, Matrix3, Vector3};
 use secaflex_model::analysis::{free_modes, zeros, AnalysisError};
-use secaflex_model::dynamic::DynamicModel;
+use secaflex_model::model::dynamic::DynamicModel;
 use secaflex_model::{Error, Tolerances};
 
 const SPEC: &str = "../specs/secaflex.toml";

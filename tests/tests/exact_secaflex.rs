@@ -8,9 +8,9 @@ use nalgebra::DVector;
 
 use modelgen::{ParamValues, Technique};
 use secaflex_model::analysis::zeros;
-use secaflex_model::convergence::Convergence;
-use secaflex_model::dynamic::DynamicModel;
-use secaflex_model::exact::{ExactModel, ExactRoots, Search};
+use secaflex_model::paper::convergence::Convergence;
+use secaflex_model::model::dynamic::DynamicModel;
+use secaflex_model::model::exact::{ExactModel, ExactRoots, Search};
 use secaflex_model::{Report, Tolerances};
 
 /// The physical spec (uniform-bar pieces): the figures quoted below were measured on it.
@@ -40,11 +40,11 @@ fn fictitious(a: &modelgen::Arm, p: &ParamValues, n: usize) -> Report {
     m.report(&Tolerances::default()).unwrap()
 }
 
-fn moduli(r: &secaflex_model::datasheet::RootList, k: usize) -> Vec<f64> {
+fn moduli(r: &secaflex_model::analysis::datasheet::RootList, k: usize) -> Vec<f64> {
     r.quoted.iter().take(k).map(|q| q.modulus()).collect()
 }
 
-fn exact_moduli(m: &ExactModel, p: &secaflex_model::exact::Problem, k: usize) -> Vec<f64> {
+fn exact_moduli(m: &ExactModel, p: &secaflex_model::model::exact::Problem, k: usize) -> Vec<f64> {
     moduli(
         &m.lowest_roots(p, k, &Search::default())
             .unwrap()
@@ -164,7 +164,7 @@ fn non_colocated_zeros_match_fictitious() {
         }
     }
     // The paper's type sequences (§3.4) hold for the exact model too.
-    let kinds = |l: &secaflex_model::datasheet::RootList| -> Vec<&str> {
+    let kinds = |l: &secaflex_model::analysis::datasheet::RootList| -> Vec<&str> {
         l.quoted.iter().map(|q| q.kind()).collect()
     };
     assert_eq!(kinds(&r.zeros[3]), ["imaginary", "real", "real", "real"]);
@@ -319,8 +319,8 @@ fn folded_arm_has_complex_zeros() {
             assert_eq!(x.kind(), "complex", "{name} {k}: {x}");
             assert_eq!(y.kind(), "complex", "{name} {k}: {y}");
             let (
-                secaflex_model::roots::Quoted::Complex(xa, xb),
-                secaflex_model::roots::Quoted::Complex(ya, yb),
+                secaflex_model::analysis::roots::Quoted::Complex(xa, xb),
+                secaflex_model::analysis::roots::Quoted::Complex(ya, yb),
             ) = (x, y)
             else {
                 unreachable!()

@@ -17,7 +17,7 @@
 
 use modelgen::numeric::bisect;
 use modelgen::ParamValues;
-use secaflex_model::exact::{ExactModel, Search};
+use secaflex_model::model::exact::{ExactModel, Search};
 
 const SPEC: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/specs/uniform_beam.toml");
 const TIP_MASS: &str = concat!(

@@ -11,8 +11,9 @@
 
 use nalgebra::{Complex, DMatrix};
 
-use secaflex_model::bode::{bode, unwrap_deg, BodeOptions};
-use secaflex_model::transfer::{ModelRequest, Siso, Source, Tf};
+use secaflex_model::analysis::bode::{bode, unwrap_deg, BodeOptions};
+use secaflex_model::analysis::transfer::{Siso, Tf};
+use secaflex_model::model::{ModelRequest, Source};
 use secaflex_model::Tolerances;
 
 fn cplx(m: &DMatrix<f64>) -> DMatrix<Complex<f64>> {
@@ -55,7 +56,7 @@ fn modal_damping_matrix_is_the_closed_form() {
             .unwrap();
         let (m, k) = (&model.system.mass, &model.system.stiffness);
         let modes = secaflex_model::analysis::free_modes(m, k, &tol).unwrap();
-        let d = secaflex_model::transfer::modal_damping(m, &modes, 0.01);
+        let d = secaflex_model::analysis::transfer::modal_damping(m, &modes, 0.01);
         let expect = closed_form_damping(m, k, 0.01);
         assert!(
             (&d - &expect).amax() <= 1e-9 * expect.amax(),

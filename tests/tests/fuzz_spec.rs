@@ -7,7 +7,7 @@
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
 use modelgen::{JointModel, Technique};
-use secaflex_model::dynamic::DynamicModel;
+use secaflex_model::model::dynamic::DynamicModel;
 use secaflex_model::Tolerances;
 
 struct Rng(u64);

@@ -4,7 +4,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use modelgen::Technique;
-use secaflex_model::dynamic::DynamicModel;
+use secaflex_model::model::dynamic::DynamicModel;
 use secaflex_model::generated::{self, Params};
 
 const SPEC: &str = "../specs/secaflex.toml";

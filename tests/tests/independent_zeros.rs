@@ -23,7 +23,7 @@ use nalgebra::{Complex, DMatrix, DVector, Dyn};
 
 use modelgen::Technique;
 use secaflex_model::analysis::zeros;
-use secaflex_model::dynamic::DynamicModel;
+use secaflex_model::model::dynamic::DynamicModel;
 use secaflex_model::{Report, Tolerances};
 
 /// Relative agreement required between the two algorithms.

@@ -5,8 +5,8 @@
 use modelgen::{JointModel, Technique};
 use nalgebra::Dyn;
 use secaflex_model::analysis::{delete, free_modes};
-use secaflex_model::datasheet::{Report, RootList};
-use secaflex_model::dynamic::DynamicModel;
+use secaflex_model::analysis::datasheet::{Report, RootList};
+use secaflex_model::model::dynamic::DynamicModel;
 use secaflex_model::Tolerances;
 
 const SPEC: &str = "../specs/secaflex.toml";

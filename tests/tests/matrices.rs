@@ -5,7 +5,7 @@
 use modelgen::{ParamValues, Technique};
 use nalgebra::{DMatrix, Dyn};
 use secaflex_model::analysis::free_modes;
-use secaflex_model::dynamic::DynamicModel;
+use secaflex_model::model::dynamic::DynamicModel;
 use secaflex_model::Tolerances;
 
 const SPEC: &str = "../specs/secaflex.toml";

@@ -7,8 +7,9 @@
 
 use nalgebra::{Complex, DMatrix, DVector};
 
-use secaflex_model::basis::{modal_basis, BasisReport, ModalBasis};
-use secaflex_model::transfer::{ArmModel, ModelRequest, Source};
+use secaflex_model::analysis::basis::{modal_basis, BasisReport, ModalBasis};
+use secaflex_model::analysis::transfer::ArmModel;
+use secaflex_model::model::{ModelRequest, Source};
 use secaflex_model::Tolerances;
 
 fn spec_source() -> Source {

@@ -7,7 +7,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use modelgen::Technique;
-use secaflex_model::dynamic::DynamicModel;
+use secaflex_model::model::dynamic::DynamicModel;
 
 const SPEC: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),

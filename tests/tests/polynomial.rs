@@ -9,7 +9,7 @@ use nalgebra::{DMatrix, DVector, Dyn};
 use modelgen::technique::polynomial::{cantilever_end_values, shape_set};
 use modelgen::{JointModel, ParamValues, Reduction, Technique};
 use secaflex_model::analysis::{free_modes, zeros};
-use secaflex_model::dynamic::DynamicModel;
+use secaflex_model::model::dynamic::DynamicModel;
 use secaflex_model::{Report, Tolerances};
 
 const SECAFLEX: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../specs/secaflex.toml");
@@ -246,7 +246,7 @@ fn report(technique: Technique, sets: &[(&str, f64)]) -> Report {
     m.report(&Tolerances::default()).unwrap()
 }
 
-fn moduli(r: &secaflex_model::datasheet::RootList) -> Vec<f64> {
+fn moduli(r: &secaflex_model::analysis::datasheet::RootList) -> Vec<f64> {
     r.quoted.iter().map(|q| q.modulus()).collect()
 }
 

@@ -31,9 +31,9 @@ use nalgebra::{Complex, DMatrix, DVector, Dyn};
 use serde_json::json;
 
 use crate::analysis::free_modes;
-use crate::datasheet::TwoJointSystem;
-use crate::roots::Tolerances;
-use crate::transfer::{frequencies, ArmModel};
+use crate::analysis::datasheet::TwoJointSystem;
+use crate::analysis::roots::Tolerances;
+use crate::analysis::transfer::{frequencies, ArmModel};
 use crate::Error;
 
 /// Names of the outputs (rows of C) and inputs (columns of B).

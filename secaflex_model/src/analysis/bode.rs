@@ -14,7 +14,7 @@
 
 use nalgebra::Complex;
 
-use crate::transfer::ModalTf;
+use crate::analysis::transfer::ModalTf;
 
 /// Grid and refinement options.
 #[derive(Debug, Clone, Copy, PartialEq)]

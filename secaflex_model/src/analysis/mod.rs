@@ -14,13 +14,19 @@
 //! capped real Schur iteration; when `SMT` is singular (relative degree above 2) a shift
 //! `σ` moves the infinite zeros to the origin of `(SKT + σ SMT)⁻¹ SMT` and they are counted.
 
+pub mod basis;
+pub mod bode;
+pub mod datasheet;
+pub mod roots;
+pub mod transfer;
+
 use nalgebra::allocator::Allocator;
 use nalgebra::{
     Complex, DefaultAllocator, Dim, DimDiff, DimMin, DimSub, OMatrix, OVector, Schur,
     SymmetricEigen, U1,
 };
 
-use crate::roots::{Spectrum, Tolerances};
+use crate::analysis::roots::{Spectrum, Tolerances};
 
 /// A square dimension the solvers work on: `Const<N>` (N ≤ 127) or `Dyn`.
 pub trait SquareDim: Dim + DimSub<U1> + DimMin<Self, Output = Self> {}

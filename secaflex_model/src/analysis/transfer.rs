@@ -12,18 +12,17 @@
 //!
 //! The residues `rₖ` do not depend on how the modes are scaled; they are what the common
 //! modal basis (`basis.rs`) normalises. A locked joint is removed from the second-order
-//! equations (its coordinate deleted) before anything else, as DESIGN.md §2 asks, and the
+//! equations (its coordinate deleted) before anything else, and the
 //! locked system is damped in its own modal basis: every pole of every transfer function
 //! plotted has exactly the ratio ζ.
 
 use nalgebra::{Complex, DMatrix, DVector, Dyn};
 
 use crate::analysis::{delete, delete_vec, free_modes, zeros, FreeModes};
-use crate::datasheet::{RootList, TwoJointSystem};
-use crate::dynamic::DynamicModel;
-use crate::fixed::datasheet_rows;
-use crate::roots::Tolerances;
-use crate::{generated, Error};
+use crate::analysis::datasheet::{RootList, TwoJointSystem};
+use crate::model::fixed::datasheet_rows;
+use crate::analysis::roots::Tolerances;
+use crate::Error;
 
 /// One transfer function of the paper: free (eq. 3.5) or with a joint locked (eq. 3.6).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
@@ -320,208 +319,13 @@ pub struct ArmModel {
     pub system: TwoJointSystem<Dyn>,
 }
 
-/// Which model to build: technique, parameter overrides, configuration.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ModelRequest {
-    /// Technique and its option.
-    pub technique: modelgen::Technique,
-    /// Joint model (rigid gears, or gear and torquemeter springs).
-    pub joints: modelgen::JointModel,
-    /// Configuration angle θ2 in degrees (`None`: the spec's).
-    pub theta2_deg: Option<f64>,
-    /// Runtime parameter overrides, SI.
-    pub sets: Vec<(String, f64)>,
-}
-
-impl ModelRequest {
-    /// Fictitious joints with `springs` per link, spec parameters.
-    pub fn fictitious(springs: usize) -> Self {
-        ModelRequest {
-            technique: modelgen::Technique::Fictitious { springs },
-            joints: modelgen::JointModel::Rigid,
-            theta2_deg: None,
-            sets: Vec::new(),
-        }
-    }
-
-    /// With flexible joints.
-    pub fn flexible_joints(mut self) -> Self {
-        self.joints = modelgen::JointModel::Flexible;
-        self
-    }
-
-    /// With the configuration angle θ2 (degrees).
-    pub fn theta2(mut self, deg: f64) -> Self {
-        self.theta2_deg = Some(deg);
-        self
-    }
-
-    /// With a parameter override.
-    pub fn set(mut self, name: &str, value: f64) -> Self {
-        self.sets.push((name.to_string(), value));
-        self
-    }
-}
-
-/// Where models come from: the fixed-size models generated at build time, or a spec file
-/// derived and evaluated at runtime.
-#[derive(Debug, Clone)]
-pub enum Source {
-    /// The generated models (`secaflex_model::generated`).
-    Generated,
-    /// A checked spec, derived at runtime.
-    Spec(Box<modelgen::Arm>),
-}
-
-impl Source {
-    /// Reads and checks a spec file.
-    pub fn spec(path: &std::path::Path) -> Result<Source, Error> {
-        Ok(Source::Spec(Box::new(modelgen::parse_file(path)?)))
-    }
-
-    /// The names of the runtime parameters.
-    pub fn param_names(&self) -> Vec<String> {
-        match self {
-            Source::Generated => generated::Params::NAMES
-                .iter()
-                .chain(generated::BUILD_TIME.iter().map(|(n, _)| n))
-                .map(|s| s.to_string())
-                .collect(),
-            Source::Spec(arm) => arm.params.iter().map(|p| p.name.clone()).collect(),
-        }
-    }
-
-    /// `Err` with a one-line message naming the parameters if `name` is not one of them.
-    pub fn check_param(&self, name: &str) -> Result<(), String> {
-        let names = self.param_names();
-        if names.iter().any(|n| n == name) {
-            Ok(())
-        } else {
-            Err(format!(
-                "unknown parameter {name:?}; parameters are: {}",
-                names.join(", ")
-            ))
-        }
-    }
-
-    /// `Err` with a one-line message if this source cannot build `technique` (a generated
-    /// model that the spec's `[[model]]` list does not have).
-    pub fn check_technique(
-        &self,
-        technique: modelgen::Technique,
-        joints: modelgen::JointModel,
-    ) -> Result<(), String> {
-        let (tech, per_link) = (technique.name(), technique.per_link());
-        match self {
-            Source::Spec(_) => Ok(()),
-            Source::Generated => {
-                let jm = joints.name();
-                if generated_entry(technique, joints).is_some() {
-                    return Ok(());
-                }
-                let have: Vec<String> = generated::MODELS
-                    .iter()
-                    .filter(|m| m.technique == tech && m.joints == jm)
-                    .map(|m| m.per_link.to_string())
-                    .collect();
-                let variant = match technique.variant() {
-                    "" => String::new(),
-                    v => format!(" ({v})"),
-                };
-                Err(format!(
-                    "no generated {tech} model{variant} with {per_link} per link and {jm} joints (generated: {}); use --spec specs/secaflex.toml to evaluate any count",
-                    have.join(", ")
-                ))
-            }
-        }
-    }
-
-    /// The model asked for.
-    pub fn model(&self, req: &ModelRequest) -> Result<ArmModel, Error> {
-        if matches!(self, Source::Generated)
-            && crate::build_time_param(req.sets.iter().map(|(n, _)| n.as_str())).is_some()
-        {
-            // The generated models fix the geometry at build time: vary it on the evaluator.
-            return Source::Spec(Box::new(crate::default_arm()?)).model(req);
-        }
-        let per_link = req.technique.per_link();
-        let tech = req.technique.name();
-        let jm = req.joints.name();
-        let (system, coordinates, theta2) = match self {
-            Source::Generated => {
-                let entry = generated_entry(req.technique, req.joints)
-                    .ok_or_else(|| {
-                        let have: Vec<String> = generated::MODELS
-                            .iter()
-                            .filter(|m| m.technique == tech && m.joints == jm)
-                            .map(|m| m.per_link.to_string())
-                            .collect();
-                        Error::Request(format!(
-                            "no generated {tech} model with {per_link} per link and {jm} joints (generated: {}); use --spec specs/secaflex.toml to evaluate any count",
-                            have.join(", ")
-                        ))
-                    })?;
-                let mut p = generated::Params::default();
-                for (name, v) in &req.sets {
-                    if !p.set(name, *v) {
-                        return Err(Error::Request(
-                            self.check_param(name).err().unwrap_or_default(),
-                        ));
-                    }
-                }
-                if let Some(deg) = req.theta2_deg {
-                    p.theta2 = deg.to_radians();
-                }
-                let missing = || Error::Request(format!("model {} is not registered", entry.name));
-                let [m, k, b, c] = generated::matrices_dyn(entry.name, &p).ok_or_else(missing)?;
-                let layout = generated::layout(entry.name).ok_or_else(missing)?;
-                let sys = two_joint(m, k, &b, &c, &layout)?;
-                let coords = layout.coordinates.iter().map(|s| s.to_string()).collect();
-                (sys, coords, p.theta2.to_degrees())
-            }
-            Source::Spec(arm) => {
-                let mut model = DynamicModel::new_with(arm, req.technique, req.joints)?;
-                for (name, v) in &req.sets {
-                    model.params.set(name, *v)?;
-                }
-                if let Some(deg) = req.theta2_deg {
-                    model.params.set("theta2", deg.to_radians())?;
-                }
-                let theta2 = model.params.get("theta2").unwrap_or(0.0).to_degrees();
-                (model.system()?, model.model.coordinates.clone(), theta2)
-            }
-        };
-        Ok(ArmModel {
-            technique: tech.to_string(),
-            per_link,
-            joints: req.joints,
-            theta2_deg: theta2,
-            coordinates,
-            system,
-        })
-    }
-}
-
-/// The generated model of a technique (with its size and skeleton) and joint model, if any.
-pub fn generated_entry(
-    technique: modelgen::Technique,
-    joints: modelgen::JointModel,
-) -> Option<&'static crate::GeneratedModel> {
-    generated::MODELS.iter().find(|m| {
-        m.technique == technique.name()
-            && m.per_link == technique.per_link()
-            && m.skeleton == technique.skeleton().name()
-            && m.variant == technique.variant()
-            && m.joints == joints.name()
-    })
-}
-
-fn two_joint(
+/// The two-joint system of a generated model from its matrices and layout.
+pub(crate) fn two_joint(
     mass: DMatrix<f64>,
     stiffness: DMatrix<f64>,
     input: &DMatrix<f64>,
     output: &DMatrix<f64>,
-    layout: &crate::ModelLayout,
+    layout: &crate::model::ModelLayout,
 ) -> Result<TwoJointSystem<Dyn>, Error> {
     let (joints, angles) = (layout.joints, layout.angles);
     let rows = datasheet_rows(layout.sensors, joints.len())?;

@@ -1,5 +1,5 @@
 //! Calibration: a least-squares fit of named runtime parameters to target poles and zeros
-//! ([`crate::targets`]), the `secaflex calibrate` command.
+//! ([`crate::calibrate::targets`]), the calibrated spec writer.
 //!
 //! **Matching.** Each root set of the data sheet is ranked by modulus, one entry per ± pair
 //! (a complex quadruple `±a±bj` is two entries of the same modulus, both of type `complex`);
@@ -24,6 +24,8 @@
 //! values are rounded to 0.01 rad/s, a few 0.01 % to 0.5 %): a statement about how well the
 //! targets pin the parameters, not about the physical arm.
 
+pub mod targets;
+
 use std::fmt::Write as _;
 
 use nalgebra::{Complex, DMatrix, DVector, Dyn, Owned};
@@ -31,10 +33,10 @@ use nalgebra::{Complex, DMatrix, DVector, Dyn, Owned};
 use modelgen::ir::{Arm, ParamKind};
 use modelgen::ParamValues;
 
-use crate::datasheet::{Report, RootList};
-use crate::dynamic::DynamicModel;
-use crate::roots::{Quoted, Tolerances};
-use crate::targets::{PairType, Target, Targets};
+use crate::analysis::datasheet::{Report, RootList};
+use crate::model::dynamic::DynamicModel;
+use crate::analysis::roots::{Quoted, Tolerances};
+use crate::calibrate::targets::{PairType, Target, Targets};
 use crate::Error;
 
 /// Log residual of a target whose root does not exist.
@@ -45,7 +47,7 @@ const FAILED: f64 = 10.0;
 /// One fitted quantity: runtime parameters sharing one value, within bounds.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FreeGroup {
-    /// Parameter names (dotted, as `--set` takes them).
+    /// Parameter names (dotted).
     pub names: Vec<String>,
     /// Lower bound (> 0), SI.
     pub lower: f64,
@@ -233,7 +235,7 @@ pub fn default_bounds(kind: ParamKind, v: f64) -> Option<(f64, f64)> {
     }
 }
 
-/// A request error (bad `--free`): the CLI turns it into exit code 2.
+/// A bad free parameter group: the message names it.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{0}")]
 pub struct Usage(pub String);
@@ -252,7 +254,7 @@ pub fn parse_free(arm: &Arm, springs: usize, s: &str) -> Result<FreeGroup, Usage
     for n in &names {
         let Some(id) = arm.param(n) else {
             return Err(Usage(format!(
-                "--free {s}: unknown parameter {n:?}; parameters are: {}",
+                "{s}: unknown parameter {n:?}; parameters are: {}",
                 arm.params
                     .iter()
                     .map(|p| p.name.as_str())
@@ -263,7 +265,7 @@ pub fn parse_free(arm: &Arm, springs: usize, s: &str) -> Result<FreeGroup, Usage
         let p = &arm.params[id.0];
         if p.kind == ParamKind::Angle {
             return Err(Usage(format!(
-                "--free {s}: {n} is a configuration angle, not a model parameter; the targets file sets it"
+                "{s}: {n} is a configuration angle, not a model parameter; the targets file sets it"
             )));
         }
         match kind {
@@ -273,7 +275,7 @@ pub fn parse_free(arm: &Arm, springs: usize, s: &str) -> Result<FreeGroup, Usage
             }
             Some(k) if k != p.kind => {
                 return Err(Usage(format!(
-                    "--free {s}: a group shares one value, and {n} ({}) is not of the same kind as {} ({})",
+                    "{s}: a group shares one value, and {n} ({}) is not of the same kind as {} ({})",
                     p.kind.unit(),
                     names[0],
                     k.unit()
@@ -282,24 +284,24 @@ pub fn parse_free(arm: &Arm, springs: usize, s: &str) -> Result<FreeGroup, Usage
             Some(_) => {}
         }
     }
-    let kind = kind.ok_or_else(|| Usage(format!("--free {s}: no parameter name")))?;
+    let kind = kind.ok_or_else(|| Usage(format!("{s}: no parameter name")))?;
     let (mut lower, mut upper) = match bounds {
         Some(b) => {
             let (lo, hi) = b
                 .split_once(':')
-                .ok_or_else(|| Usage(format!("--free {s}: bounds must be LO:HI, got {b:?}")))?;
+                .ok_or_else(|| Usage(format!("{s}: bounds must be LO:HI, got {b:?}")))?;
             let num = |x: &str| -> Result<f64, Usage> {
                 x.trim()
                     .parse::<f64>()
                     .ok()
                     .filter(|v| v.is_finite())
-                    .ok_or_else(|| Usage(format!("--free {s}: {x:?} is not a finite number")))
+                    .ok_or_else(|| Usage(format!("{s}: {x:?} is not a finite number")))
             };
             (num(lo)?, num(hi)?)
         }
         None => default_bounds(kind, spec_value).ok_or_else(|| {
             Usage(format!(
-                "--free {s}: no default bounds for a spec value of {spec_value} {}; give them: --free {}=LO:HI",
+                "{s}: no default bounds for a spec value of {spec_value} {}; give them as {}=LO:HI",
                 kind.unit(),
                 names.join(",")
             ))
@@ -311,7 +313,7 @@ pub fn parse_free(arm: &Arm, springs: usize, s: &str) -> Result<FreeGroup, Usage
             if let Some((lo, hi)) = piece_of(arm, springs, n) {
                 if bounds.is_some() && (lower < lo || upper > hi) {
                     return Err(Usage(format!(
-                        "--free {s}: {n} must stay on its rigid piece, [{lo}, {hi}] m with {springs} springs per link"
+                        "{s}: {n} must stay on its rigid piece, [{lo}, {hi}] m with {springs} springs per link"
                     )));
                 }
                 lower = lower.max(lo);
@@ -321,7 +323,7 @@ pub fn parse_free(arm: &Arm, springs: usize, s: &str) -> Result<FreeGroup, Usage
     }
     if !(lower > 0.0 && upper > lower) {
         return Err(Usage(format!(
-            "--free {s}: bounds must satisfy 0 < LO < HI (parameters are fitted in log space), got [{lower}, {upper}]"
+            "{s}: bounds must satisfy 0 < LO < HI (parameters are fitted in log space), got [{lower}, {upper}]"
         )));
     }
     Ok(FreeGroup {
@@ -451,7 +453,7 @@ impl<'a> Problem<'a> {
         let n = self.groups.len();
         if n == 0 {
             return Err(Error::Request(
-                "calibrate: no free parameter (--free NAME)".into(),
+                "calibrate: no free parameter".into(),
             ));
         }
         let bz = self.bounds_z();
@@ -858,71 +860,50 @@ pub fn write_spec(
     Ok(out)
 }
 
-/// `secaflex calibrate` arguments.
-#[derive(clap::Args, Debug, Clone)]
-pub struct CalibrateArgs {
+/// What to calibrate: the spec, the targets, the free parameter groups (`NAME[,NAME...][=LO:HI]`,
+/// see [`parse_free`]), where to write the calibrated spec, the starts and their seed.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Request {
     /// The spec whose parameters are fitted (evaluated at runtime).
-    #[arg(long)]
     pub spec: std::path::PathBuf,
-    /// The targets file (TOML: [[target]] set, value, type; see specs/targets/).
-    #[arg(long)]
+    /// The targets file.
     pub targets: std::path::PathBuf,
-    /// A free parameter, or several sharing one value, with optional bounds (SI):
-    /// `elbow.mass`, `link1.rotary_inertia_factor,link2.rotary_inertia_factor=0.05:2`.
-    /// Repeat for each; `secaflex params` lists the names.
-    #[arg(long = "free", value_name = "NAME[,NAME...][=LO:HI]", required = true)]
+    /// The free parameter groups.
     pub free: Vec<String>,
-    /// Write the calibrated spec here (the input spec with the fitted values in place).
-    #[arg(long)]
+    /// Where to write the calibrated spec.
     pub out: Option<std::path::PathBuf>,
-    /// Number of starts (the spec's values first, then log-uniform draws within the bounds).
-    #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u16).range(1..=10000))]
-    pub starts: u16,
+    /// Number of starts.
+    pub starts: usize,
     /// Seed of the start draws.
-    #[arg(long, default_value_t = 1)]
     pub seed: u64,
+    /// How to re-run the calibration, written into the calibrated spec's header.
+    pub rerun: String,
 }
 
-/// Why `secaflex calibrate` failed: a bad command line (exit 2) or a model/file error (exit 1).
+/// Why a calibration failed: a bad free parameter group (the [`Usage`] message names the
+/// group) or a spec, targets or analysis error.
 #[derive(Debug)]
-pub enum CliError {
-    /// A bad command line.
-    Usage(String),
+pub enum RunError {
+    /// A bad free parameter group.
+    Free(Usage),
     /// A spec, targets or analysis error.
     Model(Error),
 }
 
-impl From<Error> for CliError {
+impl From<Error> for RunError {
     fn from(e: Error) -> Self {
-        CliError::Model(e)
+        RunError::Model(e)
     }
 }
 
-impl From<Usage> for CliError {
+impl From<Usage> for RunError {
     fn from(e: Usage) -> Self {
-        CliError::Usage(e.0)
+        RunError::Free(e)
     }
 }
 
-/// The command as it can be re-run.
-fn command_line(a: &CalibrateArgs) -> String {
-    let mut s = format!(
-        "secaflex calibrate --spec {} --targets {}",
-        a.spec.display(),
-        a.targets.display()
-    );
-    for f in &a.free {
-        let _ = write!(s, " \\\n#     --free {f}");
-    }
-    let _ = write!(s, " \\\n#     --starts {} --seed {}", a.starts, a.seed);
-    if let Some(o) = &a.out {
-        let _ = write!(s, " --out {}", o.display());
-    }
-    s
-}
-
-/// Runs `secaflex calibrate`: the text to print (and the spec written with `--out`).
-pub fn run(a: &CalibrateArgs) -> Result<String, CliError> {
+/// Runs a calibration: the text to print (and the calibrated spec written to `out`).
+pub fn run(a: &Request) -> Result<String, RunError> {
     let text = std::fs::read_to_string(&a.spec).map_err(|e| {
         Error::Spec(modelgen::Error::Io {
             file: a.spec.clone(),
@@ -930,7 +911,7 @@ pub fn run(a: &CalibrateArgs) -> Result<String, CliError> {
         })
     })?;
     let arm = modelgen::parse_str(&a.spec, &text).map_err(Error::from)?;
-    let targets = crate::targets::parse_file(&a.targets).map_err(Error::from)?;
+    let targets = crate::calibrate::targets::parse_file(&a.targets).map_err(Error::from)?;
     let springs = match targets.technique {
         modelgen::Technique::Fictitious { springs } => springs,
         _ => 0,
@@ -943,18 +924,18 @@ pub fn run(a: &CalibrateArgs) -> Result<String, CliError> {
     for (i, g) in groups.iter().enumerate() {
         for n in &g.names {
             if let Some(h) = groups[..i].iter().find(|h| h.names.contains(n)) {
-                return Err(CliError::Usage(format!(
-                    "--free {}: {n} is already free in --free {}",
+                return Err(RunError::Free(Usage(format!(
+                    "{}: {n} is already free in {}",
                     g.label(),
                     h.label()
-                )));
+                ))));
             }
         }
     }
     let model = DynamicModel::new_with(&arm, targets.technique, targets.joints)?;
     let problem = Problem::new(&model, &targets, &groups);
     let opts = Options {
-        starts: usize::from(a.starts),
+        starts: a.starts,
         seed: a.seed,
         ..Options::default()
     };
@@ -1021,7 +1002,7 @@ pub fn run(a: &CalibrateArgs) -> Result<String, CliError> {
             header,
             "# CALIBRATED by `secaflex calibrate` from {}.\n# Do not edit the fitted values by hand; re-run (from the workspace root):\n#\n#   {}\n#",
             a.spec.display(),
-            command_line(a)
+            a.rerun
         );
         let _ = writeln!(
             header,

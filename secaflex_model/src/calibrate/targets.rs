@@ -27,7 +27,7 @@ use toml::Spanned;
 use modelgen::error::Source;
 use modelgen::{JointModel, Technique};
 
-use crate::datasheet::{Report, RootList};
+use crate::analysis::datasheet::{Report, RootList};
 
 /// One root set of the data sheet.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]

@@ -38,8 +38,8 @@ use modelgen_rt::condense::{condensed_matrix, modes, scaling, symmetric_mu, Rigi
 use modelgen_rt::small::{hessenberg_qr, inverse};
 
 use crate::analysis::FreeModes;
-use crate::datasheet::{DataSheet, Locked, TwoJointSystem, ZeroSets};
-use crate::roots::{Spectrum, Tolerances};
+use crate::analysis::datasheet::{DataSheet, Locked, TwoJointSystem, ZeroSets};
+use crate::analysis::roots::{Spectrum, Tolerances};
 
 /// Smallest pivot of `A` (non-colocated problems), relative to the largest, that the condensed
 /// path accepts; below it some zeros are near infinity and the generic algorithm (which

@@ -6,9 +6,9 @@ use nalgebra::{DVector, Dyn};
 use modelgen::ir::SensorKind;
 use modelgen::{Arm, JointModel, Matrices, ParamValues, SymbolicModel, Technique};
 
-use crate::datasheet::{Report, TwoJointSystem};
-use crate::fixed::datasheet_rows;
-use crate::roots::Tolerances;
+use crate::analysis::datasheet::{Report, TwoJointSystem};
+use crate::model::fixed::datasheet_rows;
+use crate::analysis::roots::Tolerances;
 use crate::Error;
 
 /// A model derived at runtime from a spec.

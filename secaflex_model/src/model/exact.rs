@@ -85,8 +85,8 @@ use nalgebra::{Complex, DMatrix, SymmetricEigen};
 use modelgen::ir::SensorKind;
 use modelgen::{Arm, ParamValues};
 
-use crate::datasheet::{Report, RootList};
-use crate::roots::{Spectrum, Tolerances};
+use crate::analysis::datasheet::{Report, RootList};
+use crate::analysis::roots::{Spectrum, Tolerances};
 use crate::Error;
 
 type C64 = Complex<f64>;
@@ -1098,7 +1098,7 @@ impl ExactModel {
                 best.complex = c
                     .iter()
                     .map(|l| {
-                        let s = crate::roots::sqrt_s2(-*l);
+                        let s = crate::analysis::roots::sqrt_s2(-*l);
                         C64::new(s.re.abs(), s.im.abs())
                     })
                     .collect();

@@ -1,16 +1,16 @@
 //! The fixed-size path: data sheets of the generated models on `SMatrix`, no heap until the
 //! owned [`Report`] is built. When the generator says that K is diagonal on the flexible
 //! coordinates and zero on the others ([`FixedDef::structure`]) the analysis runs on the
-//! condensed problems of [`crate::condensed`]; otherwise (or when the values at run time break
+//! condensed problems of [`crate::model::condensed`]; otherwise (or when the values at run time break
 //! the structure, e.g. a zero spring) it runs the generic algorithm of [`crate::analysis`].
 
 use nalgebra::{Const, DefaultAllocator, SMatrix, SVector};
 
 use crate::analysis::{free_modes, EigAlloc, FreeModes, SquareDim};
-use crate::condensed::{self, Structure};
-use crate::datasheet::{DataSheet, Report, TwoJointSystem, ZeroSets};
+use crate::model::condensed::{self, Structure};
+use crate::analysis::datasheet::{DataSheet, Report, TwoJointSystem, ZeroSets};
 use crate::generated::Params;
-use crate::roots::Tolerances;
+use crate::analysis::roots::Tolerances;
 use crate::{AnalysisError, Error};
 
 /// A generated model: its functions and what the generator knows of its structure. One

@@ -2,19 +2,19 @@
 //! reference model (fictitious joints, 2 springs per link) and the converged beam solution of
 //! the same skeleton (fictitious joints with many springs, which converge to it at O(1/n²),
 //! and the exact dynamic-stiffness model where it applies), at several configurations, with
-//! the relative differences (issue 10).
+//! the relative differences.
 
 use std::fmt::Write as _;
 
 use modelgen::{Arm, ParamValues, Skeleton, Technique};
 
-use crate::datasheet::{Report, RootList};
-use crate::dynamic::DynamicModel;
-use crate::exact::{ExactModel, Search};
+use crate::analysis::datasheet::{Report, RootList};
+use crate::model::dynamic::DynamicModel;
+use crate::model::exact::{ExactModel, Search};
 use crate::{Error, Tolerances};
 
 /// §3.5.4's "naked" arm, as the study defines it.
-pub use crate::study::NAKED;
+pub use crate::paper::study::NAKED;
 
 /// How many roots of each set are compared.
 pub const ROOTS: usize = 4;
@@ -120,7 +120,7 @@ pub fn rel(a: &[f64], b: &[f64]) -> Vec<f64> {
     a.iter().zip(b).map(|(x, y)| x / y - 1.0).collect()
 }
 
-/// The issue's bar for the yoke skeleton against the converged solution: free modes 1–2
+/// The bar for the yoke skeleton against the converged solution: free modes 1–2
 /// within 2 %, 3–4 within 6 %. Returns (max |Δ| of modes 1–2, of modes 3–4).
 pub fn yoke_bar(t: &Table) -> (f64, f64) {
     let d = rel(&t.yokes.sets[0], &t.converged.sets[0]);
@@ -208,69 +208,4 @@ pub fn text(tables: &[Table], source: &str) -> String {
         );
     }
     o
-}
-
-/// `secaflex compare`.
-#[derive(clap::Args, Debug, Clone)]
-pub struct CompareArgs {
-    /// The spec file (default: the one the generated models come from, the calibrated
-    /// SECAFLEX). `specs/secaflex-physical.toml` is the physical skeleton.
-    #[arg(long)]
-    pub spec: Option<std::path::PathBuf>,
-    /// Assumed modes per link.
-    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u16).range(1..=32))]
-    pub modes: u16,
-    /// Springs per link of the converged fictitious-joints solution.
-    #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u16).range(1..=256))]
-    pub springs: u16,
-    /// Configurations θ2, degrees.
-    #[arg(
-        long,
-        value_delimiter = ',',
-        default_value = "0,45,90",
-        allow_hyphen_values = true
-    )]
-    pub theta2: Vec<f64>,
-    /// The "naked" arm of §3.5.4: rotor inertias 0, elbow and payload masses 1 kg.
-    #[arg(long)]
-    pub naked: bool,
-    /// Override a runtime parameter, SI units (after `--naked`).
-    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = crate::commands::parse_set)]
-    pub set: Vec<(String, f64)>,
-}
-
-/// Runs `secaflex compare`; returns what to print.
-pub fn compare_cmd(a: &CompareArgs) -> Result<String, crate::commands::CommandError> {
-    use crate::commands::CommandError;
-    let (arm, name) = match &a.spec {
-        Some(p) => (
-            modelgen::parse_file(p).map_err(Error::from)?,
-            p.display().to_string(),
-        ),
-        None => (crate::default_arm()?, crate::SPEC_NAME.to_string()),
-    };
-    if let Some(bad) = a.theta2.iter().find(|d| !d.is_finite()) {
-        return Err(CommandError::Usage(format!("--theta2 {bad} is not finite")));
-    }
-    let mut p = ParamValues::defaults(&arm.params);
-    let naked: &[(&str, f64)] = if a.naked { NAKED } else { &[] };
-    for (n, v) in naked
-        .iter()
-        .map(|(n, v)| (n.to_string(), *v))
-        .chain(a.set.iter().cloned())
-    {
-        p.set(&n, v)
-            .map_err(|e| CommandError::Usage(e.to_string()))?;
-    }
-    let o = Options {
-        modes: usize::from(a.modes),
-        springs: usize::from(a.springs),
-        theta2_deg: a.theta2.clone(),
-    };
-    let source = if a.naked {
-        format!("{name}, \"naked\" arm: rotors 0, elbow and payload 1 kg")
-    } else {
-        name
-    };
-    Ok(text(&compare(&arm, &p, &o)?, &source))
 }

@@ -1,4 +1,4 @@
-//! Convergence of the discretising techniques to the exact model ([`crate::exact`]): the first
+//! Convergence of the discretising techniques to the exact model ([`crate::model::exact`]): the first
 //! four free modes and the first four zeros of the colocated transfers nj11, nj22 of each
 //! technique, against the exact values, as the count per link (springs, modes, elements)
 //! goes from 1 to 8 — a table and an SVG plot (`secaflex convergence`).
@@ -8,10 +8,10 @@
 
 use modelgen::{Arm, ParamValues, Technique};
 
-use crate::datasheet::Report;
-use crate::dynamic::DynamicModel;
-use crate::exact::{ExactModel, Search};
-use crate::roots::Tolerances;
+use crate::analysis::datasheet::Report;
+use crate::model::dynamic::DynamicModel;
+use crate::model::exact::{ExactModel, Search};
+use crate::analysis::roots::Tolerances;
 use crate::Error;
 
 /// One technique of the comparison.
@@ -77,7 +77,7 @@ pub struct Convergence {
 
 /// The first `MODES` moduli of the free modes, nj11 and nj22 of a report.
 fn sets_of(r: &Report) -> [Vec<f64>; 3] {
-    let first = |l: &crate::datasheet::RootList| -> Vec<f64> {
+    let first = |l: &crate::analysis::datasheet::RootList| -> Vec<f64> {
         l.quoted.iter().take(MODES).map(|q| q.modulus()).collect()
     };
     [first(&r.free_modes), first(&r.zeros[0]), first(&r.zeros[2])]

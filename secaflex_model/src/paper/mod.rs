@@ -1,7 +1,11 @@
 //! The reference values of the paper's §3.4 data sheet (fictitious joints, 2 springs per
 //! link, θ2 = 0, no damping), in rad/s, with their type, and the rigid inertias of §3.5.4.
 
-use crate::roots::Quoted;
+pub mod compare;
+pub mod convergence;
+pub mod study;
+
+use crate::analysis::roots::Quoted;
 
 use Quoted::{Imaginary as I, Real as R};
 

@@ -9,13 +9,14 @@ use std::fmt::Write as _;
 
 use nalgebra::{Complex, Dyn};
 
-use crate::basis::{modal_basis, ModalBasis};
-use crate::bode::{bode, BodeOptions};
-use crate::datasheet::{Report, RootList};
+use crate::analysis::basis::{modal_basis, ModalBasis};
+use crate::analysis::bode::{bode, BodeOptions};
+use crate::analysis::datasheet::{Report, RootList};
 use crate::paper;
-use crate::plot::{bode_svg, locus_svg, LocusPoint};
-use crate::roots::{Quoted, Tolerances};
-use crate::transfer::{fmt_deg, ArmModel, ModalTf, ModelRequest, Source, Tf};
+use crate::render::plot::{bode_svg, locus_svg, LocusPoint};
+use crate::analysis::roots::{Quoted, Tolerances};
+use crate::analysis::transfer::{fmt_deg, ArmModel, ModalTf, Tf};
+use crate::model::{ModelRequest, Source};
 use crate::Error;
 
 /// A modelling technique of the paper and whether it exists here.
@@ -917,7 +918,7 @@ pub fn converged_modes(src: &Source) -> Result<Vec<f64>, Error> {
     let m = src.model(&ModelRequest::fictitious(CONVERGED_SPRINGS).theta2(0.0))?;
     let modes =
         crate::analysis::free_modes(&m.system.mass, &m.system.stiffness, &Tolerances::default())?;
-    Ok(crate::transfer::frequencies(&modes)[modes.rigid..].to_vec())
+    Ok(crate::analysis::transfer::frequencies(&modes)[modes.rigid..].to_vec())
 }
 
 /// Checks every claim of §3.5 and §4 on the computed cases; `converged` is the converged beam

@@ -5,8 +5,8 @@
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::bode::Bode;
-use crate::roots::Quoted;
+use crate::analysis::bode::Bode;
+use crate::analysis::roots::Quoted;
 use crate::Error;
 
 const PALETTE: [RGBColor; 6] = [

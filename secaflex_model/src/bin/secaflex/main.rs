@@ -5,10 +5,10 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand, ValueEnum};
 
-use secaflex_model::convergence::{default_counts, Convergence};
-use secaflex_model::datasheet::{Report, RootList, ZERO_NAMES};
-use secaflex_model::dynamic::DynamicModel;
-use secaflex_model::roots::Quoted;
+use secaflex_model::paper::convergence::{default_counts, Convergence};
+use secaflex_model::analysis::datasheet::{Report, RootList, ZERO_NAMES};
+use secaflex_model::model::dynamic::DynamicModel;
+use secaflex_model::analysis::roots::Quoted;
 use secaflex_model::{
     build_time_param, commands, default_arm, generated, paper, Error, Tolerances,
 };
@@ -53,7 +53,7 @@ enum Command {
     Bench(secaflex_model::bench::BenchArgs),
     /// Assumed modes (both skeletons) beside the paper's 2-spring model and the converged beam
     /// solution, at θ2 = 0, 45, 90° (issue 10).
-    Compare(secaflex_model::compare::CompareArgs),
+    Compare(secaflex_model::paper::compare::CompareArgs),
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -232,7 +232,7 @@ fn main() -> ExitCode {
         Command::Bode(a) => run(commands::bode_cmd(&a)),
         Command::Locus(a) => run(commands::locus_cmd(&a)),
         Command::Study(a) => run(commands::study_cmd(&a)),
-        Command::Compare(a) => run(secaflex_model::compare::compare_cmd(&a)),
+        Command::Compare(a) => run(secaflex_model::paper::compare::compare_cmd(&a)),
         Command::Bench(a) => secaflex_model::bench::command(&a)
             .map(|text| emit(&text))
             .map_err(Failure::Model),
@@ -375,7 +375,7 @@ fn datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
             let tech = technique.name();
             let variant = technique.variant();
             let skeleton = technique.skeleton().name();
-            let entry = secaflex_model::transfer::generated_entry(technique, a.joints.model())
+            let entry = secaflex_model::analysis::transfer::generated_entry(technique, a.joints.model())
                 .ok_or_else(|| {
                     if tech == "polynomial" {
                         return Failure::Usage(format!(
@@ -465,8 +465,8 @@ fn exact_datasheet(a: &DatasheetArgs) -> Result<(), Failure> {
     }
     let (arm, source) = arm_for(a.spec.as_deref())?;
     let p = params_for(&arm, &a.set, a.theta2)?;
-    let model = secaflex_model::exact::ExactModel::new(&arm, &p)?;
-    let search = secaflex_model::exact::Search::default();
+    let model = secaflex_model::model::exact::ExactModel::new(&arm, &p)?;
+    let search = secaflex_model::model::exact::Search::default();
     let report = model.report(usize::from(a.roots), &search, &Tolerances::default())?;
     if a.json {
         emit(&format!("{}\n", report.to_json()));

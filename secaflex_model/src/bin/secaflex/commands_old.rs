@@ -3,12 +3,12 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::basis::BasisReport;
-use crate::bode::{bode, BodeOptions};
-use crate::plot::{bode_svg, locus_svg};
-use crate::roots::Tolerances;
-use crate::study;
-use crate::transfer::{check_damping, fmt_deg, ModelRequest, Source, Tf};
+use crate::analysis::basis::BasisReport;
+use crate::analysis::bode::{bode, BodeOptions};
+use crate::render::plot::{bode_svg, locus_svg};
+use crate::analysis::roots::Tolerances;
+use crate::paper::study;
+use crate::analysis::transfer::{check_damping, fmt_deg, ModelRequest, Source, Tf};
 use crate::Error;
 
 /// Why a command failed: a bad command line (exit 2) or a model problem (exit 1).

@@ -1,0 +1,246 @@
+//! What the generated models are: their metadata ([`GeneratedModel`], [`ModelLayout`]), the
+//! `register_models!` macro the generated code calls to register them, and the one place
+//! where a request is matched against that metadata ([`find`]).
+//!
+//! The metadata are strings today (`technique`, `variant`, `joints`, `skeleton`): every
+//! comparison of them is in this file.
+
+/// The first of `names` that the generated models fix at build time (the geometry, see
+/// `crate::generated::BUILD_TIME`), if any: a request that varies it is served by the runtime
+/// evaluator on the same spec ([`crate::default_arm`]), which gives the same matrices at the spec's
+/// values and keeps every parameter free.
+pub fn build_time_param<'a>(names: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
+    names
+        .into_iter()
+        .find(|n| crate::generated::BUILD_TIME.iter().any(|(b, _)| b == n))
+}
+
+/// A model generated at build time.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct GeneratedModel {
+    /// Module name in [`crate::generated`].
+    pub name: &'static str,
+    /// Technique name.
+    pub technique: &'static str,
+    /// Springs / modes / elements per link.
+    pub per_link: usize,
+    /// Technique variant: `""`, or the polynomial reduction (`truncate`, `project`).
+    pub variant: &'static str,
+    /// Joint model: `rigid` or `flexible`.
+    pub joints: &'static str,
+    /// Skeleton: `yokes` or `rough` (assumed modes; `yokes` for the fictitious joints).
+    pub skeleton: &'static str,
+    /// Degrees of freedom.
+    pub n_dof: usize,
+}
+
+/// The names and layout of a generated model (its module's constants).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct ModelLayout {
+    /// Generalised coordinates, in order.
+    pub coordinates: &'static [&'static str],
+    /// Sensor kind and joint/link index of each output row.
+    pub sensors: &'static [(&'static str, usize)],
+    /// Drive coordinate of each actuated joint.
+    pub joints: &'static [usize],
+    /// Link-side angle of each joint (the drive coordinate for rigid joints).
+    pub angles: &'static [usize],
+}
+
+/// Something done with each generated model, at its sizes (see
+/// [`crate::generated::visit_models`]): `N` DOF, `N1 = N − 1`, `N2 = N − 2`, `NU` inputs, `NY`
+/// outputs, `NF` coordinates with stiffness.
+pub trait ModelVisitor {
+    /// Called once per model.
+    fn visit<
+        const N: usize,
+        const N1: usize,
+        const N2: usize,
+        const NU: usize,
+        const NY: usize,
+        const NF: usize,
+    >(
+        &mut self,
+        def: &crate::model::fixed::FixedDef<N, NU, NY, NF>,
+    ) where
+        nalgebra::Const<N>: crate::analysis::SquareDim,
+        nalgebra::Const<N1>: crate::analysis::SquareDim,
+        nalgebra::Const<N2>: crate::analysis::SquareDim,
+        nalgebra::DefaultAllocator: crate::analysis::EigAlloc<nalgebra::Const<N>>
+            + crate::analysis::EigAlloc<nalgebra::Const<N1>>
+            + crate::analysis::EigAlloc<nalgebra::Const<N2>>;
+}
+
+/// Called by the generated code with every model and its sizes `(module, n, n − 1, n − 2,
+/// inputs, outputs, flexible coordinates)`: registers them for dispatch by name.
+macro_rules! register_models {
+    ($( ($name:ident, $n:literal, $n1:literal, $n2:literal, $nu:literal, $ny:literal, $nf:literal) )*) => {
+        /// Every model generated from the spec.
+        pub const MODELS: &[crate::model::GeneratedModel] = &[$(crate::model::GeneratedModel {
+            name: stringify!($name),
+            technique: $name::TECHNIQUE,
+            per_link: $name::PER_LINK,
+            variant: $name::VARIANT,
+            joints: $name::JOINTS,
+            skeleton: $name::SKELETON,
+            n_dof: $n,
+        }),*];
+
+        /// One [`crate::model::fixed::FixedDef`] per generated model, named after its module.
+        #[allow(non_upper_case_globals)]
+        pub mod defs {
+            use super::*;
+            $(
+                #[doc = concat!("The definition of [`", stringify!($name), "`](super::", stringify!($name), ").")]
+                pub const $name: crate::model::fixed::FixedDef<$n, $nu, $ny, $nf> = crate::model::fixed::FixedDef {
+                    name: stringify!($name),
+                    technique: $name::TECHNIQUE,
+                    per_link: $name::PER_LINK,
+                    variant: $name::VARIANT,
+                    joint_model: $name::JOINTS,
+                    mass: $name::mass,
+                    stiffness: $name::stiffness,
+                    input: $name::input,
+                    output: $name::output,
+                    sensors: &$name::OUTPUT_SENSORS,
+                    joints: &$name::JOINT_COORDINATES,
+                    angles: &$name::JOINT_ANGLES,
+                    rigid: &$name::RIGID_COORDINATES,
+                    flexible: &$name::FLEXIBLE_COORDINATES,
+                    stiffness_diagonal: $name::STIFFNESS_DIAGONAL,
+                };
+            )*
+        }
+
+        /// M, K, B, C of the generated model `name`, copied into dynamic matrices (for
+        /// comparisons with the evaluator); `None` if there is no such model.
+        pub fn matrices_dyn(name: &str, p: &Params) -> Option<[nalgebra::DMatrix<f64>; 4]> {
+            $(
+                if name == stringify!($name) {
+                    return Some([
+                        nalgebra::DMatrix::from_column_slice($n, $n, $name::mass(p).as_slice()),
+                        nalgebra::DMatrix::from_column_slice($n, $n, $name::stiffness(p).as_slice()),
+                        nalgebra::DMatrix::from_column_slice($n, $nu, $name::input(p).as_slice()),
+                        nalgebra::DMatrix::from_column_slice($ny, $n, $name::output(p).as_slice()),
+                    ]);
+                }
+            )*
+            None
+        }
+
+        /// Coordinates, sensors and joint coordinates of the generated model `name`.
+        pub fn layout(name: &str) -> Option<crate::model::ModelLayout> {
+            $(
+                if name == stringify!($name) {
+                    return Some(crate::model::ModelLayout {
+                        coordinates: &$name::COORDINATES,
+                        sensors: &$name::OUTPUT_SENSORS,
+                        joints: &$name::JOINT_COORDINATES,
+                        angles: &$name::JOINT_ANGLES,
+                    });
+                }
+            )*
+            None
+        }
+
+        /// The data sheet of the generated model `name`, computed on fixed-size matrices
+        /// (condensed where the structure applies); `None` if there is no such model.
+        pub fn datasheet(
+            name: &str,
+            p: &Params,
+            tol: &crate::Tolerances,
+        ) -> Option<Result<crate::Report, crate::Error>> {
+            $(
+                if name == stringify!($name) {
+                    return Some(crate::model::fixed::def_report::<$n, $n1, $n2, $nu, $ny, $nf>(
+                        &defs::$name, p, tol,
+                    ));
+                }
+            )*
+            None
+        }
+
+        /// The data sheet of the generated model `name` by the generic algorithm on
+        /// fixed-size matrices (no condensation); `None` if there is no such model.
+        pub fn datasheet_generic(
+            name: &str,
+            p: &Params,
+            tol: &crate::Tolerances,
+        ) -> Option<Result<crate::Report, crate::Error>> {
+            $(
+                if name == stringify!($name) {
+                    return Some(crate::model::fixed::report::<$n, $n1, $n2, $nu, $ny>(
+                        &defs::$name.model(p), p.theta2.to_degrees(), tol,
+                    ));
+                }
+            )*
+            None
+        }
+
+        /// Calls `v` with every generated model's [`crate::model::fixed::FixedDef`] and sizes.
+        pub fn visit_models(v: &mut impl crate::model::ModelVisitor) {
+            $( v.visit::<$n, $n1, $n2, $nu, $ny, $nf>(&defs::$name); )*
+        }
+    };
+}
+
+/// The generated model of `technique` (its size, skeleton and variant) with `joints`, if
+/// the spec's `[[model]]` list has one.
+pub fn find(
+    technique: modelgen::Technique,
+    joints: modelgen::JointModel,
+) -> Option<&'static GeneratedModel> {
+    crate::generated::MODELS.iter().find(|m| {
+        m.technique == technique.name()
+            && m.per_link == technique.per_link()
+            && m.skeleton == technique.skeleton().name()
+            && m.variant == technique.variant()
+            && m.joints == joints.name()
+    })
+}
+
+/// The generated model named `name`, if any.
+pub fn by_name(name: &str) -> Option<&'static GeneratedModel> {
+    crate::generated::MODELS.iter().find(|m| m.name == name)
+}
+
+/// Why `technique` with `joints` is not among the generated models, naming those of the
+/// same technique and joint model: `no generated fictitious model with 64 per link, the
+/// yokes skeleton and rigid joints (generated: fictitious1 (1 per link, yokes skeleton), …)`.
+pub fn not_generated(technique: modelgen::Technique, joints: modelgen::JointModel) -> String {
+    let (tech, jm) = (technique.name(), joints.name());
+    let have: Vec<String> = crate::generated::MODELS
+        .iter()
+        .filter(|m| m.technique == tech && m.joints == jm)
+        .map(|m| {
+            let variant = if m.variant.is_empty() {
+                String::new()
+            } else {
+                format!(", {}", m.variant)
+            };
+            format!(
+                "{} ({} per link, {} skeleton{variant})",
+                m.name, m.per_link, m.skeleton
+            )
+        })
+        .collect();
+    let variant = match technique.variant() {
+        "" => String::new(),
+        v => format!(" ({v})"),
+    };
+    format!(
+        "no generated {tech} model{variant} with {} per link, the {} skeleton and {jm} joints (generated: {})",
+        technique.per_link(),
+        technique.skeleton().name(),
+        if have.is_empty() {
+            "none".to_string()
+        } else {
+            have.join(", ")
+        }
+    )
+}
+
+/// True for an assumed-modes model (its data sheet names the skeleton and shapes).
+pub fn is_assumed_modes(m: &GeneratedModel) -> bool {
+    m.technique == "assumed-modes"
+}

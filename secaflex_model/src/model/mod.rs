@@ -1,0 +1,312 @@
+//! A request → the model's matrices: the fixed-size models generated at build time
+//! ([`fixed`], analysed on the condensed problems of [`condensed`] where their structure
+//! allows), the same derivation evaluated at runtime from any spec ([`dynamic`]), and the
+//! exact distributed-parameter model ([`exact`]).
+//!
+//! [`select`] is the one place that decides which of them serves a [`ModelRequest`], and says
+//! why ([`Served`]): a generated model when the spec's `[[model]]` list has it and nothing
+//! fixed at build time is varied; otherwise the evaluator, on the spec given or on the one
+//! the generated models come from.
+
+#[macro_use]
+pub mod generated;
+pub mod condensed;
+pub mod dynamic;
+pub mod exact;
+pub mod fixed;
+
+use std::borrow::Cow;
+
+pub use generated::{GeneratedModel, ModelLayout, ModelVisitor};
+
+use modelgen::{Arm, JointModel, ParamValues, Technique};
+
+use crate::analysis::datasheet::Report;
+use crate::analysis::roots::Tolerances;
+use crate::analysis::transfer::{two_joint, ArmModel};
+use crate::model::dynamic::DynamicModel;
+use crate::Error;
+
+/// Which model to build: technique, parameter overrides, configuration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ModelRequest {
+    /// Technique and its option.
+    pub technique: Technique,
+    /// Joint model (rigid gears, or gear and torquemeter springs).
+    pub joints: JointModel,
+    /// Configuration angle θ2 in degrees (`None`: the spec's).
+    pub theta2_deg: Option<f64>,
+    /// Runtime parameter overrides, SI.
+    pub sets: Vec<(String, f64)>,
+}
+
+impl ModelRequest {
+    /// `technique` with rigid joints at the spec's parameters.
+    pub fn new(technique: Technique) -> Self {
+        ModelRequest {
+            technique,
+            joints: JointModel::Rigid,
+            theta2_deg: None,
+            sets: Vec::new(),
+        }
+    }
+
+    /// Fictitious joints with `springs` per link, spec parameters.
+    pub fn fictitious(springs: usize) -> Self {
+        Self::new(Technique::Fictitious { springs })
+    }
+
+    /// With flexible joints.
+    pub fn flexible_joints(mut self) -> Self {
+        self.joints = JointModel::Flexible;
+        self
+    }
+
+    /// With the configuration angle θ2 (degrees).
+    pub fn theta2(mut self, deg: f64) -> Self {
+        self.theta2_deg = Some(deg);
+        self
+    }
+
+    /// With a parameter override.
+    pub fn set(mut self, name: &str, value: f64) -> Self {
+        self.sets.push((name.to_string(), value));
+        self
+    }
+}
+
+/// Where models come from: the fixed-size models generated at build time, or a spec file
+/// derived and evaluated at runtime.
+#[derive(Debug, Clone)]
+pub enum Source {
+    /// The generated models (`secaflex_model::generated`).
+    Generated,
+    /// A checked spec, derived at runtime.
+    Spec(Box<Arm>),
+}
+
+impl Source {
+    /// Reads and checks a spec file.
+    pub fn spec(path: &std::path::Path) -> Result<Source, Error> {
+        Ok(Source::Spec(Box::new(modelgen::parse_file(path)?)))
+    }
+
+    /// The spec of the generated models or `path`'s.
+    pub fn from_path(path: Option<&std::path::Path>) -> Result<Source, Error> {
+        path.map_or(Ok(Source::Generated), Source::spec)
+    }
+
+    /// The arm: the spec's, or the one the generated models come from.
+    pub fn arm(&self) -> Result<Cow<'_, Arm>, Error> {
+        match self {
+            Source::Generated => Ok(Cow::Owned(crate::default_arm()?)),
+            Source::Spec(arm) => Ok(Cow::Borrowed(arm)),
+        }
+    }
+
+    /// The name of the spec (its file).
+    pub fn spec_name(&self) -> String {
+        match self {
+            Source::Generated => crate::SPEC_NAME.to_string(),
+            Source::Spec(arm) => arm.file.display().to_string(),
+        }
+    }
+
+    /// The names of the runtime parameters (for the generated models, with the geometry
+    /// fixed at build time, which a request may still vary: see [`select`]).
+    pub fn param_names(&self) -> Vec<String> {
+        match self {
+            Source::Generated => crate::generated::Params::NAMES
+                .iter()
+                .chain(crate::generated::BUILD_TIME.iter().map(|(n, _)| n))
+                .map(|s| s.to_string())
+                .collect(),
+            Source::Spec(arm) => arm.params.iter().map(|p| p.name.clone()).collect(),
+        }
+    }
+
+    /// `Err` with a one-line message naming the parameters if `name` is not one of them.
+    pub fn check_param(&self, name: &str) -> Result<(), String> {
+        let names = self.param_names();
+        if names.iter().any(|n| n == name) {
+            Ok(())
+        } else {
+            Err(format!(
+                "unknown parameter {name:?}; parameters are: {}",
+                names.join(", ")
+            ))
+        }
+    }
+
+    /// The model asked for (see [`select`]).
+    pub fn model(&self, req: &ModelRequest) -> Result<ArmModel, Error> {
+        select(self, req)?.arm_model(req)
+    }
+}
+
+/// What serves a request.
+#[derive(Debug, Clone)]
+pub enum Path<'a> {
+    /// A generated fixed-size model.
+    Generated(&'static GeneratedModel),
+    /// The runtime evaluator on this arm.
+    Evaluated(Cow<'a, Arm>),
+}
+
+/// The answer of [`select`]: the path and, when the evaluator serves a request that did not
+/// name a spec, why.
+#[derive(Debug, Clone)]
+pub struct Served<'a> {
+    /// Generated model or evaluator.
+    pub path: Path<'a>,
+    /// Why the evaluator serves it (`None` for a generated model or a spec given).
+    pub why: Option<String>,
+}
+
+/// The one choice between the generated models and the evaluator, for every command and
+/// analysis: a spec given → evaluated from it; otherwise the generated model of the request,
+/// unless a parameter fixed at build time is varied or the spec's `[[model]]` list has no such
+/// model → evaluated from the spec the generated models come from, with the reason.
+pub fn select<'a>(src: &'a Source, req: &ModelRequest) -> Result<Served<'a>, Error> {
+    let arm = match src {
+        Source::Spec(arm) => {
+            return Ok(Served {
+                path: Path::Evaluated(Cow::Borrowed(arm)),
+                why: None,
+            })
+        }
+        Source::Generated => {
+            let geometry = generated::build_time_param(req.sets.iter().map(|(n, _)| n.as_str()));
+            match (geometry, generated::find(req.technique, req.joints)) {
+                (None, Some(m)) => {
+                    return Ok(Served {
+                        path: Path::Generated(m),
+                        why: None,
+                    })
+                }
+                (Some(g), _) => format!("{g} is fixed at build time in the generated models"),
+                (None, None) => generated::not_generated(req.technique, req.joints),
+            }
+        }
+    };
+    Ok(Served {
+        path: Path::Evaluated(Cow::Owned(crate::default_arm()?)),
+        why: Some(arm),
+    })
+}
+
+impl Served<'_> {
+    /// `generated fixed-size model `fictitious2``, or `dynamic model evaluated from FILE`
+    /// followed by the reason when there is one.
+    pub fn describe(&self) -> String {
+        match &self.path {
+            Path::Generated(m) => format!("generated fixed-size model `{}`", m.name),
+            Path::Evaluated(arm) => format!(
+                "dynamic model evaluated from {}{}",
+                arm.file.display(),
+                self.why
+                    .as_ref()
+                    .map_or(String::new(), |w| format!(": {w}"))
+            ),
+        }
+    }
+
+    /// The generated model, if one serves.
+    pub fn generated(&self) -> Option<&'static GeneratedModel> {
+        match self.path {
+            Path::Generated(m) => Some(m),
+            Path::Evaluated(_) => None,
+        }
+    }
+
+    /// The evaluator's model of the request, its parameters set.
+    fn dynamic(arm: &Arm, req: &ModelRequest) -> Result<DynamicModel, Error> {
+        let mut model = DynamicModel::new_with(arm, req.technique, req.joints)?;
+        for (name, v) in &req.sets {
+            model.params.set(name, *v)?;
+        }
+        if let Some(deg) = req.theta2_deg {
+            model.params.set("theta2", deg.to_radians())?;
+        }
+        Ok(model)
+    }
+
+    /// The two-joint system of the request, with names.
+    pub fn arm_model(&self, req: &ModelRequest) -> Result<ArmModel, Error> {
+        let (system, coordinates, theta2) = match &self.path {
+            Path::Generated(m) => {
+                let p = generated_params(req)?;
+                let missing = || Error::Request(format!("model {} is not registered", m.name));
+                let [mm, k, b, c] =
+                    crate::generated::matrices_dyn(m.name, &p).ok_or_else(missing)?;
+                let layout = crate::generated::layout(m.name).ok_or_else(missing)?;
+                let sys = two_joint(mm, k, &b, &c, &layout)?;
+                let coords = layout.coordinates.iter().map(|s| s.to_string()).collect();
+                (sys, coords, p.theta2.to_degrees())
+            }
+            Path::Evaluated(arm) => {
+                let model = Self::dynamic(arm, req)?;
+                let theta2 = model.params.get("theta2").unwrap_or(0.0).to_degrees();
+                (model.system()?, model.model.coordinates.clone(), theta2)
+            }
+        };
+        Ok(ArmModel {
+            technique: req.technique.name().to_string(),
+            per_link: req.technique.per_link(),
+            joints: req.joints,
+            theta2_deg: theta2,
+            coordinates,
+            system,
+        })
+    }
+
+    /// The data sheet of the request (on fixed-size matrices, condensed where the structure
+    /// applies, for a generated model).
+    pub fn report(&self, req: &ModelRequest, tol: &Tolerances) -> Result<Report, Error> {
+        match &self.path {
+            Path::Generated(m) => {
+                let p = generated_params(req)?;
+                let mut r = crate::generated::datasheet(m.name, &p, tol).ok_or_else(|| {
+                    Error::Request(format!("model {} is not registered", m.name))
+                })??;
+                if generated::is_assumed_modes(m) {
+                    r.skeleton = Some(m.skeleton.to_string());
+                    r.variant = m.variant.to_string();
+                }
+                Ok(r)
+            }
+            Path::Evaluated(arm) => Self::dynamic(arm, req)?.report(tol),
+        }
+    }
+}
+
+/// The generated models' parameters with the request's overrides and θ2.
+fn generated_params(req: &ModelRequest) -> Result<crate::generated::Params, Error> {
+    let mut p = crate::generated::Params::default();
+    for (name, v) in &req.sets {
+        if !p.set(name, *v) {
+            return Err(Error::Request(
+                Source::Generated
+                    .check_param(name)
+                    .err()
+                    .unwrap_or_default(),
+            ));
+        }
+    }
+    if let Some(deg) = req.theta2_deg {
+        p.theta2 = deg.to_radians();
+    }
+    Ok(p)
+}
+
+/// The spec's parameter values with the overrides `sets` and θ2 (degrees) applied.
+pub fn params(arm: &Arm, sets: &[(String, f64)], theta2_deg: Option<f64>) -> Result<ParamValues, Error> {
+    let mut p = ParamValues::defaults(&arm.params);
+    for (name, v) in sets {
+        p.set(name, *v)?;
+    }
+    if let Some(deg) = theta2_deg {
+        p.set("theta2", deg.to_radians())?;
+    }
+    Ok(p)
+}

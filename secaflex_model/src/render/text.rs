@@ -1,0 +1,146 @@
+//! Text tables: the data sheet beside the paper's values.
+
+use crate::analysis::datasheet::{Report, RootList, ZERO_NAMES};
+use crate::analysis::roots::Quoted;
+use crate::paper;
+
+macro_rules! wln {
+    ($o:expr) => {
+        $o.push('\n')
+    };
+    ($o:expr, $($t:tt)*) => {{
+        use std::fmt::Write as _;
+        let _ = writeln!($o, $($t)*);
+    }};
+}
+
+/// The relative difference `(x − r) / r`.
+pub fn rel(x: f64, r: f64) -> f64 {
+    (x - r) / r
+}
+
+/// The text data sheet of `r` (served by `source`, in words), beside the paper's values
+/// when θ2 = 0.
+pub fn datasheet(r: &Report, source: &str) -> String {
+    let mut o = String::new();
+    let exact = r.technique == "exact";
+    let size = if exact {
+        "distributed parameters".to_string()
+    } else if r.technique == "polynomial" {
+        let mut v = r.variant.split('+').filter(|s| !s.is_empty()).peekable();
+        let reduce = match v.peek() {
+            Some(&s) if s != "tip_curvature" => format!("reduced by {s} to 2 per link"),
+            _ => "full".to_string(),
+        };
+        let tip = if r.variant.contains("tip_curvature") {
+            ", last tip curvature kept"
+        } else {
+            ""
+        };
+        format!("one quintic per link, {reduce}{tip}")
+    } else if let Some(s) = &r.skeleton {
+        let shapes = if r.variant == "loaded" { " loaded" } else { "" };
+        format!("{}{shapes} per link, {s} skeleton", r.per_link)
+    } else {
+        format!("{} per link", r.per_link)
+    };
+    let dof = if exact {
+        String::new()
+    } else {
+        format!(", {} DOF", r.n_dof)
+    };
+    wln!(
+        o,
+        "Data sheet: technique {}, {size}, {} joints, θ2 = {}°{dof} ({source})",
+        r.technique,
+        r.joints,
+        r.theta2_deg
+    );
+    wln!(o, "Frequencies in rad/s, damping 0; ±x j imaginary pair, ±x real pair, ±a±b j complex quadruple.");
+    let reference = r.theta2_deg == 0.0;
+    if reference {
+        wln!(o, "Paper: §3.4 data sheet (fictitious joints, 2 springs per link, θ2 = 0); error = (computed − paper) / paper.");
+    }
+    wln!(
+        o,
+        "Rigid inertia: joint 1 {:.2} kg m²{}, joint 2 {:.2} kg m²{}",
+        r.rigid_inertia[0],
+        if reference {
+            format!(
+                " (paper {}, {:+.1} %)",
+                paper::M11,
+                100.0 * rel(r.rigid_inertia[0], paper::M11)
+            )
+        } else {
+            String::new()
+        },
+        r.rigid_inertia[1],
+        if reference {
+            format!(
+                " (paper {}, {:+.1} %)",
+                paper::M22,
+                100.0 * rel(r.rigid_inertia[1], paper::M22)
+            )
+        } else {
+            String::new()
+        },
+    );
+    let sets: [&RootList; 12] = [
+        &r.free_modes,
+        &r.zeros[0],
+        &r.zeros[1],
+        &r.zeros[2],
+        &r.zeros[3],
+        &r.zeros[4],
+        &r.locked1[0],
+        &r.locked1[1],
+        &r.locked1[2],
+        &r.locked2[0],
+        &r.locked2[1],
+        &r.locked2[2],
+    ];
+    let titles = [
+        "Free modes (non-zero roots of Δ)".to_string(),
+        format!("Joint 1 zeros ({})", ZERO_NAMES[0]),
+        format!("Joint 2 to joint 1 zeros ({})", ZERO_NAMES[1]),
+        format!("Joint 2 zeros ({})", ZERO_NAMES[2]),
+        format!("Joint 1 to tip zeros ({})", ZERO_NAMES[3]),
+        format!("Joint 2 to tip zeros ({})", ZERO_NAMES[4]),
+        "Joint 1 locked: free modes (= nj11)".into(),
+        "Joint 1 locked: joint 2 zeros (nj^l)".into(),
+        "Joint 1 locked: joint 2 to tip zeros (ne^l)".into(),
+        "Joint 2 locked: free modes (= nj22)".into(),
+        "Joint 2 locked: joint 1 zeros (nj^l)".into(),
+        "Joint 2 locked: joint 1 to tip zeros (ne^l)".into(),
+    ];
+    for ((set, title), (_, pref)) in sets.iter().zip(&titles).zip(paper::reference_sets()) {
+        wln!(o);
+        let inf = if set.at_infinity > 0 {
+            format!("  [{} pair(s) at infinity]", set.at_infinity)
+        } else {
+            String::new()
+        };
+        wln!(o, "{title}{inf}");
+        let cell = |q: &Quoted| format!("{:>14}", q.to_string());
+        let computed: String = set.quoted.iter().map(cell).collect();
+        wln!(o, "  computed {computed}");
+        if let (true, Some(p)) = (reference, pref) {
+            let paper_row: String = p.iter().map(cell).collect();
+            wln!(o, "  paper    {paper_row}");
+            let errs: String = set
+                .quoted
+                .iter()
+                .zip(p.iter())
+                .map(|(c, p)| {
+                    let mark = if c.kind() == p.kind() { "" } else { " type≠" };
+                    format!(
+                        "{:>14}",
+                        format!("{:+.1} %{mark}", 100.0 * rel(c.modulus(), p.modulus()))
+                    )
+                })
+                .collect();
+            wln!(o, "  error    {errs}");
+        }
+    }
+    o
+}
