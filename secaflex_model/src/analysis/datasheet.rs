@@ -347,7 +347,7 @@ impl Report {
             },
             "rigid_inertia": {"joint1": self.rigid_inertia[0], "joint2": self.rigid_inertia[1]},
         });
-        // Added compatibly (issue 10): present for the shape-function techniques only.
+        // Added compatibly: present for the shape-function techniques only.
         // With it (assumed modes), "shapes": "free" | "loaded" (the variant, loaded shapes).
         if let (Some(s), Some(map)) = (&self.skeleton, v.as_object_mut()) {
             map.insert("skeleton".into(), serde_json::json!(s));

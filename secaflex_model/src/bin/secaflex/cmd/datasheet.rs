@@ -1,0 +1,59 @@
+//! `secaflex datasheet`.
+
+use secaflex_model::model::{self, exact, select};
+use secaflex_model::render::text;
+use secaflex_model::Tolerances;
+
+use crate::args::{DatasheetArgs, TechniqueArg};
+use crate::model::note;
+use crate::{usage, Res};
+
+/// Every model flag applies (subject to the technique).
+pub fn run(a: &DatasheetArgs) -> Res<String> {
+    let m = &a.model;
+    let t = m.technique_arg()?;
+    if a.roots.is_some() && t != TechniqueArg::Exact {
+        return usage(format!(
+            "--roots applies to --technique exact only (not {})",
+            t.name()
+        ));
+    }
+    if t == TechniqueArg::Exact {
+        return exact_datasheet(a);
+    }
+    let req = m.request("datasheet")?;
+    let src = m.source()?;
+    let tol = Tolerances::default();
+    let served = select(&src, &req)?;
+    let report = served.report(&req, &tol)?;
+    Ok(if a.json {
+        note(&served);
+        format!("{}\n", report.to_json())
+    } else {
+        text::datasheet(&report, &served.describe())
+    })
+}
+
+fn exact_datasheet(a: &DatasheetArgs) -> Res<String> {
+    let m = &a.model;
+    m.single_values("datasheet")?;
+    m.check_technique(TechniqueArg::Exact)?;
+    let src = m.source()?;
+    let arm = src.arm()?;
+    let p = model::params(&arm, &m.set, m.theta2.first().copied())?;
+    let roots = usize::from(a.roots.unwrap_or(4));
+    let report = exact::ExactModel::new(&arm, &p)?.report(
+        roots,
+        &exact::Search::default(),
+        &Tolerances::default(),
+    )?;
+    Ok(if a.json {
+        format!("{}\n", report.to_json())
+    } else {
+        let source = format!(
+            "exact model of {}, the {roots} lowest roots of each set",
+            src.spec_name()
+        );
+        text::datasheet(&report, &source)
+    })
+}

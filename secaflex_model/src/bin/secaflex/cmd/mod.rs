@@ -1,0 +1,55 @@
+//! One module per subcommand: each takes its parsed arguments and returns what to print.
+
+pub mod basis;
+pub mod bench;
+pub mod bode;
+pub mod calibrate;
+pub mod compare;
+pub mod convergence;
+pub mod datasheet;
+pub mod locus;
+pub mod params;
+pub mod study;
+
+use std::path::Path;
+
+use secaflex_model::Error;
+
+use crate::{usage, Failure, Res};
+
+/// What `--out FILE` writes, from its extension.
+pub enum OutKind {
+    /// An SVG plot.
+    Svg,
+    /// A CSV table.
+    Csv,
+}
+
+/// The kind of `--out FILE` (`.svg` or `.csv`).
+pub fn out_kind(p: &Path) -> Res<OutKind> {
+    match p.extension().and_then(|e| e.to_str()) {
+        Some("svg") => Ok(OutKind::Svg),
+        Some("csv") => Ok(OutKind::Csv),
+        _ => usage(format!(
+            "--out {}: the file name must end in .svg or .csv",
+            p.display()
+        )),
+    }
+}
+
+/// Writes `text` to `p`.
+pub fn write(p: &Path, text: &str) -> Res<()> {
+    std::fs::write(p, text)
+        .map_err(|e| Failure::Model(Error::Request(format!("cannot write {}: {e}", p.display()))))
+}
+
+/// Creates the directory `p`.
+pub fn create_dir(p: &Path) -> Res<()> {
+    std::fs::create_dir_all(p)
+        .map_err(|e| Failure::Model(Error::Request(format!("cannot create {}: {e}", p.display()))))
+}
+
+/// A JSON value as printed: pretty-free, one line, newline-terminated.
+pub fn json_line(v: &serde_json::Value) -> String {
+    format!("{v}\n")
+}

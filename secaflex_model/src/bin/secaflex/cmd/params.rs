@@ -1,0 +1,83 @@
+//! `secaflex params`.
+
+use secaflex_model::generated;
+
+use super::json_line;
+use crate::args::ParamsArgs;
+
+macro_rules! wln {
+    ($o:expr, $($t:tt)*) => {{
+        use std::fmt::Write as _;
+        let _ = writeln!($o, $($t)*);
+    }};
+}
+
+/// The generated models and the runtime parameters, as text or JSON.
+pub fn run(a: &ParamsArgs) -> String {
+    if a.json {
+        json_line(&to_json())
+    } else {
+        text()
+    }
+}
+
+fn to_json() -> serde_json::Value {
+    let models: Vec<serde_json::Value> = generated::MODELS
+        .iter()
+        .map(|m| {
+            serde_json::json!({
+                "name": m.name,
+                "technique": m.technique,
+                "per_link": m.per_link,
+                "variant": m.variant,
+                "joints": m.joints,
+                "skeleton": m.skeleton,
+                "n_dof": m.n_dof,
+            })
+        })
+        .collect();
+    let p = generated::Params::default();
+    let params: serde_json::Map<String, serde_json::Value> = generated::Params::NAMES
+        .iter()
+        .map(|n| (n.to_string(), serde_json::json!(p.get(n))))
+        .collect();
+    let geometry: serde_json::Map<String, serde_json::Value> = generated::BUILD_TIME
+        .iter()
+        .map(|(n, v)| (n.to_string(), serde_json::json!(v)))
+        .collect();
+    serde_json::json!({ "models": models, "params": params, "build_time": geometry })
+}
+
+fn text() -> String {
+    let mut o = String::new();
+    wln!(o, "generated models:");
+    for m in generated::MODELS {
+        wln!(
+            o,
+            "  {:<14} {} ({} per link{}), {} DOF",
+            m.name,
+            m.technique,
+            m.per_link,
+            if m.variant.is_empty() {
+                String::new()
+            } else {
+                format!(", {}", m.variant)
+            },
+            m.n_dof
+        );
+    }
+    wln!(o, "runtime parameters (SI; --set NAME=VALUE):");
+    let p = generated::Params::default();
+    for name in generated::Params::NAMES {
+        wln!(o, "  {:<34} {}", name, p.get(name).unwrap_or(f64::NAN));
+    }
+    wln!(
+        o,
+        "geometry, fixed at build time in the generated models (--set evaluates the spec at runtime instead):"
+    );
+    for (name, v) in generated::BUILD_TIME {
+        wln!(o, "  {name:<34} {v}");
+    }
+    o
+}
+
