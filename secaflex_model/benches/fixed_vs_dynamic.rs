@@ -18,7 +18,8 @@ use secaflex_model::bench::{dynamic_model, sweep_angles};
 use secaflex_model::model::condensed;
 use secaflex_model::model::fixed::{def_report, fixed_free_modes, owned, report, FixedDef};
 use secaflex_model::generated::{self, Params};
-use secaflex_model::{ModelVisitor, Tolerances};
+use secaflex_model::model::ModelVisitor;
+use secaflex_model::Tolerances;
 
 const SWEEP: usize = 1000;
 

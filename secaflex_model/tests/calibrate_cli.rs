@@ -16,7 +16,7 @@ use secaflex_model::calibrate::targets::RootSet;
 use secaflex_model::Tolerances;
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("secaflex-calibrate-{}", std::process::id()));
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("secaflex-calibrate-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     dir.join(name)
 }

@@ -159,7 +159,8 @@ fn bad_flags_exit_with_2_and_one_line() {
         &["datasheet", "--set", "nonexistent.param=1"],
         &["datasheet", "--set", "joint1.motor_inertia=abc"],
         &["datasheet", "--springs", "0"],
-        &["datasheet", "--springs", "5"],
+        // A flag of another technique is refused, not ignored.
+        &["datasheet", "--modes", "3"],
         &[
             "datasheet",
             "--spec",

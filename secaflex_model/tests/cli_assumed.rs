@@ -60,13 +60,16 @@ fn any_mode_count_from_a_spec_but_only_generated_counts_without() {
         "--json",
     ]);
     assert_eq!(v["n_dof"], 8);
+    // Without --spec, a count the spec does not generate is served by the evaluator on the
+    // spec the generated models come from, and the output says so.
     let out = secaflex(&["datasheet", "--technique", "assumed-modes", "--modes", "3"]);
-    assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success());
+    let text = String::from_utf8_lossy(&out.stdout);
     assert!(
-        err.contains("no generated assumed-modes model with 3 per link")
-            && err.contains("assumed2"),
-        "{err}"
+        text.contains("no generated assumed-modes model with 3 per link")
+            && text.contains("assumed2")
+            && text.contains("dynamic model evaluated from specs/secaflex.toml"),
+        "{text}"
     );
     let out = secaflex(&["datasheet", "--technique", "assumed-modes", "--modes", "0"]);
     assert_eq!(out.status.code(), Some(2));

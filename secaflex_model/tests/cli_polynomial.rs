@@ -56,10 +56,13 @@ fn tip_curvature_adds_a_coordinate_and_a_json_field() {
     assert_eq!(v["n_dof"], 10);
     assert_eq!(v["tip_curvature"], true);
     assert!(v.get("reduce").is_none());
-    // No generated model has it: a usage error naming the way out.
-    let out = secaflex(&["datasheet", "--technique", "polynomial", "--tip-curvature"]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("use --spec"));
+    // No generated model has it: the evaluator serves it on the spec the generated models
+    // come from (the same model as with --spec specs/secaflex.toml), and says why.
+    let out = secaflex(&["datasheet", "--technique", "polynomial", "--tip-curvature", "--json"]);
+    assert!(out.status.success());
+    let w: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(w, v);
+    assert!(String::from_utf8_lossy(&out.stderr).contains("no generated polynomial model"));
 }
 
 #[test]

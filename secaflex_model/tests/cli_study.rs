@@ -7,7 +7,8 @@ use support::{ok, secaflex};
 use std::path::PathBuf;
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("secaflex-cli-study-{}-{name}", std::process::id()));
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("secaflex-cli-study-{}-{name}", std::process::id()));
     std::fs::create_dir_all(&d).unwrap();
     d
 }
@@ -213,7 +214,6 @@ fn bad_values_exit_with_2_and_an_error_line() {
         &["bode", "--tf", "ne2", "--out", png.to_str().unwrap()],
         &["bode", "--tf", "ne2", "--wmin", "-1"],
         &["bode", "--tf", "ne2", "--wmin", "100", "--wmax", "10"],
-        &["bode", "--tf", "ne2", "--springs", "7"],
         &["bode", "--tf", "ne2", "--set", "bogus.mass=1"],
         &["basis", "--theta2", "inf"],
         &["basis", "--set", "payload.mass=x"],
@@ -235,8 +235,6 @@ fn bad_values_exit_with_2_and_an_error_line() {
             "--springs",
             "1,2",
         ],
-        // No generated 20th-order model.
-        &["basis", "--technique", "polynomial", "--tip-curvature"],
         &["basis", "--technique", "polynomial", "--reduce", "bogus"],
     ] {
         let out = secaflex(args);

@@ -21,7 +21,8 @@ use secaflex_model::bench::sweep_angles;
 use secaflex_model::model::condensed;
 use secaflex_model::model::fixed::{fixed_free_modes, FixedDef};
 use secaflex_model::generated::{self, Params};
-use secaflex_model::{ModelVisitor, Tolerances};
+use secaflex_model::model::ModelVisitor;
+use secaflex_model::Tolerances;
 
 #[global_allocator]
 static GLOBAL: &StatsAlloc<System> = &INSTRUMENTED_SYSTEM;
