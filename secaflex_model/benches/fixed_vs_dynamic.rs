@@ -15,9 +15,9 @@ use nalgebra::{Const, DefaultAllocator, Dyn};
 
 use secaflex_model::analysis::{free_modes, EigAlloc, SquareDim};
 use secaflex_model::bench::{dynamic_model, sweep_angles};
+use secaflex_model::generated::{self, Params};
 use secaflex_model::model::condensed;
 use secaflex_model::model::fixed::{def_report, fixed_free_modes, owned, report, FixedDef};
-use secaflex_model::generated::{self, Params};
 use secaflex_model::model::ModelVisitor;
 use secaflex_model::Tolerances;
 

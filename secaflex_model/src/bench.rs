@@ -21,12 +21,12 @@ use std::time::{Duration, Instant};
 
 use nalgebra::{Const, DefaultAllocator, Dyn};
 
+use crate::analysis::roots::Tolerances;
 use crate::analysis::{free_modes, EigAlloc, SquareDim};
+use crate::generated::Params;
 use crate::model::condensed;
 use crate::model::dynamic::DynamicModel;
 use crate::model::fixed::{def_report, fixed_free_modes, owned, report, FixedDef};
-use crate::generated::Params;
-use crate::analysis::roots::Tolerances;
 use crate::Error;
 
 /// What to measure and for how long.
@@ -190,6 +190,51 @@ pub fn dynamic_model(name: &str, theta2: f64) -> Result<DynamicModel, Error> {
     Ok(dm)
 }
 
+/// The dynamic path's time per call of each operation (ns), in the order of
+/// [`TARGETS_NS`]: assembly, free modes, zeros, data sheet, sweep.
+fn dynamic_ns(dm: &mut DynamicModel, opts: &Options, tol: &Tolerances) -> Result<[f64; 5], Error> {
+    let budget = opts.budget;
+    let dmats = dm.matrices();
+    let n = dmats.mass.nrows();
+    let dsys = dm.system()?;
+    dm.report(tol)?;
+    let asm = median_ns(|| drop(black_box(black_box(&*dm).matrices())), budget);
+    let modes = median_ns(
+        || {
+            drop(black_box(free_modes(
+                black_box(&dmats.mass),
+                black_box(&dmats.stiffness),
+                tol,
+            )))
+        },
+        budget,
+    );
+    let zeros = median_ns(
+        || {
+            drop(black_box(black_box(&dsys).zero_sets(
+                Dyn(n - 1),
+                Dyn(n - 2),
+                tol,
+            )))
+        },
+        budget,
+    );
+    let sheet = median_ns(|| drop(black_box(black_box(&*dm).report(tol))), budget);
+    let sweep = median_ns(
+        || {
+            for th in sweep_angles(opts.sweep_points) {
+                if dm.params.set("theta2", th).is_ok() {
+                    if let Ok(sys) = dm.system() {
+                        drop(black_box(sys.datasheet(Dyn(n - 1), Dyn(n - 2), tol)));
+                    }
+                }
+            }
+        },
+        budget,
+    );
+    Ok([asm, modes, zeros, sheet, sweep])
+}
+
 /// Measures one generated model (see [`measure`]).
 pub fn run<
     const N: usize,
@@ -217,18 +262,16 @@ where
     let structure = def.structure();
     let s = structure.as_ref();
     let mut dm = dynamic_model(def.name, opts.theta2)?;
-    let n = N;
-    // Inputs of the analysis operations, built once on each path.
+    // Inputs of the analysis operations, built once.
     let fixed = def.model(&p);
     let fsys = fixed.system()?;
-    let dmats = dm.matrices();
-    let dsys = dm.system()?;
-    // Check once that each path works (so the timed closures can ignore their results).
+    // Check once that the path works (so the timed closures can ignore their results).
     def_report::<N, N1, N2, NU, NY, NF>(def, &p, &tol)?;
-    dm.report(&tol)?;
+    let dynamic = dynamic_ns(&mut dm, opts, &tol)?;
 
     let mut timings = Vec::new();
-    let mut push = |op: &'static str, f: f64, g: f64, d: f64| {
+    let mut push = |op: &'static str, f: f64, g: f64| {
+        let d = dynamic[timings.len()];
         timings.push(Timing {
             op,
             fixed_ns: f,
@@ -244,8 +287,7 @@ where
         },
         budget,
     );
-    let asm_dyn = median_ns(|| drop(black_box(black_box(&dm).matrices())), budget);
-    push("assembly", asm, asm, asm_dyn);
+    push("assembly", asm, asm);
 
     let (m, k) = (&fixed.mass, &fixed.stiffness);
     let (mo, ko) = (owned(m), owned(k));
@@ -264,16 +306,6 @@ where
         ),
         median_ns(
             || drop(black_box(free_modes(black_box(&mo), black_box(&ko), &tol))),
-            budget,
-        ),
-        median_ns(
-            || {
-                drop(black_box(free_modes(
-                    black_box(&dmats.mass),
-                    black_box(&dmats.stiffness),
-                    &tol,
-                )))
-            },
             budget,
         ),
     );
@@ -296,16 +328,6 @@ where
                 drop(black_box(black_box(&fsys).zero_sets(
                     Const::<N1>,
                     Const::<N2>,
-                    &tol,
-                )))
-            },
-            budget,
-        ),
-        median_ns(
-            || {
-                drop(black_box(black_box(&dsys).zero_sets(
-                    Dyn(n - 1),
-                    Dyn(n - 2),
                     &tol,
                 )))
             },
@@ -335,7 +357,6 @@ where
             },
             budget,
         ),
-        median_ns(|| drop(black_box(black_box(&dm).report(&tol))), budget),
     );
 
     let points = opts.sweep_points;
@@ -350,19 +371,7 @@ where
     };
     let sf = median_ns(|| sweep_fixed(true), budget);
     let sg = median_ns(|| sweep_fixed(false), budget);
-    let sd = median_ns(
-        || {
-            for th in sweep_angles(points) {
-                if dm.params.set("theta2", th).is_ok() {
-                    if let Ok(sys) = dm.system() {
-                        drop(black_box(sys.datasheet(Dyn(n - 1), Dyn(n - 2), &tol)));
-                    }
-                }
-            }
-        },
-        budget,
-    );
-    push("sweep", sf, sg, sd);
+    push("sweep", sf, sg);
 
     Ok(ModelBench {
         model: def.name,

@@ -10,13 +10,14 @@ use std::fmt::Write as _;
 use std::path::PathBuf;
 
 use modelgen::Technique;
-use secaflex_model::model::dynamic::DynamicModel;
 use secaflex_model::analysis::roots::Quoted;
 use secaflex_model::calibrate::targets::RootSet;
+use secaflex_model::model::dynamic::DynamicModel;
 use secaflex_model::Tolerances;
 
 fn scratch(name: &str) -> PathBuf {
-    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("secaflex-calibrate-{}", std::process::id()));
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("secaflex-calibrate-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     dir.join(name)
 }

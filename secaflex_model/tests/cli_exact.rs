@@ -114,7 +114,8 @@ fn exact_bad_command_lines_exit_2() {
 
 #[test]
 fn convergence_writes_table_plot_and_json() {
-    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(format!("secaflex-convergence-{}", std::process::id()));
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR"))
+        .join(format!("secaflex-convergence-{}", std::process::id()));
     // The physical spec (uniform-bar pieces), on which the figures below were measured.
     let out = secaflex(&[
         "convergence",

@@ -1,6 +1,7 @@
 //! The one command line: every analysis command takes the same model flags, refuses those
 //! that do not apply (exit 2, naming the flag), prints JSON with `--json`, and reports clap's
 //! errors on one line that keeps the missing argument names and the valid values.
+#![allow(clippy::unwrap_used)]
 
 mod support;
 
@@ -28,7 +29,10 @@ fn datasheet_refuses_the_flags_of_other_techniques() {
         &["datasheet", "--technique", "polynomial", "--springs", "3"],
         "--springs",
     );
-    refused(&["datasheet", "--technique", "exact", "--modes", "2"], "--modes");
+    refused(
+        &["datasheet", "--technique", "exact", "--modes", "2"],
+        "--modes",
+    );
     refused(&["datasheet", "--theta2", "0,45"], "--theta2");
 }
 
@@ -40,7 +44,10 @@ fn basis_refuses_an_inapplicable_flag() {
 
 #[test]
 fn bode_refuses_an_inapplicable_flag() {
-    refused(&["bode", "--tf", "ne1", "--tip-curvature"], "--tip-curvature");
+    refused(
+        &["bode", "--tf", "ne1", "--tip-curvature"],
+        "--tip-curvature",
+    );
 }
 
 #[test]
@@ -93,7 +100,11 @@ fn json_on_every_command_that_prints_results() {
     }
     // What each JSON holds, from what the command computed.
     let p = json(&["params", "--json"]);
-    assert!(p["models"].as_array().unwrap().iter().any(|m| m["name"] == "fictitious2"));
+    assert!(p["models"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|m| m["name"] == "fictitious2"));
     let b = json(&["bode", "--tf", "nj22", "--springs", "1,2", "--json"]);
     assert_eq!(b["curves"].as_array().unwrap().len(), 2);
     let l = json(&["locus", "--steps", "2", "--json"]);
@@ -103,7 +114,10 @@ fn json_on_every_command_that_prints_results() {
         .iter()
         .map(|p| p["theta2_deg"].as_f64().unwrap())
         .collect();
-    assert!(thetas.contains(&0.0) && thetas.contains(&90.0), "{thetas:?}");
+    assert!(
+        thetas.contains(&0.0) && thetas.contains(&90.0),
+        "{thetas:?}"
+    );
     std::fs::remove_dir_all(&dir).ok();
 }
 
@@ -160,17 +174,38 @@ fn a_count_the_spec_does_not_generate_is_served_by_the_evaluator() {
     // The same model as asked of the spec by name.
     assert_eq!(
         v,
-        json(&["datasheet", "--springs", "64", "--json", "--spec", "specs/secaflex.toml"])
+        json(&[
+            "datasheet",
+            "--springs",
+            "64",
+            "--json",
+            "--spec",
+            "specs/secaflex.toml"
+        ])
     );
 }
 
 #[test]
 fn bench_takes_a_generated_model_by_name_or_by_technique() {
     let by_name = json(&[
-        "bench", "--model", "fictitious1", "--budget-ms", "1", "--points", "2", "--json",
+        "bench",
+        "--model",
+        "fictitious1",
+        "--budget-ms",
+        "1",
+        "--points",
+        "2",
+        "--json",
     ]);
     let by_technique = json(&[
-        "bench", "--springs", "1", "--budget-ms", "1", "--points", "2", "--json",
+        "bench",
+        "--springs",
+        "1",
+        "--budget-ms",
+        "1",
+        "--points",
+        "2",
+        "--json",
     ]);
     assert_eq!(by_name["model"], "fictitious1");
     assert_eq!(by_technique["model"], "fictitious1");

@@ -58,7 +58,13 @@ fn tip_curvature_adds_a_coordinate_and_a_json_field() {
     assert!(v.get("reduce").is_none());
     // No generated model has it: the evaluator serves it on the spec the generated models
     // come from (the same model as with --spec specs/secaflex.toml), and says why.
-    let out = secaflex(&["datasheet", "--technique", "polynomial", "--tip-curvature", "--json"]);
+    let out = secaflex(&[
+        "datasheet",
+        "--technique",
+        "polynomial",
+        "--tip-curvature",
+        "--json",
+    ]);
     assert!(out.status.success());
     let w: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(w, v);

@@ -5,11 +5,11 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use nalgebra::{Complex, Const};
-use secaflex_model::analysis::{delete, free_modes};
-use secaflex_model::model::condensed;
 use secaflex_model::analysis::datasheet::{Report, RootList};
-use secaflex_model::model::fixed::{fixed_free_modes, owned};
+use secaflex_model::analysis::{delete, free_modes};
 use secaflex_model::generated::{self, defs, Params};
+use secaflex_model::model::condensed;
+use secaflex_model::model::fixed::{fixed_free_modes, owned};
 use secaflex_model::Tolerances;
 
 fn lists(r: &Report) -> Vec<(&'static str, &RootList)> {

@@ -18,9 +18,9 @@ use modelgen_rt::condense::modes;
 use modelgen_rt::discrete::{Discrete, State};
 use secaflex_model::analysis::{EigAlloc, SquareDim};
 use secaflex_model::bench::sweep_angles;
+use secaflex_model::generated::{self, Params};
 use secaflex_model::model::condensed;
 use secaflex_model::model::fixed::{fixed_free_modes, FixedDef};
-use secaflex_model::generated::{self, Params};
 use secaflex_model::model::ModelVisitor;
 use secaflex_model::Tolerances;
 

@@ -5,10 +5,10 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use modelgen::Technique;
-use secaflex_model::calibrate::{parse_free, FreeGroup, Options, Problem};
-use secaflex_model::model::dynamic::DynamicModel;
 use secaflex_model::analysis::roots::Quoted;
 use secaflex_model::calibrate::targets::{PairType, RootSet, Target, Targets};
+use secaflex_model::calibrate::{parse_free, FreeGroup, Options, Problem};
+use secaflex_model::model::dynamic::DynamicModel;
 use secaflex_model::Tolerances;
 
 const PHYSICAL: &str = concat!(
@@ -191,9 +191,10 @@ fn the_shipped_calibration_is_a_stationary_point_of_its_documented_fit() {
         .collect();
     assert_eq!(free.len(), 11, "{free:?}");
     let arm = modelgen::parse_str("specs/secaflex.toml", &text).unwrap();
-    let targets =
-        secaflex_model::calibrate::targets::parse_file(format!("{root}/specs/targets/secaflex-paper.toml"))
-            .unwrap();
+    let targets = secaflex_model::calibrate::targets::parse_file(format!(
+        "{root}/specs/targets/secaflex-paper.toml"
+    ))
+    .unwrap();
     assert_eq!(targets.targets.len(), 28);
     let model = DynamicModel::new_with(&arm, targets.technique, targets.joints).unwrap();
     let groups: Vec<FreeGroup> = free

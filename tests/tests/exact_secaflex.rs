@@ -8,9 +8,9 @@ use nalgebra::DVector;
 
 use modelgen::{ParamValues, Technique};
 use secaflex_model::analysis::zeros;
-use secaflex_model::paper::convergence::Convergence;
 use secaflex_model::model::dynamic::DynamicModel;
 use secaflex_model::model::exact::{ExactModel, ExactRoots, Search};
+use secaflex_model::paper::convergence::Convergence;
 use secaflex_model::{Report, Tolerances};
 
 /// The physical spec (uniform-bar pieces): the figures quoted below were measured on it.

@@ -4,8 +4,8 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use modelgen::Technique;
-use secaflex_model::model::dynamic::DynamicModel;
 use secaflex_model::generated::{self, Params};
+use secaflex_model::model::dynamic::DynamicModel;
 
 const SPEC: &str = "../specs/secaflex.toml";
 

@@ -4,8 +4,8 @@
 
 use modelgen::{JointModel, Technique};
 use nalgebra::Dyn;
-use secaflex_model::analysis::{delete, free_modes};
 use secaflex_model::analysis::datasheet::{Report, RootList};
+use secaflex_model::analysis::{delete, free_modes};
 use secaflex_model::model::dynamic::DynamicModel;
 use secaflex_model::Tolerances;
 

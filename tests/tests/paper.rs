@@ -7,10 +7,10 @@
 
 use modelgen::Technique;
 use secaflex_model::analysis::datasheet::Report;
-use secaflex_model::model::dynamic::DynamicModel;
-use secaflex_model::generated::{self, Params};
-use secaflex_model::paper;
 use secaflex_model::analysis::roots::Quoted;
+use secaflex_model::generated::{self, Params};
+use secaflex_model::model::dynamic::DynamicModel;
+use secaflex_model::paper;
 use secaflex_model::Tolerances;
 
 const PHYSICAL: &str = concat!(

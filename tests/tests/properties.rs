@@ -6,8 +6,8 @@
 use modelgen::{JointModel, Technique};
 use proptest::prelude::*;
 use secaflex_model::analysis::datasheet::Report;
-use secaflex_model::model::dynamic::DynamicModel;
 use secaflex_model::generated::{self, Params};
+use secaflex_model::model::dynamic::DynamicModel;
 use secaflex_model::Tolerances;
 
 /// A random two-link arm.

@@ -30,8 +30,8 @@
 use nalgebra::{Complex, DMatrix, DVector, Dyn};
 use serde_json::json;
 
-use crate::analysis::free_modes;
 use crate::analysis::datasheet::TwoJointSystem;
+use crate::analysis::free_modes;
 use crate::analysis::roots::Tolerances;
 use crate::analysis::transfer::{frequencies, ArmModel};
 use crate::Error;

@@ -5,8 +5,8 @@ use nalgebra::allocator::Allocator;
 use nalgebra::{Complex, DefaultAllocator, Dim, OMatrix, OVector};
 use serde::Serialize;
 
-use crate::analysis::{delete, delete_vec, free_modes, zeros, AnalysisError, EigAlloc, SquareDim};
 use crate::analysis::roots::{Quoted, Spectrum, Tolerances};
+use crate::analysis::{delete, delete_vec, free_modes, zeros, AnalysisError, EigAlloc, SquareDim};
 
 /// The second-order system a data sheet is computed from: M, K, the two torque inputs, the
 /// two joint-angle outputs and the tip-angle output, and the coordinates of the two joints.

@@ -18,10 +18,9 @@
 
 use nalgebra::{Complex, DMatrix, DVector, Dyn};
 
-use crate::analysis::{delete, delete_vec, free_modes, zeros, FreeModes};
 use crate::analysis::datasheet::{RootList, TwoJointSystem};
-use crate::model::fixed::datasheet_rows;
 use crate::analysis::roots::Tolerances;
+use crate::analysis::{delete, delete_vec, free_modes, zeros, FreeModes};
 use crate::Error;
 
 /// One transfer function of the paper: free (eq. 3.5) or with a joint locked (eq. 3.6).
@@ -317,28 +316,6 @@ pub struct ArmModel {
     pub coordinates: Vec<String>,
     /// M, K, the inputs Γ1, Γ2, the outputs θ1, θ2, tip angle.
     pub system: TwoJointSystem<Dyn>,
-}
-
-/// The two-joint system of a generated model from its matrices and layout.
-pub(crate) fn two_joint(
-    mass: DMatrix<f64>,
-    stiffness: DMatrix<f64>,
-    input: &DMatrix<f64>,
-    output: &DMatrix<f64>,
-    layout: &crate::model::ModelLayout,
-) -> Result<TwoJointSystem<Dyn>, Error> {
-    let (joints, angles) = (layout.joints, layout.angles);
-    let rows = datasheet_rows(layout.sensors, joints.len())?;
-    let col = |j: usize| -> DVector<f64> { input.column(j).into_owned() };
-    let row = |r: usize| -> DVector<f64> { output.row(r).transpose() };
-    Ok(TwoJointSystem {
-        inputs: [col(0), col(1)],
-        outputs: [row(rows[0]), row(rows[1]), row(rows[2])],
-        joints: [joints[0], joints[1]],
-        angles: [angles[0], angles[1]],
-        mass,
-        stiffness,
-    })
 }
 
 impl ArmModel {

@@ -34,9 +34,9 @@ use modelgen::ir::{Arm, ParamKind};
 use modelgen::ParamValues;
 
 use crate::analysis::datasheet::{Report, RootList};
-use crate::model::dynamic::DynamicModel;
 use crate::analysis::roots::{Quoted, Tolerances};
 use crate::calibrate::targets::{PairType, Target, Targets};
+use crate::model::dynamic::DynamicModel;
 use crate::Error;
 
 /// Log residual of a target whose root does not exist.
@@ -452,9 +452,7 @@ impl<'a> Problem<'a> {
     pub fn fit(&self, opts: &Options) -> Result<Calibration, Error> {
         let n = self.groups.len();
         if n == 0 {
-            return Err(Error::Request(
-                "calibrate: no free parameter".into(),
-            ));
+            return Err(Error::Request("calibrate: no free parameter".into()));
         }
         let bz = self.bounds_z();
         let mut rng = Lcg(opts.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0x5EC4_F1E7);
@@ -995,75 +993,113 @@ pub fn run(a: &Request) -> Result<String, RunError> {
     o.push_str(&params_table(&cal, &arm));
 
     if let Some(out) = &a.out {
-        let (mx, imax) = cal.max();
-        let worst = &cal.rows[imax].target;
-        let mut header = String::new();
-        let _ = writeln!(
-            header,
-            "# CALIBRATED by `secaflex calibrate` from {}.\n# Do not edit the fitted values by hand; re-run (from the workspace root):\n#\n#   {}\n#",
-            a.spec.display(),
-            a.rerun
-        );
-        let _ = writeln!(
-            header,
-            "# Targets: {} ({} values; {}, {springs} springs per link, {} joints, {theta2}).",
-            a.targets.display(),
-            targets.targets.len(),
-            targets.technique.name(),
-            targets.joints.name()
-        );
-        let _ = writeln!(
-            header,
-            "# Result: rms error {:.3} %, max {:.3} % ({} rank {}), type mismatches {}.",
-            100.0 * cal.rms(),
-            100.0 * mx,
-            worst.set.name(),
-            worst.rank + 1,
-            cal.mismatches()
-        );
-        let _ = writeln!(
-            header,
-            "# Best of {} starts, reached by {near}. Fitted in log space, rounded to {SIGNIFICANT} significant\n# digits; 1-σ from the Jacobian scaled by the residual variance:",
-            cal.start_costs.len()
-        );
-        for (i, g) in cal.groups.iter().enumerate() {
-            let unit = arm
-                .param(&g.names[0])
-                .map_or("", |id| arm.params[id.0].kind.unit());
-            let unit = if unit == "1" { "" } else { unit };
-            let sigma = cal.sigma[i].map_or("undetermined".to_string(), |s| {
-                format!("± {} ({:.2} %)", fmt_sig(s), 100.0 * s / cal.values[i])
-            });
-            let _ = writeln!(
-                header,
-                "#   {:<44} {:>10} {unit:<6} {sigma}  (spec {})",
-                g.label(),
-                fmt_sig(cal.values[i]),
-                fmt_sig(g.spec_value)
-            );
-        }
-        let _ = writeln!(
-            header,
-            "# Everything else, comments included, is {}; the values marked FITTED were replaced.\n",
-            a.spec.display()
-        );
-        let fitted: Vec<(String, f64)> = cal
-            .groups
-            .iter()
-            .zip(&cal.values)
-            .flat_map(|(g, &v)| g.names.iter().map(move |n| (n.clone(), v)))
-            .collect();
-        let note = format!(
-            "{} calibrated against {} (see the header)",
-            arm.name,
-            a.targets.display()
-        );
-        let spec = write_spec(&text, &arm, &fitted, &header, &note)?;
-        // The written spec must parse and give the table's values.
-        modelgen::parse_str(out, &spec).map_err(Error::from)?;
-        std::fs::write(out, &spec)
-            .map_err(|e| Error::Request(format!("{}: cannot write: {e}", out.display())))?;
+        let what = Written {
+            text: &text,
+            arm: &arm,
+            targets: &targets,
+            springs,
+            theta2: &theta2,
+            near,
+        };
+        write_calibrated(a, out, &cal, &what)?;
         let _ = writeln!(o, "\nWrote {}.", out.display());
     }
     Ok(o)
+}
+
+/// What the calibrated spec is written from.
+struct Written<'a> {
+    text: &'a str,
+    arm: &'a Arm,
+    targets: &'a Targets,
+    springs: usize,
+    theta2: &'a str,
+    near: usize,
+}
+
+/// Writes the calibrated spec to `out`: a header saying how it was made and how well it fits,
+/// then the input spec with the fitted values in place (checked to parse).
+fn write_calibrated(
+    a: &Request,
+    out: &std::path::Path,
+    cal: &Calibration,
+    w: &Written<'_>,
+) -> Result<(), Error> {
+    let Written {
+        text,
+        arm,
+        targets,
+        springs,
+        theta2,
+        near,
+    } = *w;
+    let (mx, imax) = cal.max();
+    let worst = &cal.rows[imax].target;
+    let mut header = String::new();
+    let _ = writeln!(
+        header,
+        "# CALIBRATED by `secaflex calibrate` from {}.\n# Do not edit the fitted values by hand; re-run (from the workspace root):\n#\n#   {}\n#",
+        a.spec.display(),
+        a.rerun
+    );
+    let _ = writeln!(
+        header,
+        "# Targets: {} ({} values; {}, {springs} springs per link, {} joints, {theta2}).",
+        a.targets.display(),
+        targets.targets.len(),
+        targets.technique.name(),
+        targets.joints.name()
+    );
+    let _ = writeln!(
+        header,
+        "# Result: rms error {:.3} %, max {:.3} % ({} rank {}), type mismatches {}.",
+        100.0 * cal.rms(),
+        100.0 * mx,
+        worst.set.name(),
+        worst.rank + 1,
+        cal.mismatches()
+    );
+    let _ = writeln!(
+        header,
+        "# Best of {} starts, reached by {near}. Fitted in log space, rounded to {SIGNIFICANT} significant\n# digits; 1-σ from the Jacobian scaled by the residual variance:",
+        cal.start_costs.len()
+    );
+    for (i, g) in cal.groups.iter().enumerate() {
+        let unit = arm
+            .param(&g.names[0])
+            .map_or("", |id| arm.params[id.0].kind.unit());
+        let unit = if unit == "1" { "" } else { unit };
+        let sigma = cal.sigma[i].map_or("undetermined".to_string(), |s| {
+            format!("± {} ({:.2} %)", fmt_sig(s), 100.0 * s / cal.values[i])
+        });
+        let _ = writeln!(
+            header,
+            "#   {:<44} {:>10} {unit:<6} {sigma}  (spec {})",
+            g.label(),
+            fmt_sig(cal.values[i]),
+            fmt_sig(g.spec_value)
+        );
+    }
+    let _ = writeln!(
+        header,
+        "# Everything else, comments included, is {}; the values marked FITTED were replaced.\n",
+        a.spec.display()
+    );
+    let fitted: Vec<(String, f64)> = cal
+        .groups
+        .iter()
+        .zip(&cal.values)
+        .flat_map(|(g, &v)| g.names.iter().map(move |n| (n.clone(), v)))
+        .collect();
+    let note = format!(
+        "{} calibrated against {} (see the header)",
+        arm.name,
+        a.targets.display()
+    );
+    let spec = write_spec(text, arm, &fitted, &header, &note)?;
+    // The written spec must parse and give the table's values.
+    modelgen::parse_str(out, &spec).map_err(Error::from)?;
+    std::fs::write(out, &spec)
+        .map_err(|e| Error::Request(format!("{}: cannot write: {e}", out.display())))?;
+    Ok(())
 }

@@ -37,9 +37,9 @@ pub use modelgen_rt::condense::Structure;
 use modelgen_rt::condense::{condensed_matrix, modes, scaling, symmetric_mu, Rigid};
 use modelgen_rt::small::{hessenberg_qr, inverse};
 
-use crate::analysis::FreeModes;
 use crate::analysis::datasheet::{DataSheet, Locked, TwoJointSystem, ZeroSets};
 use crate::analysis::roots::{Spectrum, Tolerances};
+use crate::analysis::FreeModes;
 
 /// Smallest pivot of `A` (non-colocated problems), relative to the largest, that the condensed
 /// path accepts; below it some zeros are near infinity and the generic algorithm (which

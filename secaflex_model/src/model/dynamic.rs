@@ -7,8 +7,8 @@ use modelgen::ir::SensorKind;
 use modelgen::{Arm, JointModel, Matrices, ParamValues, SymbolicModel, Technique};
 
 use crate::analysis::datasheet::{Report, TwoJointSystem};
-use crate::model::fixed::datasheet_rows;
 use crate::analysis::roots::Tolerances;
+use crate::model::datasheet_rows;
 use crate::Error;
 
 /// A model derived at runtime from a spec.

@@ -6,11 +6,12 @@
 
 use nalgebra::{Const, DefaultAllocator, SMatrix, SVector};
 
-use crate::analysis::{free_modes, EigAlloc, FreeModes, SquareDim};
-use crate::model::condensed::{self, Structure};
 use crate::analysis::datasheet::{DataSheet, Report, TwoJointSystem, ZeroSets};
-use crate::generated::Params;
 use crate::analysis::roots::Tolerances;
+use crate::analysis::{free_modes, EigAlloc, FreeModes, SquareDim};
+use crate::generated::Params;
+use crate::model::condensed::{self, Structure};
+use crate::model::datasheet_rows;
 use crate::{AnalysisError, Error};
 
 /// A generated model: its functions and what the generator knows of its structure. One
@@ -125,29 +126,6 @@ pub struct FixedModel<'a, const N: usize, const NU: usize, const NY: usize> {
     pub joints: &'a [usize],
     /// Link-side angle of each joint.
     pub angles: &'a [usize],
-}
-
-/// Which output rows are θ1, θ2 and the tip angle: an encoder or tachometer on joints 1 and 2,
-/// a gyrometer on the last link (`n_links − 1`).
-pub fn datasheet_rows(sensors: &[(&str, usize)], n_links: usize) -> Result<[usize; 3], Error> {
-    let joint_row = |j: usize| {
-        sensors
-            .iter()
-            .position(|&(k, i)| (k == "encoder" || k == "tachometer") && i == j)
-    };
-    let gyro = sensors
-        .iter()
-        .position(|&(k, i)| k == "gyrometer" && i + 1 == n_links);
-    match (n_links, joint_row(0), joint_row(1), gyro) {
-        (2, Some(a), Some(b), Some(c)) => Ok([a, b, c]),
-        (2, ..) => Err(Error::Request(
-            "the data sheet needs an encoder (or tachometer) on each joint and a gyrometer on link 2: add [[sensor]] entries to the spec"
-                .into(),
-        )),
-        (n, ..) => Err(Error::Request(format!(
-            "the data sheet is defined for 2-joint arms; this arm has {n}"
-        ))),
-    }
 }
 
 impl<const N: usize, const NU: usize, const NY: usize> FixedModel<'_, N, NU, NY> {

@@ -244,3 +244,29 @@ pub fn not_generated(technique: modelgen::Technique, joints: modelgen::JointMode
 pub fn is_assumed_modes(m: &GeneratedModel) -> bool {
     m.technique == "assumed-modes"
 }
+
+/// Which output rows are θ1, θ2 and the tip angle: an encoder or tachometer on joints 1 and 2,
+/// a gyrometer on the last link (`n_links − 1`).
+pub fn datasheet_rows(
+    sensors: &[(&str, usize)],
+    n_links: usize,
+) -> Result<[usize; 3], crate::Error> {
+    let joint_row = |j: usize| {
+        sensors
+            .iter()
+            .position(|&(k, i)| (k == "encoder" || k == "tachometer") && i == j)
+    };
+    let gyro = sensors
+        .iter()
+        .position(|&(k, i)| k == "gyrometer" && i + 1 == n_links);
+    match (n_links, joint_row(0), joint_row(1), gyro) {
+        (2, Some(a), Some(b), Some(c)) => Ok([a, b, c]),
+        (2, ..) => Err(crate::Error::Request(
+            "the data sheet needs an encoder (or tachometer) on each joint and a gyrometer on link 2: add [[sensor]] entries to the spec"
+                .into(),
+        )),
+        (n, ..) => Err(crate::Error::Request(format!(
+            "the data sheet is defined for 2-joint arms; this arm has {n}"
+        ))),
+    }
+}

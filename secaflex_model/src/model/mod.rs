@@ -17,13 +17,16 @@ pub mod fixed;
 
 use std::borrow::Cow;
 
-pub use generated::{GeneratedModel, ModelLayout, ModelVisitor};
+pub use generated::{datasheet_rows, GeneratedModel, ModelLayout, ModelVisitor};
 
 use modelgen::{Arm, JointModel, ParamValues, Technique};
 
 use crate::analysis::datasheet::Report;
 use crate::analysis::roots::Tolerances;
-use crate::analysis::transfer::{two_joint, ArmModel};
+use nalgebra::{DMatrix, DVector, Dyn};
+
+use crate::analysis::datasheet::TwoJointSystem;
+use crate::analysis::transfer::ArmModel;
 use crate::model::dynamic::DynamicModel;
 use crate::Error;
 
@@ -300,7 +303,11 @@ fn generated_params(req: &ModelRequest) -> Result<crate::generated::Params, Erro
 }
 
 /// The spec's parameter values with the overrides `sets` and θ2 (degrees) applied.
-pub fn params(arm: &Arm, sets: &[(String, f64)], theta2_deg: Option<f64>) -> Result<ParamValues, Error> {
+pub fn params(
+    arm: &Arm,
+    sets: &[(String, f64)],
+    theta2_deg: Option<f64>,
+) -> Result<ParamValues, Error> {
     let mut p = ParamValues::defaults(&arm.params);
     for (name, v) in sets {
         p.set(name, *v)?;
@@ -309,4 +316,26 @@ pub fn params(arm: &Arm, sets: &[(String, f64)], theta2_deg: Option<f64>) -> Res
         p.set("theta2", deg.to_radians())?;
     }
     Ok(p)
+}
+
+/// The two-joint system of a generated model from its matrices and layout.
+fn two_joint(
+    mass: DMatrix<f64>,
+    stiffness: DMatrix<f64>,
+    input: &DMatrix<f64>,
+    output: &DMatrix<f64>,
+    layout: &ModelLayout,
+) -> Result<TwoJointSystem<Dyn>, Error> {
+    let (joints, angles) = (layout.joints, layout.angles);
+    let rows = datasheet_rows(layout.sensors, joints.len())?;
+    let col = |j: usize| -> DVector<f64> { input.column(j).into_owned() };
+    let row = |r: usize| -> DVector<f64> { output.row(r).transpose() };
+    Ok(TwoJointSystem {
+        inputs: [col(0), col(1)],
+        outputs: [row(rows[0]), row(rows[1]), row(rows[2])],
+        joints: [joints[0], joints[1]],
+        angles: [angles[0], angles[1]],
+        mass,
+        stiffness,
+    })
 }

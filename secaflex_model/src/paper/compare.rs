@@ -19,8 +19,8 @@ pub use crate::paper::study::NAKED;
 /// How many roots of each set are compared.
 pub const ROOTS: usize = 4;
 
-/// The sets compared: free modes and the colocated zeros.
-pub const SETS: [&str; 3] = ["free modes", "nj11", "nj22"];
+/// The sets compared: free modes and the colocated zeros (as in the convergence study).
+pub use crate::paper::convergence::SETS;
 
 /// One model's moduli (rad/s), the `ROOTS` lowest of each of [`SETS`].
 #[derive(Debug, Clone, PartialEq)]
@@ -115,9 +115,9 @@ pub fn compare(arm: &Arm, base: &ParamValues, o: &Options) -> Result<Vec<Table>,
         .collect()
 }
 
-/// Relative differences `a/b − 1`, element by element.
+/// Relative differences `(a − b) / b`, element by element.
 pub fn rel(a: &[f64], b: &[f64]) -> Vec<f64> {
-    a.iter().zip(b).map(|(x, y)| x / y - 1.0).collect()
+    a.iter().zip(b).map(|(&x, &y)| super::rel(x, y)).collect()
 }
 
 /// The bar for the yoke skeleton against the converged solution: free modes 1–2

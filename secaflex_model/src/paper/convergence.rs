@@ -9,9 +9,9 @@
 use modelgen::{Arm, ParamValues, Technique};
 
 use crate::analysis::datasheet::Report;
+use crate::analysis::roots::Tolerances;
 use crate::model::dynamic::DynamicModel;
 use crate::model::exact::{ExactModel, Search};
-use crate::analysis::roots::Tolerances;
 use crate::Error;
 
 /// One technique of the comparison.

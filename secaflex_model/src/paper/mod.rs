@@ -54,3 +54,15 @@ pub fn reference_sets() -> [(&'static str, Option<&'static [Quoted]>); 12] {
         ("joint 2 locked: ne1", Some(&NE_LOCKED)),
     ]
 }
+
+pub use crate::render::text::rel;
+
+/// The §3.4 data sheet as the reference of a text data sheet (`render::text::datasheet`),
+/// for the configuration it was computed at (θ2 = 0).
+pub fn datasheet() -> crate::render::text::Reference {
+    crate::render::text::Reference {
+        caption: "Paper: §3.4 data sheet (fictitious joints, 2 springs per link, θ2 = 0); error = (computed − paper) / paper.",
+        rigid_inertia: [M11, M22],
+        sets: reference_sets().map(|(_, s)| s),
+    }
+}

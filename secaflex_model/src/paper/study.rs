@@ -12,11 +12,11 @@ use nalgebra::{Complex, Dyn};
 use crate::analysis::basis::{modal_basis, ModalBasis};
 use crate::analysis::bode::{bode, BodeOptions};
 use crate::analysis::datasheet::{Report, RootList};
-use crate::paper;
-use crate::render::plot::{bode_svg, locus_svg, LocusPoint};
 use crate::analysis::roots::{Quoted, Tolerances};
 use crate::analysis::transfer::{fmt_deg, ArmModel, ModalTf, Tf};
 use crate::model::{ModelRequest, Source};
+use crate::paper::{self, rel};
+use crate::render::plot::{bode_svg, locus_svg, LocusPoint};
 use crate::Error;
 
 /// A modelling technique of the paper and whether it exists here.
@@ -522,10 +522,6 @@ pub const SMALL: f64 = 0.05;
 /// "Almost the same" (one spring against two): relative changes below this. The paper calls
 /// its own one-spring first mode, 8.90 against 8.47 rad/s (+5.1 %), "almost the same".
 pub const CLOSE: f64 = 0.10;
-
-fn rel(a: f64, b: f64) -> f64 {
-    (a - b) / b
-}
 
 fn pct(x: f64) -> String {
     format!("{:+.1} %", 100.0 * x)

@@ -2,6 +2,7 @@
 //! no font files or system font libraries are read): Bode plots with poles and zeros marked,
 //! and pole/zero loci in the s-plane.
 
+use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
@@ -74,6 +75,31 @@ fn x_range(bode: &Bode) -> (f64, f64) {
     (lo, hi.max(lo * 1.0001))
 }
 
+/// A chart over `area` with a logarithmic frequency axis `x` (rad/s), the linear axis `y`
+/// described by `y_desc`, and its mesh drawn: the setup of both Bode panels.
+fn frequency_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    x: (f64, f64),
+    y: (f64, f64),
+    y_desc: &str,
+) -> Result<ChartContext<'a, DB, Cartesian2d<LogCoord<f64>, RangedCoordf64>>, Error> {
+    let mut chart = ChartBuilder::on(area)
+        .margin(12)
+        .x_label_area_size(42)
+        .y_label_area_size(70)
+        .build_cartesian_2d((x.0..x.1).log_scale(), y.0..y.1)
+        .map_err(perr)?;
+    chart
+        .configure_mesh()
+        .x_desc("ω (rad/s)")
+        .y_desc(y_desc)
+        .x_label_formatter(&log_label)
+        .y_label_formatter(&|v| format!("{v:.0}"))
+        .draw()
+        .map_err(perr)?;
+    Ok(chart)
+}
+
 fn draw_magnitude<DB: DrawingBackend>(
     bode: &Bode,
     area: &DrawingArea<DB, Shift>,
@@ -93,20 +119,7 @@ fn draw_magnitude<DB: DrawingBackend>(
         (ymin / 10.0).floor() * 10.0 - 5.0,
         (ymax / 10.0).ceil() * 10.0 + 5.0,
     );
-    let mut chart = ChartBuilder::on(area)
-        .margin(12)
-        .x_label_area_size(42)
-        .y_label_area_size(70)
-        .build_cartesian_2d((lo..hi).log_scale(), y0..y1)
-        .map_err(perr)?;
-    chart
-        .configure_mesh()
-        .x_desc("ω (rad/s)")
-        .y_desc("magnitude (dB)")
-        .x_label_formatter(&log_label)
-        .y_label_formatter(&|v| format!("{v:.0}"))
-        .draw()
-        .map_err(perr)?;
+    let mut chart = frequency_chart(area, (lo, hi), (y0, y1), "magnitude (dB)")?;
     for (i, c) in bode.curves.iter().enumerate() {
         let col = colour(i);
         chart
@@ -197,20 +210,7 @@ fn draw_phase<DB: DrawingBackend>(bode: &Bode, area: &DrawingArea<DB, Shift>) ->
         (pmin / 90.0).floor() * 90.0 - 10.0,
         (pmax / 90.0).ceil() * 90.0 + 10.0,
     );
-    let mut chart = ChartBuilder::on(area)
-        .margin(12)
-        .x_label_area_size(42)
-        .y_label_area_size(70)
-        .build_cartesian_2d((lo..hi).log_scale(), y0..y1)
-        .map_err(perr)?;
-    chart
-        .configure_mesh()
-        .x_desc("ω (rad/s)")
-        .y_desc("phase (deg, unwrapped)")
-        .x_label_formatter(&log_label)
-        .y_label_formatter(&|v| format!("{v:.0}"))
-        .draw()
-        .map_err(perr)?;
+    let mut chart = frequency_chart(area, (lo, hi), (y0, y1), "phase (deg, unwrapped)")?;
     for (i, c) in bode.curves.iter().enumerate() {
         chart
             .draw_series(LineSeries::new(

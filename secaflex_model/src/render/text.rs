@@ -1,8 +1,7 @@
-//! Text tables: the data sheet beside the paper's values.
+//! Text tables: the data sheet, beside reference values when given.
 
 use crate::analysis::datasheet::{Report, RootList, ZERO_NAMES};
 use crate::analysis::roots::Quoted;
-use crate::paper;
 
 macro_rules! wln {
     ($o:expr) => {
@@ -14,14 +13,25 @@ macro_rules! wln {
     }};
 }
 
-/// The relative difference `(x − r) / r`.
+/// Reference values to print a data sheet beside (the paper's: `crate::paper::datasheet`).
+#[derive(Debug, Clone, Copy)]
+pub struct Reference {
+    /// What they are and how the error is defined (one line).
+    pub caption: &'static str,
+    /// Rigid inertias of joints 1 and 2, kg m².
+    pub rigid_inertia: [f64; 2],
+    /// Per set of the data sheet (free modes, the five zero sets, the locked cases), the
+    /// reference roots if any.
+    pub sets: [Option<&'static [Quoted]>; 12],
+}
+
+/// The relative difference `(x − r) / r` of a value from its reference.
 pub fn rel(x: f64, r: f64) -> f64 {
     (x - r) / r
 }
 
-/// The text data sheet of `r` (served by `source`, in words), beside the paper's values
-/// when θ2 = 0.
-pub fn datasheet(r: &Report, source: &str) -> String {
+/// The text data sheet of `r` (served by `source`, in words), beside `reference` if given.
+pub fn datasheet(r: &Report, source: &str, reference: Option<&Reference>) -> String {
     let mut o = String::new();
     let exact = r.technique == "exact";
     let size = if exact {
@@ -57,30 +67,23 @@ pub fn datasheet(r: &Report, source: &str) -> String {
         r.theta2_deg
     );
     wln!(o, "Frequencies in rad/s, damping 0; ±x j imaginary pair, ±x real pair, ±a±b j complex quadruple.");
-    let reference = r.theta2_deg == 0.0;
-    if reference {
-        wln!(o, "Paper: §3.4 data sheet (fictitious joints, 2 springs per link, θ2 = 0); error = (computed − paper) / paper.");
+    if let Some(p) = reference {
+        wln!(o, "{}", p.caption);
     }
     wln!(
         o,
         "Rigid inertia: joint 1 {:.2} kg m²{}, joint 2 {:.2} kg m²{}",
         r.rigid_inertia[0],
-        if reference {
-            format!(
-                " (paper {}, {:+.1} %)",
-                paper::M11,
-                100.0 * rel(r.rigid_inertia[0], paper::M11)
-            )
+        if let Some(p) = reference {
+            let m = p.rigid_inertia[0];
+            format!(" (paper {m}, {:+.1} %)", 100.0 * rel(r.rigid_inertia[0], m))
         } else {
             String::new()
         },
         r.rigid_inertia[1],
-        if reference {
-            format!(
-                " (paper {}, {:+.1} %)",
-                paper::M22,
-                100.0 * rel(r.rigid_inertia[1], paper::M22)
-            )
+        if let Some(p) = reference {
+            let m = p.rigid_inertia[1];
+            format!(" (paper {m}, {:+.1} %)", 100.0 * rel(r.rigid_inertia[1], m))
         } else {
             String::new()
         },
@@ -113,7 +116,8 @@ pub fn datasheet(r: &Report, source: &str) -> String {
         "Joint 2 locked: joint 1 zeros (nj^l)".into(),
         "Joint 2 locked: joint 1 to tip zeros (ne^l)".into(),
     ];
-    for ((set, title), (_, pref)) in sets.iter().zip(&titles).zip(paper::reference_sets()) {
+    let prefs = reference.map_or([None; 12], |p| p.sets);
+    for ((set, title), pref) in sets.iter().zip(&titles).zip(prefs) {
         wln!(o);
         let inf = if set.at_infinity > 0 {
             format!("  [{} pair(s) at infinity]", set.at_infinity)
@@ -124,7 +128,7 @@ pub fn datasheet(r: &Report, source: &str) -> String {
         let cell = |q: &Quoted| format!("{:>14}", q.to_string());
         let computed: String = set.quoted.iter().map(cell).collect();
         wln!(o, "  computed {computed}");
-        if let (true, Some(p)) = (reference, pref) {
+        if let Some(p) = pref {
             let paper_row: String = p.iter().map(cell).collect();
             wln!(o, "  paper    {paper_row}");
             let errs: String = set

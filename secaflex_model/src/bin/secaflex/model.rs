@@ -92,12 +92,20 @@ impl ModelArgs {
         };
         model::generated::by_name(name).ok_or_else(unknown)?;
         let arm = secaflex_model::default_arm()?;
-        let entry = arm.models.iter().find(|m| &m.name == name).ok_or_else(unknown)?;
+        let entry = arm
+            .models
+            .iter()
+            .find(|m| &m.name == name)
+            .ok_or_else(unknown)?;
         let arg = match entry.technique {
             Technique::Fictitious { .. } => TechniqueArg::Fictitious,
             Technique::AssumedModes { .. } => TechniqueArg::AssumedModes,
             Technique::Polynomial { .. } => TechniqueArg::Polynomial,
-            _ => return usage(format!("--model {name}: a technique this command does not know")),
+            _ => {
+                return usage(format!(
+                    "--model {name}: a technique this command does not know"
+                ))
+            }
         };
         Ok((arg, Some((entry.technique, entry.joints))))
     }
@@ -207,7 +215,9 @@ impl ModelArgs {
         let (t, named) = self.resolved()?;
         self.check_technique(t)?;
         if t == TechniqueArg::Exact {
-            return usage("--technique exact has no matrices: this command needs a finite-dimensional model");
+            return usage(
+                "--technique exact has no matrices: this command needs a finite-dimensional model",
+            );
         }
         let joints = match self.joints.unwrap_or(JointsArg::Rigid) {
             JointsArg::Rigid => JointModel::Rigid,

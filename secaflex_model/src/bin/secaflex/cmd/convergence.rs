@@ -31,5 +31,9 @@ pub fn run(a: &ConvergenceArgs) -> Res<String> {
             dir.display()
         ));
     }
-    Ok(if a.json { json_line(&c.to_json()) } else { table })
+    Ok(if a.json {
+        json_line(&c.to_json())
+    } else {
+        table
+    })
 }

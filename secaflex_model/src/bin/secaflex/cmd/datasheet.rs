@@ -3,6 +3,7 @@
 use secaflex_model::model::{self, exact, select};
 use secaflex_model::render::text;
 use secaflex_model::Tolerances;
+use secaflex_model::{paper, Report};
 
 use crate::args::{DatasheetArgs, TechniqueArg};
 use crate::model::note;
@@ -30,7 +31,7 @@ pub fn run(a: &DatasheetArgs) -> Res<String> {
         note(&served);
         format!("{}\n", report.to_json())
     } else {
-        text::datasheet(&report, &served.describe())
+        text::datasheet(&report, &served.describe(), paper_at(&report).as_ref())
     })
 }
 
@@ -54,6 +55,11 @@ fn exact_datasheet(a: &DatasheetArgs) -> Res<String> {
             "exact model of {}, the {roots} lowest roots of each set",
             src.spec_name()
         );
-        text::datasheet(&report, &source)
+        text::datasheet(&report, &source, paper_at(&report).as_ref())
     })
+}
+
+/// The paper's data sheet, beside which a data sheet at its configuration (θ2 = 0) is printed.
+fn paper_at(r: &Report) -> Option<text::Reference> {
+    (r.theta2_deg == 0.0).then(paper::datasheet)
 }

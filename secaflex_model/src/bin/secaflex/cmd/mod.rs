@@ -45,8 +45,12 @@ pub fn write(p: &Path, text: &str) -> Res<()> {
 
 /// Creates the directory `p`.
 pub fn create_dir(p: &Path) -> Res<()> {
-    std::fs::create_dir_all(p)
-        .map_err(|e| Failure::Model(Error::Request(format!("cannot create {}: {e}", p.display()))))
+    std::fs::create_dir_all(p).map_err(|e| {
+        Failure::Model(Error::Request(format!(
+            "cannot create {}: {e}",
+            p.display()
+        )))
+    })
 }
 
 /// A JSON value as printed: pretty-free, one line, newline-terminated.

@@ -80,4 +80,3 @@ fn text() -> String {
     }
     o
 }
-
