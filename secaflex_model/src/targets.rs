@@ -215,157 +215,210 @@ pub fn parse_file(path: impl AsRef<Path>) -> Result<Targets, modelgen::Error> {
 /// Parses and checks a targets text; `file` is used in messages.
 pub fn parse_str(file: impl AsRef<Path>, text: &str) -> Result<Targets, modelgen::Error> {
     let src = Source::new(file, text);
-    let raw: TargetsFile = toml::from_str(text).map_err(|e| {
-        let span = e.span().unwrap_or(0..0);
-        let message = e.message().trim().lines().next().unwrap_or("").trim();
-        modelgen::Error::Syntax {
-            location: src.location(span.start),
-            key: src.key_path_at(span.start),
-            message: message.replace("`type`", "`type` (\"imaginary\" or \"real\")"),
-            hint: None,
-        }
-    })?;
-    let bad =
-        |span: Range<usize>, key: &str, message: String| src.invalid(span, key, message, None);
-
-    let (mut springs, mut technique_name, mut joints, mut theta2_deg) =
-        (2usize, "fictitious".to_string(), JointModel::Rigid, None);
-    if let Some(m) = &raw.model {
-        if let Some(t) = &m.technique {
-            if t.get_ref() != "fictitious" {
-                return Err(bad(
-                    t.span(),
-                    "model.technique",
-                    format!(
-                        "unknown technique {:?} (available: \"fictitious\")",
-                        t.get_ref()
-                    ),
-                ));
-            }
-            technique_name = t.get_ref().clone();
-        }
-        if let Some(s) = &m.springs {
-            let n = *s.get_ref();
-            if !(1..=256).contains(&n) {
-                return Err(bad(
-                    s.span(),
-                    "model.springs",
-                    format!("springs must be between 1 and 256 per link, got {n}"),
-                ));
-            }
-            springs = n as usize;
-        }
-        if let Some(j) = &m.joints {
-            joints = match j.get_ref().as_str() {
-                "rigid" => JointModel::Rigid,
-                "flexible" => JointModel::Flexible,
-                other => {
-                    return Err(bad(
-                        j.span(),
-                        "model.joints",
-                        format!("unknown joint model {other:?} (one of \"rigid\", \"flexible\")"),
-                    ))
-                }
-            };
-        }
-        if let Some(t) = &m.theta2_deg {
-            if !t.get_ref().is_finite() {
-                return Err(bad(
-                    t.span(),
-                    "model.theta2_deg",
-                    format!("theta2_deg must be a finite number, got {}", t.get_ref()),
-                ));
-            }
-            theta2_deg = Some(*t.get_ref());
-        }
-    }
-    debug_assert_eq!(technique_name, "fictitious");
-
+    let raw: TargetsFile = toml::from_str(text).map_err(|e| syntax_error(&src, &e))?;
+    let model = match &raw.model {
+        Some(m) => parse_model(&src, m)?,
+        None => ModelChoice::default(),
+    };
     let entries = match &raw.target {
-        Some(t) if !t.get_ref().is_empty() => t,
+        Some(t) if !t.get_ref().is_empty() => t.get_ref(),
         _ => {
-            return Err(bad(
+            return Err(src.invalid(
                 0..0,
                 "target",
-                "no targets: add [[target]] tables with set, value and type".into(),
+                "no targets: add [[target]] tables with set, value and type",
+                None,
             ))
         }
     };
     let mut targets = Vec::new();
     // Explicit ranks, per set: (target index, rank, span).
     let mut explicit: Vec<(RootSet, Option<usize>, usize)> = Vec::new();
-    for (i, t) in entries.get_ref().iter().enumerate() {
-        let key = |k: &str| format!("target[{i}].{k}");
-        let set = RootSet::from_name(t.set.get_ref()).ok_or_else(|| {
-            bad(
-                t.set.span(),
-                &key("set"),
-                format!(
-                    "unknown set {:?} (one of {})",
-                    t.set.get_ref(),
-                    RootSet::ALL
-                        .iter()
-                        .map(|s| format!("\"{}\"", s.name()))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-            )
-        })?;
-        let value = *t.value.get_ref();
-        if !(value.is_finite() && value > 0.0) {
+    for (i, t) in entries.iter().enumerate() {
+        targets.push(parse_target(&src, i, t, &mut explicit)?);
+    }
+    rank_targets(&src, entries, &mut targets)?;
+    Ok(Targets {
+        file: src.file.clone(),
+        description: raw.description,
+        technique: Technique::Fictitious {
+            springs: model.springs,
+        },
+        joints: model.joints,
+        theta2_deg: model.theta2_deg,
+        targets,
+    })
+}
+
+/// A TOML syntax or shape error at its file:line:col and key.
+fn syntax_error(src: &Source, e: &toml::de::Error) -> modelgen::Error {
+    let span = e.span().unwrap_or(0..0);
+    let message = e.message().trim().lines().next().unwrap_or("").trim();
+    modelgen::Error::Syntax {
+        location: src.location(span.start),
+        key: src.key_path_at(span.start),
+        message: message.replace("`type`", "`type` (\"imaginary\" or \"real\")"),
+        hint: None,
+    }
+}
+
+/// The `[model]` table, checked.
+struct ModelChoice {
+    springs: usize,
+    joints: JointModel,
+    theta2_deg: Option<f64>,
+}
+
+impl Default for ModelChoice {
+    fn default() -> Self {
+        ModelChoice {
+            springs: 2,
+            joints: JointModel::Rigid,
+            theta2_deg: None,
+        }
+    }
+}
+
+/// Checks the `[model]` table: technique, springs, joints, theta2_deg.
+fn parse_model(src: &Source, m: &ModelSection) -> Result<ModelChoice, modelgen::Error> {
+    let bad =
+        |span: Range<usize>, key: &str, message: String| src.invalid(span, key, message, None);
+    let mut out = ModelChoice::default();
+    if let Some(t) = &m.technique {
+        if t.get_ref() != "fictitious" {
             return Err(bad(
-                t.value.span(),
-                &key("value"),
-                format!("value must be a finite modulus > 0 rad/s, got {value}"),
+                t.span(),
+                "model.technique",
+                format!(
+                    "unknown technique {:?} (available: \"fictitious\")",
+                    t.get_ref()
+                ),
             ));
         }
-        let kind = match t.kind.get_ref().as_str() {
-            "imaginary" => PairType::Imaginary,
-            "real" => PairType::Real,
+    }
+    if let Some(s) = &m.springs {
+        let n = *s.get_ref();
+        if !(1..=256).contains(&n) {
+            return Err(bad(
+                s.span(),
+                "model.springs",
+                format!("springs must be between 1 and 256 per link, got {n}"),
+            ));
+        }
+        out.springs = n as usize;
+    }
+    if let Some(j) = &m.joints {
+        out.joints = match j.get_ref().as_str() {
+            "rigid" => JointModel::Rigid,
+            "flexible" => JointModel::Flexible,
             other => {
                 return Err(bad(
-                    t.kind.span(),
-                    &key("type"),
-                    format!("unknown type {other:?} (one of \"imaginary\", \"real\")"),
+                    j.span(),
+                    "model.joints",
+                    format!("unknown joint model {other:?} (one of \"rigid\", \"flexible\")"),
                 ))
             }
         };
-        let rank = match &t.rank {
-            Some(r) if *r.get_ref() >= 1 && *r.get_ref() <= 10_000 => {
-                Some(*r.get_ref() as usize - 1)
-            }
-            Some(r) => {
-                return Err(bad(
-                    r.span(),
-                    &key("rank"),
-                    format!("rank must be between 1 and 10000, got {}", r.get_ref()),
-                ))
-            }
-            None => None,
-        };
-        if let Some((_, _, first)) = explicit
-            .iter()
-            .find(|(s, r, _)| *s == set && r.is_some() != rank.is_some())
-        {
+    }
+    if let Some(t) = &m.theta2_deg {
+        if !t.get_ref().is_finite() {
             return Err(bad(
-                t.set.span(),
-                &key(if rank.is_some() { "rank" } else { "set" }),
-                format!(
-                    "set {:?}: give `rank` to every target of the set or to none (target[{first}] differs)",
-                    set.name()
-                ),
+                t.span(),
+                "model.theta2_deg",
+                format!("theta2_deg must be a finite number, got {}", t.get_ref()),
             ));
         }
-        explicit.push((set, rank, i));
-        targets.push(Target {
-            set,
-            rank: rank.unwrap_or(usize::MAX),
-            value,
-            kind,
-            line: src.location(t.set.span().start).line,
-        });
+        out.theta2_deg = Some(*t.get_ref());
     }
-    // Implicit ranks: by value within each set.
+    Ok(out)
+}
+
+/// Checks `[[target]]` number `i` (set, value, type, rank); `explicit` collects the sets'
+/// ranks so far (set, rank, target index) to refuse a set mixing explicit and implicit ranks.
+fn parse_target(
+    src: &Source,
+    i: usize,
+    t: &TargetEntry,
+    explicit: &mut Vec<(RootSet, Option<usize>, usize)>,
+) -> Result<Target, modelgen::Error> {
+    let bad =
+        |span: Range<usize>, key: &str, message: String| src.invalid(span, key, message, None);
+    let key = |k: &str| format!("target[{i}].{k}");
+    let set = RootSet::from_name(t.set.get_ref()).ok_or_else(|| {
+        bad(
+            t.set.span(),
+            &key("set"),
+            format!(
+                "unknown set {:?} (one of {})",
+                t.set.get_ref(),
+                RootSet::ALL
+                    .iter()
+                    .map(|s| format!("\"{}\"", s.name()))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        )
+    })?;
+    let value = *t.value.get_ref();
+    if !(value.is_finite() && value > 0.0) {
+        return Err(bad(
+            t.value.span(),
+            &key("value"),
+            format!("value must be a finite modulus > 0 rad/s, got {value}"),
+        ));
+    }
+    let kind = match t.kind.get_ref().as_str() {
+        "imaginary" => PairType::Imaginary,
+        "real" => PairType::Real,
+        other => {
+            return Err(bad(
+                t.kind.span(),
+                &key("type"),
+                format!("unknown type {other:?} (one of \"imaginary\", \"real\")"),
+            ))
+        }
+    };
+    let rank = match &t.rank {
+        Some(r) if *r.get_ref() >= 1 && *r.get_ref() <= 10_000 => Some(*r.get_ref() as usize - 1),
+        Some(r) => {
+            return Err(bad(
+                r.span(),
+                &key("rank"),
+                format!("rank must be between 1 and 10000, got {}", r.get_ref()),
+            ))
+        }
+        None => None,
+    };
+    if let Some((_, _, first)) = explicit
+        .iter()
+        .find(|(s, r, _)| *s == set && r.is_some() != rank.is_some())
+    {
+        return Err(bad(
+            t.set.span(),
+            &key(if rank.is_some() { "rank" } else { "set" }),
+            format!(
+                "set {:?}: give `rank` to every target of the set or to none (target[{first}] differs)",
+                set.name()
+            ),
+        ));
+    }
+    explicit.push((set, rank, i));
+    Ok(Target {
+        set,
+        rank: rank.unwrap_or(usize::MAX),
+        value,
+        kind,
+        line: src.location(t.set.span().start).line,
+    })
+}
+
+/// Gives the targets of a set without `rank` theirs by value, then checks, per set, that the
+/// ranks are unique and increase with the value (roots are ranked by modulus).
+fn rank_targets(
+    src: &Source,
+    entries: &[TargetEntry],
+    targets: &mut [Target],
+) -> Result<(), modelgen::Error> {
     for set in RootSet::ALL {
         let mut idx: Vec<usize> = (0..targets.len())
             .filter(|&i| targets[i].set == set)
@@ -379,26 +432,26 @@ pub fn parse_str(file: impl AsRef<Path>, text: &str) -> Result<Targets, modelgen
                 targets[i].rank = r;
             }
         }
-        // Ranks unique, and increasing with the value (roots are ranked by modulus).
         idx.sort_by_key(|&i| targets[i].rank);
         for w in idx.windows(2) {
             let (a, b) = (&targets[w[0]], &targets[w[1]]);
-            let entry = &entries.get_ref()[w[1]];
+            let entry = &entries[w[1]];
             if a.rank == b.rank {
-                return Err(bad(
+                return Err(src.invalid(
                     entry.rank.as_ref().map_or(entry.set.span(), |r| r.span()),
-                    &format!("target[{}].rank", w[1]),
+                    format!("target[{}].rank", w[1]),
                     format!(
                         "set {:?} has two targets of rank {}",
                         set.name(),
                         b.rank + 1
                     ),
+                    None,
                 ));
             }
             if a.value > b.value {
-                return Err(bad(
+                return Err(src.invalid(
                     entry.value.span(),
-                    &format!("target[{}].value", w[1]),
+                    format!("target[{}].value", w[1]),
                     format!(
                         "set {:?}: rank {} has value {} below rank {}'s {} (roots are ranked by modulus)",
                         set.name(),
@@ -407,18 +460,12 @@ pub fn parse_str(file: impl AsRef<Path>, text: &str) -> Result<Targets, modelgen
                         a.rank + 1,
                         a.value
                     ),
+                    None,
                 ));
             }
         }
     }
-    Ok(Targets {
-        file: src.file.clone(),
-        description: raw.description,
-        technique: Technique::Fictitious { springs },
-        joints,
-        theta2_deg,
-        targets,
-    })
+    Ok(())
 }
 
 #[cfg(test)]
