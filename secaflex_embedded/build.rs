@@ -1,5 +1,6 @@
 //! Generates the SECAFLEX models for `#![no_std]` use: the same spec and emitter as
-//! `secaflex_model`, with `libm::sin` / `libm::cos` instead of the `f64` methods.
+//! `secaflex_model`, with `libm::sin` / `libm::cos` instead of the `f64` methods; and the
+//! one-link arm's models, to check that generated code builds without warnings.
 
 use std::path::PathBuf;
 
@@ -14,6 +15,16 @@ fn main() {
         .libm(true)
         .out_file_name("models.rs");
     if let Err(e) = config.write_to_out_dir() {
+        eprintln!("error: {e}");
+        std::process::exit(1);
+    }
+    // The one-link arm's models, included in a private module under `#[deny(warnings)]`: the
+    // check that generated code compiles warning-free in a user crate, used or not.
+    let one_link = modelgen::Config::new(root.join("specs/one-link.toml"))
+        .display_name("specs/one-link.toml")
+        .libm(true)
+        .out_file_name("one_link.rs");
+    if let Err(e) = one_link.write_to_out_dir() {
         eprintln!("error: {e}");
         std::process::exit(1);
     }

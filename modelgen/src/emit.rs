@@ -6,7 +6,7 @@ use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
 
 use crate::error::Error;
-use crate::ir::{Param, ParamKind};
+use crate::ir::{JointModel, Param, ParamKind, Reduction, SensorKind, Shapes, Skeleton};
 use crate::symbolic::{Monomial, PolyMatrix, Var};
 use crate::technique::SymbolicModel;
 
@@ -24,6 +24,21 @@ pub struct EmitOptions {
     /// Parameters folded into the generated code as build-time constants (their spec values),
     /// by index into the arm's parameters: they leave `Params` and are listed in `BUILD_TIME`.
     pub build_time: Vec<usize>,
+}
+
+/// `#[doc = …]` lines for `text`, wrapped at about 90 columns (one `///` line each).
+fn doc_lines(text: &str) -> TokenStream {
+    let mut lines: Vec<String> = Vec::new();
+    let mut line = String::new();
+    for word in text.split_whitespace() {
+        if !line.is_empty() && line.chars().count() + word.chars().count() > 88 {
+            lines.push(std::mem::take(&mut line));
+        }
+        line.push(' ');
+        line.push_str(word);
+    }
+    lines.push(line);
+    quote!(#(#[doc = #lines])*)
 }
 
 fn lit(x: f64) -> Literal {
@@ -79,31 +94,44 @@ fn monomial_tokens(m: &Monomial, params: &[Param]) -> Vec<TokenStream> {
     factors
 }
 
-/// `c0 * p.a + c1 * p.b * c_theta2 - …`: a flat sum of terms.
-fn flat_sum_tokens(terms: &[(Monomial, f64)], params: &[Param]) -> TokenStream {
+/// One summand of an entry: its sign (true: subtracted) and its magnitude's tokens.
+type Summand = (bool, TokenStream);
+
+/// `a + b - c`: summands joined by their signs (no `+ -`).
+fn sum_tokens(summands: &[Summand]) -> TokenStream {
     let mut out = TokenStream::new();
-    for (i, (m, c)) in terms.iter().enumerate() {
-        let mut factors = monomial_tokens(m, params);
-        let mag = c.abs();
-        if mag != 1.0 || factors.is_empty() {
-            let l = lit(mag);
-            factors.insert(0, quote!(#l));
-        }
-        let mut term = TokenStream::new();
-        for (k, f) in factors.into_iter().enumerate() {
-            if k > 0 {
-                term.extend(quote!(*));
-            }
-            term.extend(f);
-        }
-        out.extend(match (i, *c < 0.0) {
-            (0, false) => term,
-            (0, true) => quote!(-#term),
-            (_, false) => quote!(+ #term),
-            (_, true) => quote!(- #term),
+    for (i, (neg, t)) in summands.iter().enumerate() {
+        out.extend(match (i, *neg) {
+            (0, false) => t.clone(),
+            (0, true) => quote!(-#t),
+            (_, false) => quote!(+ #t),
+            (_, true) => quote!(- #t),
         });
     }
     out
+}
+
+/// The terms of a flat sum, `c0 * p.a`, `c1 * p.b * c_theta2`, … as signed summands.
+fn flat_summands(terms: &[(Monomial, f64)], params: &[Param]) -> Vec<Summand> {
+    terms
+        .iter()
+        .map(|(m, c)| {
+            let mut factors = monomial_tokens(m, params);
+            let mag = c.abs();
+            if mag != 1.0 || factors.is_empty() {
+                let l = lit(mag);
+                factors.insert(0, quote!(#l));
+            }
+            let mut term = TokenStream::new();
+            for (k, f) in factors.into_iter().enumerate() {
+                if k > 0 {
+                    term.extend(quote!(*));
+                }
+                term.extend(f);
+            }
+            (*c < 0.0, term)
+        })
+        .collect()
 }
 
 /// `m / v` for a monomial containing `v`.
@@ -146,10 +174,11 @@ fn pivot(terms: &[(Monomial, f64)]) -> Option<Var> {
 /// One entry in nested (multivariate Horner) form: `v · (…) + (…)` with `v` the factor shared
 /// by most terms, recursively. Fewer multiplications than the expanded sum, the same value to
 /// round-off (tests compare the generated code with the evaluator, which reads the expanded
-/// polynomial). Returns the tokens and whether they are a sum (to parenthesise as a factor).
-fn nested_tokens(terms: &[(Monomial, f64)], params: &[Param]) -> (TokenStream, bool) {
+/// polynomial). Returns the entry's signed summands; a negative factored product is written
+/// `- v * …`, which is the same number as `v * -…`.
+fn nested_summands(terms: &[(Monomial, f64)], params: &[Param]) -> Vec<Summand> {
     let Some(v) = pivot(terms) else {
-        return (flat_sum_tokens(terms, params), terms.len() > 1);
+        return flat_summands(terms, params);
     };
     let (with, rest): (Vec<_>, Vec<_>) = terms
         .iter()
@@ -157,23 +186,23 @@ fn nested_tokens(terms: &[(Monomial, f64)], params: &[Param]) -> (TokenStream, b
         .partition(|(m, _)| m.0.iter().any(|&(w, _)| w == v));
     let inner: Vec<(Monomial, f64)> = with.iter().map(|(m, c)| (divide(m, v), *c)).collect();
     let f = var_tokens(v, false, params);
-    let (inner_tokens, inner_sum) = nested_tokens(&inner, params);
-    let product = if inner_sum {
-        quote!(#f * (#inner_tokens))
-    } else {
-        quote!(#f * #inner_tokens)
+    let inner = nested_summands(&inner, params);
+    let product = match inner.as_slice() {
+        [(neg, t)] => (*neg, quote!(#f * #t)),
+        _ => {
+            let sum = sum_tokens(&inner);
+            (false, quote!(#f * (#sum)))
+        }
     };
-    if rest.is_empty() {
-        return (product, false);
-    }
-    let (rest_tokens, _) = nested_tokens(&rest, params);
-    (quote!(#product + #rest_tokens), true)
+    let mut out = vec![product];
+    out.extend(nested_summands(&rest, params));
+    out
 }
 
 /// One entry, in nested form (see [`nested_tokens`]).
 fn poly_tokens(poly: &crate::symbolic::Poly, params: &[Param]) -> TokenStream {
     let terms: Vec<(Monomial, f64)> = poly.terms().map(|(m, c)| (m.clone(), c)).collect();
-    nested_tokens(&terms, params).0
+    sum_tokens(&nested_summands(&terms, params))
 }
 
 /// The angle parameters whose sine or cosine an entry uses: `(id, uses_sin, uses_cos)`.
@@ -214,26 +243,49 @@ fn trig_tokens(m: &PolyMatrix, params: &[Param], libm: bool) -> Vec<TokenStream>
                 (true, false, false) => quote!(let #s = p.#i.sin();),
                 (_, _, false) => quote!(let #cn = p.#i.cos();),
                 (true, true, true) => {
-                    quote!(let (#s, #cn) = (libm::sin(p.#i), libm::cos(p.#i));)
+                    quote!(let (#s, #cn) = (::libm::sin(p.#i), ::libm::cos(p.#i));)
                 }
-                (true, false, true) => quote!(let #s = libm::sin(p.#i);),
-                (_, _, true) => quote!(let #cn = libm::cos(p.#i);),
+                (true, false, true) => quote!(let #s = ::libm::sin(p.#i);),
+                (_, _, true) => quote!(let #cn = ::libm::cos(p.#i);),
             }
         })
         .collect()
 }
 
-#[allow(clippy::too_many_arguments)]
-fn matrix_fn(
-    name: &str,
-    doc: &str,
-    m: &PolyMatrix,
+/// The `// row × column` comments of the entries: statements cannot carry doc comments, so the
+/// token stream holds a short marker `__modelgen_comment!(k);` for comment `k`, which
+/// [`comments`] replaces after formatting. The marker's length does not depend on the names,
+/// so the formatter never wraps it, however long the names are.
+#[derive(Debug, Default)]
+struct Comments(Vec<String>);
+
+impl Comments {
+    fn marker(&mut self, text: String) -> TokenStream {
+        let k = Literal::usize_unsuffixed(self.0.len());
+        self.0.push(text);
+        quote!(__modelgen_comment!(#k);)
+    }
+}
+
+/// One generated matrix function.
+struct MatrixFn<'a> {
+    name: &'a str,
+    doc: String,
+    m: &'a PolyMatrix,
     symmetric: bool,
-    row_names: &[String],
-    col_names: &[String],
-    params: &[Param],
-    libm: bool,
-) -> TokenStream {
+    row_names: &'a [String],
+    col_names: &'a [String],
+}
+
+fn matrix_fn(f: MatrixFn<'_>, params: &[Param], libm: bool, notes: &mut Comments) -> TokenStream {
+    let MatrixFn {
+        name,
+        doc,
+        m,
+        symmetric,
+        row_names,
+        col_names,
+    } = f;
     let fname = format_ident!("{name}");
     let (r, c) = (m.rows, m.cols);
     let trig = trig_tokens(m, params, libm);
@@ -247,11 +299,11 @@ fn matrix_fn(
             if symmetric && j < i {
                 continue;
             }
-            let doc_line = format!(" {row_name} × {col_name}");
+            let note = notes.marker(format!(" {row_name} × {col_name}"));
             let val = poly_tokens(e, params);
             let (li, lj) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
             stmts.push(quote! {
-                __modelgen_comment!(#doc_line);
+                #note
                 m[(#li, #lj)] = #val;
             });
             if symmetric && j > i {
@@ -264,41 +316,54 @@ fn matrix_fn(
         .data
         .iter()
         .any(|e| e.terms().any(|(mo, _)| !mo.0.is_empty()));
-    let unused = if uses_p { quote!() } else { quote!(let _ = p;) };
+    // A constant matrix does not read the parameters: the argument is kept for a uniform
+    // signature and named `_p`.
+    let p = if uses_p {
+        format_ident!("p")
+    } else {
+        format_ident!("_p")
+    };
     let mutability = if stmts.is_empty() {
         quote!()
     } else {
         quote!(mut)
     };
+    let doc = doc_lines(&doc);
     quote! {
-        #[doc = #doc]
+        #doc
         #[inline]
-        pub fn #fname(p: &Params) -> SMatrix<f64, #rl, #cl> {
-            #unused
+        pub fn #fname(#p: &Params) -> ::nalgebra::SMatrix<f64, #rl, #cl> {
             #(#trig)*
-            let #mutability m = SMatrix::<f64, #rl, #cl>::zeros();
+            let #mutability m = ::nalgebra::SMatrix::<f64, #rl, #cl>::zeros();
             #(#stmts)*
             m
         }
     }
 }
 
+/// A parameter's doc line: dotted name, description, unit and spec value (`80`, `371 N m²`,
+/// `90°` for an angle).
+fn param_doc(p: &Param) -> String {
+    let (unit, value) = match p.kind {
+        ParamKind::Angle => ("in rad".to_string(), format!("{}°", p.default.to_degrees())),
+        ParamKind::GearRatio | ParamKind::Factor => {
+            ("dimensionless".to_string(), format!("{}", p.default))
+        }
+        k => (format!("in {}", k.unit()), format!("{} {}", p.default, k.unit())),
+    };
+    let mut what = p.doc.clone();
+    if let Some(first) = what.get(..1) {
+        what = first.to_uppercase() + &what[1..];
+    }
+    format!(" {what}, {unit}; the spec gives {value} (`{}`).", p.name)
+}
+
 fn params_tokens(params: &[Param], arm: &str, source: &str) -> TokenStream {
     let n = Literal::usize_unsuffixed(params.len());
     let fields = params.iter().map(|p| {
         let i = param_ident(p);
-        let shown = if p.kind == ParamKind::Angle {
-            format!("{} deg", p.default.to_degrees())
-        } else {
-            format!("{} {}", p.default, p.kind.unit())
-        };
-        let doc = format!(
-            " `{}`: {}, {} (spec: {shown}).",
-            p.name,
-            p.doc,
-            p.kind.unit()
-        );
-        quote! { #[doc = #doc] pub #i: f64, }
+        let doc = doc_lines(&param_doc(p));
+        quote! { #doc pub #i: f64, }
     });
     let defaults = params.iter().map(|p| {
         let i = param_ident(p);
@@ -321,19 +386,24 @@ fn params_tokens(params: &[Param], arm: &str, source: &str) -> TokenStream {
         quote!(self.#i)
     });
     let doc = format!(
-        " Runtime parameters of the `{arm}` models, SI units; `Default` is the spec ({source})."
+        " Runtime parameters of the `{arm}` models, in SI units: every value the matrices \
+         depend on at run time. `Params::default()` holds the values of the spec ({source})."
     );
+    let doc = doc_lines(&doc);
     quote! {
-        #[doc = #doc]
+        #doc
         #[derive(Debug, Clone, Copy, PartialEq)]
+        #[allow(dead_code)]
         pub struct Params { #(#fields)* }
 
         impl Default for Params {
             fn default() -> Self { Params { #(#defaults)* } }
         }
 
+        #[allow(dead_code)]
         impl Params {
-            /// Dotted names of the parameters, in declaration order (as `--set` takes them).
+            /// Dotted names of the parameters, in declaration order (the names
+            /// [`Params::get`] and [`Params::set`] take).
             pub const NAMES: [&'static str; #n] = [#(#names),*];
 
             /// The value of a parameter by its dotted name.
@@ -366,11 +436,110 @@ fn build_time_tokens(params: &[Param], build_time: &[usize]) -> TokenStream {
     quote! {
         /// Parameters fixed at build time in these models (dotted name, SI value from the spec):
         /// the geometry. To vary one, evaluate the spec with the runtime evaluator.
+        #[allow(dead_code)]
         pub const BUILD_TIME: [(&str, f64); #n] = [#(#entries),*];
     }
 }
 
-fn model_tokens(model: &SymbolicModel, libm: bool) -> TokenStream {
+/// `pub const META: ModelMeta = …`: the model's description as types.
+fn meta_tokens(model: &SymbolicModel) -> TokenStream {
+    let t = model.technique;
+    let path = quote!(::modelgen_rt::meta);
+    let ident = |name: &str| format_ident!("{name}");
+    let technique = ident(match t.kind() {
+        modelgen_rt::meta::Technique::Fictitious => "Fictitious",
+        modelgen_rt::meta::Technique::AssumedModes => "AssumedModes",
+        modelgen_rt::meta::Technique::Polynomial => "Polynomial",
+    });
+    let joints = ident(match model.joints {
+        JointModel::Rigid => "Rigid",
+        JointModel::Flexible => "Flexible",
+    });
+    let skeleton = ident(match t.skeleton() {
+        Skeleton::Yokes => "Yokes",
+        Skeleton::Rough => "Rough",
+    });
+    let shapes = ident(match t.shapes() {
+        Shapes::Free => "Free",
+        Shapes::Loaded => "Loaded",
+    });
+    let reduction = match t.reduction() {
+        None => quote!(None),
+        Some(Reduction::Truncate) => quote!(Some(#path::Reduction::Truncate)),
+        Some(Reduction::Project) => quote!(Some(#path::Reduction::Project)),
+    };
+    let (name, arm) = (model.name.as_str(), model.arm.as_str());
+    let per_link = Literal::usize_unsuffixed(t.per_link());
+    let tip = t.tip_curvature();
+    let n = Literal::usize_unsuffixed(model.n_dof());
+    let nu = Literal::usize_unsuffixed(model.inputs.len());
+    let ny = Literal::usize_unsuffixed(model.outputs.len());
+    quote! {
+        /// What this model is: technique and options, joint model, sizes.
+        pub const META: #path::ModelMeta = #path::ModelMeta {
+            name: #name,
+            arm: #arm,
+            technique: #path::Technique::#technique,
+            per_link: #per_link,
+            joints: #path::JointModel::#joints,
+            skeleton: #path::Skeleton::#skeleton,
+            shapes: #path::Shapes::#shapes,
+            reduction: #reduction,
+            tip_curvature: #tip,
+            n_dof: #n,
+            n_inputs: #nu,
+            n_outputs: #ny,
+        };
+    }
+}
+
+/// The string constants of the metadata, as the first generated models spelled it (kept for
+/// the programs that read them; `META` says the same as types).
+fn legacy_meta_tokens(model: &SymbolicModel) -> TokenStream {
+    let tech = model.technique.name();
+    let joints = model.joints.name();
+    let skeleton = model.technique.skeleton().name();
+    let options = Literal::usize_unsuffixed(model.technique.per_link());
+    let variant = model.technique.variant();
+    quote! {
+        /// Technique name, as `META.technique.name()` spells it (kept for compatibility:
+        /// prefer `META`).
+        pub const TECHNIQUE: &str = #tech;
+        /// Joint model, `rigid` or `flexible` (kept for compatibility: prefer `META.joints`).
+        pub const JOINTS: &str = #joints;
+        /// Skeleton, `yokes` (yokes as rigid offsets) or `rough` (beams joint to joint) (kept
+        /// for compatibility: prefer `META.skeleton`).
+        pub const SKELETON: &str = #skeleton;
+        /// Springs, modes or shape coordinates per link (kept for compatibility: prefer
+        /// `META.per_link`).
+        pub const PER_LINK: usize = #options;
+        /// Technique variant: `""`, `loaded`, or the polynomial reduction and/or
+        /// `tip_curvature` (kept for compatibility: prefer `META.variant()`).
+        pub const VARIANT: &str = #variant;
+    }
+}
+
+/// The sensor kind and index of each output, as `OUTPUT_SENSORS` lists them.
+fn sensor_tokens(model: &SymbolicModel) -> Vec<TokenStream> {
+    model
+        .outputs
+        .iter()
+        .map(|o| {
+            let (kind, idx) = match o.kind {
+                SensorKind::Encoder { joint } => ("encoder", joint),
+                SensorKind::Tachometer { joint } => ("tachometer", joint),
+                SensorKind::Gyrometer { link } => ("gyrometer", link),
+                SensorKind::Torquemeter { joint } => ("torquemeter", joint),
+                SensorKind::TipPosition { link } => ("tip_position", link),
+            };
+            let idx = Literal::usize_unsuffixed(idx);
+            quote!((#kind, #idx))
+        })
+        .collect()
+}
+
+/// The module of one model: metadata, coordinates and sensors, M, K, B, C and the structure.
+fn model_tokens(model: &SymbolicModel, libm: bool, notes: &mut Comments) -> TokenStream {
     let m = format_ident!("{}", model.name);
     let n = model.n_dof();
     let nl = Literal::usize_unsuffixed(n);
@@ -378,120 +547,109 @@ fn model_tokens(model: &SymbolicModel, libm: bool) -> TokenStream {
     let ny = Literal::usize_unsuffixed(model.outputs.len());
     let coords = &model.coordinates;
     let inputs = &model.inputs;
-    let outputs: Vec<&str> = model.outputs.iter().map(|o| o.name.as_str()).collect();
+    let outputs: Vec<String> = model.outputs.iter().map(|o| o.name.clone()).collect();
     let rates = model.outputs.iter().map(|o| o.kind.is_rate());
-    let sensors = model.outputs.iter().map(|o| {
-        let (kind, idx) = match o.kind {
-            crate::ir::SensorKind::Encoder { joint } => ("encoder", joint),
-            crate::ir::SensorKind::Tachometer { joint } => ("tachometer", joint),
-            crate::ir::SensorKind::Gyrometer { link } => ("gyrometer", link),
-            crate::ir::SensorKind::Torquemeter { joint } => ("torquemeter", joint),
-            crate::ir::SensorKind::TipPosition { link } => ("tip_position", link),
-        };
-        let idx = Literal::usize_unsuffixed(idx);
-        quote!((#kind, #idx))
-    });
-    let jc = model
-        .joint_coordinates
-        .iter()
-        .map(|&j| Literal::usize_unsuffixed(j));
+    let sensors = sensor_tokens(model);
+    let lits = |v: &[usize]| -> Vec<Literal> {
+        v.iter().map(|&j| Literal::usize_unsuffixed(j)).collect()
+    };
+    let (jc, ja) = (lits(&model.joint_coordinates), lits(&model.joint_angles));
     let njc = Literal::usize_unsuffixed(model.joint_coordinates.len());
-    let ja = model
-        .joint_angles
-        .iter()
-        .map(|&j| Literal::usize_unsuffixed(j));
     let ps = &model.params;
-    let out_names: Vec<String> = outputs.iter().map(|s| s.to_string()).collect();
-    let mass = matrix_fn(
-        "mass",
-        " Mass matrix M, kg m² (SI per coordinate).",
-        &model.mass,
-        true,
-        coords,
-        coords,
-        ps,
-        libm,
-    );
-    let stiff = matrix_fn(
-        "stiffness",
-        " Stiffness matrix K, N m/rad.",
-        &model.stiffness,
-        true,
-        coords,
-        coords,
-        ps,
-        libm,
-    );
-    let input = matrix_fn(
-        "input",
-        " Input matrix B: joint torques to generalised forces.",
-        &model.input,
-        false,
-        coords,
-        inputs,
-        ps,
-        libm,
-    );
-    let output = matrix_fn(
-        "output",
-        " Output matrix C: angles read by each sensor (applied to q̇ for rate sensors).",
-        &model.output,
-        false,
-        &out_names,
-        coords,
-        ps,
-        libm,
-    );
-    let structure = structure_tokens(model, libm);
+    let mut fun = |f: MatrixFn<'_>| matrix_fn(f, ps, libm, notes);
+    let mass = fun(MatrixFn {
+        name: "mass",
+        doc: format!(
+            " Mass matrix M ({n} × {n}, symmetric) of `M q̈ + K q = B u`, in SI units of the \
+             coordinates (kg m² between two angles); rows and columns in `COORDINATES` order."
+        ),
+        m: &model.mass,
+        symmetric: true,
+        row_names: coords,
+        col_names: coords,
+    });
+    let stiff = fun(MatrixFn {
+        name: "stiffness",
+        doc: format!(
+            " Stiffness matrix K ({n} × {n}, symmetric), in SI units of the coordinates \
+             (N m/rad between two angles); zero on `RIGID_COORDINATES`."
+        ),
+        m: &model.stiffness,
+        symmetric: true,
+        row_names: coords,
+        col_names: coords,
+    });
+    let input = fun(MatrixFn {
+        name: "input",
+        doc: format!(
+            " Input matrix B ({n} × {}): the joint torques `INPUTS` (N m) to the generalised \
+             forces on `COORDINATES`.",
+            inputs.len()
+        ),
+        m: &model.input,
+        symmetric: false,
+        row_names: coords,
+        col_names: inputs,
+    });
+    let output = fun(MatrixFn {
+        name: "output",
+        doc: format!(
+            " Output matrix C ({} × {n}): `y = C q` for the sensors `OUTPUTS` (angles in rad, \
+             positions in m, torques in N m); applied to q̇ for the rate sensors \
+             (`OUTPUT_IS_RATE`).",
+            outputs.len()
+        ),
+        m: &model.output,
+        symmetric: false,
+        row_names: &outputs,
+        col_names: coords,
+    });
+    let structure = structure_tokens(model, libm, notes);
     let doc = format!(
-        " Model `{}` of `{}`: technique `{}` with {}, {} joints, {n} degrees of freedom.",
+        " Model `{}` of the arm `{}`: the {} technique with {}, {} joints, {}.",
         model.name,
         model.arm,
         model.technique.name(),
         model.technique.option_label(),
         model.joints.name(),
+        if n == 1 {
+            "1 degree of freedom".to_string()
+        } else {
+            format!("{n} degrees of freedom")
+        },
     );
-    let tech = model.technique.name();
-    let joints = model.joints.name();
-    let skeleton = model.technique.skeleton().name();
-    let options = Literal::usize_unsuffixed(model.technique.per_link());
-    let variant = model.technique.variant();
+    let meta = meta_tokens(model);
+    let legacy = legacy_meta_tokens(model);
+    let doc = doc_lines(&doc);
     quote! {
-        #[doc = #doc]
+        #doc
+        #[allow(dead_code)]
         pub mod #m {
             use super::Params;
-            use nalgebra::SMatrix;
 
-            /// Technique name.
-            pub const TECHNIQUE: &str = #tech;
-            /// Joint model: `rigid` or `flexible`.
-            pub const JOINTS: &str = #joints;
-            /// Skeleton: `yokes` (yokes as rigid offsets) or `rough` (beams joint to joint).
-            pub const SKELETON: &str = #skeleton;
-            /// Technique option: springs, modes or elements per link.
-            pub const PER_LINK: usize = #options;
-            /// Technique variant: `""`, or the polynomial reduction (`truncate`, `project`).
-            pub const VARIANT: &str = #variant;
-            /// Degrees of freedom.
+            #meta
+            #legacy
+            /// Degrees of freedom: the number of generalised coordinates.
             pub const N_DOF: usize = #nl;
-            /// Number of inputs.
+            /// Number of inputs (joint torques).
             pub const N_INPUTS: usize = #nu;
-            /// Number of outputs.
+            /// Number of outputs (sensors).
             pub const N_OUTPUTS: usize = #ny;
-            /// Generalised coordinates.
+            /// Generalised coordinates q, in the order of the rows and columns of M and K.
             pub const COORDINATES: [&str; #nl] = [#(#coords),*];
-            /// Inputs.
+            /// Inputs u, in the order of the columns of B.
             pub const INPUTS: [&str; #nu] = [#(#inputs),*];
-            /// Outputs.
+            /// Outputs y (sensor names), in the order of the rows of C.
             pub const OUTPUTS: [&str; #ny] = [#(#outputs),*];
             /// For each output, true if it reads a rate (C applied to q̇).
             pub const OUTPUT_IS_RATE: [bool; #ny] = [#(#rates),*];
-            /// For each output, the sensor kind and the index of its joint (encoder, tachometer) or
-            /// link (gyrometer).
+            /// For each output, the sensor kind and the index of its joint (encoder,
+            /// tachometer, torquemeter) or link (gyrometer, tip position).
             pub const OUTPUT_SENSORS: [(&str, usize); #ny] = [#(#sensors),*];
-            /// Link-side angle θk of each joint.
+            /// For each joint, the index in `COORDINATES` of its link-side angle θk.
             pub const JOINT_ANGLES: [usize; #njc] = [#(#ja),*];
-            /// Drive coordinate of each joint (θk, or the motor coordinate if flexible).
+            /// For each joint, the index in `COORDINATES` of its drive coordinate (θk, or the
+            /// motor coordinate if the joints are flexible).
             pub const JOINT_COORDINATES: [usize; #njc] = [#(#jc),*];
 
             #mass
@@ -518,7 +676,7 @@ pub fn stiffness_structure(model: &SymbolicModel) -> (Vec<usize>, Vec<usize>, bo
 
 /// The structural knowledge the analysis and control code use: which coordinates carry
 /// stiffness, whether K is diagonal on them, and that diagonal as a vector.
-fn structure_tokens(model: &SymbolicModel, libm: bool) -> TokenStream {
+fn structure_tokens(model: &SymbolicModel, libm: bool, notes: &mut Comments) -> TokenStream {
     let (rigid, flexible, diagonal) = stiffness_structure(model);
     let nr = Literal::usize_unsuffixed(rigid.len());
     let nf = Literal::usize_unsuffixed(flexible.len());
@@ -533,14 +691,19 @@ fn structure_tokens(model: &SymbolicModel, libm: bool) -> TokenStream {
         .map(|&i| model.coordinates[i].clone())
         .collect();
     let diag_fn = matrix_fn(
-        "stiffness_diagonal",
-        " The diagonal of K on `FLEXIBLE_COORDINATES`, N m/rad (all of K when `STIFFNESS_DIAGONAL`).",
-        &diag,
-        false,
-        &names,
-        &["k".to_string()],
+        MatrixFn {
+            name: "stiffness_diagonal",
+            doc: " The diagonal of K on `FLEXIBLE_COORDINATES`, in SI units of the coordinates \
+                  (all of K's non-zero entries when `STIFFNESS_DIAGONAL`)."
+                .to_string(),
+            m: &diag,
+            symmetric: false,
+            row_names: &names,
+            col_names: &["k".to_string()],
+        },
         &model.params,
         libm,
+        notes,
     );
     quote! {
         /// Number of coordinates without stiffness (zero row and column of K).
@@ -558,26 +721,33 @@ fn structure_tokens(model: &SymbolicModel, libm: bool) -> TokenStream {
     }
 }
 
-/// Turns the `__modelgen_comment!("text");` markers (statements cannot carry doc comments)
-/// into `// text` line comments.
-fn comments(code: &str) -> String {
-    let mut out = String::with_capacity(code.len());
+/// Turns the `__modelgen_comment!(k);` markers into `// text` line comments (see
+/// [`Comments`]); an error if a marker is left (the formatter split one).
+fn comments(code: &str, notes: &Comments) -> Result<String, Error> {
+    let mut out = String::with_capacity(code.len() + notes.0.iter().map(String::len).sum::<usize>());
     for line in code.lines() {
         let t = line.trim_start();
-        match t
-            .strip_prefix("__modelgen_comment!(\"")
-            .and_then(|r| r.strip_suffix("\");"))
-        {
+        let text = t
+            .strip_prefix("__modelgen_comment!(")
+            .and_then(|r| r.strip_suffix(");"))
+            .and_then(|k| k.parse::<usize>().ok())
+            .and_then(|k| notes.0.get(k));
+        match text {
             Some(text) => {
                 out.push_str(&line[..line.len() - t.len()]);
                 out.push_str("//");
-                out.push_str(&text.replace("\\\"", "\""));
+                out.push_str(text);
+            }
+            None if t.contains("__modelgen_comment") => {
+                return Err(Error::Request(format!(
+                    "internal: a comment marker was not replaced: {t}"
+                )))
             }
             None => out.push_str(line),
         }
         out.push('\n');
     }
-    out
+    Ok(out)
 }
 
 /// Emits the Rust source for a set of models of one arm. Deterministic: same input, same bytes.
@@ -598,6 +768,7 @@ pub fn emit(
         .filter(|(i, _)| !opts.build_time.contains(i))
         .map(|(_, p)| p.clone())
         .collect();
+    let mut notes = Comments::default();
     let mut items = params_tokens(&runtime, arm, &opts.source_name);
     items.extend(build_time_tokens(params, &opts.build_time));
     for m in models {
@@ -614,7 +785,7 @@ pub fn emit(
             };
             &folded
         };
-        items.extend(model_tokens(m, opts.libm));
+        items.extend(model_tokens(m, opts.libm, &mut notes));
     }
     if let Some(cb) = &opts.callback_macro {
         let cb = format_ident!("{cb}");
@@ -631,7 +802,7 @@ pub fn emit(
     }
     let file: syn::File = syn::parse2(items)
         .map_err(|e| Error::Request(format!("internal: generated code does not parse: {e}")))?;
-    let body = comments(&prettyplease::unparse(&file));
+    let body = comments(&prettyplease::unparse(&file), &notes)?;
     Ok(format!(
         "// @generated by modelgen from {}; do not edit.\n// Regenerate by editing the spec and rebuilding.\n\n{body}",
         opts.source_name

@@ -3,6 +3,8 @@
 
 use std::path::PathBuf;
 
+pub use modelgen_rt::meta::{JointModel, Reduction, Shapes, Skeleton};
+
 /// Index of a runtime parameter in [`Arm::params`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct ParamId(pub usize);
@@ -233,76 +235,33 @@ pub enum Technique {
     },
 }
 
-/// The skeleton of a shape-function technique (paper §3.5.3).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Skeleton {
-    /// The spec's yokes are rigid offsets; the beam spans the flexible length only.
-    #[default]
-    Yokes,
-    /// The paper's rough skeleton: yokes ignored as offsets, the beam spans joint to joint.
-    Rough,
-}
-
-impl Skeleton {
-    /// `yokes` or `rough`, as in the spec and the CLI.
-    pub fn name(self) -> &'static str {
-        match self {
-            Skeleton::Yokes => "yokes",
-            Skeleton::Rough => "rough",
-        }
-    }
-}
-
-/// The shape family of the assumed-modes technique.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Shapes {
-    /// The paper's cantilever-free modes (zero moment and shear at the beam tip).
-    #[default]
-    Free,
-    /// The exact modes of the segment clamped at its root and carrying at its tip the rigid
-    /// load of the spec (tip yoke, bodies beyond the beam end, the links beyond the distal
-    /// joint as a point mass there): `assumed_modes::LoadedMode`.
-    Loaded,
-}
-
-impl Shapes {
-    /// `free` or `loaded`, as in the spec and the CLI.
-    pub fn name(self) -> &'static str {
-        match self {
-            Shapes::Free => "free",
-            Shapes::Loaded => "loaded",
-        }
-    }
-}
-
-/// How the polynomial model is reduced to 2 shape coordinates per link (paper §2.2.4).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Reduction {
-    /// Modal truncation: the first 2 × links flexible free modes of the full model at the
-    /// spec's defaults (rigid joints).
-    Truncate,
-    /// Projection of each link's kinematic parameters on its first two cantilever-free modes.
-    Project,
-}
-
-impl Reduction {
-    /// `truncate` or `project`, as in the spec and the CLI.
-    pub fn name(self) -> &'static str {
-        match self {
-            Reduction::Truncate => "truncate",
-            Reduction::Project => "project",
-        }
-    }
-}
-
 impl Technique {
-    /// Name used in the CLI and the JSON (`fictitious`, `assumed-modes`, `polynomial`).
-    pub fn name(self) -> &'static str {
+    /// The technique without its options, as the generated code's metadata names it.
+    pub fn kind(self) -> modelgen_rt::meta::Technique {
         match self {
-            Technique::Fictitious { .. } => "fictitious",
-            Technique::AssumedModes { .. } => "assumed-modes",
-            Technique::Polynomial { .. } => "polynomial",
+            Technique::Fictitious { .. } => modelgen_rt::meta::Technique::Fictitious,
+            Technique::AssumedModes { .. } => modelgen_rt::meta::Technique::AssumedModes,
+            Technique::Polynomial { .. } => modelgen_rt::meta::Technique::Polynomial,
         }
+    }
+
+    /// Name used in the spec, the CLI and the JSON (`fictitious`, `assumed-modes`,
+    /// `polynomial`): [`modelgen_rt::meta::Technique::name`].
+    pub fn name(self) -> &'static str {
+        self.kind().name()
+    }
+
+    /// The polynomial reduction, if any.
+    pub fn reduction(self) -> Option<Reduction> {
+        match self {
+            Technique::Polynomial { reduce, .. } => reduce,
+            _ => None,
+        }
+    }
+
+    /// True for the polynomial model that keeps the last link's tip curvature.
+    pub fn tip_curvature(self) -> bool {
+        matches!(self, Technique::Polynomial { tip_curvature: true, .. })
     }
 
     /// The technique's variant beside its name: `""`, or for the polynomial technique its
@@ -359,21 +318,27 @@ impl Technique {
         }
     }
 
-    /// The option in words, for docs and reports (`2 spring(s) per link`).
+    /// The option in words, for docs and reports (`2 springs per link`, `1 mode per link,
+    /// yokes skeleton`).
     pub fn option_label(self) -> String {
         match self {
-            Technique::Fictitious { springs } => format!("{springs} spring(s) per link"),
+            Technique::Fictitious { springs } => {
+                format!("{} per link", plural(springs, "spring"))
+            }
             Technique::AssumedModes {
                 modes,
                 skeleton,
                 shapes,
             } => format!(
-                "{modes} {}mode(s) per link, {} skeleton",
-                if shapes == Shapes::Loaded {
-                    "loaded "
-                } else {
-                    ""
-                },
+                "{} per link, {} skeleton",
+                plural(
+                    modes,
+                    if shapes == Shapes::Loaded {
+                        "loaded mode"
+                    } else {
+                        "mode"
+                    }
+                ),
                 skeleton.name()
             ),
             Technique::Polynomial {
@@ -382,7 +347,7 @@ impl Technique {
             } => format!(
                 "one quintic superelement per link{}{}",
                 reduce.map_or(" (full)".to_string(), |r| format!(
-                    ", reduced by {} to 2 per link",
+                    ", reduced by {} to 2 shape coordinates per link",
                     r.name()
                 )),
                 if tip_curvature {
@@ -391,27 +356,6 @@ impl Technique {
                     ""
                 }
             ),
-        }
-    }
-}
-
-/// How the joints are modelled.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum JointModel {
-    /// Rigid gears: the motor turns at exactly N times the joint (paper §3.1).
-    #[default]
-    Rigid,
-    /// Gear and torquemeter stiffnesses in series between a motor coordinate and the link
-    /// (paper Table 1, §3.5.1): one extra coordinate per joint.
-    Flexible,
-}
-
-impl JointModel {
-    /// `rigid` or `flexible`, as in the spec and the CLI.
-    pub fn name(self) -> &'static str {
-        match self {
-            JointModel::Rigid => "rigid",
-            JointModel::Flexible => "flexible",
         }
     }
 }
@@ -457,5 +401,14 @@ impl Arm {
     /// Default values of all parameters.
     pub fn defaults(&self) -> Vec<f64> {
         self.params.iter().map(|p| p.default).collect()
+    }
+}
+
+/// `1 spring`, `2 springs`: a count with its noun, singular or plural (regular plurals).
+pub fn plural(n: usize, noun: &str) -> String {
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
     }
 }

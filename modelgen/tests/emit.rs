@@ -19,7 +19,7 @@ fn output_is_deterministic_and_headed() {
     assert!(a.lines().all(|l| l.len() < 200));
     assert!(a.contains("pub struct Params {"));
     assert!(a.contains("pub mod fictitious2 {"));
-    assert!(a.contains("pub fn mass(p: &Params) -> SMatrix<f64, 6, 6> {"));
+    assert!(a.contains("pub fn mass(p: &Params) -> ::nalgebra::SMatrix<f64, 6, 6> {"));
     // Each entry is introduced by a comment naming its coordinates.
     assert!(a.contains("// theta1 × theta1"));
 }

@@ -9,6 +9,8 @@
 //! - [`condense`]: exact condensation of the rigid coordinates of a model whose stiffness is
 //!   diagonal on its flexible coordinates and zero on the others, and the modal decomposition
 //!   it gives;
+//! - [`meta`]: what a generated model is (technique, joints, skeleton, shapes, reduction) as
+//!   types with one canonical spelling each;
 //! - [`discrete`]: the zero-order-hold discrete-time form of the modal model with modal
 //!   damping, from the matrix exponential of each mode's first-order system.
 
@@ -21,5 +23,6 @@
 extern crate std;
 
 pub mod condense;
+pub mod meta;
 pub mod discrete;
 pub mod small;

@@ -18,10 +18,19 @@ use nalgebra::{SMatrix, SVector};
 pub use modelgen_rt::condense::{modes, Modes, Structure};
 pub use modelgen_rt::discrete::{damping_matrix, Discrete, State};
 
-/// The models generated from the spec, with `libm` trigonometry.
-#[allow(clippy::all, clippy::pedantic, missing_docs)]
+/// The models generated from the spec, with `libm` trigonometry. Included as a user crate
+/// would, with no `#[allow]`: the generated code documents every item and compiles without
+/// warnings (denied here, missing docs included).
+#[deny(warnings, missing_docs)]
 pub mod generated {
     include!(concat!(env!("OUT_DIR"), "/models.rs"));
+}
+
+/// The one-link arm's models (`specs/one-link.toml`) in a private module that uses none of
+/// them: no dead-code or other warning either (denied).
+#[deny(warnings)]
+mod one_link {
+    include!(concat!(env!("OUT_DIR"), "/one_link.rs"));
 }
 
 pub use generated::Params;
