@@ -11,10 +11,36 @@
 //!
 //! Phase unwrapping: the first value is taken in (−270°, 90°] (a double integrator θ/Γ
 //! starts at −180°, ω/Γ at −90°), then each step adds the wrapped difference in (−180°, 180°].
+//!
+//! Bounds: frequencies lie in [`OMEGA_RANGE`] (1e-6 ..= 1e9 rad/s), the base grid has at most
+//! [`MAX_PER_DECADE`] points per decade, each base interval is bisected at most
+//! [`MAX_DEPTH`] times and the whole grid holds at most [`MAX_POINTS`] frequencies, so time
+//! and memory are bounded whatever the options. [`try_bode`] refuses options outside these
+//! bounds; [`bode`] clamps them. A response that is not finite (an overflow of the modal sum)
+//! never drives the refinement, and grid points where any curve is not finite, or has no
+//! finite dB value (|H| = 0), are left out of the result.
 
 use nalgebra::Complex;
 
 use crate::transfer::ModalTf;
+use crate::Error;
+
+/// The frequencies a response is computed at, rad/s. The modal sums are evaluated in `f64`:
+/// at 1e-6 rad/s a rigid mode's `1/s²` term is already 1e12 times its value at 1 rad/s, and
+/// the highest roots of the SECAFLEX models (the far zeros of flexible-joint models, ~1e7
+/// rad/s) lie a hundred times below 1e9. Fifteen decades at most keep the base grid within
+/// 15 × [`MAX_PER_DECADE`] points.
+pub const OMEGA_RANGE: (f64, f64) = (1e-6, 1e9);
+
+/// The largest base density, points per decade.
+pub const MAX_PER_DECADE: usize = 10_000;
+
+/// The largest bisection depth of a base interval (a base step of one decade bisected 40 times
+/// is a ratio of 1 + 2e-12, below the 1e-9 at which bisection stops anyway).
+pub const MAX_DEPTH: usize = 40;
+
+/// The most frequencies on one grid (refinement stops there; ~16 bytes per curve each).
+pub const MAX_POINTS: usize = 200_000;
 
 /// Grid and refinement options.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -47,7 +73,7 @@ impl BodeOptions {
     }
 
     /// A range covering every pole and zero of `tfs`: from a decade boundary below a third of
-    /// the lowest to a decade boundary above 1.5 × the highest.
+    /// the lowest to a decade boundary above 1.5 × the highest, within [`OMEGA_RANGE`].
     pub fn covering(tfs: &[&ModalTf]) -> Self {
         let mut lo = f64::INFINITY;
         let mut hi = 0.0f64;
@@ -66,7 +92,84 @@ impl BodeOptions {
         }
         let lo = 10f64.powf((lo / 3.0).log10().floor());
         let hi = 10f64.powf((hi * 1.5).log10().ceil());
+        let (lo, hi) = clamp_range(lo, hi);
         BodeOptions::over(lo, hi)
+    }
+
+    /// Whether the options are within the documented bounds: both frequencies finite, in
+    /// [`OMEGA_RANGE`] and in ascending order, a base density of 1 ..= [`MAX_PER_DECADE`],
+    /// a depth of at most [`MAX_DEPTH`], finite positive refinement steps.
+    pub fn check(&self) -> Result<(), Error> {
+        let (lo, hi) = OMEGA_RANGE;
+        let (a, b) = (self.omega_min, self.omega_max);
+        let bad = |m: String| Err(Error::Request(m));
+        if !(a.is_finite() && b.is_finite()) {
+            return bad(format!(
+                "frequency range [{a}, {b}] rad/s: the bounds must be finite numbers"
+            ));
+        }
+        if !(lo..=hi).contains(&a) || !(lo..=hi).contains(&b) {
+            return bad(format!(
+                "frequency range [{a:e}, {b:e}] rad/s is outside the supported range [{lo:e}, {hi:e}] rad/s"
+            ));
+        }
+        if a >= b {
+            return bad(format!(
+                "frequency range [{a:e}, {b:e}] rad/s: the lower bound must be below the upper one"
+            ));
+        }
+        if !(1..=MAX_PER_DECADE).contains(&self.per_decade) {
+            return bad(format!(
+                "{} points per decade: the grid takes 1 ..= {MAX_PER_DECADE}",
+                self.per_decade
+            ));
+        }
+        if self.max_depth > MAX_DEPTH {
+            return bad(format!(
+                "bisection depth {}: at most {MAX_DEPTH}",
+                self.max_depth
+            ));
+        }
+        for (what, v) in [
+            ("phase step", self.max_phase_step_deg),
+            ("magnitude step", self.max_db_step),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return bad(format!("refinement {what} {v}: must be a finite number > 0"));
+            }
+        }
+        Ok(())
+    }
+
+    /// The options brought within the bounds [`BodeOptions::check`] states (a non-finite or
+    /// out-of-range frequency is moved to the nearest end of [`OMEGA_RANGE`]).
+    fn clamped(&self) -> BodeOptions {
+        let (a, b) = clamp_range(self.omega_min, self.omega_max);
+        let step = |v: f64, default: f64| if v.is_finite() && v > 0.0 { v } else { default };
+        BodeOptions {
+            omega_min: a,
+            omega_max: b,
+            per_decade: self.per_decade.clamp(1, MAX_PER_DECADE),
+            max_phase_step_deg: step(self.max_phase_step_deg, 10.0),
+            max_db_step: step(self.max_db_step, 1.0),
+            max_depth: self.max_depth.min(MAX_DEPTH),
+        }
+    }
+}
+
+/// `[a, b]` ordered and within [`OMEGA_RANGE`] (NaN goes to the ends; an empty range is
+/// widened to one decade).
+fn clamp_range(a: f64, b: f64) -> (f64, f64) {
+    let (lo, hi) = OMEGA_RANGE;
+    let c = |v: f64, nan: f64| if v.is_nan() { nan } else { v.clamp(lo, hi) };
+    let (a, b) = (c(a, lo), c(b, hi));
+    let (a, b) = (a.min(b), a.max(b));
+    if a < b {
+        (a, b)
+    } else if b < hi {
+        (a, (a * 10.0).min(hi))
+    } else {
+        (hi / 10.0, hi)
     }
 }
 
@@ -129,17 +232,37 @@ fn db(h: Complex<f64>) -> f64 {
     20.0 * h.norm().log10()
 }
 
+/// Whether a response has a finite value in dB and degrees.
+fn usable(h: &Complex<f64>) -> bool {
+    db(*h).is_finite() && h.arg().is_finite()
+}
+
+/// Whether some curve moves by more than a step across the interval; curves without finite
+/// values at either end (an overflow, |H| = 0) never ask for a split.
 fn needs_split(a: &[Complex<f64>], b: &[Complex<f64>], o: &BodeOptions) -> bool {
     a.iter().zip(b).any(|(x, y)| {
+        if !(usable(x) && usable(y)) {
+            return false;
+        }
         let dphi = wrap180((y.arg() - x.arg()).to_degrees()).abs();
         let ddb = (db(*y) - db(*x)).abs();
-        dphi > o.max_phase_step_deg || ddb > o.max_db_step || !ddb.is_finite()
+        dphi > o.max_phase_step_deg || ddb > o.max_db_step
     })
 }
 
-/// The frequency responses of `tfs` (label, transfer) on one adaptive grid.
+/// [`bode`] on options within the documented bounds ([`BodeOptions::check`]), or the error
+/// that says which bound is exceeded.
+pub fn try_bode(tfs: Vec<(String, ModalTf)>, o: &BodeOptions) -> Result<Bode, Error> {
+    o.check()?;
+    Ok(bode(tfs, o))
+}
+
+/// The frequency responses of `tfs` (label, transfer) on one adaptive grid; options beyond
+/// the documented bounds are clamped to them (see the module documentation; [`try_bode`]
+/// refuses them instead).
 pub fn bode(tfs: Vec<(String, ModalTf)>, o: &BodeOptions) -> Bode {
-    let (lo, hi) = (o.omega_min.min(o.omega_max), o.omega_max.max(o.omega_min));
+    let o = &o.clamped();
+    let (lo, hi) = (o.omega_min, o.omega_max);
     let decades = (hi / lo).log10();
     let n = ((decades * o.per_decade as f64).ceil() as usize).max(2);
     let mut base: Vec<f64> = (0..=n)
@@ -172,7 +295,8 @@ pub fn bode(tfs: Vec<(String, ModalTf)>, o: &BodeOptions) -> Bode {
         let mut left = prev.clone();
         while let Some(((wr, hr), depth)) = stack.pop() {
             let (wl, hl) = (&left.0, &left.1);
-            if depth < o.max_depth && wr / wl - 1.0 > 1e-9 && needs_split(hl, &hr, o) {
+            let room = omega.len() + stack.len() < MAX_POINTS;
+            if room && depth < o.max_depth && wr / wl - 1.0 > 1e-9 && needs_split(hl, &hr, o) {
                 let wm = (wl * wr).sqrt();
                 let hm = eval(wm);
                 stack.push(((wr, hr), depth + 1));
@@ -185,6 +309,12 @@ pub fn bode(tfs: Vec<(String, ModalTf)>, o: &BodeOptions) -> Bode {
         }
         prev = next;
     }
+    // Leave out the frequencies where some curve has no finite dB or phase value.
+    let keep: Vec<bool> = values.iter().map(|v| v.iter().all(usable)).collect();
+    let mut flags = keep.iter();
+    omega.retain(|_| flags.next().copied().unwrap_or(false));
+    let mut flags = keep.iter();
+    values.retain(|_| flags.next().copied().unwrap_or(false));
 
     let curves = tfs
         .into_iter()
