@@ -55,19 +55,20 @@ fn prose_lines(text: &str) -> Vec<(usize, &str)> {
     out
 }
 
-/// The contents of every `inline code` span of the prose.
+/// The contents of every `inline code` span of the prose, with the line it starts on (a span
+/// may continue on the next line).
 fn code_spans(text: &str) -> Vec<(usize, String)> {
+    let lines = prose_lines(text);
+    let joined: Vec<&str> = lines.iter().map(|&(_, l)| l).collect();
+    let joined = joined.join("\n");
     let mut out = Vec::new();
-    for (n, line) in prose_lines(text) {
-        let mut parts = line.split('`');
-        parts.next();
-        while let Some(inside) = parts.next() {
-            out.push((n, inside.to_string()));
-            // Skip the text between this span and the next one.
-            if parts.next().is_none() {
-                break;
-            }
+    let mut offset = 0;
+    for (k, piece) in joined.split('`').enumerate() {
+        if k % 2 == 1 {
+            let row = joined[..offset].matches('\n').count();
+            out.push((lines[row].0, piece.replace('\n', " ")));
         }
+        offset += piece.len() + 1;
     }
     out
 }
