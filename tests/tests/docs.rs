@@ -127,7 +127,10 @@ fn architecture_names_only_existing_paths() {
         }
     }
     // The document is about the layout: a handful of paths would mean the parser broke.
-    assert!(checked >= 30, "only {checked} paths found in ARCHITECTURE.md");
+    assert!(
+        checked >= 30,
+        "only {checked} paths found in ARCHITECTURE.md"
+    );
     assert!(
         missing.is_empty(),
         "paths named in ARCHITECTURE.md that do not exist:\n{}",
@@ -150,7 +153,10 @@ fn readme_is_short_and_free_of_issue_numbers() {
             }
         }
         let found = issue_numbers(&text);
-        assert!(found.is_empty(), "{file}: issue numbers in the text: {found:?}");
+        assert!(
+            found.is_empty(),
+            "{file}: issue numbers in the text: {found:?}"
+        );
     }
 }
 
@@ -208,7 +214,10 @@ fn embedded_figures_and_linked_pages_exist() {
             }
         }
     }
-    assert!(readme_figures >= 2, "the README embeds {readme_figures} figures, want the Bode plot and the locus");
+    assert!(
+        readme_figures >= 2,
+        "the README embeds {readme_figures} figures, want the Bode plot and the locus"
+    );
 }
 
 #[test]
@@ -219,7 +228,11 @@ fn readme_gives_the_test_command_ci_runs() {
         .map(str::trim)
         .filter(|l| !l.starts_with('#') && l.starts_with("cargo test"))
         .collect();
-    assert_eq!(commands.len(), 1, ".ci/run: want one `cargo test` line, got {commands:?}");
+    assert_eq!(
+        commands.len(),
+        1,
+        ".ci/run: want one `cargo test` line, got {commands:?}"
+    );
     let command = commands[0];
     assert_eq!(command, "cargo test --workspace");
     let readme = read("README.md");
@@ -228,5 +241,8 @@ fn readme_gives_the_test_command_ci_runs() {
             || l.trim().starts_with(&format!("{command} "))
             || l.contains(&format!("`{command}`"))
     });
-    assert!(in_code, "README.md does not give the test command `{command}`");
+    assert!(
+        in_code,
+        "README.md does not give the test command `{command}`"
+    );
 }
