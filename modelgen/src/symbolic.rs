@@ -100,10 +100,27 @@ impl Poly {
 
     /// `self += other`.
     pub fn add_assign(&mut self, other: &Poly) {
+        // Only the terms of `other` can cancel: touching just those keeps a sum of n
+        // polynomials linear in their total size (no zero coefficient is ever stored).
         for (m, c) in &other.0 {
-            *self.0.entry(m.clone()).or_insert(0.0) += c;
+            self.add_plain(m, *c);
         }
-        self.0.retain(|_, c| *c != 0.0);
+    }
+
+    /// Adds `c m` with no trigonometric reduction; a coefficient that cancels is removed.
+    fn add_plain(&mut self, m: &Monomial, c: f64) {
+        match self.0.get_mut(m) {
+            Some(e) => {
+                *e += c;
+                if *e == 0.0 {
+                    self.0.remove(m);
+                }
+            }
+            None if c != 0.0 => {
+                self.0.insert(m.clone(), c);
+            }
+            None => {}
+        }
     }
 
     /// `self - other`.
@@ -116,7 +133,13 @@ impl Poly {
         if c == 0.0 {
             return Poly::zero();
         }
-        Poly(self.0.iter().map(|(m, k)| (m.clone(), k * c)).collect())
+        Poly(
+            self.0
+                .iter()
+                .map(|(m, k)| (m.clone(), k * c))
+                .filter(|(_, k)| *k != 0.0)
+                .collect(),
+        )
     }
 
     /// `self · other`, with `sin² θ` reduced to `1 − cos² θ`.
@@ -149,11 +172,7 @@ impl Poly {
             self.add_term(lower.mul(&cos2), -c);
             return;
         }
-        let e = self.0.entry(m).or_insert(0.0);
-        *e += c;
-        if *e == 0.0 {
-            self.0.retain(|_, c| *c != 0.0);
-        }
+        self.add_plain(&m, c);
     }
 
     /// Drops the terms whose coefficient is below `rel` times the largest one: the round-off

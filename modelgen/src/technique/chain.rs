@@ -69,7 +69,9 @@ impl Chain {
             }
             s_m[k - 1].add_assign(&b.mass);
             let mr = [b.mass.mul(&b.com[0]), b.mass.mul(&b.com[1])];
-            s_r[k - 1] = vadd(&s_r[k - 1], &mr);
+            // In place: a new sum per body would copy the growing sums (quadratic in bodies).
+            s_r[k - 1][0].add_assign(&mr[0]);
+            s_r[k - 1][1].add_assign(&mr[1]);
             s_rr[k - 1].add_assign(&vdot(&mr, &b.com).add(&b.inertia));
         }
         for k in (0..n).rev() {
