@@ -7,6 +7,8 @@ use std::path::PathBuf;
 fn main() {
     println!("cargo:rerun-if-env-changed=SECAFLEX_SPEC");
     println!("cargo:rerun-if-changed=build.rs");
+    println!("cargo:rerun-if-changed=../specs/secaflex.toml");
+    println!("cargo:rerun-if-changed=../specs/one-link.toml");
     let root = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").unwrap_or_default()).join("..");
     let shown =
         std::env::var("SECAFLEX_SPEC").unwrap_or_else(|_| "specs/secaflex.toml".to_string());
@@ -25,6 +27,42 @@ fn main() {
         .libm(true)
         .out_file_name("one_link.rs");
     if let Err(e) = one_link.write_to_out_dir() {
+        eprintln!("error: {e}");
+        std::process::exit(1);
+    }
+    awkward_names(&root);
+}
+
+/// The SECAFLEX spec with very long names and names close to Rust keywords (the renames of
+/// modelgen's `tests/names.rs`), generated into a module that is compiled with warnings
+/// denied: formatting never breaks the generated code, whatever the names.
+fn awkward_names(root: &std::path::Path) {
+    const RENAMES: &[(&str, &str)] = &[
+        ("link2", "forearm_link_with_a_very_long_name_that_no_line_can_hold_whole"),
+        ("link1", "type_"),
+        ("joint1", "self_"),
+        ("joint2", "r"),
+        ("payload", "crate_"),
+        ("elbow", "fn_"),
+        ("fictitious2", "match_"),
+    ];
+    let out = PathBuf::from(std::env::var_os("OUT_DIR").unwrap_or_default());
+    let mut text = std::fs::read_to_string(root.join("specs/secaflex.toml")).unwrap_or_default();
+    for (from, to) in RENAMES {
+        text = text.replace(&format!("\"{from}\""), &format!("\"{to}\""));
+    }
+    let spec = out.join("awkward_names.toml");
+    if std::fs::read_to_string(&spec).ok().as_deref() != Some(text.as_str()) {
+        if let Err(e) = std::fs::write(&spec, &text) {
+            eprintln!("error: {}: {e}", spec.display());
+            std::process::exit(1);
+        }
+    }
+    let config = modelgen::Config::new(&spec)
+        .display_name("specs/secaflex.toml, renamed")
+        .libm(true)
+        .out_file_name("awkward_names.rs");
+    if let Err(e) = config.write_to_out_dir() {
         eprintln!("error: {e}");
         std::process::exit(1);
     }

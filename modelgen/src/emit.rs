@@ -45,6 +45,17 @@ fn lit(x: f64) -> Literal {
     Literal::f64_unsuffixed(x)
 }
 
+/// A geometry parameter fixed at build time: the emitter renames it to its constant's name
+/// (`LINK1_TIP_YOKE_LENGTH`), upper case, where runtime fields are lower case.
+fn is_constant(p: &Param) -> bool {
+    p.ident.starts_with(|c: char| c.is_ascii_uppercase())
+}
+
+/// True for the factors fixed at build time (products of them fold to one number).
+fn is_constant_var(v: Var, params: &[Param]) -> bool {
+    matches!(v, Var::Param(id) if is_constant(&params[id.0]))
+}
+
 fn param_ident(p: &Param) -> proc_macro2::Ident {
     format_ident!("{}", p.ident)
 }
@@ -59,6 +70,10 @@ fn trig_idents(p: &Param) -> (proc_macro2::Ident, proc_macro2::Ident) {
 /// Tokens of one factor `v`.
 fn var_tokens(v: Var, alone: bool, params: &[Param]) -> TokenStream {
     match v {
+        Var::Param(id) if is_constant(&params[id.0]) => {
+            let i = param_ident(&params[id.0]);
+            quote!(#i)
+        }
         Var::Param(id) => {
             let i = param_ident(&params[id.0]);
             quote!(p.#i)
@@ -97,6 +112,11 @@ fn monomial_tokens(m: &Monomial, params: &[Param]) -> Vec<TokenStream> {
 /// One summand of an entry: its sign (true: subtracted) and its magnitude's tokens.
 type Summand = (bool, TokenStream);
 
+/// The coefficient of a runtime monomial: a sum of numbers times products of build-time
+/// constants (`0.5 * LINK1_TIP_YOKE_LENGTH * LINK1_TIP_YOKE_LENGTH + 2.1`), which the
+/// compiler folds to one number.
+type Coef = Vec<(Monomial, f64)>;
+
 /// `a + b - c`: summands joined by their signs (no `+ -`).
 fn sum_tokens(summands: &[Summand]) -> TokenStream {
     let mut out = TokenStream::new();
@@ -111,25 +131,52 @@ fn sum_tokens(summands: &[Summand]) -> TokenStream {
     out
 }
 
-/// The terms of a flat sum, `c0 * p.a`, `c1 * p.b * c_theta2`, … as signed summands.
-fn flat_summands(terms: &[(Monomial, f64)], params: &[Param]) -> Vec<Summand> {
+/// `c * A * B`: a number times build-time constants, as a signed summand; the number is left
+/// out when it is 1 and something follows.
+fn constant_term(m: &Monomial, c: f64, params: &[Param], more: bool) -> Summand {
+    let mut factors = monomial_tokens(m, params);
+    let mag = c.abs();
+    if mag != 1.0 || (factors.is_empty() && !more) {
+        let l = lit(mag);
+        factors.insert(0, quote!(#l));
+    }
+    let mut term = TokenStream::new();
+    for (k, f) in factors.into_iter().enumerate() {
+        if k > 0 {
+            term.extend(quote!(*));
+        }
+        term.extend(f);
+    }
+    (c < 0.0, term)
+}
+
+/// The terms of a flat sum, `c0 * p.a`, `(c1 + c2 * L) * p.b * c_theta2`, … as signed
+/// summands; the constant factors come first so that they fold.
+fn flat_summands(terms: &[(Monomial, Coef)], params: &[Param]) -> Vec<Summand> {
     terms
         .iter()
-        .map(|(m, c)| {
-            let mut factors = monomial_tokens(m, params);
-            let mag = c.abs();
-            if mag != 1.0 || factors.is_empty() {
-                let l = lit(mag);
-                factors.insert(0, quote!(#l));
-            }
-            let mut term = TokenStream::new();
-            for (k, f) in factors.into_iter().enumerate() {
-                if k > 0 {
-                    term.extend(quote!(*));
+        .map(|(m, coef)| {
+            let runtime = monomial_tokens(m, params);
+            let (neg, head) = match coef.as_slice() {
+                [(g, c)] => constant_term(g, *c, params, !runtime.is_empty()),
+                _ => {
+                    let parts: Vec<Summand> = coef
+                        .iter()
+                        .map(|(g, c)| constant_term(g, *c, params, false))
+                        .collect();
+                    let sum = sum_tokens(&parts);
+                    (false, quote!((#sum)))
                 }
-                term.extend(f);
+            };
+            let mut term = head;
+            for f in runtime {
+                if term.is_empty() {
+                    term = f;
+                } else {
+                    term.extend(quote!(* #f));
+                }
             }
-            (*c < 0.0, term)
+            (neg, term)
         })
         .collect()
 }
@@ -150,7 +197,7 @@ fn divide(m: &Monomial, v: Var) -> Monomial {
 /// The variable to factor out of `terms` next: trigonometric factors first (so that an entry
 /// reads `a + c_θ·b + s_θ·c`), then the factor shared by most terms; `None` when no factor is
 /// shared by two terms.
-fn pivot(terms: &[(Monomial, f64)]) -> Option<Var> {
+fn pivot(terms: &[(Monomial, Coef)]) -> Option<Var> {
     let mut counts: Vec<(Var, usize)> = Vec::new();
     for (m, _) in terms {
         for &(v, _) in &m.0 {
@@ -176,7 +223,7 @@ fn pivot(terms: &[(Monomial, f64)]) -> Option<Var> {
 /// round-off (tests compare the generated code with the evaluator, which reads the expanded
 /// polynomial). Returns the entry's signed summands; a negative factored product is written
 /// `- v * …`, which is the same number as `v * -…`.
-fn nested_summands(terms: &[(Monomial, f64)], params: &[Param]) -> Vec<Summand> {
+fn nested_summands(terms: &[(Monomial, Coef)], params: &[Param]) -> Vec<Summand> {
     let Some(v) = pivot(terms) else {
         return flat_summands(terms, params);
     };
@@ -184,7 +231,10 @@ fn nested_summands(terms: &[(Monomial, f64)], params: &[Param]) -> Vec<Summand> 
         .iter()
         .cloned()
         .partition(|(m, _)| m.0.iter().any(|&(w, _)| w == v));
-    let inner: Vec<(Monomial, f64)> = with.iter().map(|(m, c)| (divide(m, v), *c)).collect();
+    let inner: Vec<(Monomial, Coef)> = with
+        .iter()
+        .map(|(m, c)| (divide(m, v), c.clone()))
+        .collect();
     let f = var_tokens(v, false, params);
     let inner = nested_summands(&inner, params);
     let product = match inner.as_slice() {
@@ -201,7 +251,19 @@ fn nested_summands(terms: &[(Monomial, f64)], params: &[Param]) -> Vec<Summand> 
 
 /// One entry, in nested form (see [`nested_tokens`]).
 fn poly_tokens(poly: &crate::symbolic::Poly, params: &[Param]) -> TokenStream {
-    let terms: Vec<(Monomial, f64)> = poly.terms().map(|(m, c)| (m.clone(), c)).collect();
+    // Terms grouped by their runtime part: each runtime monomial once, with the sum of its
+    // constant coefficients (one number after folding: as many runtime operations as the
+    // fully folded polynomial).
+    let mut grouped: std::collections::BTreeMap<Monomial, Coef> = Default::default();
+    for (m, c) in poly.terms() {
+        let (geometry, runtime): (Vec<_>, Vec<_>) =
+            m.0.iter().partition(|&&(v, _)| is_constant_var(v, params));
+        grouped
+            .entry(Monomial(runtime))
+            .or_default()
+            .push((Monomial(geometry), c));
+    }
+    let terms: Vec<(Monomial, Coef)> = grouped.into_iter().collect();
     sum_tokens(&nested_summands(&terms, params))
 }
 
@@ -351,10 +413,7 @@ fn param_doc(p: &Param) -> String {
         }
         k => (format!("in {}", k.unit()), format!("{} {}", p.default, k.unit())),
     };
-    let mut what = p.doc.clone();
-    if let Some(first) = what.get(..1) {
-        what = first.to_uppercase() + &what[1..];
-    }
+    let what = upper_first(&p.doc);
     format!(" {what}, {unit}; the spec gives {value} (`{}`).", p.name)
 }
 
@@ -390,10 +449,17 @@ fn params_tokens(params: &[Param], arm: &str, source: &str) -> TokenStream {
          depend on at run time. `Params::default()` holds the values of the spec ({source})."
     );
     let doc = doc_lines(&doc);
+    // A spec name ending in `_` (`type_`, accepted: not a keyword) gives a field with `__`.
+    let snake = if params.iter().any(|p| p.ident.contains("__")) {
+        quote!(#[allow(non_snake_case)])
+    } else {
+        quote!()
+    };
     quote! {
         #doc
         #[derive(Debug, Clone, Copy, PartialEq)]
         #[allow(dead_code)]
+        #snake
         pub struct Params { #(#fields)* }
 
         impl Default for Params {
@@ -538,6 +604,25 @@ fn sensor_tokens(model: &SymbolicModel) -> Vec<TokenStream> {
         .collect()
 }
 
+/// The build-time constants a model's matrices use (imported from the parent module).
+fn used_constants(model: &SymbolicModel) -> Vec<proc_macro2::Ident> {
+    let mut used = std::collections::BTreeSet::new();
+    for m in [&model.mass, &model.stiffness, &model.input, &model.output] {
+        for (mo, _) in m.data.iter().flat_map(|p| p.terms()) {
+            for &(v, _) in &mo.0 {
+                if let Var::Param(id) = v {
+                    if is_constant(&model.params[id.0]) {
+                        used.insert(id);
+                    }
+                }
+            }
+        }
+    }
+    used.into_iter()
+        .map(|id| param_ident(&model.params[id.0]))
+        .collect()
+}
+
 /// The module of one model: metadata, coordinates and sensors, M, K, B, C and the structure.
 fn model_tokens(model: &SymbolicModel, libm: bool, notes: &mut Comments) -> TokenStream {
     let m = format_ident!("{}", model.name);
@@ -620,12 +705,13 @@ fn model_tokens(model: &SymbolicModel, libm: bool, notes: &mut Comments) -> Toke
     );
     let meta = meta_tokens(model);
     let legacy = legacy_meta_tokens(model);
+    let constants = used_constants(model);
     let doc = doc_lines(&doc);
     quote! {
         #doc
         #[allow(dead_code)]
         pub mod #m {
-            use super::Params;
+            use super::{Params #(, #constants)*};
 
             #meta
             #legacy
@@ -750,6 +836,52 @@ fn comments(code: &str, notes: &Comments) -> Result<String, Error> {
     Ok(out)
 }
 
+/// Two models with one module name, or two runtime parameters with one field, would not
+/// compile: refused (the spec check refuses them first; this guards other callers).
+fn distinct_names(models: &[SymbolicModel], runtime: &[Param], source: &str) -> Result<(), Error> {
+    let mut seen = std::collections::BTreeMap::new();
+    for (ident, name) in runtime
+        .iter()
+        .map(|p| (p.ident.as_str(), p.name.as_str()))
+        .chain(models.iter().map(|m| (m.name.as_str(), m.name.as_str())))
+    {
+        if let Some(first) = seen.insert(ident, name) {
+            return Err(Error::Request(format!(
+                "{source}: {first} and {name} would both become the Rust name `{ident}`"
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// `pub const LINK1_TIP_YOKE_LENGTH: f64 = 0.136897;` for each build-time parameter.
+fn geometry_tokens(named: &[Param], build_time: &[usize]) -> TokenStream {
+    let items = build_time.iter().map(|&i| {
+        let p = &named[i];
+        let ident = param_ident(p);
+        let v = lit(p.default);
+        let doc = doc_lines(&format!(
+            " {}, m (`{}`, fixed at build time).",
+            upper_first(&p.doc),
+            p.name
+        ));
+        quote! {
+            #doc
+            #[allow(dead_code)]
+            pub const #ident: f64 = #v;
+        }
+    });
+    quote!(#(#items)*)
+}
+
+/// The text with its first letter in upper case.
+fn upper_first(text: &str) -> String {
+    let mut c = text.chars();
+    c.next()
+        .map(|f| f.to_uppercase().collect::<String>() + c.as_str())
+        .unwrap_or_default()
+}
+
 /// Emits the Rust source for a set of models of one arm. Deterministic: same input, same bytes.
 pub fn emit(
     models: &[SymbolicModel],
@@ -757,30 +889,44 @@ pub fn emit(
     arm: &str,
     opts: &EmitOptions,
 ) -> Result<String, Error> {
-    let frozen = |id: crate::ir::ParamId| {
-        opts.build_time
-            .contains(&id.0)
-            .then(|| params[id.0].default)
+    // Build-time geometry: a zero value folds away (its terms vanish); the others stay in the
+    // entries as named constants (`LINK1_TIP_YOKE_LENGTH`), which the compiler folds.
+    let zero = |id: crate::ir::ParamId| {
+        (opts.build_time.contains(&id.0) && params[id.0].default == 0.0).then_some(0.0)
     };
+    let named: Vec<Param> = params
+        .iter()
+        .enumerate()
+        .map(|(i, p)| {
+            let mut p = p.clone();
+            if opts.build_time.contains(&i) {
+                p.ident = p.ident.to_ascii_uppercase();
+            }
+            p
+        })
+        .collect();
     let runtime: Vec<Param> = params
         .iter()
         .enumerate()
         .filter(|(i, _)| !opts.build_time.contains(i))
         .map(|(_, p)| p.clone())
         .collect();
+    distinct_names(models, &runtime, &opts.source_name)?;
     let mut notes = Comments::default();
     let mut items = params_tokens(&runtime, arm, &opts.source_name);
     items.extend(build_time_tokens(params, &opts.build_time));
+    items.extend(geometry_tokens(&named, &opts.build_time));
     for m in models {
         let folded;
         let m = if opts.build_time.is_empty() {
             m
         } else {
             folded = SymbolicModel {
-                mass: m.mass.substitute(frozen),
-                stiffness: m.stiffness.substitute(frozen),
-                input: m.input.substitute(frozen),
-                output: m.output.substitute(frozen),
+                mass: m.mass.substitute(zero),
+                stiffness: m.stiffness.substitute(zero),
+                input: m.input.substitute(zero),
+                output: m.output.substitute(zero),
+                params: named.clone(),
                 ..m.clone()
             };
             &folded

@@ -33,6 +33,13 @@ mod one_link {
     include!(concat!(env!("OUT_DIR"), "/one_link.rs"));
 }
 
+/// The SECAFLEX models with very long names and names close to Rust keywords (see the build
+/// script): they compile, warnings denied.
+#[deny(warnings)]
+mod awkward_names {
+    include!(concat!(env!("OUT_DIR"), "/awkward_names.rs"));
+}
+
 pub use generated::Params;
 
 /// A discrete-time plant: the ZOH model and the output map.
