@@ -28,12 +28,23 @@ pub mod technique;
 
 use std::path::{Path, PathBuf};
 
-pub use check::{parse_file, parse_str};
+pub use check::parse_str;
 pub use error::Error;
 pub use eval::{Matrices, ParamValues};
 pub use ir::JointModel;
 pub use ir::{Arm, Reduction, Shapes, Skeleton, Technique};
 pub use technique::{derive, derive_with, SymbolicModel};
+
+/// Reads and checks a spec file: [`parse_str`] on its text, read by [`spec::read_text`] (a
+/// regular file of at most [`spec::MAX_FILE_BYTES`]).
+pub fn parse_file(path: impl AsRef<Path>) -> Result<Arm, Error> {
+    let path = path.as_ref();
+    let text = spec::read_text(path).map_err(|e| Error::Io {
+        file: path.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    parse_str(path, &text)
+}
 
 /// Code-generation configuration, in the manner of `prost-build`: build it, then
 /// [`Config::generate`] to a `String` or [`Config::write_to_out_dir`] from a build script.
@@ -106,7 +117,7 @@ impl Config {
 
     /// Reads and checks the spec.
     pub fn arm(&self) -> Result<Arm, Error> {
-        let text = std::fs::read_to_string(&self.spec).map_err(|e| Error::Io {
+        let text = spec::read_text(&self.spec).map_err(|e| Error::Io {
             file: PathBuf::from(self.shown()),
             message: e.to_string(),
         })?;

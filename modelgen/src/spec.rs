@@ -222,3 +222,48 @@ pub struct ModelSpec {
     #[serde(default)]
     pub joints: Option<Spanned<String>>,
 }
+
+/// The largest spec (or other text input file) read: 16 MiB, a thousand times the size of
+/// the largest real spec, so that a wrong path (a device, a disk image) is refused before it
+/// fills the memory.
+pub const MAX_FILE_BYTES: u64 = 16 * 1024 * 1024;
+
+/// The text of the input file `path`, refusing before reading anything what is not a regular
+/// file (a directory, a device such as `/dev/zero`, a pipe) and what is larger than
+/// [`MAX_FILE_BYTES`]. The error's message says which (the caller names the file).
+pub fn read_text(path: &std::path::Path) -> std::io::Result<String> {
+    use std::io::{Error, ErrorKind, Read};
+    let meta = std::fs::metadata(path)?;
+    if !meta.is_file() {
+        let what = if meta.is_dir() {
+            "a directory"
+        } else {
+            "a device, pipe or socket"
+        };
+        return Err(Error::new(
+            ErrorKind::InvalidInput,
+            format!("not a regular file ({what})"),
+        ));
+    }
+    let too_big = |n: u64| {
+        Error::new(
+            ErrorKind::InvalidInput,
+            format!(
+                "{n} bytes, over the {} MiB an input file may have",
+                MAX_FILE_BYTES >> 20
+            ),
+        )
+    };
+    if meta.len() > MAX_FILE_BYTES {
+        return Err(too_big(meta.len()));
+    }
+    // The file may grow after the check: read at most one byte past the limit.
+    let mut text = String::new();
+    std::fs::File::open(path)?
+        .take(MAX_FILE_BYTES + 1)
+        .read_to_string(&mut text)?;
+    if text.len() as u64 > MAX_FILE_BYTES {
+        return Err(too_big(text.len() as u64));
+    }
+    Ok(text)
+}

@@ -1,10 +1,24 @@
 //! The crate builds on its own, with nalgebra without its `std` feature: `cargo check` of
 //! this package alone (feature resolution for it only), in the target directory that
-//! `secaflex_model/tests/bad_spec_build.rs` uses (they share the build script's dependencies).
+//! `secaflex_model/tests/bad_spec_build.rs` uses, inside the running build's own (they share
+//! the build script's dependencies).
 //! (In the workspace build other members switch nalgebra's `std` on.)
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::process::Command;
+
+/// The target directory of the nested `cargo check`: the subdirectory `nested-build` of the
+/// target directory this test was built in (the test binary is `<target>/<profile>/deps/<exe>`;
+/// a nested cargo on the outer build's own directory would wait for its lock), shared with
+/// `secaflex_model/tests/bad_spec_build.rs` (they build the same dependencies). Never the source tree.
+fn nested_target_dir() -> std::path::PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    let target = exe
+        .ancestors()
+        .nth(3)
+        .expect("the test binary lives in <target>/<profile>/deps");
+    target.join("nested-build")
+}
 
 #[test]
 fn builds_without_std() {
@@ -12,7 +26,7 @@ fn builds_without_std() {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let out = Command::new(cargo)
         .args(["check", "-p", "secaflex_embedded", "--lib", "--quiet"])
-        .env("CARGO_TARGET_DIR", format!("{root}/target/bad-spec-build"))
+        .env("CARGO_TARGET_DIR", nested_target_dir())
         .current_dir(root)
         .output()
         .unwrap();

@@ -3,7 +3,12 @@
 //! path (no heap), `Dyn` the dynamic one.
 //!
 //! **Free modes**: `K φ = ω² M φ`, solved as the symmetric problem `L⁻¹ K L⁻ᵀ` with the
-//! Cholesky factor `M = L Lᵀ`; shapes are mass-normalised (`Φᵀ M Φ = I`).
+//! Cholesky factor `M = L Lᵀ`; shapes are mass-normalised (`Φᵀ M Φ = I`). The number of
+//! rigid modes is that of the rigid-body motions of `K` ([`rigid_count`], from the structure
+//! of `K`, never from a threshold on `ω²`); the rigid modes are the smallest `ω²` in
+//! modulus, and an error says so when round-off does not leave them near zero relative to
+//! the flexible ones ([`RIGID_SEPARATION`]), or when the lowest flexible one is within the
+//! eigen-solver's round-off (`ε` times the largest). Likewise for the colocated zeros.
 //!
 //! **Zeros** of `cᵀ (M s² + K)⁻¹ b`: `s` is a zero when some `q ≠ 0` has `cᵀ q = 0` and
 //! `(M s² + K) q ∥ b`. With `T` a basis of `ker cᵀ` (eliminate the coordinate where `|c|` is
@@ -42,14 +47,66 @@ impl<D: Dim + DimSub<U1>, A> EigAlloc<D> for A where
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum AnalysisError {
-    /// The mass matrix is not symmetric positive definite.
+    /// The mass matrix is singular: a coordinate carries no inertia.
     #[error(
         "the mass matrix is not positive definite: a coordinate carries no inertia (e.g. a flexible joint whose motor inertia is 0 — give it one, or use rigid joints)"
     )]
     MassNotPositiveDefinite,
+    /// A diagonal entry of the mass matrix is negative: a negative mass or inertia.
+    #[error(
+        "the mass matrix is not positive definite: coordinate {coordinate} has the inertia {value:e} < 0 (a negative mass or inertia)"
+    )]
+    MassNegative {
+        /// The coordinate (0-based, in the model's order).
+        coordinate: usize,
+        /// Its diagonal entry.
+        value: f64,
+    },
+    /// Every coordinate carries inertia but the mass matrix cannot be factored.
+    #[error(
+        "the mass matrix is not positive definite although every coordinate carries inertia (diagonal from {smallest:e} to {largest:e}): a negative mass or inertia somewhere, or values too far apart for double precision"
+    )]
+    MassIndefinite {
+        /// The smallest diagonal entry.
+        smallest: f64,
+        /// The largest diagonal entry.
+        largest: f64,
+    },
     /// An eigenvalue iteration did not converge within its cap.
     #[error("the {0} eigenvalue iteration did not converge")]
     NoConvergence(&'static str),
+    /// `det(K' + s² M')` vanishes for every `s`: no finite set of zeros.
+    #[error(
+        "the zero pencil is singular (det(K' + s² M') vanishes for every s): some motion of the locked system has neither stiffness nor inertia (e.g. a joint spring of stiffness 0)"
+    )]
+    SingularPencil,
+    /// The rigid modes (their number known from the stiffness structure) do not come out near
+    /// zero relative to the flexible ones.
+    #[error(
+        "the {rigid} rigid mode(s) cannot be told from the flexible ones in double precision: their ω² come out at up to {largest:.3e} (rad/s)² against {lowest:.3e} for the lowest flexible one (the stiffness or inertia ratios of the model are too extreme)"
+    )]
+    RigidNotSeparable {
+        /// The number of rigid modes.
+        rigid: usize,
+        /// The largest |ω²| computed for them.
+        largest: f64,
+        /// The smallest |ω²| of the flexible modes.
+        lowest: f64,
+    },
+    /// The lowest flexible `ω²` is within the round-off of the eigenvalue computation.
+    #[error(
+        "the lowest of the {count} flexible roots cannot be resolved in double precision: |s²| = {lowest:.3e} (rad/s)² is within the round-off {roundoff:.3e} of a problem whose largest is {largest:.3e} (the stiffness or inertia ratios of the model are too extreme)"
+    )]
+    Unresolved {
+        /// The number of flexible roots.
+        count: usize,
+        /// The smallest |s²|.
+        lowest: f64,
+        /// `ε` times the largest.
+        roundoff: f64,
+        /// The largest |s²|.
+        largest: f64,
+    },
     /// The input vector is zero.
     #[error("the input vector is zero")]
     ZeroInput,
@@ -60,8 +117,115 @@ pub enum AnalysisError {
     #[error("matrix dimensions do not match (internal: reduced dimension must be n − 1)")]
     DimensionMismatch,
     /// A value is NaN or infinite.
-    #[error("a matrix entry is NaN or infinite")]
+    #[error(
+        "a model matrix entry is not a finite number (a parameter or the configuration angle is NaN or infinite, or overflows)"
+    )]
     NotFinite,
+}
+
+/// A scaled eigenvalue of the stiffness matrix at most this is a rigid-body motion (see
+/// [`rigid_count`]; the scaled matrix has a unit diagonal, its eigenvalues lie in [0, n]).
+pub const NULL_STIFFNESS: f64 = 1e-9;
+
+/// The rigid modes are told from the flexible ones when their computed |ω²| (round-off:
+/// exactly 0 in exact arithmetic) stays below this fraction of the lowest flexible |ω²|; the
+/// round-off of that lowest value is of the same order, so it is then known to ~1e-4.
+pub const RIGID_SEPARATION: f64 = 1e-4;
+
+/// Why `m` has no Cholesky factor: a zero, a negative diagonal entry, or neither.
+fn mass_error<D: Dim>(m: &OMatrix<f64, D, D>) -> AnalysisError
+where
+    DefaultAllocator: Allocator<D, D>,
+{
+    let d = (0..m.nrows().min(m.ncols())).map(|i| m[(i, i)]);
+    if let Some((i, v)) = d.clone().enumerate().find(|(_, v)| *v < 0.0) {
+        return AnalysisError::MassNegative {
+            coordinate: i,
+            value: v,
+        };
+    }
+    if d.clone().any(|v| v == 0.0) || m.nrows() == 0 {
+        return AnalysisError::MassNotPositiveDefinite;
+    }
+    AnalysisError::MassIndefinite {
+        smallest: d.clone().fold(f64::INFINITY, f64::min),
+        largest: d.fold(0.0, f64::max),
+    }
+}
+
+/// The number of rigid-body motions of a structure whose stiffness matrix is `k`: the
+/// dimension of its null space, from `k` alone. A coordinate without stiffness (a row and
+/// column of zeros: a rigid joint's angle) is one exactly; a null combination (a gear spring
+/// between motor and link angle) is found on `k` scaled to a unit diagonal, whose eigenvalues
+/// do not depend on the magnitudes of the stiffnesses, below [`NULL_STIFFNESS`].
+pub fn rigid_count<D>(k: &OMatrix<f64, D, D>, tol: &Tolerances) -> Result<usize, AnalysisError>
+where
+    D: SquareDim,
+    DefaultAllocator: EigAlloc<D>,
+{
+    finite(k)?;
+    let n = k.nrows();
+    let diagonal = (0..n).all(|i| (0..n).all(|j| i == j || k[(i, j)] == 0.0));
+    if diagonal {
+        return Ok((0..n).filter(|&i| k[(i, i)] == 0.0).count());
+    }
+    let (dim, _) = k.shape_generic();
+    let s = OVector::<f64, D>::from_fn_generic(dim, U1, |i, _| {
+        let d = k[(i, i)].abs();
+        if d > 0.0 {
+            1.0 / d.sqrt()
+        } else {
+            0.0
+        }
+    });
+    let a = OMatrix::<f64, D, D>::from_fn_generic(dim, dim, |i, j| {
+        0.5 * (k[(i, j)] + k[(j, i)]) * s[i] * s[j]
+    });
+    let eig = SymmetricEigen::try_new(a, tol.eps, tol.max_iter)
+        .ok_or(AnalysisError::NoConvergence("symmetric"))?;
+    Ok(eig
+        .eigenvalues
+        .iter()
+        .filter(|l| l.abs() <= NULL_STIFFNESS)
+        .count())
+}
+
+/// The spectrum of the `ω²` of a symmetric pencil whose stiffness has `rigid` rigid motions:
+/// the `rigid` smallest are at the origin, provided they are apart from the others.
+fn counted<D: Dim>(
+    dim: D,
+    w2: &OVector<f64, D>,
+    rigid: usize,
+    tol: &Tolerances,
+) -> Result<Spectrum<D>, AnalysisError>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    let raw = w2.iter().map(|&w| Complex::new(-w, 0.0));
+    let sp = Spectrum::from_raw_counted(dim, raw, rigid, 0, RIGID_SEPARATION, tol).map_err(
+        |(largest, lowest)| AnalysisError::RigidNotSeparable {
+            rigid,
+            largest,
+            lowest,
+        },
+    )?;
+    // A symmetric eigen-solver's absolute error is ε times the largest eigenvalue times a
+    // modest factor (the low values of these graded problems are seen to be better than the
+    // n ε bound): a flexible value below ε times the largest is round-off, not a root.
+    let v = sp.values();
+    if let (Some(lo), Some(hi)) = (v.first(), v.last()) {
+        let (lowest, largest) = (lo.norm(), hi.norm());
+        let roundoff = f64::EPSILON * largest;
+        if lowest <= roundoff {
+            return Err(AnalysisError::Unresolved {
+                count: v.len(),
+                lowest,
+                roundoff,
+                largest,
+            });
+        }
+    }
+    Ok(sp)
 }
 
 /// Free modes of `(M, K)`.
@@ -106,10 +270,7 @@ where
 {
     finite(m)?;
     finite(k)?;
-    let chol = m
-        .clone()
-        .cholesky()
-        .ok_or(AnalysisError::MassNotPositiveDefinite)?;
+    let chol = m.clone().cholesky().ok_or_else(|| mass_error(m))?;
     let l = chol.l();
     let y = l
         .solve_lower_triangular(k)
@@ -154,7 +315,7 @@ where
 {
     let (omega2, shapes) = symmetric_pencil(m, k, tol)?;
     let (dim, _) = m.shape_generic();
-    let spectrum = Spectrum::from_raw(dim, omega2.iter().map(|&w2| Complex::new(-w2, 0.0)), 0, tol);
+    let spectrum = counted(dim, &omega2, rigid_count(k, tol)?, tol)?;
     let rigid = spectrum.at_origin;
     Ok(FreeModes {
         omega2,
@@ -220,12 +381,7 @@ where
     let colocated = j == kx && (&beta - &gamma).amax() <= 1e-14;
     if colocated {
         let (w2, _) = symmetric_pencil(&mr, &kr, tol)?;
-        return Ok(Spectrum::from_raw(
-            d1,
-            w2.iter().map(|&w| Complex::new(-w, 0.0)),
-            0,
-            tol,
-        ));
+        return counted(d1, &w2, rigid_count(&kr, tol)?, tol);
     }
     // Shift and invert: with ν = eig((K' + σM')⁻¹ M'), s² = σ − 1/ν. The low zeros (large
     // |ν|) come out to relative accuracy even when M' is nearly singular (a nearly infinite
@@ -261,7 +417,7 @@ where
         }
         sigma *= 1.7;
     }
-    Err(AnalysisError::NoConvergence("shifted pencil"))
+    Err(AnalysisError::SingularPencil)
 }
 
 /// Smallest over largest |pivot| of an LU factor `U`: a cheap singularity test.

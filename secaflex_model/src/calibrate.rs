@@ -923,7 +923,7 @@ fn command_line(a: &CalibrateArgs) -> String {
 
 /// Runs `secaflex calibrate`: the text to print (and the spec written with `--out`).
 pub fn run(a: &CalibrateArgs) -> Result<String, CliError> {
-    let text = std::fs::read_to_string(&a.spec).map_err(|e| {
+    let text = modelgen::spec::read_text(&a.spec).map_err(|e| {
         Error::Spec(modelgen::Error::Io {
             file: a.spec.clone(),
             message: e.to_string(),

@@ -138,9 +138,47 @@ where
         }
     }
 
-    /// [`Spectrum::from_raw`] for `zeros` values at the origin followed by the real values
-    /// `sorted`, already in ascending modulus: the same classification, no sort.
-    pub fn from_sorted_real(dim: D, zeros: usize, sorted: &[f64], tol: &Tolerances) -> Self {
+    /// A spectrum from raw `s²` values with the number at the origin known: the `at_origin`
+    /// smallest in modulus (non-finite values are left out, uncounted). `Err((largest,
+    /// next))`, the largest modulus among them and the smallest of the others, when the
+    /// former exceeds `separation ×` the latter (they cannot be told apart).
+    pub fn from_raw_counted(
+        dim: D,
+        raw: impl Iterator<Item = Complex<f64>>,
+        at_origin: usize,
+        at_infinity: usize,
+        separation: f64,
+        tol: &Tolerances,
+    ) -> Result<Self, (f64, f64)> {
+        // Nothing at the origin by threshold: every finite value, sorted by modulus.
+        let mut s = Self::from_raw_with_origin(dim, raw, at_infinity, -1.0, tol);
+        let k = at_origin.min(s.len);
+        if k == 0 {
+            return Ok(s);
+        }
+        let largest = modulus(s.s2[k - 1]);
+        if k < s.len {
+            let next = modulus(s.s2[k]);
+            if largest > separation * next {
+                return Err((largest, next));
+            }
+        }
+        for i in k..s.len {
+            s.s2[i - k] = s.s2[i];
+        }
+        for i in s.len - k..s.len {
+            s.s2[i] = Complex::new(0.0, 0.0);
+        }
+        s.len -= k;
+        s.at_origin = k;
+        Ok(s)
+    }
+
+    /// A spectrum of `zeros` values at the origin (their number known from the structure)
+    /// followed by the real values `sorted`, already in ascending modulus, none of which is at
+    /// the origin (no threshold: a low root is never taken for a rigid one, whatever the
+    /// spread of the others); non-finite values are left out.
+    pub fn from_sorted_real(dim: D, zeros: usize, sorted: &[f64], _tol: &Tolerances) -> Self {
         let mut s2 = OVector::<Complex<f64>, D>::from_element_generic(
             dim,
             nalgebra::U1,
@@ -148,22 +186,17 @@ where
         );
         let n = (zeros + sorted.len()).min(s2.len());
         let vals = &sorted[..n - zeros.min(n)];
-        let scale = vals.last().map_or(0.0, |v| v.abs());
-        let (mut len, mut at_origin) = (0, zeros.min(n));
+        let mut len = 0;
         for &v in vals {
-            if v.abs() <= tol.origin * scale.max(1.0) || !v.is_finite() {
-                if v.is_finite() {
-                    at_origin += 1;
-                }
-                continue;
+            if v.is_finite() {
+                s2[len] = Complex::new(v, 0.0);
+                len += 1;
             }
-            s2[len] = Complex::new(v, 0.0);
-            len += 1;
         }
         Spectrum {
             s2,
             len,
-            at_origin,
+            at_origin: zeros.min(n),
             at_infinity: 0,
         }
     }

@@ -206,7 +206,7 @@ struct TargetEntry {
 /// Reads and checks a targets file.
 pub fn parse_file(path: impl AsRef<Path>) -> Result<Targets, modelgen::Error> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path).map_err(|e| {
+    let text = modelgen::spec::read_text(path).map_err(|e| {
         modelgen::Error::Request(format!("{}: cannot read targets file: {e}", path.display()))
     })?;
     parse_str(path, &text)

@@ -1,9 +1,23 @@
 //! `cargo build` with a bad spec fails, showing the same message as the CLI. The build
 //! script reads the spec named by `SECAFLEX_SPEC` (relative to the workspace root); this test
-//! runs `cargo check` of this crate with it, in a target directory of its own.
+//! runs `cargo check` of this crate with it, in a target directory of its own (inside the
+//! running build's target directory).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::process::Command;
+
+/// The target directory of the nested `cargo check`: the subdirectory `nested-build` of the
+/// target directory this test was built in (the test binary is `<target>/<profile>/deps/<exe>`;
+/// a nested cargo on the outer build's own directory would wait for its lock), shared with
+/// `secaflex_embedded/tests/no_std_build.rs` (they build the same dependencies). Never the source tree.
+fn nested_target_dir() -> std::path::PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    let target = exe
+        .ancestors()
+        .nth(3)
+        .expect("the test binary lives in <target>/<profile>/deps");
+    target.join("nested-build")
+}
 
 #[test]
 fn build_with_a_bad_spec_fails_with_the_cli_message() {
@@ -22,7 +36,7 @@ fn build_with_a_bad_spec_fails_with_the_cli_message() {
     let out = Command::new(cargo)
         .args(["check", "-p", "secaflex_model", "--lib", "--quiet"])
         .env("SECAFLEX_SPEC", spec)
-        .env("CARGO_TARGET_DIR", format!("{root}/target/bad-spec-build"))
+        .env("CARGO_TARGET_DIR", nested_target_dir())
         .current_dir(root)
         .output()
         .unwrap();

@@ -1,0 +1,176 @@
+//! Hostile and extreme command lines: each finishes quickly with a bounded result or a
+//! one-line error that says why, never a panic, a hang or a silently short answer.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+mod support;
+
+use std::time::{Duration, Instant};
+
+use support::secaflex;
+
+/// Runs `secaflex ARGS`, which must end within `limit` without a panic; (exit code, stdout,
+/// stderr).
+fn bounded(args: &[&str], limit: Duration) -> (i32, String, String) {
+    let start = Instant::now();
+    let out = secaflex(args);
+    let took = start.elapsed();
+    assert!(took < limit, "{args:?} took {took:?}");
+    let code = out.status.code().expect("exited, not killed");
+    let (o, e) = (
+        String::from_utf8(out.stdout).unwrap(),
+        String::from_utf8(out.stderr).unwrap(),
+    );
+    assert!(!e.contains("panicked"), "{args:?}: {e}");
+    assert_ne!(code, 101, "{args:?}: {e}");
+    (code, o, e)
+}
+
+/// The one-line error of a failing command.
+fn one_line_error(args: &[&str]) -> String {
+    let (code, _, e) = bounded(args, Duration::from_secs(10));
+    assert_ne!(code, 0, "{args:?} must fail");
+    assert_eq!(e.trim().lines().count(), 1, "{args:?}: {e}");
+    e
+}
+
+/// Once "capacity overflow" (1e±160) and 60 s / 13.6 GB (1e±100): now bounded, no
+/// non-finite number in the output.
+#[test]
+fn bode_over_huge_spans_is_bounded() {
+    for (lo, hi) in [("1e-160", "1e160"), ("1e-100", "1e100")] {
+        let (code, out, _) = bounded(
+            &["bode", "--tf", "nj11", "--wmin", lo, "--wmax", hi],
+            Duration::from_secs(10),
+        );
+        if code == 0 {
+            assert!(out.lines().count() > 10);
+            let low = out.to_lowercase();
+            assert!(
+                !low.contains("inf") && !low.contains("nan"),
+                "non-finite output"
+            );
+        }
+    }
+}
+
+/// `/dev/zero` (once read until the memory ran out), a directory and a file over 16 MiB are
+/// refused before reading, as specs and as targets files, naming the file and the reason.
+#[test]
+fn non_regular_and_huge_input_files_are_refused_before_reading() {
+    let big = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("huge-spec.toml");
+    let f = std::fs::File::create(&big).unwrap();
+    f.set_len(17 << 20).unwrap();
+    drop(f);
+    let big = big.to_str().unwrap();
+    for (path, reason) in [
+        ("/dev/zero", "not a regular file"),
+        ("specs", "not a regular file"),
+        (big, "16 MiB"),
+    ] {
+        let e = one_line_error(&["datasheet", "--spec", path]);
+        assert!(e.contains(path) && e.contains(reason), "{e}");
+        let e = one_line_error(&[
+            "calibrate",
+            "--spec",
+            "specs/secaflex-physical.toml",
+            "--targets",
+            path,
+            "--free",
+            "payload.mass",
+        ]);
+        assert!(e.contains(path) && e.contains(reason), "{e}");
+    }
+    std::fs::remove_file(big).unwrap();
+}
+
+fn json(args: &[&str]) -> serde_json::Value {
+    let (code, out, e) = bounded(args, Duration::from_secs(30));
+    assert_eq!(code, 0, "{args:?}: {e}");
+    serde_json::from_str(&out).unwrap()
+}
+
+/// The moduli of a root list `[[re, im], …]` (both members of each pair).
+fn moduli(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r[0].as_f64().unwrap().hypot(r[1].as_f64().unwrap()))
+        .collect()
+}
+
+/// Every root set of the data sheet with rigid joints has n − 2 pairs (2 n roots minus the
+/// two rigid modes): none silently dropped when the stiffness spread is large.
+fn assert_full_counts(v: &serde_json::Value, pairs: usize, what: &str) {
+    let free = moduli(&v["free_modes"]).len();
+    assert_eq!(free, 2 * pairs, "{what}: free modes");
+    for set in ["nj11", "nj22"] {
+        assert_eq!(moduli(&v["zeros"][set]).len(), 2 * pairs, "{what}: {set}");
+    }
+    for j in ["joint1", "joint2"] {
+        assert_eq!(
+            moduli(&v["locked"][j]["free_modes"]).len(),
+            2 * pairs,
+            "{what}: locked {j}"
+        );
+    }
+}
+
+/// With link1 stiffened to EI = 1e8 N m² the fundamental (14.81 rad/s by the exact model)
+/// was taken for a rigid mode with 32 springs (63 of 64 modes) and 64 (3 lost). The rigid
+/// count now comes from the structure: every mode is there, and the fundamental agrees with
+/// the exact distributed-parameter model (an independent method) to the fictitious joints'
+/// discretisation error (under 1 % at 32 springs on the default spec).
+#[test]
+fn a_stiff_link_keeps_every_mode() {
+    let exact = json(&[
+        "datasheet",
+        "--technique",
+        "exact",
+        "--json",
+        "--set",
+        "link1.ei=1e8",
+    ]);
+    let fundamental = moduli(&exact["free_modes"])[0];
+    for springs in ["32", "64"] {
+        let v = json(&[
+            "datasheet",
+            "--json",
+            "--spec",
+            "specs/secaflex.toml",
+            "--springs",
+            springs,
+            "--set",
+            "link1.ei=1e8",
+        ]);
+        let n: usize = springs.parse().unwrap();
+        assert_full_counts(&v, 2 * n, &format!("{springs} springs"));
+        let got = moduli(&v["free_modes"])[0];
+        assert!(
+            (got / fundamental - 1.0).abs() < 0.01,
+            "{springs} springs: fundamental {got} against the exact {fundamental}"
+        );
+    }
+}
+
+/// A stiffness spread of 1e12 (link1.ei = 1e12, link2.ei = 2): every mode, or an error that
+/// says the rigid and flexible modes cannot be told apart (once 3 of 4 modes, silently).
+#[test]
+fn an_extreme_stiffness_spread_gives_every_mode_or_says_why() {
+    let args = [
+        "datasheet",
+        "--json",
+        "--spec",
+        "specs/secaflex.toml",
+        "--set",
+        "link1.ei=1e12",
+        "--set",
+        "link2.ei=2",
+    ];
+    let (code, out, e) = bounded(&args, Duration::from_secs(10));
+    if code == 0 {
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        assert_full_counts(&v, 4, "EI spread 1e12");
+    } else {
+        assert!(e.contains("cannot be told"), "{e}");
+    }
+}
