@@ -135,7 +135,9 @@ impl BodeOptions {
             ("magnitude step", self.max_db_step),
         ] {
             if !(v.is_finite() && v > 0.0) {
-                return bad(format!("refinement {what} {v}: must be a finite number > 0"));
+                return bad(format!(
+                    "refinement {what} {v}: must be a finite number > 0"
+                ));
             }
         }
         Ok(())
