@@ -902,7 +902,7 @@ impl From<Usage> for RunError {
 
 /// Runs a calibration: the text to print (and the calibrated spec written to `out`).
 pub fn run(a: &Request) -> Result<String, RunError> {
-    let text = std::fs::read_to_string(&a.spec).map_err(|e| {
+    let text = modelgen::spec::read_text(&a.spec).map_err(|e| {
         Error::Spec(modelgen::Error::Io {
             file: a.spec.clone(),
             message: e.to_string(),
