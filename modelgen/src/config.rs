@@ -79,7 +79,7 @@ impl Config {
 
     /// Reads and checks the spec.
     pub fn arm(&self) -> Result<Arm, Error> {
-        let text = std::fs::read_to_string(&self.spec).map_err(|e| Error::Io {
+        let text = crate::spec::read_text(&self.spec).map_err(|e| Error::Io {
             file: PathBuf::from(self.shown()),
             message: e.to_string(),
         })?;

@@ -32,10 +32,10 @@ pub fn parse_str(file: impl AsRef<std::path::Path>, text: &str) -> Result<Arm, E
     .arm(&spec)
 }
 
-/// Reads, parses and checks a spec file.
+/// Reads, parses and checks a spec file (a regular file of at most [`crate::spec::MAX_FILE_BYTES`], read by [`crate::spec::read_text`]).
 pub fn parse_file(path: impl AsRef<std::path::Path>) -> Result<Arm, Error> {
     let path = path.as_ref();
-    let text = std::fs::read_to_string(path).map_err(|e| Error::Io {
+    let text = crate::spec::read_text(path).map_err(|e| Error::Io {
         file: path.to_path_buf(),
         message: e.to_string(),
     })?;
