@@ -214,3 +214,29 @@ fn bench_takes_a_generated_model_by_name_or_by_technique() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("generated model"));
 }
+
+/// Every `.rs` file under `dir`.
+fn rust_files(dir: &std::path::Path, out: &mut Vec<PathBuf>) {
+    for e in std::fs::read_dir(dir).unwrap() {
+        let p = e.unwrap().path();
+        if p.is_dir() {
+            rust_files(&p, out);
+        } else if p.extension().is_some_and(|x| x == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+#[test]
+fn clap_lives_only_in_the_binary() {
+    let src = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("src");
+    let mut files = Vec::new();
+    rust_files(&src, &mut files);
+    let bin = src.join("bin");
+    let library: Vec<_> = files.iter().filter(|p| !p.starts_with(&bin)).collect();
+    assert!(library.len() > 10, "{library:?}");
+    for p in library {
+        let text = std::fs::read_to_string(p).unwrap();
+        assert!(!text.contains("clap"), "{} uses clap", p.display());
+    }
+}
