@@ -38,7 +38,10 @@ fn main() {
 /// denied: formatting never breaks the generated code, whatever the names.
 fn awkward_names(root: &std::path::Path) {
     const RENAMES: &[(&str, &str)] = &[
-        ("link2", "forearm_link_with_a_very_long_name_that_no_line_can_hold_whole"),
+        (
+            "link2",
+            "forearm_link_with_a_very_long_name_that_no_line_can_hold_whole",
+        ),
         ("link1", "type_"),
         ("joint1", "self_"),
         ("joint2", "r"),

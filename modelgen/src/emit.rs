@@ -411,7 +411,10 @@ fn param_doc(p: &Param) -> String {
         ParamKind::GearRatio | ParamKind::Factor => {
             ("dimensionless".to_string(), format!("{}", p.default))
         }
-        k => (format!("in {}", k.unit()), format!("{} {}", p.default, k.unit())),
+        k => (
+            format!("in {}", k.unit()),
+            format!("{} {}", p.default, k.unit()),
+        ),
     };
     let what = upper_first(&p.doc);
     format!(" {what}, {unit}; the spec gives {value} (`{}`).", p.name)
@@ -635,9 +638,8 @@ fn model_tokens(model: &SymbolicModel, libm: bool, notes: &mut Comments) -> Toke
     let outputs: Vec<String> = model.outputs.iter().map(|o| o.name.clone()).collect();
     let rates = model.outputs.iter().map(|o| o.kind.is_rate());
     let sensors = sensor_tokens(model);
-    let lits = |v: &[usize]| -> Vec<Literal> {
-        v.iter().map(|&j| Literal::usize_unsuffixed(j)).collect()
-    };
+    let lits =
+        |v: &[usize]| -> Vec<Literal> { v.iter().map(|&j| Literal::usize_unsuffixed(j)).collect() };
     let (jc, ja) = (lits(&model.joint_coordinates), lits(&model.joint_angles));
     let njc = Literal::usize_unsuffixed(model.joint_coordinates.len());
     let ps = &model.params;
@@ -810,7 +812,8 @@ fn structure_tokens(model: &SymbolicModel, libm: bool, notes: &mut Comments) -> 
 /// Turns the `__modelgen_comment!(k);` markers into `// text` line comments (see
 /// [`Comments`]); an error if a marker is left (the formatter split one).
 fn comments(code: &str, notes: &Comments) -> Result<String, Error> {
-    let mut out = String::with_capacity(code.len() + notes.0.iter().map(String::len).sum::<usize>());
+    let mut out =
+        String::with_capacity(code.len() + notes.0.iter().map(String::len).sum::<usize>());
     for line in code.lines() {
         let t = line.trim_start();
         let text = t

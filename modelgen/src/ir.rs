@@ -261,7 +261,13 @@ impl Technique {
 
     /// True for the polynomial model that keeps the last link's tip curvature.
     pub fn tip_curvature(self) -> bool {
-        matches!(self, Technique::Polynomial { tip_curvature: true, .. })
+        matches!(
+            self,
+            Technique::Polynomial {
+                tip_curvature: true,
+                ..
+            }
+        )
     }
 
     /// The technique's variant beside its name: `""`, or for the polynomial technique its

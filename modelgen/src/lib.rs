@@ -29,9 +29,9 @@ pub mod technique;
 
 pub use check::{parse_file, parse_str};
 pub use config::Config;
+pub use config::{generate_arm, generate_arm_with, geometry_params};
 pub use error::Error;
 pub use eval::{Matrices, ParamValues};
 pub use ir::JointModel;
 pub use ir::{Arm, Reduction, Shapes, Skeleton, Technique};
 pub use technique::{derive, derive_with, SymbolicModel};
-pub use config::{generate_arm, generate_arm_with, geometry_params};

@@ -20,7 +20,10 @@ fn renamed(pairs: &[(&str, &str)]) -> String {
 
 /// The renames `secaflex_embedded`'s build script compiles too.
 const AWKWARD: &[(&str, &str)] = &[
-    ("link2", "forearm_link_with_a_very_long_name_that_no_line_can_hold_whole"),
+    (
+        "link2",
+        "forearm_link_with_a_very_long_name_that_no_line_can_hold_whole",
+    ),
     ("link1", "type_"),
     ("joint1", "self_"),
     ("joint2", "r"),

@@ -23,6 +23,6 @@
 extern crate std;
 
 pub mod condense;
-pub mod meta;
 pub mod discrete;
+pub mod meta;
 pub mod small;

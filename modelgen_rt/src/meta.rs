@@ -151,7 +151,12 @@ impl ModelMeta {
     /// (assumed modes with loaded shapes), or the polynomial reduction (`truncate`,
     /// `project`) and/or `tip_curvature`, joined by `+`.
     pub const fn variant(&self) -> &'static str {
-        match (self.technique, self.shapes, self.reduction, self.tip_curvature) {
+        match (
+            self.technique,
+            self.shapes,
+            self.reduction,
+            self.tip_curvature,
+        ) {
             (Technique::AssumedModes, Shapes::Loaded, _, _) => "loaded",
             (Technique::Polynomial, _, None, true) => "tip_curvature",
             (Technique::Polynomial, _, Some(Reduction::Truncate), false) => "truncate",
