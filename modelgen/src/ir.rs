@@ -273,24 +273,12 @@ impl Technique {
     /// The technique's variant beside its name: `""`, or for the polynomial technique its
     /// reduction (`truncate`, `project`) and/or `tip_curvature`, joined by `+`.
     pub fn variant(self) -> &'static str {
-        match self {
-            Technique::Polynomial {
-                reduce,
-                tip_curvature,
-            } => match (reduce, tip_curvature) {
-                (None, false) => "",
-                (None, true) => "tip_curvature",
-                (Some(Reduction::Truncate), false) => "truncate",
-                (Some(Reduction::Truncate), true) => "truncate+tip_curvature",
-                (Some(Reduction::Project), false) => "project",
-                (Some(Reduction::Project), true) => "project+tip_curvature",
-            },
-            Technique::AssumedModes {
-                shapes: Shapes::Loaded,
-                ..
-            } => "loaded",
-            _ => "",
-        }
+        modelgen_rt::meta::variant(
+            self.kind(),
+            self.shapes(),
+            self.reduction(),
+            self.tip_curvature(),
+        )
     }
 
     /// The technique's size option: springs, modes or elements per link.

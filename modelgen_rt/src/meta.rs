@@ -151,20 +151,31 @@ impl ModelMeta {
     /// (assumed modes with loaded shapes), or the polynomial reduction (`truncate`,
     /// `project`) and/or `tip_curvature`, joined by `+`.
     pub const fn variant(&self) -> &'static str {
-        match (
+        variant(
             self.technique,
             self.shapes,
             self.reduction,
             self.tip_curvature,
-        ) {
-            (Technique::AssumedModes, Shapes::Loaded, _, _) => "loaded",
-            (Technique::Polynomial, _, None, true) => "tip_curvature",
-            (Technique::Polynomial, _, Some(Reduction::Truncate), false) => "truncate",
-            (Technique::Polynomial, _, Some(Reduction::Truncate), true) => "truncate+tip_curvature",
-            (Technique::Polynomial, _, Some(Reduction::Project), false) => "project",
-            (Technique::Polynomial, _, Some(Reduction::Project), true) => "project+tip_curvature",
-            _ => "",
-        }
+        )
+    }
+}
+
+/// The variant of a model with these options (see [`ModelMeta::variant`]): the one table
+/// that the generator and the generated metadata both read.
+pub const fn variant(
+    technique: Technique,
+    shapes: Shapes,
+    reduction: Option<Reduction>,
+    tip_curvature: bool,
+) -> &'static str {
+    match (technique, shapes, reduction, tip_curvature) {
+        (Technique::AssumedModes, Shapes::Loaded, _, _) => "loaded",
+        (Technique::Polynomial, _, None, true) => "tip_curvature",
+        (Technique::Polynomial, _, Some(Reduction::Truncate), false) => "truncate",
+        (Technique::Polynomial, _, Some(Reduction::Truncate), true) => "truncate+tip_curvature",
+        (Technique::Polynomial, _, Some(Reduction::Project), false) => "project",
+        (Technique::Polynomial, _, Some(Reduction::Project), true) => "project+tip_curvature",
+        _ => "",
     }
 }
 
