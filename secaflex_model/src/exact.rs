@@ -794,8 +794,24 @@ impl ExactModel {
         let mut lambda = omega * omega;
         for _ in 0..4 {
             let d = self.dynamic_stiffness_real(lambda);
-            let sub =
-                DMatrix::from_fn(p.rows.len(), p.cols.len(), |i, j| d[(p.rows[i], p.cols[j])]);
+            // Scaled to a unit diagonal (S D S, S diagonal and positive: the same inertia by
+            // Sylvester's law), so that a small eigenvalue — a rigid mode's −λ J near λ = 0
+            // next to a stiff link's huge entries — keeps its sign under round-off.
+            let scale: Vec<f64> = p
+                .rows
+                .iter()
+                .map(|&r| {
+                    let v = d[(r, r)].abs();
+                    if v > 0.0 && v.is_finite() {
+                        1.0 / v.sqrt()
+                    } else {
+                        1.0
+                    }
+                })
+                .collect();
+            let sub = DMatrix::from_fn(p.rows.len(), p.cols.len(), |i, j| {
+                d[(p.rows[i], p.cols[j])] * scale[i] * scale[j]
+            });
             if sub.iter().all(|x| x.is_finite()) {
                 let j0: usize = self.segments.iter().map(|s| s.clamped_count(lambda)).sum();
                 let neg = if sub.nrows() == 0 {

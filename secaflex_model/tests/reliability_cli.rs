@@ -174,3 +174,40 @@ fn an_extreme_stiffness_spread_gives_every_mode_or_says_why() {
         assert!(e.contains("cannot be told"), "{e}");
     }
 }
+
+/// The exact model with a very stiff link 1 (EI = 1e10 N m², once a spurious ±0.0005j root:
+/// a rigid mode whose sign the inertia count lost under the stiff link's round-off) tends to
+/// the arm with a rigid link 1. Checked against the fictitious joints on the same stiff link 1
+/// (8 springs: link 1's springs then only add modes far above, the low modes are those of
+/// link 2 on a rigid link 1, to the springs' discretisation error, under 1 %).
+#[test]
+fn exact_model_with_a_very_stiff_link_tends_to_the_rigid_link() {
+    let v = json(&[
+        "datasheet",
+        "--technique",
+        "exact",
+        "--json",
+        "--set",
+        "link1.ei=1e10",
+    ]);
+    assert_full_counts(&v, 4, "exact, link1.ei = 1e10");
+    let b = moduli(&v["free_modes"]);
+    assert!(b[0] > 1.0, "no spurious low root: {b:?}");
+    let f = json(&[
+        "datasheet",
+        "--json",
+        "--spec",
+        "specs/secaflex.toml",
+        "--springs",
+        "8",
+        "--set",
+        "link1.ei=1e10",
+    ]);
+    let f = moduli(&f["free_modes"]);
+    for (x, y) in b.iter().zip(&f).step_by(2).take(2) {
+        assert!(
+            (x / y - 1.0).abs() < 0.01,
+            "exact {b:?} against fictitious {f:?}"
+        );
+    }
+}
