@@ -4,11 +4,12 @@
 
 use std::time::{Duration, Instant};
 
-use secaflex_model::bode::{bode, try_bode, BodeOptions, MAX_POINTS, OMEGA_RANGE};
-use secaflex_model::transfer::{ModelRequest, Source, Tf};
+use secaflex_model::analysis::bode::{bode, try_bode, BodeOptions, MAX_POINTS, OMEGA_RANGE};
+use secaflex_model::analysis::transfer::Tf;
+use secaflex_model::model::{ModelRequest, Source};
 use secaflex_model::Tolerances;
 
-fn nj11() -> secaflex_model::transfer::ModalTf {
+fn nj11() -> secaflex_model::analysis::transfer::ModalTf {
     Source::Generated
         .model(&ModelRequest::fictitious(2))
         .unwrap()
