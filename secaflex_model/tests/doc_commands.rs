@@ -10,7 +10,8 @@
 //!   placeholder) cannot be run: each of its `--flag`s must appear in `secaflex CMD --help`.
 //! - The slow commands of [`SLOW`] and [`SLOW_ARGS`] (tens of seconds each: the whole study,
 //!   the comparison on 64-spring models, the timing loops, the calibration fits, a 64-spring
-//!   data sheet) are checked as a synopsis is; the fast paths they share are run by the other commands and by `tests/cli*.rs`.
+//!   data sheet) are checked as a synopsis is; the paths they use are run by the other
+//!   commands here and by `tests/cli*.rs`.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::collections::HashMap;
