@@ -20,6 +20,7 @@ pub mod convergence;
 pub mod datasheet;
 pub mod dynamic;
 pub mod exact;
+pub mod export;
 pub mod fixed;
 pub mod paper;
 pub mod plot;

@@ -54,6 +54,9 @@ enum Command {
     /// Assumed modes (both skeletons) beside the paper's 2-spring model and the converged beam
     /// solution, at θ2 = 0, 45, 90° (issue 10).
     Compare(secaflex_model::compare::CompareArgs),
+    /// Writes a model's matrices for control design tools: M, D, K, B, C with names and the
+    /// state-space A, B, C, D (x = [q, dq/dt]), as JSON, an Octave/MATLAB script or CSV files.
+    Export(ExportArgs),
 }
 
 #[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
@@ -233,6 +236,7 @@ fn main() -> ExitCode {
         Command::Locus(a) => run(commands::locus_cmd(&a)),
         Command::Study(a) => run(commands::study_cmd(&a)),
         Command::Compare(a) => run(secaflex_model::compare::compare_cmd(&a)),
+        Command::Export(a) => export(&a),
         Command::Bench(a) => secaflex_model::bench::command(&a)
             .map(|text| emit(&text))
             .map_err(Failure::Model),
@@ -627,4 +631,155 @@ fn print_text(r: &Report, source: &str) -> String {
         }
     }
     o
+}
+
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+enum ExportFormat {
+    /// One JSON object (python: `json.load`, then `control.ss`).
+    Json,
+    /// An Octave/MATLAB script defining the matrices and `sys = ss(A, B, C, D)`.
+    M,
+    /// A directory of CSV files, one per matrix, names in the header row and first column.
+    Csv,
+}
+
+#[derive(clap::Args, Debug)]
+struct ExportArgs {
+    /// Output format.
+    #[arg(long, value_enum)]
+    format: ExportFormat,
+    /// Output file (json, m; default: standard output) or directory (csv, required; created).
+    #[arg(long)]
+    out: Option<std::path::PathBuf>,
+    /// Modal damping ratio ζ of the flexible modes (rigid modes undamped), 0 <= ζ < 1.
+    #[arg(long, default_value_t = 0.0, value_parser = parse_damping)]
+    damping: f64,
+    /// Modelling technique (not `exact`: it has no matrices).
+    #[arg(long, value_enum, default_value_t = TechniqueArg::Fictitious)]
+    technique: TechniqueArg,
+    /// Springs per link (fictitious joints).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u16).range(1..=256))]
+    springs: u16,
+    /// Modes per link (assumed modes).
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u16).range(1..=32))]
+    modes: u16,
+    /// Skeleton (assumed modes).
+    #[arg(long, value_enum, default_value_t = SkeletonArg::Yokes)]
+    skeleton: SkeletonArg,
+    /// Shape family (assumed modes).
+    #[arg(long, value_enum, default_value_t = ShapesArg::Free)]
+    shapes: ShapesArg,
+    /// Joint model.
+    #[arg(long, value_enum, default_value_t = JointsArg::Rigid)]
+    joints: JointsArg,
+    /// Configuration angle θ2, degrees (default: the spec's).
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_finite)]
+    theta2: Option<f64>,
+    /// Evaluate this spec file at runtime instead of using the generated model.
+    #[arg(long)]
+    spec: Option<std::path::PathBuf>,
+    /// Override a runtime parameter, SI units (rad for angles).
+    #[arg(long = "set", value_name = "NAME=VALUE", value_parser = commands::parse_set)]
+    set: Vec<(String, f64)>,
+    /// The polynomial technique's options (--reduce, --tip-curvature).
+    #[command(flatten)]
+    polynomial: commands::PolynomialArgs,
+}
+
+fn parse_finite(s: &str) -> Result<f64, String> {
+    match s.trim().parse::<f64>() {
+        Ok(v) if v.is_finite() => Ok(v),
+        _ => Err(format!("{s:?} is not a finite number")),
+    }
+}
+
+fn parse_damping(s: &str) -> Result<f64, String> {
+    secaflex_model::transfer::check_damping(parse_finite(s)?)
+}
+
+fn export(a: &ExportArgs) -> Result<(), Failure> {
+    use secaflex_model::export::LinearModel;
+    use secaflex_model::transfer::{ModelRequest, Source};
+    if a.technique == TechniqueArg::Exact {
+        return Err(Failure::Usage(
+            "--technique exact has no matrices to export (distributed parameters); choose fictitious, assumed-modes or polynomial".into(),
+        ));
+    }
+    if a.format == ExportFormat::Csv && a.out.is_none() {
+        return Err(Failure::Usage(
+            "--format csv writes a directory of files: give it with --out DIR".into(),
+        ));
+    }
+    // The model flags mean what they mean for `datasheet`.
+    let ds = DatasheetArgs {
+        technique: a.technique,
+        springs: a.springs,
+        modes: a.modes,
+        skeleton: a.skeleton,
+        shapes: a.shapes,
+        joints: a.joints,
+        theta2: a.theta2,
+        spec: a.spec.clone(),
+        set: a.set.clone(),
+        json: true,
+        polynomial: a.polynomial,
+        roots: 4,
+    };
+    ds.polynomial
+        .check(a.technique == TechniqueArg::Polynomial)
+        .map_err(Failure::Usage)?;
+    let src = match &a.spec {
+        Some(p) => Source::spec(p)?,
+        None => Source::Generated,
+    };
+    for (name, _) in &a.set {
+        src.check_param(name).map_err(Failure::Usage)?;
+    }
+    let technique = ds.technique();
+    src.check_technique(technique, a.joints.model())
+        .map_err(Failure::Usage)?;
+    if a.theta2.is_some() && !src.param_names().iter().any(|n| n == "theta2") {
+        return Err(Failure::Usage("--theta2: this arm has no joint 2".into()));
+    }
+    let req = ModelRequest {
+        technique,
+        joints: a.joints.model(),
+        theta2_deg: a.theta2,
+        sets: a.set.clone(),
+    };
+    let model = LinearModel::from_request(&src, &req, a.damping, &Tolerances::default())?;
+    let io = |p: &std::path::Path, e: std::io::Error| {
+        Failure::Model(Error::Request(format!("cannot write {}: {e}", p.display())))
+    };
+    let text = match a.format {
+        ExportFormat::Json => {
+            let v = model.to_json()?;
+            format!("{v}\n")
+        }
+        ExportFormat::M => model.to_m()?,
+        ExportFormat::Csv => {
+            let dir = a.out.as_deref().unwrap_or(std::path::Path::new("."));
+            std::fs::create_dir_all(dir).map_err(|e| io(dir, e))?;
+            let files = model.to_csv()?;
+            for (name, text) in &files {
+                let p = dir.join(name);
+                std::fs::write(&p, text).map_err(|e| io(&p, e))?;
+            }
+            emit(&format!(
+                "wrote {} CSV files to {} ({})\n",
+                files.len(),
+                dir.display(),
+                model.title()
+            ));
+            return Ok(());
+        }
+    };
+    match &a.out {
+        Some(p) => {
+            std::fs::write(p, text).map_err(|e| io(p, e))?;
+            emit(&format!("wrote {} ({})\n", p.display(), model.title()));
+        }
+        None => emit(&text),
+    }
+    Ok(())
 }
