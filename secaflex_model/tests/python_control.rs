@@ -1,0 +1,104 @@
+//! The python-control snippet of docs/export.md, run as written with the real python-control
+//! (and slycot) on `secaflex export --format json`: the poles and zeros of five channels agree
+//! with `secaflex datasheet --json` (an independent computation: the data sheet's generalized
+//! eigenproblems on M and K, against slycot's on the exported A, B, C, D) at θ2 = 0° and 90°.
+
+mod support;
+
+#[path = "support/clients.rs"]
+mod clients;
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use clients::{check_all, doc_block, missing, work_dir, ClientRoots, Root, THETAS};
+use support::{ok, ROOT};
+
+const INSTALL: &str = "python3 -m venv target/pyenv && target/pyenv/bin/pip install control slycot numpy scipy, or set SECAFLEX_PYTHON to a python that has them";
+
+/// `$SECAFLEX_PYTHON`, or the workspace's `target/pyenv/bin/python`.
+fn python() -> PathBuf {
+    std::env::var_os("SECAFLEX_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(format!("{ROOT}/target/pyenv/bin/python")))
+}
+
+fn has_control(py: &PathBuf) -> bool {
+    Command::new(py)
+        .args(["-c", "import control, slycot"])
+        .output()
+        .is_ok_and(|o| o.status.success())
+}
+
+/// What the test appends to the snippet: the poles and zeros of each channel, as one JSON
+/// line (the snippet's `sys` and `signal` are in scope).
+fn harness() -> String {
+    let pairs: Vec<String> = clients::CHANNELS
+        .iter()
+        .map(|(_, y, u)| format!("({y:?}, {u:?})"))
+        .collect();
+    format!(
+        r#"
+# Appended by the test: the poles and zeros of each channel, as JSON on the last line.
+_roots = {{}}
+for _y, _u in [{}]:
+    _h = sys[signal(_y), signal(_u)]
+    _roots[_y + "/" + _u] = {{
+        "poles": [[z.real, z.imag] for z in _h.poles()],
+        "zeros": [[z.real, z.imag] for z in _h.zeros()],
+    }}
+print(json.dumps(_roots))
+"#,
+        pairs.join(", ")
+    )
+}
+
+fn roots(v: &serde_json::Value) -> Vec<Root> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|p| [p[0].as_f64().unwrap(), p[1].as_f64().unwrap()])
+        .collect()
+}
+
+#[test]
+fn python_control_reproduces_the_data_sheet() {
+    let py = python();
+    if !has_control(&py) {
+        missing(&format!("python-control with slycot (at {})", py.display()), INSTALL);
+        return;
+    }
+    let snippet = doc_block("python");
+    for theta in THETAS {
+        let dir = work_dir(&format!("python-control-{theta}"));
+        let file = dir.join("secaflex.json");
+        ok(&[
+            "export",
+            "--format",
+            "json",
+            "--out",
+            file.to_str().unwrap(),
+            "--theta2",
+            theta,
+        ]);
+        let script = dir.join("check.py");
+        std::fs::write(&script, format!("{snippet}{}", harness())).unwrap();
+        let out = Command::new(&py).arg(&script).current_dir(&dir).output().unwrap();
+        assert!(
+            out.status.success(),
+            "{}: {}",
+            script.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let stdout = String::from_utf8(out.stdout).unwrap();
+        let last = stdout.lines().last().unwrap();
+        let all: serde_json::Value = serde_json::from_str(last).unwrap();
+        check_all("python-control", theta, |y, u| {
+            let r = &all[format!("{y}/{u}")];
+            ClientRoots {
+                poles: roots(&r["poles"]),
+                zeros: roots(&r["zeros"]),
+            }
+        });
+    }
+}

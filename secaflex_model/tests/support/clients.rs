@@ -1,0 +1,154 @@
+//! What the python-control and Octave tests share: the snippets of docs/export.md, the channels
+//! checked, the comparison of a client's poles and zeros with `secaflex datasheet --json`, and
+//! what to do when a client is missing.
+#![allow(dead_code, clippy::unwrap_used, clippy::expect_used)]
+
+use std::path::PathBuf;
+
+use crate::support::{json, ROOT};
+
+/// The channels checked: the data sheet's zero set, the output and the input.
+pub const CHANNELS: [(&str, &str, &str); 5] = [
+    ("nj11", "theta1", "joint1.torque"),
+    ("nj12", "theta1", "joint2.torque"),
+    ("nj22", "theta2", "joint2.torque"),
+    ("ne1", "omega", "joint1.torque"),
+    ("ne2", "omega", "joint2.torque"),
+];
+
+/// The configurations checked, θ2 in degrees.
+pub const THETAS: [&str; 2] = ["0", "90"];
+
+/// The agreement asked of the clients, relative to each root's modulus.
+pub const TOLERANCE: f64 = 1e-6;
+
+/// The first fenced code block in `lang` of docs/export.md, without its fences.
+pub fn doc_block(lang: &str) -> String {
+    let doc = std::fs::read_to_string(format!("{ROOT}/docs/export.md")).unwrap();
+    let open = format!("```{lang}\n");
+    let start = doc
+        .find(&open)
+        .unwrap_or_else(|| panic!("docs/export.md has no {open:?} block"))
+        + open.len();
+    let len = doc[start..].find("```").unwrap();
+    doc[start..start + len].to_string()
+}
+
+/// A fresh directory under the target directory.
+pub fn work_dir(name: &str) -> PathBuf {
+    let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// A client is missing: in CI (`CI=true`) the test fails saying what to install; elsewhere it
+/// prints why it is skipped. Returns only outside CI.
+pub fn missing(what: &str, install: &str) {
+    if std::env::var("CI").is_ok_and(|v| v == "true") {
+        panic!("{what} is not installed, and CI=true requires it: {install}");
+    }
+    eprintln!("skipped: {what} not installed ({install})");
+}
+
+/// A root `re + j im`.
+pub type Root = [f64; 2];
+
+fn modulus(z: Root) -> f64 {
+    z[0].hypot(z[1])
+}
+
+fn roots(v: &serde_json::Value) -> Vec<Root> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|p| [p[0].as_f64().unwrap(), p[1].as_f64().unwrap()])
+        .collect()
+}
+
+/// What the data sheet says at θ2 = `theta` degrees: the free modes, and the zeros of each
+/// channel.
+pub struct Expected {
+    pub free_modes: Vec<Root>,
+    pub zeros: Vec<(&'static str, Vec<Root>)>,
+}
+
+pub fn expected(theta: &str) -> Expected {
+    let ds = json(&["datasheet", "--json", "--theta2", theta]);
+    Expected {
+        free_modes: roots(&ds["free_modes"]),
+        zeros: CHANNELS
+            .iter()
+            .map(|(tf, _, _)| (*tf, roots(&ds["zeros"][tf])))
+            .collect(),
+    }
+}
+
+/// Compares a client's roots with the data sheet's and returns the largest relative
+/// deviation.
+///
+/// The client's set is the data sheet's plus roots at the origin: for poles the rigid modes
+/// (0 twice each), for zeros the rigid motions the channel does not see (one channel of the
+/// state-space model is not minimal) and the factor `s` of a rate output. So: both sets are
+/// sorted by modulus; the client's roots below 1e-4 times the smallest expected modulus are
+/// set aside as at the origin; what remains must have exactly as many roots as expected, and
+/// each expected root is matched to the nearest remaining client root, relative deviation
+/// `|client − expected| / |expected|`.
+pub fn compare(label: &str, client: &[Root], expected: &[Root]) -> f64 {
+    let mut exp: Vec<Root> = expected.to_vec();
+    exp.sort_by(|a, b| modulus(*a).total_cmp(&modulus(*b)));
+    let smallest = exp.first().map_or(1.0, |z| modulus(*z));
+    let mut got: Vec<Root> = client
+        .iter()
+        .copied()
+        .filter(|z| modulus(*z) >= 1e-4 * smallest)
+        .collect();
+    got.sort_by(|a, b| modulus(*a).total_cmp(&modulus(*b)));
+    assert_eq!(
+        got.len(),
+        exp.len(),
+        "{label}: the client's roots away from the origin {got:?}, the data sheet's {exp:?}"
+    );
+    let mut worst = 0.0_f64;
+    for e in &exp {
+        let (i, d) = got
+            .iter()
+            .enumerate()
+            .map(|(i, g)| (i, (g[0] - e[0]).hypot(g[1] - e[1]) / modulus(*e)))
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .unwrap();
+        assert!(
+            d <= TOLERANCE,
+            "{label}: data sheet root {e:?} vs client {:?}: relative deviation {d:e}",
+            got[i]
+        );
+        worst = worst.max(d);
+        got.remove(i);
+    }
+    worst
+}
+
+/// One channel's roots as a client computed them.
+pub struct ClientRoots {
+    pub poles: Vec<Root>,
+    pub zeros: Vec<Root>,
+}
+
+/// Checks every channel at one configuration; returns the largest deviations of poles and
+/// zeros. `client(output, input)` gives a channel's roots.
+pub fn check_all(
+    tool: &str,
+    theta: &str,
+    client: impl Fn(&str, &str) -> ClientRoots,
+) -> (f64, f64) {
+    let exp = expected(theta);
+    let (mut dp, mut dz) = (0.0_f64, 0.0_f64);
+    for ((tf, y, u), (_, zeros)) in CHANNELS.iter().zip(&exp.zeros) {
+        let r = client(y, u);
+        let label = format!("{tool}, θ2 = {theta}°, {tf} ({y}/{u})");
+        dp = dp.max(compare(&format!("{label} poles"), &r.poles, &exp.free_modes));
+        dz = dz.max(compare(&format!("{label} zeros"), &r.zeros, zeros));
+    }
+    eprintln!("{tool}, θ2 = {theta}°: largest relative deviation from the data sheet: poles {dp:.2e}, zeros {dz:.2e}");
+    (dp, dz)
+}
