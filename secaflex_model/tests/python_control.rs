@@ -65,7 +65,10 @@ fn roots(v: &serde_json::Value) -> Vec<Root> {
 fn python_control_reproduces_the_data_sheet() {
     let py = python();
     if !has_control(&py) {
-        missing(&format!("python-control with slycot (at {})", py.display()), INSTALL);
+        missing(
+            &format!("python-control with slycot (at {})", py.display()),
+            INSTALL,
+        );
         return;
     }
     let snippet = doc_block("python");
@@ -83,7 +86,11 @@ fn python_control_reproduces_the_data_sheet() {
         ]);
         let script = dir.join("check.py");
         std::fs::write(&script, format!("{snippet}{}", harness())).unwrap();
-        let out = Command::new(&py).arg(&script).current_dir(&dir).output().unwrap();
+        let out = Command::new(&py)
+            .arg(&script)
+            .current_dir(&dir)
+            .output()
+            .unwrap();
         assert!(
             out.status.success(),
             "{}: {}",

@@ -48,7 +48,12 @@ pub fn missing(what: &str, install: &str) {
     if std::env::var("CI").is_ok_and(|v| v == "true") {
         panic!("{what} is not installed, and CI=true requires it: {install}");
     }
-    eprintln!("skipped: {what} not installed ({install})");
+    // Straight to stderr: the test harness captures `eprintln!`, and this line must show.
+    use std::io::Write as _;
+    let _ = writeln!(
+        std::io::stderr(),
+        "skipped: {what} not installed ({install})"
+    );
 }
 
 /// A root `re + j im`.
@@ -139,14 +144,18 @@ pub struct ClientRoots {
 pub fn check_all(
     tool: &str,
     theta: &str,
-    client: impl Fn(&str, &str) -> ClientRoots,
+    mut client: impl FnMut(&str, &str) -> ClientRoots,
 ) -> (f64, f64) {
     let exp = expected(theta);
     let (mut dp, mut dz) = (0.0_f64, 0.0_f64);
     for ((tf, y, u), (_, zeros)) in CHANNELS.iter().zip(&exp.zeros) {
         let r = client(y, u);
         let label = format!("{tool}, θ2 = {theta}°, {tf} ({y}/{u})");
-        dp = dp.max(compare(&format!("{label} poles"), &r.poles, &exp.free_modes));
+        dp = dp.max(compare(
+            &format!("{label} poles"),
+            &r.poles,
+            &exp.free_modes,
+        ));
         dz = dz.max(compare(&format!("{label} zeros"), &r.zeros, zeros));
     }
     eprintln!("{tool}, θ2 = {theta}°: largest relative deviation from the data sheet: poles {dp:.2e}, zeros {dz:.2e}");

@@ -1,0 +1,111 @@
+//! The Octave/MATLAB snippet of docs/export.md, run as written with GNU Octave and its control
+//! package on `secaflex export --format m`: the poles and zeros (`pole`, `zero`: SLICOT) of five
+//! channels agree with `secaflex datasheet --json` (an independent computation on M and K) at
+//! θ2 = 0° and 90°.
+
+mod support;
+
+#[path = "support/clients.rs"]
+mod clients;
+
+use std::collections::HashMap;
+use std::process::Command;
+
+use clients::{check_all, doc_block, missing, work_dir, ClientRoots, Root, THETAS};
+use support::ok;
+
+const INSTALL: &str =
+    "apt-get install octave octave-control (Debian/Ubuntu; octave-cli and its control package)";
+
+fn has_octave() -> bool {
+    Command::new("octave-cli")
+        .args([
+            "--no-gui",
+            "--quiet",
+            "--norc",
+            "--eval",
+            "pkg load control",
+        ])
+        .output()
+        .is_ok_and(|o| o.status.success())
+}
+
+/// What the test appends to the snippet: one line per root, `P|Z output/input re im`.
+fn harness() -> String {
+    let cells: Vec<String> = clients::CHANNELS
+        .iter()
+        .map(|(_, y, u)| format!("'{y}', '{u}'"))
+        .collect();
+    format!(
+        "
+% Appended by the test: the poles and zeros of each channel, one per line.
+channels = {{{}}};
+for i = 1:size(channels, 1)
+  h = sys(channels{{i, 1}}, channels{{i, 2}});
+  p = pole(h);
+  z = zero(h);
+  for k = 1:numel(p)
+    printf('P %s/%s %.17g %.17g\\n', channels{{i, 1}}, channels{{i, 2}}, real(p(k)), imag(p(k)));
+  end
+  for k = 1:numel(z)
+    printf('Z %s/%s %.17g %.17g\\n', channels{{i, 1}}, channels{{i, 2}}, real(z(k)), imag(z(k)));
+  end
+end
+",
+        cells.join("; ")
+    )
+}
+
+#[test]
+fn octave_reproduces_the_data_sheet() {
+    if !has_octave() {
+        missing("octave-cli with the control package", INSTALL);
+        return;
+    }
+    let snippet = doc_block("matlab");
+    for theta in THETAS {
+        let dir = work_dir(&format!("octave-{theta}"));
+        let file = dir.join("secaflex.m");
+        ok(&[
+            "export",
+            "--format",
+            "m",
+            "--out",
+            file.to_str().unwrap(),
+            "--theta2",
+            theta,
+        ]);
+        let script = dir.join("check_export.m");
+        std::fs::write(&script, format!("{snippet}{}", harness())).unwrap();
+        let out = Command::new("octave-cli")
+            .args(["--no-gui", "--quiet", "--norc", "check_export.m"])
+            .current_dir(&dir)
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8(out.stdout).unwrap();
+        assert!(
+            out.status.success(),
+            "{}: {}\n{stdout}",
+            script.display(),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        // (poles, zeros) of each "output/input".
+        let mut found: HashMap<String, (Vec<Root>, Vec<Root>)> = HashMap::new();
+        for line in stdout.lines() {
+            let f: Vec<&str> = line.split_whitespace().collect();
+            if let [kind @ ("P" | "Z"), channel, re, im] = f[..] {
+                let z = [re.parse().unwrap(), im.parse().unwrap()];
+                let e = found.entry(channel.to_string()).or_default();
+                if kind == "P" {
+                    e.0.push(z)
+                } else {
+                    e.1.push(z)
+                }
+            }
+        }
+        check_all("Octave", theta, |y, u| {
+            let (poles, zeros) = found.remove(&format!("{y}/{u}")).unwrap_or_default();
+            ClientRoots { poles, zeros }
+        });
+    }
+}
