@@ -2,6 +2,7 @@
 //! (rebuilt here with an LU inverse, not the exporter's Cholesky solve); the eigenvalues of A
 //! against the data sheet's free modes (undamped: ±jω; damped: −ζω ± jω√(1−ζ²), the closed
 //! form of modal damping); the CSV and Octave files against the JSON; the errors.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod support;
 

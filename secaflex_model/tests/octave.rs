@@ -2,6 +2,7 @@
 //! package on `secaflex export --format m`: the poles and zeros (`pole`, `zero`: SLICOT) of five
 //! channels agree with `secaflex datasheet --json` (an independent computation on M and K) at
 //! θ2 = 0° and 90°.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod support;
 

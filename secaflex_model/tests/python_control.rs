@@ -2,6 +2,7 @@
 //! (and slycot) on `secaflex export --format json`: the poles and zeros of five channels agree
 //! with `secaflex datasheet --json` (an independent computation: the data sheet's generalized
 //! eigenproblems on M and K, against slycot's on the exported A, B, C, D) at θ2 = 0° and 90°.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
 
 mod support;
 
