@@ -1,7 +1,8 @@
 //! A request → the model's matrices: the fixed-size models generated at build time
 //! ([`fixed`], analysed on the condensed problems of [`condensed`] where their structure
 //! allows), the same derivation evaluated at runtime from any spec ([`dynamic`]), and the
-//! exact distributed-parameter model ([`exact`]).
+//! exact distributed-parameter model ([`exact`]); a served model as named matrices and their
+//! first-order form ([`linear`]).
 //!
 //! [`select`] is the one place that decides which of them serves a [`ModelRequest`], and says
 //! why ([`Served`]): a generated model when the spec's `[[model]]` list has it and nothing
@@ -14,6 +15,7 @@ pub mod condensed;
 pub mod dynamic;
 pub mod exact;
 pub mod fixed;
+pub mod linear;
 
 use std::borrow::Cow;
 

@@ -52,6 +52,9 @@ pub enum Command {
     /// Assumed modes (both skeletons) beside the paper's 2-spring model and the converged beam
     /// solution, at θ2 = 0, 45, 90°.
     Compare(CompareArgs),
+    /// Writes a model's matrices for control design tools: M, D, K, B, C with names and the
+    /// state-space A, B, C, D (x = [q, dq/dt]), as JSON, an Octave/MATLAB script or CSV files.
+    Export(ExportArgs),
 }
 
 /// The modelling technique.
@@ -377,4 +380,36 @@ pub struct CalibrateArgs {
     /// Seed of the start draws.
     #[arg(long, default_value_t = 1)]
     pub seed: u64,
+}
+
+/// What `secaflex export` writes.
+#[derive(ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ExportFormat {
+    /// One JSON object (python: `json.load`, then `control.ss`).
+    Json,
+    /// An Octave/MATLAB script defining the matrices and `sys = ss(A, B, C, D)`.
+    M,
+    /// A directory of CSV files, one per matrix, names in the header row and first column.
+    Csv,
+}
+
+/// `secaflex export`.
+#[derive(Args, Debug)]
+pub struct ExportArgs {
+    /// Model selection (every technique but exact, which has no matrices).
+    #[command(flatten)]
+    pub model: ModelArgs,
+    /// Output format (required unless --json).
+    #[arg(long, value_enum, required_unless_present = "json")]
+    pub format: Option<ExportFormat>,
+    /// Output file (json, m; default: standard output) or directory (csv, required; created).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Modal damping ratio ζ of the flexible modes (rigid modes undamped), 0 <= ζ < 1.
+    #[arg(long, default_value_t = 0.0, value_parser = parse_damping)]
+    pub damping: f64,
+    /// Print the JSON on stdout, as every command does (alone: --format json; with --out, the
+    /// file of --format is written too).
+    #[arg(long)]
+    pub json: bool,
 }

@@ -7,6 +7,7 @@ pub mod calibrate;
 pub mod compare;
 pub mod convergence;
 pub mod datasheet;
+pub mod export;
 pub mod locus;
 pub mod params;
 pub mod study;
