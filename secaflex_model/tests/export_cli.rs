@@ -371,10 +371,22 @@ fn bad_requests_are_usage_or_model_errors() {
             "unknown parameter",
         ),
         (
-            &["export", "--format", "json", "--springs", "7"][..],
+            &["export", "--format", "json", "--roots", "3"][..],
             2,
-            "no generated fictitious model",
+            "--roots",
         ),
+        (
+            &["export", "--format", "json", "--springs", "1,2"][..],
+            2,
+            "--springs takes one value",
+        ),
+        (
+            &["export", "--format", "json", "--reduce", "truncate"][..],
+            2,
+            "--reduce applies to --technique polynomial only",
+        ),
+        (&["export", "--json", "--format", "m"][..], 2, "--out FILE"),
+        (&["export"][..], 2, "--format"),
         (&["export", "--format", "xml"][..], 2, "xml"),
         (
             &["export", "--format", "json", "--spec", "no/such/spec.toml"][..],
@@ -392,4 +404,63 @@ fn bad_requests_are_usage_or_model_errors() {
             "{args:?}: one line: {err}"
         );
     }
+}
+
+/// A count the spec's `[[model]]` list does not generate is evaluated at runtime, with the
+/// note on stderr that the other commands print; the size is 2 + 2·7 coordinates.
+#[test]
+fn an_ungenerated_count_is_evaluated_with_a_note() {
+    let out = secaflex(&["export", "--format", "json", "--springs", "7"]);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{err}");
+    assert!(
+        err.starts_with("note: dynamic model evaluated from specs/secaflex.toml: no generated fictitious model with 7 per link"),
+        "{err}"
+    );
+    let v: Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["header"]["model"], "dynamic");
+    assert_eq!(names(&v["coordinates"]).len(), 16);
+    check_state_space(&v);
+    // A generated model prints no note.
+    let out = secaflex(&["export", "--format", "json"]);
+    assert!(out.status.success() && out.stderr.is_empty());
+}
+
+/// `--json` means what it means for every command: the JSON on stdout. Alone it is
+/// `--format json`; with `--out` the file of `--format` is written as well.
+#[test]
+fn json_flag_prints_the_json_as_every_command_does() {
+    let plain = ok(&["export", "--format", "json", "--theta2", "20"]);
+    assert_eq!(ok(&["export", "--json", "--theta2", "20"]), plain);
+    let dir = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("export-json-flag");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    let m_file = dir.join("model.m");
+    let said = ok(&[
+        "export",
+        "--format",
+        "m",
+        "--out",
+        m_file.to_str().unwrap(),
+        "--json",
+        "--theta2",
+        "20",
+    ]);
+    assert_eq!(said, plain);
+    assert!(std::fs::read_to_string(&m_file)
+        .unwrap()
+        .contains("sys = ss(A, B, C, D"));
+    // Without --json, --out prints one line naming the file.
+    let json_file = dir.join("model.json");
+    let said = ok(&[
+        "export",
+        "--format",
+        "json",
+        "--out",
+        json_file.to_str().unwrap(),
+        "--theta2",
+        "20",
+    ]);
+    assert!(said.starts_with("wrote ") && said.lines().count() == 1, "{said}");
+    assert_eq!(std::fs::read_to_string(&json_file).unwrap(), plain);
 }

@@ -12,8 +12,7 @@ mod clients;
 use std::collections::HashMap;
 use std::process::Command;
 
-use clients::{check_all, doc_block, missing, work_dir, ClientRoots, Root, THETAS};
-use support::ok;
+use clients::{check_all, doc_block, missing, run_doc_command, work_dir, ClientRoots, Root, THETAS};
 
 const INSTALL: &str =
     "apt-get install octave octave-control (Debian/Ubuntu; octave-cli and its control package)";
@@ -66,16 +65,8 @@ fn octave_reproduces_the_data_sheet() {
     let snippet = doc_block("matlab");
     for theta in THETAS {
         let dir = work_dir(&format!("octave-{theta}"));
-        let file = dir.join("secaflex.m");
-        ok(&[
-            "export",
-            "--format",
-            "m",
-            "--out",
-            file.to_str().unwrap(),
-            "--theta2",
-            theta,
-        ]);
+        // The command line the doc shows, then its snippet, as written.
+        run_doc_command("matlab", &dir, theta);
         let script = dir.join("check_export.m");
         std::fs::write(&script, format!("{snippet}{}", harness())).unwrap();
         let out = Command::new("octave-cli")

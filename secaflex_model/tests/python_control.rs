@@ -12,8 +12,8 @@ mod clients;
 use std::path::PathBuf;
 use std::process::Command;
 
-use clients::{check_all, doc_block, missing, work_dir, ClientRoots, Root, THETAS};
-use support::{ok, ROOT};
+use clients::{check_all, doc_block, missing, run_doc_command, work_dir, ClientRoots, Root, THETAS};
+use support::ROOT;
 
 const INSTALL: &str = "python3 -m venv target/pyenv && target/pyenv/bin/pip install control slycot numpy scipy, or set SECAFLEX_PYTHON to a python that has them";
 
@@ -75,16 +75,8 @@ fn python_control_reproduces_the_data_sheet() {
     let snippet = doc_block("python");
     for theta in THETAS {
         let dir = work_dir(&format!("python-control-{theta}"));
-        let file = dir.join("secaflex.json");
-        ok(&[
-            "export",
-            "--format",
-            "json",
-            "--out",
-            file.to_str().unwrap(),
-            "--theta2",
-            theta,
-        ]);
+        // The command line the doc shows, then its snippet, as written.
+        run_doc_command("python", &dir, theta);
         let script = dir.join("check.py");
         std::fs::write(&script, format!("{snippet}{}", harness())).unwrap();
         let out = Command::new(&py)
@@ -109,4 +101,32 @@ fn python_control_reproduces_the_data_sheet() {
             }
         });
     }
+}
+
+/// Runs without python: the doc's command line writes the file its snippet opens, and every
+/// key the snippet reads (`model["…"]`, `ss["…"]` of `model["state_space"]`) is in it.
+#[test]
+fn the_doc_snippet_reads_what_the_doc_command_writes() {
+    let snippet = doc_block("python");
+    let dir = work_dir("python-doc-snippet");
+    let file = run_doc_command("python", &dir, "0");
+    let name = file.file_name().unwrap().to_str().unwrap();
+    assert!(
+        snippet.contains(&format!("open({name:?})")),
+        "the snippet opens {name}:\n{snippet}"
+    );
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&file).unwrap()).unwrap();
+    let mut keys = 0;
+    for (var, obj) in [("model", &v), ("ss", &v["state_space"])] {
+        let open = format!("{var}[\"");
+        for (i, _) in snippet.match_indices(&open) {
+            let rest = &snippet[i + open.len()..];
+            let key = &rest[..rest.find('"').unwrap()];
+            assert!(obj.get(key).is_some(), "the snippet reads {var}[{key:?}]");
+            keys += 1;
+        }
+    }
+    // state_space, A, B, C, D, inputs, outputs.
+    assert!(keys >= 7, "{keys} keys read:\n{snippet}");
 }

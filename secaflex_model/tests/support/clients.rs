@@ -34,6 +34,36 @@ pub fn doc_block(lang: &str) -> String {
     doc[start..start + len].to_string()
 }
 
+/// The command line of docs/export.md that comes right before the `lang` block: its one
+/// ```` ```sh ```` block, `secaflex export …`, as the arguments after `secaflex`.
+pub fn doc_command(lang: &str) -> Vec<String> {
+    let doc = std::fs::read_to_string(format!("{ROOT}/docs/export.md")).unwrap();
+    let end = doc.find(&format!("```{lang}\n")).unwrap();
+    let start = doc[..end].rfind("```sh\n").unwrap() + "```sh\n".len();
+    let block = doc[start..end].trim_end().trim_end_matches("```").trim();
+    let mut words = block.split_whitespace().map(String::from);
+    assert_eq!(words.next().as_deref(), Some("secaflex"), "{block:?}");
+    let args: Vec<String> = words.collect();
+    assert!(
+        args.first().is_some_and(|a| a == "export") && !block.contains('\n'),
+        "one `secaflex export` line before the {lang} block: {block:?}"
+    );
+    args
+}
+
+/// Runs the doc's `secaflex export …` line before the `lang` block in `dir`, at θ2 = `theta`
+/// degrees (its `--out FILE` in `dir`); returns the file written.
+pub fn run_doc_command(lang: &str, dir: &std::path::Path, theta: &str) -> PathBuf {
+    let mut args = doc_command(lang);
+    let at = args.iter().position(|a| a == "--out").unwrap() + 1;
+    let file = dir.join(&args[at]);
+    args[at] = file.to_str().unwrap().to_string();
+    args.extend(["--theta2".to_string(), theta.to_string()]);
+    let refs: Vec<&str> = args.iter().map(String::as_str).collect();
+    crate::support::ok(&refs);
+    file
+}
+
 /// A fresh directory under the target directory.
 pub fn work_dir(name: &str) -> PathBuf {
     let d = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join(name);
