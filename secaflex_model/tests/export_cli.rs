@@ -461,6 +461,9 @@ fn json_flag_prints_the_json_as_every_command_does() {
         "--theta2",
         "20",
     ]);
-    assert!(said.starts_with("wrote ") && said.lines().count() == 1, "{said}");
+    assert!(
+        said.starts_with("wrote ") && said.lines().count() == 1,
+        "{said}"
+    );
     assert_eq!(std::fs::read_to_string(&json_file).unwrap(), plain);
 }

@@ -12,7 +12,9 @@ mod clients;
 use std::collections::HashMap;
 use std::process::Command;
 
-use clients::{check_all, doc_block, missing, run_doc_command, work_dir, ClientRoots, Root, THETAS};
+use clients::{
+    check_all, doc_block, missing, run_doc_command, work_dir, ClientRoots, Root, THETAS,
+};
 
 const INSTALL: &str =
     "apt-get install octave octave-control (Debian/Ubuntu; octave-cli and its control package)";

@@ -12,7 +12,9 @@ mod clients;
 use std::path::PathBuf;
 use std::process::Command;
 
-use clients::{check_all, doc_block, missing, run_doc_command, work_dir, ClientRoots, Root, THETAS};
+use clients::{
+    check_all, doc_block, missing, run_doc_command, work_dir, ClientRoots, Root, THETAS,
+};
 use support::ROOT;
 
 const INSTALL: &str = "python3 -m venv target/pyenv && target/pyenv/bin/pip install control slycot numpy scipy, or set SECAFLEX_PYTHON to a python that has them";

@@ -109,7 +109,9 @@ impl LinearModel {
         tol: &Tolerances,
     ) -> Result<LinearModel, Error> {
         let mut m = match &served.path {
-            Path::Generated(entry) => Self::from_generated(entry, &generated_params(req)?, zeta, tol)?,
+            Path::Generated(entry) => {
+                Self::from_generated(entry, &generated_params(req)?, zeta, tol)?
+            }
             Path::Evaluated(arm) => {
                 let model = Served::dynamic(arm, req)?;
                 Self::from_dynamic(&model, &arm.file.display().to_string(), zeta, tol)?

@@ -65,7 +65,10 @@ pub fn octave(m: &LinearModel) -> Result<String, Error> {
     let h = &m.header;
     let mut o = String::new();
     let _ = writeln!(o, "% {}", title(m));
-    let _ = writeln!(o, "% Written by `secaflex export`. State x = [q; dq/dt]; outputs with output_is_rate true");
+    let _ = writeln!(
+        o,
+        "% Written by `secaflex export`. State x = [q; dq/dt]; outputs with output_is_rate true"
+    );
     let _ = writeln!(
         o,
         "% read dq/dt (second_order.C applies to dq/dt for them). Run it: `run file.m`."
@@ -110,7 +113,9 @@ pub fn octave(m: &LinearModel) -> Result<String, Error> {
         o.push_str(&m_matrix(name, mat));
     }
     let _ = writeln!(o, "D = zeros({}, {});", ss.d.nrows(), ss.d.ncols());
-    o.push_str("sys = ss(A, B, C, D, 'InputName', inputs, 'OutputName', outputs, 'StateName', states);\n");
+    o.push_str(
+        "sys = ss(A, B, C, D, 'InputName', inputs, 'OutputName', outputs, 'StateName', states);\n",
+    );
     Ok(o)
 }
 
@@ -260,7 +265,15 @@ mod tests {
     /// The numbers the writers print read back to the same `f64`.
     #[test]
     fn numbers_round_trip() {
-        for v in [1.0 / 3.0, -2.5e-7, 6.02e23, 0.0, 1e-4, 123.456, f64::MIN_POSITIVE] {
+        for v in [
+            1.0 / 3.0,
+            -2.5e-7,
+            6.02e23,
+            0.0,
+            1e-4,
+            123.456,
+            f64::MIN_POSITIVE,
+        ] {
             assert_eq!(num(v).parse::<f64>().unwrap(), v, "{}", num(v));
         }
     }
