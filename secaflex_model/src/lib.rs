@@ -13,7 +13,8 @@
 //!   the calibrated spec writer;
 //! - [`paper`]: the SECAFLEX paper: its reference values, the parametric study, the
 //!   comparisons and the convergence study;
-//! - [`render`]: SVG plots and text tables;
+//! - [`render`]: SVG plots, text tables, and the files control design tools read (JSON,
+//!   Octave/MATLAB, CSV);
 //! - [`bench`]: the in-process measurement behind `secaflex bench`.
 //!
 //! The `secaflex` command (`src/bin/secaflex/`) parses the command line and calls these; no

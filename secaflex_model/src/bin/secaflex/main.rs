@@ -91,6 +91,7 @@ fn main() -> ExitCode {
         Command::Study(a) => cmd::study::run(&a),
         Command::Compare(a) => cmd::compare::run(&a),
         Command::Bench(a) => cmd::bench::run(&a),
+        Command::Export(a) => cmd::export::run(&a),
     };
     match result {
         Ok(text) => {
