@@ -562,32 +562,6 @@ fn meta_tokens(model: &SymbolicModel) -> TokenStream {
     }
 }
 
-/// The string constants of the metadata, as the first generated models spelled it (kept for
-/// the programs that read them; `META` says the same as types).
-fn legacy_meta_tokens(model: &SymbolicModel) -> TokenStream {
-    let tech = model.technique.name();
-    let joints = model.joints.name();
-    let skeleton = model.technique.skeleton().name();
-    let options = Literal::usize_unsuffixed(model.technique.per_link());
-    let variant = model.technique.variant();
-    quote! {
-        /// Technique name, as `META.technique.name()` spells it (kept for compatibility:
-        /// prefer `META`).
-        pub const TECHNIQUE: &str = #tech;
-        /// Joint model, `rigid` or `flexible` (kept for compatibility: prefer `META.joints`).
-        pub const JOINTS: &str = #joints;
-        /// Skeleton, `yokes` (yokes as rigid offsets) or `rough` (beams joint to joint) (kept
-        /// for compatibility: prefer `META.skeleton`).
-        pub const SKELETON: &str = #skeleton;
-        /// Springs, modes or shape coordinates per link (kept for compatibility: prefer
-        /// `META.per_link`).
-        pub const PER_LINK: usize = #options;
-        /// Technique variant: `""`, `loaded`, or the polynomial reduction and/or
-        /// `tip_curvature` (kept for compatibility: prefer `META.variant()`).
-        pub const VARIANT: &str = #variant;
-    }
-}
-
 /// The sensor kind and index of each output, as `OUTPUT_SENSORS` lists them.
 fn sensor_tokens(model: &SymbolicModel) -> Vec<TokenStream> {
     model
@@ -706,7 +680,6 @@ fn model_tokens(model: &SymbolicModel, libm: bool, notes: &mut Comments) -> Toke
         },
     );
     let meta = meta_tokens(model);
-    let legacy = legacy_meta_tokens(model);
     let constants = used_constants(model);
     let doc = doc_lines(&doc);
     quote! {
@@ -716,7 +689,6 @@ fn model_tokens(model: &SymbolicModel, libm: bool, notes: &mut Comments) -> Toke
             use super::{Params #(, #constants)*};
 
             #meta
-            #legacy
             /// Degrees of freedom: the number of generalised coordinates.
             pub const N_DOF: usize = #nl;
             /// Number of inputs (joint torques).

@@ -11,9 +11,9 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use nalgebra::{Const, DefaultAllocator, Dyn};
+use nalgebra::{Const, Dyn};
 
-use secaflex_model::analysis::{free_modes, EigAlloc, SquareDim};
+use secaflex_model::analysis::free_modes;
 use secaflex_model::bench::{dynamic_model, sweep_angles};
 use secaflex_model::generated::{self, Params};
 use secaflex_model::model::condensed;
@@ -28,114 +28,111 @@ struct Benches<'a> {
 }
 
 impl ModelVisitor for Benches<'_> {
-    fn visit<
-        const N: usize,
-        const N1: usize,
-        const N2: usize,
-        const NU: usize,
-        const NY: usize,
-        const NF: usize,
-    >(
-        &mut self,
-        def: &FixedDef<N, NU, NY, NF>,
-    ) where
-        Const<N>: SquareDim,
-        Const<N1>: SquareDim,
-        Const<N2>: SquareDim,
-        DefaultAllocator: EigAlloc<Const<N>> + EigAlloc<Const<N1>> + EigAlloc<Const<N2>>,
-    {
-        let c = &mut *self.c;
-        let tol = Tolerances::default();
-        let p = Params::default();
-        let Ok(mut dm) = dynamic_model(def.name, p.theta2) else {
-            return;
-        };
-        let s = def.structure();
-        let s = s.as_ref();
-        let fixed = def.model(&p);
-        let Ok(fsys) = fixed.system() else { return };
-        let dmats = dm.matrices();
-        let Ok(dsys) = dm.system() else { return };
-        let (m, k) = (fixed.mass, fixed.stiffness);
-        let (mo, ko) = (owned(&m), owned(&k));
-        let name = |op: &str, path: &str| format!("{op}/{path}/{N}dof");
+    secaflex_model::fixed_size_fn! {
+        fn visit[
+            const N: usize,
+            const N1: usize,
+            const N2: usize,
+            const NU: usize,
+            const NY: usize,
+            const NF: usize,
+        ](
+            &mut self,
+            def: &FixedDef<N, NU, NY, NF>,
+        ) {
+            let c = &mut *self.c;
+            let tol = Tolerances::default();
+            let p = Params::default();
+            let Ok(mut dm) = dynamic_model(def.meta.name, p.theta2) else {
+                return;
+            };
+            let s = def.structure();
+            let s = s.as_ref();
+            let fixed = def.model(&p);
+            let Ok(fsys) = fixed.system() else { return };
+            let dmats = dm.matrices();
+            let Ok(dsys) = dm.system() else { return };
+            let (m, k) = (fixed.mass, fixed.stiffness);
+            let (mo, ko) = (owned(&m), owned(&k));
+            let name = |op: &str, path: &str| format!("{op}/{path}/{N}dof");
 
-        c.bench_function(&name("assembly", "fixed"), |b| {
-            b.iter(|| def.model(black_box(&p)))
-        });
-        c.bench_function(&name("assembly", "dynamic"), |b| {
-            b.iter(|| black_box(&dm).matrices())
-        });
+            c.bench_function(&name("assembly", "fixed"), |b| {
+                b.iter(|| def.model(black_box(&p)))
+            });
+            c.bench_function(&name("assembly", "dynamic"), |b| {
+                b.iter(|| black_box(&dm).matrices())
+            });
 
-        c.bench_function(&name("free_modes", "fixed"), |b| {
-            b.iter(|| fixed_free_modes(black_box(&m), black_box(&k), s, &tol))
-        });
-        c.bench_function(&name("free_modes", "fixed_generic"), |b| {
-            b.iter(|| free_modes(black_box(&mo), black_box(&ko), &tol))
-        });
-        c.bench_function(&name("free_modes", "dynamic"), |b| {
-            b.iter(|| free_modes(black_box(&dmats.mass), black_box(&dmats.stiffness), &tol))
-        });
+            c.bench_function(&name("free_modes", "fixed"), |b| {
+                b.iter(|| fixed_free_modes(black_box(&m), black_box(&k), s, &tol))
+            });
+            c.bench_function(&name("free_modes", "fixed_generic"), |b| {
+                b.iter(|| free_modes(black_box(&mo), black_box(&ko), &tol))
+            });
+            c.bench_function(&name("free_modes", "dynamic"), |b| {
+                b.iter(|| free_modes(black_box(&dmats.mass), black_box(&dmats.stiffness), &tol))
+            });
 
-        c.bench_function(&name("zeros", "fixed"), |b| {
-            b.iter(|| {
-                let sys = black_box(&fsys);
-                match s.and_then(|s| condensed::zero_sets::<N, N1, N2, NF>(sys, s, &tol)) {
-                    Some(z) => Ok(z),
-                    None => sys.zero_sets(Const::<N1>, Const::<N2>, &tol),
-                }
-            })
-        });
-        c.bench_function(&name("zeros", "fixed_generic"), |b| {
-            b.iter(|| black_box(&fsys).zero_sets(Const::<N1>, Const::<N2>, &tol))
-        });
-        c.bench_function(&name("zeros", "dynamic"), |b| {
-            b.iter(|| black_box(&dsys).zero_sets(Dyn(N - 1), Dyn(N - 2), &tol))
-        });
+            c.bench_function(&name("zeros", "fixed"), |b| {
+                b.iter(|| {
+                    let sys = black_box(&fsys);
+                    match s.and_then(|s| condensed::zero_sets::<N, N1, N2, NF>(sys, s, &tol)) {
+                        Some(z) => Ok(z),
+                        None => sys.zero_sets(Const::<N1>, Const::<N2>, &tol),
+                    }
+                })
+            });
+            c.bench_function(&name("zeros", "fixed_generic"), |b| {
+                b.iter(|| black_box(&fsys).zero_sets(Const::<N1>, Const::<N2>, &tol))
+            });
+            c.bench_function(&name("zeros", "dynamic"), |b| {
+                b.iter(|| black_box(&dsys).zero_sets(Dyn(N - 1), Dyn(N - 2), &tol))
+            });
 
-        c.bench_function(&name("datasheet", "fixed"), |b| {
-            b.iter(|| def_report::<N, N1, N2, NU, NY, NF>(def, black_box(&p), &tol))
-        });
-        c.bench_function(&name("datasheet", "fixed_generic"), |b| {
-            b.iter(|| report::<N, N1, N2, NU, NY>(&def.model(black_box(&p)), 0.0, &tol))
-        });
-        c.bench_function(&name("datasheet", "dynamic"), |b| {
-            b.iter(|| black_box(&dm).report(&tol))
-        });
+            c.bench_function(&name("datasheet", "fixed"), |b| {
+                b.iter(|| def_report::<N, N1, N2, NU, NY, NF>(def, black_box(&p), &tol))
+            });
+            c.bench_function(&name("datasheet", "fixed_generic"), |b| {
+                b.iter(|| report::<N, N1, N2, NU, NY>(&def.model(black_box(&p)), 0.0, &tol))
+            });
+            c.bench_function(&name("datasheet", "dynamic"), |b| {
+                b.iter(|| black_box(&dm).report(&tol))
+            });
 
-        let sweep = |condense: bool| {
-            let mut q = p;
-            let mut count = 0;
-            for th in sweep_angles(SWEEP) {
-                q.theta2 = th;
-                let st = if condense { s } else { None };
-                count += usize::from(
-                    def.model(black_box(&q))
-                        .datasheet_with::<N1, N2, NF>(st, &tol)
-                        .is_ok(),
-                );
-            }
-            count
-        };
-        let sweep_name = format!("sweep{SWEEP}");
-        c.bench_function(&name(&sweep_name, "fixed"), |b| b.iter(|| sweep(true)));
-        c.bench_function(&name(&sweep_name, "fixed_generic"), |b| {
-            b.iter(|| sweep(false))
-        });
-        c.bench_function(&name(&sweep_name, "dynamic"), |b| {
-            b.iter(|| {
+            let sweep = |condense: bool| {
+                let mut q = p;
                 let mut count = 0;
                 for th in sweep_angles(SWEEP) {
-                    if dm.params.set("theta2", th).is_ok() {
-                        if let Ok(sys) = dm.system() {
-                            count +=
-                                usize::from(sys.datasheet(Dyn(N - 1), Dyn(N - 2), &tol).is_ok());
-                        }
-                    }
+                    q.theta2 = th;
+                    let st = if condense { s } else { None };
+                    count += usize::from(
+                        def.model(black_box(&q))
+                            .datasheet_with::<N1, N2, NF>(st, &tol)
+                            .is_ok(),
+                    );
                 }
                 count
-            })
-        });
+            };
+            let sweep_name = format!("sweep{SWEEP}");
+            c.bench_function(&name(&sweep_name, "fixed"), |b| b.iter(|| sweep(true)));
+            c.bench_function(&name(&sweep_name, "fixed_generic"), |b| {
+                b.iter(|| sweep(false))
+            });
+            c.bench_function(&name(&sweep_name, "dynamic"), |b| {
+                b.iter(|| {
+                    let mut count = 0;
+                    for th in sweep_angles(SWEEP) {
+                        if dm.params.set("theta2", th).is_ok() {
+                            if let Ok(sys) = dm.system() {
+                                count +=
+                                    usize::from(sys.datasheet(Dyn(N - 1), Dyn(N - 2), &tol).is_ok());
+                            }
+                        }
+                    }
+                    count
+                })
+            });
+        }
     }
 }
 

@@ -19,10 +19,10 @@
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
-use nalgebra::{Const, DefaultAllocator, Dyn};
+use nalgebra::{Const, Dyn};
 
+use crate::analysis::free_modes;
 use crate::analysis::roots::Tolerances;
-use crate::analysis::{free_modes, EigAlloc, SquareDim};
 use crate::generated::Params;
 use crate::model::condensed;
 use crate::model::dynamic::DynamicModel;
@@ -235,151 +235,147 @@ fn dynamic_ns(dm: &mut DynamicModel, opts: &Options, tol: &Tolerances) -> Result
     Ok([asm, modes, zeros, sheet, sweep])
 }
 
-/// Measures one generated model (see [`measure`]).
-pub fn run<
-    const N: usize,
-    const N1: usize,
-    const N2: usize,
-    const NU: usize,
-    const NY: usize,
-    const NF: usize,
->(
-    def: &FixedDef<N, NU, NY, NF>,
-    opts: &Options,
-) -> Result<ModelBench, Error>
-where
-    Const<N>: SquareDim,
-    Const<N1>: SquareDim,
-    Const<N2>: SquareDim,
-    DefaultAllocator: EigAlloc<Const<N>> + EigAlloc<Const<N1>> + EigAlloc<Const<N2>>,
-{
-    let tol = Tolerances::default();
-    let budget = opts.budget;
-    let p = Params {
-        theta2: opts.theta2,
-        ..Params::default()
-    };
-    let structure = def.structure();
-    let s = structure.as_ref();
-    let mut dm = dynamic_model(def.name, opts.theta2)?;
-    // Inputs of the analysis operations, built once.
-    let fixed = def.model(&p);
-    let fsys = fixed.system()?;
-    // Check once that the path works (so the timed closures can ignore their results).
-    def_report::<N, N1, N2, NU, NY, NF>(def, &p, &tol)?;
-    let dynamic = dynamic_ns(&mut dm, opts, &tol)?;
+crate::fixed_size_fn! {
+    /// Measures one generated model (see [`measure`]).
+    pub fn run[
+        const N: usize,
+        const N1: usize,
+        const N2: usize,
+        const NU: usize,
+        const NY: usize,
+        const NF: usize,
+    ](
+        def: &FixedDef<N, NU, NY, NF>,
+        opts: &Options,
+    ) -> Result<ModelBench, Error> {
+        let tol = Tolerances::default();
+        let budget = opts.budget;
+        let p = Params {
+            theta2: opts.theta2,
+            ..Params::default()
+        };
+        let structure = def.structure();
+        let s = structure.as_ref();
+        let mut dm = dynamic_model(def.meta.name, opts.theta2)?;
+        // Inputs of the analysis operations, built once.
+        let fixed = def.model(&p);
+        let fsys = fixed.system()?;
+        // Check once that the path works (so the timed closures can ignore their results).
+        def_report::<N, N1, N2, NU, NY, NF>(def, &p, &tol)?;
+        let dynamic = dynamic_ns(&mut dm, opts, &tol)?;
 
-    let mut timings = Vec::new();
-    let mut push = |op: &'static str, f: f64, g: f64| {
-        let d = dynamic[timings.len()];
-        timings.push(Timing {
-            op,
-            fixed_ns: f,
-            fixed_generic_ns: g,
-            dynamic_ns: d,
-            target_ns: target(op),
-        });
-    };
+        let mut timings = Vec::new();
+        let mut push = |op: &'static str, f: f64, g: f64| {
+            let d = dynamic[timings.len()];
+            timings.push(Timing {
+                op,
+                fixed_ns: f,
+                fixed_generic_ns: g,
+                dynamic_ns: d,
+                target_ns: target(op),
+            });
+        };
 
-    let asm = median_ns(
-        || {
-            black_box(def.model(black_box(&p)));
-        },
-        budget,
-    );
-    push("assembly", asm, asm);
-
-    let (m, k) = (&fixed.mass, &fixed.stiffness);
-    let (mo, ko) = (owned(m), owned(k));
-    push(
-        "free_modes",
-        median_ns(
+        let asm = median_ns(
             || {
-                drop(black_box(fixed_free_modes(
-                    black_box(m),
-                    black_box(k),
-                    s,
-                    &tol,
-                )))
+                black_box(def.model(black_box(&p)));
             },
             budget,
-        ),
-        median_ns(
-            || drop(black_box(free_modes(black_box(&mo), black_box(&ko), &tol))),
-            budget,
-        ),
-    );
+        );
+        push("assembly", asm, asm);
 
-    push(
-        "zeros",
-        median_ns(
-            || {
-                let sys = black_box(&fsys);
-                let z = s.and_then(|s| condensed::zero_sets::<N, N1, N2, NF>(sys, s, &tol));
-                match z {
-                    Some(z) => drop(black_box(z)),
-                    None => drop(black_box(sys.zero_sets(Const::<N1>, Const::<N2>, &tol))),
-                }
-            },
-            budget,
-        ),
-        median_ns(
-            || {
-                drop(black_box(black_box(&fsys).zero_sets(
-                    Const::<N1>,
-                    Const::<N2>,
-                    &tol,
-                )))
-            },
-            budget,
-        ),
-    );
+        let (m, k) = (&fixed.mass, &fixed.stiffness);
+        let (mo, ko) = (owned(m), owned(k));
+        push(
+            "free_modes",
+            median_ns(
+                || {
+                    drop(black_box(fixed_free_modes(
+                        black_box(m),
+                        black_box(k),
+                        s,
+                        &tol,
+                    )))
+                },
+                budget,
+            ),
+            median_ns(
+                || drop(black_box(free_modes(black_box(&mo), black_box(&ko), &tol))),
+                budget,
+            ),
+        );
 
-    push(
-        "datasheet",
-        median_ns(
-            || {
-                drop(black_box(def_report::<N, N1, N2, NU, NY, NF>(
-                    def,
-                    black_box(&p),
-                    &tol,
-                )))
-            },
-            budget,
-        ),
-        median_ns(
-            || {
-                drop(black_box(report::<N, N1, N2, NU, NY>(
-                    &def.model(black_box(&p)),
-                    p.theta2.to_degrees(),
-                    &tol,
-                )))
-            },
-            budget,
-        ),
-    );
+        push(
+            "zeros",
+            median_ns(
+                || {
+                    let sys = black_box(&fsys);
+                    let z = s.and_then(|s| condensed::zero_sets::<N, N1, N2, NF>(sys, s, &tol));
+                    match z {
+                        Some(z) => drop(black_box(z)),
+                        None => drop(black_box(sys.zero_sets(Const::<N1>, Const::<N2>, &tol))),
+                    }
+                },
+                budget,
+            ),
+            median_ns(
+                || {
+                    drop(black_box(black_box(&fsys).zero_sets(
+                        Const::<N1>,
+                        Const::<N2>,
+                        &tol,
+                    )))
+                },
+                budget,
+            ),
+        );
 
-    let points = opts.sweep_points;
-    let sweep_fixed = |condense: bool| {
-        let mut q = p;
-        for th in sweep_angles(points) {
-            q.theta2 = th;
-            let model = def.model(black_box(&q));
-            let st = if condense { s } else { None };
-            drop(black_box(model.datasheet_with::<N1, N2, NF>(st, &tol)));
-        }
-    };
-    let sf = median_ns(|| sweep_fixed(true), budget);
-    let sg = median_ns(|| sweep_fixed(false), budget);
-    push("sweep", sf, sg);
+        push(
+            "datasheet",
+            median_ns(
+                || {
+                    drop(black_box(def_report::<N, N1, N2, NU, NY, NF>(
+                        def,
+                        black_box(&p),
+                        &tol,
+                    )))
+                },
+                budget,
+            ),
+            median_ns(
+                || {
+                    drop(black_box(report::<N, N1, N2, NU, NY>(
+                        &def.model(black_box(&p)),
+                        p.theta2.to_degrees(),
+                        &tol,
+                    )))
+                },
+                budget,
+            ),
+        );
 
-    Ok(ModelBench {
-        model: def.name,
-        n_dof: N,
-        theta2_deg: opts.theta2.to_degrees(),
-        sweep_points: points,
-        timings,
-    })
+        let points = opts.sweep_points;
+        let sweep_fixed = |condense: bool| {
+            let mut q = p;
+            for th in sweep_angles(points) {
+                q.theta2 = th;
+                let model = def.model(black_box(&q));
+                let st = if condense { s } else { None };
+                drop(black_box(model.datasheet_with::<N1, N2, NF>(st, &tol)));
+            }
+        };
+        let sf = median_ns(|| sweep_fixed(true), budget);
+        let sg = median_ns(|| sweep_fixed(false), budget);
+        push("sweep", sf, sg);
+
+        Ok(ModelBench {
+            model: def.meta.name,
+            n_dof: N,
+            theta2_deg: opts.theta2.to_degrees(),
+            sweep_points: points,
+            timings,
+        })
+    }
 }
 
 /// `12.3 ns`, `4.56 µs`, `7.89 ms`.
@@ -503,24 +499,21 @@ pub fn measure(name: &str, opts: &Options) -> Result<ModelBench, Error> {
         out: Option<Result<ModelBench, Error>>,
     }
     impl crate::model::ModelVisitor for Find<'_> {
-        fn visit<
-            const N: usize,
-            const N1: usize,
-            const N2: usize,
-            const NU: usize,
-            const NY: usize,
-            const NF: usize,
-        >(
-            &mut self,
-            def: &FixedDef<N, NU, NY, NF>,
-        ) where
-            Const<N>: SquareDim,
-            Const<N1>: SquareDim,
-            Const<N2>: SquareDim,
-            DefaultAllocator: EigAlloc<Const<N>> + EigAlloc<Const<N1>> + EigAlloc<Const<N2>>,
-        {
-            if self.out.is_none() && def.name == self.name {
-                self.out = Some(run::<N, N1, N2, NU, NY, NF>(def, self.opts));
+        crate::fixed_size_fn! {
+            fn visit[
+                const N: usize,
+                const N1: usize,
+                const N2: usize,
+                const NU: usize,
+                const NY: usize,
+                const NF: usize,
+            ](
+                &mut self,
+                def: &FixedDef<N, NU, NY, NF>,
+            ) {
+                if self.out.is_none() && def.meta.name == self.name {
+                    self.out = Some(run::<N, N1, N2, NU, NY, NF>(def, self.opts));
+                }
             }
         }
     }

@@ -11,12 +11,11 @@
 use std::alloc::System;
 use std::hint::black_box;
 
-use nalgebra::{Const, DefaultAllocator};
+use nalgebra::Const;
 use stats_alloc::{Region, StatsAlloc, INSTRUMENTED_SYSTEM};
 
 use modelgen_rt::condense::modes;
 use modelgen_rt::discrete::{Discrete, State};
-use secaflex_model::analysis::{EigAlloc, SquareDim};
 use secaflex_model::bench::sweep_angles;
 use secaflex_model::generated::{self, Params};
 use secaflex_model::model::condensed;
@@ -50,80 +49,77 @@ fn no_alloc<T>(what: &str, mut f: impl FnMut() -> T) {
 }
 
 impl ModelVisitor for Check {
-    fn visit<
-        const N: usize,
-        const N1: usize,
-        const N2: usize,
-        const NU: usize,
-        const NY: usize,
-        const NF: usize,
-    >(
-        &mut self,
-        def: &FixedDef<N, NU, NY, NF>,
-    ) where
-        Const<N>: SquareDim,
-        Const<N1>: SquareDim,
-        Const<N2>: SquareDim,
-        DefaultAllocator: EigAlloc<Const<N>> + EigAlloc<Const<N1>> + EigAlloc<Const<N2>>,
-    {
-        let tol = Tolerances::default();
-        // Models without the structure (flexible joints) run the generic path only.
-        let structure = def.structure();
-        let s = structure.as_ref();
-        let name = def.name;
-        for th in [0.0f64, 37.0, -120.0] {
-            let p = Params {
-                theta2: th.to_radians(),
-                ..Params::default()
-            };
-            no_alloc(&format!("{name}: assembly"), || def.model(black_box(&p)));
-            let model = def.model(&p);
-            let (m, k) = (model.mass, model.stiffness);
-            no_alloc(&format!("{name}: free modes"), || {
-                fixed_free_modes(&m, &k, s, &tol).unwrap()
-            });
-            no_alloc(&format!("{name}: free modes, generic"), || {
-                fixed_free_modes(&m, &k, None::<&condensed::Structure<'_, NF>>, &tol).unwrap()
-            });
-            let sys = model.system().unwrap();
-            if let Some(s) = s {
-                no_alloc(&format!("{name}: zero sets"), || {
-                    condensed::zero_sets::<N, N1, N2, NF>(&sys, s, &tol).unwrap()
+    secaflex_model::fixed_size_fn! {
+        fn visit[
+            const N: usize,
+            const N1: usize,
+            const N2: usize,
+            const NU: usize,
+            const NY: usize,
+            const NF: usize,
+        ](
+            &mut self,
+            def: &FixedDef<N, NU, NY, NF>,
+        ) {
+            let tol = Tolerances::default();
+            // Models without the structure (flexible joints) run the generic path only.
+            let structure = def.structure();
+            let s = structure.as_ref();
+            let name = def.meta.name;
+            for th in [0.0f64, 37.0, -120.0] {
+                let p = Params {
+                    theta2: th.to_radians(),
+                    ..Params::default()
+                };
+                no_alloc(&format!("{name}: assembly"), || def.model(black_box(&p)));
+                let model = def.model(&p);
+                let (m, k) = (model.mass, model.stiffness);
+                no_alloc(&format!("{name}: free modes"), || {
+                    fixed_free_modes(&m, &k, s, &tol).unwrap()
+                });
+                no_alloc(&format!("{name}: free modes, generic"), || {
+                    fixed_free_modes(&m, &k, None::<&condensed::Structure<'_, NF>>, &tol).unwrap()
+                });
+                let sys = model.system().unwrap();
+                if let Some(s) = s {
+                    no_alloc(&format!("{name}: zero sets"), || {
+                        condensed::zero_sets::<N, N1, N2, NF>(&sys, s, &tol).unwrap()
+                    });
+                }
+                no_alloc(&format!("{name}: zero sets, generic"), || {
+                    sys.zero_sets(Const::<N1>, Const::<N2>, &tol).unwrap()
+                });
+                no_alloc(&format!("{name}: data sheet"), || {
+                    def.model(&p).datasheet_with::<N1, N2, NF>(s, &tol).unwrap()
+                });
+                no_alloc(&format!("{name}: data sheet, generic"), || {
+                    def.model(&p)
+                        .datasheet_with::<N1, N2, NF>(None, &tol)
+                        .unwrap()
+                });
+                // The discrete model: modes, ZOH, a few steps.
+                let Some(s) = s else { continue };
+                no_alloc(&format!("{name}: discrete model and steps"), || {
+                    let md = modes(&m, &k, s, f64::EPSILON).unwrap();
+                    let d = Discrete::new(&md, &model.input, 0.01, 1e-3).unwrap();
+                    let mut x = State::<N>::default();
+                    for _ in 0..10 {
+                        d.step(&mut x, &nalgebra::SVector::<f64, NU>::from_element(1.0));
+                    }
+                    d.positions(&x)
                 });
             }
-            no_alloc(&format!("{name}: zero sets, generic"), || {
-                sys.zero_sets(Const::<N1>, Const::<N2>, &tol).unwrap()
-            });
-            no_alloc(&format!("{name}: data sheet"), || {
-                def.model(&p).datasheet_with::<N1, N2, NF>(s, &tol).unwrap()
-            });
-            no_alloc(&format!("{name}: data sheet, generic"), || {
-                def.model(&p)
-                    .datasheet_with::<N1, N2, NF>(None, &tol)
-                    .unwrap()
-            });
-            // The discrete model: modes, ZOH, a few steps.
-            let Some(s) = s else { continue };
-            no_alloc(&format!("{name}: discrete model and steps"), || {
-                let md = modes(&m, &k, s, f64::EPSILON).unwrap();
-                let d = Discrete::new(&md, &model.input, 0.01, 1e-3).unwrap();
-                let mut x = State::<N>::default();
-                for _ in 0..10 {
-                    d.step(&mut x, &nalgebra::SVector::<f64, NU>::from_element(1.0));
+            no_alloc(&format!("{name}: θ2 sweep of 100 points"), || {
+                let mut q = Params::default();
+                let mut n = 0;
+                for th in sweep_angles(100) {
+                    q.theta2 = th;
+                    n += usize::from(def.model(&q).datasheet_with::<N1, N2, NF>(s, &tol).is_ok());
                 }
-                d.positions(&x)
+                n
             });
+            self.checked.push(format!("{name} ({N} DOF)"));
         }
-        no_alloc(&format!("{name}: θ2 sweep of 100 points"), || {
-            let mut q = Params::default();
-            let mut n = 0;
-            for th in sweep_angles(100) {
-                q.theta2 = th;
-                n += usize::from(def.model(&q).datasheet_with::<N1, N2, NF>(s, &tol).is_ok());
-            }
-            n
-        });
-        self.checked.push(format!("{name} ({N} DOF)"));
     }
 }
 

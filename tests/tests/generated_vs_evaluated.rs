@@ -25,10 +25,10 @@ fn every_generated_model_equals_the_evaluator() {
     assert!(!generated::MODELS.is_empty());
     assert_eq!(generated::MODELS.len(), arm.models.len());
     // The assumed-modes models of both skeletons are among them.
-    for skeleton in ["yokes", "rough"] {
-        assert!(generated::MODELS
-            .iter()
-            .any(|m| m.technique == "assumed-modes" && m.skeleton == skeleton));
+    for skeleton in [modelgen::Skeleton::Yokes, modelgen::Skeleton::Rough] {
+        assert!(generated::MODELS.iter().any(|m| m.technique
+            == modelgen_rt::meta::Technique::AssumedModes
+            && m.skeleton == skeleton));
     }
     for entry in generated::MODELS {
         let req = arm.models.iter().find(|m| m.name == entry.name).unwrap();
@@ -85,11 +85,14 @@ fn generated_models_are_the_ones_the_spec_asks_for() {
             .iter()
             .find(|m| m.name == req.name)
             .unwrap();
-        assert_eq!(entry.technique, req.technique.name());
+        assert_eq!(entry.technique, req.technique.kind());
         assert_eq!(entry.per_link, req.technique.per_link());
-        assert_eq!(entry.skeleton, req.technique.skeleton().name());
-        assert_eq!(entry.variant, req.technique.variant());
-        assert_eq!(entry.joints, req.joints.name());
+        assert_eq!(entry.skeleton, req.technique.skeleton());
+        assert_eq!(entry.shapes, req.technique.shapes());
+        assert_eq!(entry.reduction, req.technique.reduction());
+        assert_eq!(entry.tip_curvature, req.technique.tip_curvature());
+        assert_eq!(entry.variant(), req.technique.variant());
+        assert_eq!(entry.joints, req.joints);
         let motors = if req.joints == modelgen::JointModel::Flexible {
             2
         } else {

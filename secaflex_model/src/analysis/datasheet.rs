@@ -1,6 +1,7 @@
 //! The paper's data sheet (§3.4): free modes, the zeros of the five transfer functions of
 //! eq. 3.5, and the two locked-joint cases built directly on the second-order equations.
 
+use modelgen_rt::meta::{JointModel, Reduction, Shapes, Skeleton};
 use nalgebra::allocator::Allocator;
 use nalgebra::{Complex, DefaultAllocator, Dim, OMatrix, OVector};
 use serde::Serialize;
@@ -226,10 +227,14 @@ pub struct Report {
     pub technique: String,
     /// Springs / modes / elements per link.
     pub per_link: usize,
-    /// Joint model: `rigid` or `flexible`.
-    pub joints: String,
-    /// Technique variant: `""`, or the polynomial reduction (`truncate`, `project`).
-    pub variant: String,
+    /// Joint model.
+    pub joints: JointModel,
+    /// Shape family (assumed modes; [`Shapes::Free`] for the other techniques).
+    pub shapes: Shapes,
+    /// Reduction of a polynomial model, if any.
+    pub reduction: Option<Reduction>,
+    /// Polynomial model keeping the last link's tip curvature.
+    pub tip_curvature: bool,
     /// Configuration angle, degrees.
     pub theta2_deg: f64,
     /// Degrees of freedom.
@@ -244,8 +249,8 @@ pub struct Report {
     pub locked2: [RootList; 3],
     /// Rigid inertias seen from joint 1 and joint 2, kg m².
     pub rigid_inertia: [f64; 2],
-    /// Skeleton of a shape-function technique (`yokes` or `rough`); `None` for the others.
-    pub skeleton: Option<String>,
+    /// Skeleton of a shape-function technique; `None` for the others.
+    pub skeleton: Option<Skeleton>,
 }
 
 /// Names of the five transfer-function zero sets, in [`Report::zeros`] order.
@@ -273,8 +278,10 @@ where
         Report {
             technique: technique.to_string(),
             per_link,
-            joints: "rigid".to_string(),
-            variant: String::new(),
+            joints: JointModel::Rigid,
+            shapes: Shapes::Free,
+            reduction: None,
+            tip_curvature: false,
             theta2_deg,
             n_dof,
             free_modes: (&self.free_modes).into(),
@@ -312,6 +319,11 @@ fn pairs(r: &RootList) -> Vec<[f64; 2]> {
 }
 
 impl Report {
+    /// Sets the technique's options: shape family, polynomial reduction, tip curvature.
+    pub fn set_options(&mut self, shapes: Shapes, reduction: Option<Reduction>, tip: bool) {
+        (self.shapes, self.reduction, self.tip_curvature) = (shapes, reduction, tip);
+    }
+
     /// The JSON contract of `secaflex datasheet --json` (README, "JSON output").
     pub fn to_json(&self) -> serde_json::Value {
         let z: serde_json::Map<String, serde_json::Value> = ZERO_NAMES
@@ -327,7 +339,7 @@ impl Report {
         let mut v = serde_json::json!({
             "technique": self.technique,
             "per_link": self.per_link,
-            "joints": self.joints,
+            "joints": self.joints.name(),
             "theta2_deg": self.theta2_deg,
             "n_dof": self.n_dof,
             "free_modes": pairs(&self.free_modes),
@@ -348,25 +360,19 @@ impl Report {
             "rigid_inertia": {"joint1": self.rigid_inertia[0], "joint2": self.rigid_inertia[1]},
         });
         // Added compatibly: present for the shape-function techniques only.
-        // With it (assumed modes), "shapes": "free" | "loaded" (the variant, loaded shapes).
-        if let (Some(s), Some(map)) = (&self.skeleton, v.as_object_mut()) {
-            map.insert("skeleton".into(), serde_json::json!(s));
-            let shapes = if self.variant == "loaded" {
-                "loaded"
-            } else {
-                "free"
-            };
-            map.insert("shapes".into(), serde_json::json!(shapes));
+        // With it (assumed modes), "shapes": "free" | "loaded".
+        if let (Some(s), Some(map)) = (self.skeleton, v.as_object_mut()) {
+            map.insert("skeleton".into(), serde_json::json!(s.name()));
+            map.insert("shapes".into(), serde_json::json!(self.shapes.name()));
         }
         // Polynomial variants only (added compatibly: other outputs are unchanged):
         // "reduce": "truncate" | "project", "tip_curvature": true.
-        if let (None, Some(o)) = (&self.skeleton, v.as_object_mut()) {
-            for part in self.variant.split('+').filter(|s| !s.is_empty()) {
-                if part == "tip_curvature" {
-                    o.insert(part.into(), serde_json::json!(true));
-                } else {
-                    o.insert("reduce".into(), serde_json::json!(part));
-                }
+        if let (None, Some(o)) = (self.skeleton, v.as_object_mut()) {
+            if let Some(r) = self.reduction {
+                o.insert("reduce".into(), serde_json::json!(r.name()));
+            }
+            if self.tip_curvature {
+                o.insert("tip_curvature".into(), serde_json::json!(true));
             }
         }
         v

@@ -26,6 +26,7 @@ use toml::Spanned;
 
 use modelgen::error::Source;
 use modelgen::{JointModel, Technique};
+use modelgen_rt::meta;
 
 use crate::analysis::datasheet::{Report, RootList};
 
@@ -285,13 +286,14 @@ fn parse_model(src: &Source, m: &ModelSection) -> Result<ModelChoice, modelgen::
         |span: Range<usize>, key: &str, message: String| src.invalid(span, key, message, None);
     let mut out = ModelChoice::default();
     if let Some(t) = &m.technique {
-        if t.get_ref() != "fictitious" {
+        if meta::Technique::from_name(t.get_ref()) != Some(meta::Technique::Fictitious) {
             return Err(bad(
                 t.span(),
                 "model.technique",
                 format!(
-                    "unknown technique {:?} (available: \"fictitious\")",
-                    t.get_ref()
+                    "unknown technique {:?} (available: \"{}\")",
+                    t.get_ref(),
+                    meta::Technique::Fictitious
                 ),
             ));
         }
@@ -308,15 +310,22 @@ fn parse_model(src: &Source, m: &ModelSection) -> Result<ModelChoice, modelgen::
         out.springs = n as usize;
     }
     if let Some(j) = &m.joints {
-        out.joints = match j.get_ref().as_str() {
-            "rigid" => JointModel::Rigid,
-            "flexible" => JointModel::Flexible,
-            other => {
+        out.joints = match JointModel::from_name(j.get_ref()) {
+            Some(jm) => jm,
+            None => {
+                let other = j.get_ref();
                 return Err(bad(
                     j.span(),
                     "model.joints",
-                    format!("unknown joint model {other:?} (one of \"rigid\", \"flexible\")"),
-                ))
+                    format!(
+                        "unknown joint model {other:?} (one of {})",
+                        JointModel::ALL
+                            .iter()
+                            .map(|j| format!("{:?}", j.name()))
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ),
+                ));
             }
         };
     }

@@ -91,11 +91,12 @@ impl DynamicModel {
         let theta2 = params.get("theta2").unwrap_or(0.0).to_degrees();
         let per_link = self.model.technique.per_link();
         let mut r = ds.report(self.model.technique.name(), per_link, theta2, n);
-        r.joints = self.model.joints.name().to_string();
+        r.joints = self.model.joints;
         if matches!(self.model.technique, Technique::AssumedModes { .. }) {
-            r.skeleton = Some(self.model.technique.skeleton().name().to_string());
+            r.skeleton = Some(self.model.technique.skeleton());
         }
-        r.variant = self.model.technique.variant().to_string();
+        let t = self.model.technique;
+        r.set_options(t.shapes(), t.reduction(), t.tip_curvature());
         Ok(r)
     }
 }

@@ -1220,8 +1220,10 @@ impl ExactModel {
         Ok(Report {
             technique: "exact".into(),
             per_link: 0,
-            joints: "rigid".into(),
-            variant: String::new(),
+            joints: modelgen::JointModel::Rigid,
+            shapes: modelgen::Shapes::Free,
+            reduction: None,
+            tip_curvature: false,
             theta2_deg: self.theta2.to_degrees(),
             n_dof: 0,
             free_modes: free,

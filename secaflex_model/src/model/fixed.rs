@@ -4,6 +4,7 @@
 //! condensed problems of [`crate::model::condensed`]; otherwise (or when the values at run time break
 //! the structure, e.g. a zero spring) it runs the generic algorithm of [`crate::analysis`].
 
+use modelgen_rt::meta::ModelMeta;
 use nalgebra::{Const, DefaultAllocator, SMatrix, SVector};
 
 use crate::analysis::datasheet::{DataSheet, Report, TwoJointSystem, ZeroSets};
@@ -14,20 +15,39 @@ use crate::model::condensed::{self, Structure};
 use crate::model::datasheet_rows;
 use crate::{AnalysisError, Error};
 
+/// A function generic over the fixed sizes `N`, `N1 = N − 1` and `N2 = N − 2` of the
+/// fixed-size path, with the bounds its solvers need (square dimensions, stack allocations
+/// for the eigen-solvers at each size): the one spelling of that `where` clause, which a
+/// trait cannot carry. The generic parameters are written in brackets (`fn f[const N: usize,
+/// …](…) -> R { … }`, or `;` for a trait method's declaration); `N`, `N1` and `N2` must be
+/// among them or the enclosing impl's.
+#[macro_export]
+macro_rules! fixed_size_fn {
+    (@emit [$($sig:tt)*] $($tail:tt)*) => {
+        $($sig)*
+        where
+            ::nalgebra::Const<N>: $crate::analysis::SquareDim,
+            ::nalgebra::Const<N1>: $crate::analysis::SquareDim,
+            ::nalgebra::Const<N2>: $crate::analysis::SquareDim,
+            ::nalgebra::DefaultAllocator: $crate::analysis::EigAlloc<::nalgebra::Const<N>>
+                + $crate::analysis::EigAlloc<::nalgebra::Const<N1>>
+                + $crate::analysis::EigAlloc<::nalgebra::Const<N2>>,
+        $($tail)*
+    };
+    ($(#[$attr:meta])* $vis:vis fn $name:ident [$($gen:tt)*] ($($args:tt)*) $(-> $ret:ty)? $body:block) => {
+        $crate::fixed_size_fn!(@emit [$(#[$attr])* $vis fn $name<$($gen)*>($($args)*) $(-> $ret)?] $body);
+    };
+    ($(#[$attr:meta])* $vis:vis fn $name:ident [$($gen:tt)*] ($($args:tt)*) $(-> $ret:ty)?;) => {
+        $crate::fixed_size_fn!(@emit [$(#[$attr])* $vis fn $name<$($gen)*>($($args)*) $(-> $ret)?] ;);
+    };
+}
+
 /// A generated model: its functions and what the generator knows of its structure. One
 /// constant per model in [`crate::generated::defs`].
 #[derive(Debug, Clone, Copy)]
 pub struct FixedDef<const N: usize, const NU: usize, const NY: usize, const NF: usize> {
-    /// Module name in [`crate::generated`].
-    pub name: &'static str,
-    /// Technique name.
-    pub technique: &'static str,
-    /// Springs / modes / elements per link.
-    pub per_link: usize,
-    /// Technique variant: `""`, or the polynomial reduction (`truncate`, `project`).
-    pub variant: &'static str,
-    /// Joint model: `rigid` or `flexible`.
-    pub joint_model: &'static str,
+    /// What the model is (its module's `META`: name, technique and options, joint model).
+    pub meta: ModelMeta,
     /// M.
     pub mass: fn(&Params) -> SMatrix<f64, N, N>,
     /// K.
@@ -55,9 +75,7 @@ impl<const N: usize, const NU: usize, const NY: usize, const NF: usize> FixedDef
     #[inline]
     pub fn model(&self, p: &Params) -> FixedModel<'static, N, NU, NY> {
         FixedModel {
-            technique: self.technique,
-            per_link: self.per_link,
-            joint_model: self.joint_model,
+            meta: self.meta,
             mass: (self.mass)(p),
             stiffness: (self.stiffness)(p),
             input: (self.input)(p),
@@ -106,12 +124,8 @@ where
 /// The matrices of a generated model with its metadata.
 #[derive(Debug, Clone)]
 pub struct FixedModel<'a, const N: usize, const NU: usize, const NY: usize> {
-    /// Technique name.
-    pub technique: &'static str,
-    /// Springs / modes / elements per link.
-    pub per_link: usize,
-    /// Joint model: `rigid` or `flexible`.
-    pub joint_model: &'static str,
+    /// What the model is (technique and options, joint model).
+    pub meta: ModelMeta,
     /// M.
     pub mass: SMatrix<f64, N, N>,
     /// K.
@@ -144,103 +158,84 @@ impl<const N: usize, const NU: usize, const NY: usize> FixedModel<'_, N, NU, NY>
         })
     }
 
-    /// The data sheet on fixed-size matrices (`N1 = N − 1`, `N2 = N − 2`).
-    pub fn datasheet<const N1: usize, const N2: usize>(
-        &self,
-        tol: &Tolerances,
-    ) -> Result<DataSheet<Const<N>, Const<N1>, Const<N2>>, Error>
-    where
-        Const<N>: SquareDim,
-        Const<N1>: SquareDim,
-        Const<N2>: SquareDim,
-        DefaultAllocator: EigAlloc<Const<N>> + EigAlloc<Const<N1>> + EigAlloc<Const<N2>>,
-    {
-        const { assert!(N1 + 1 == N && N2 + 2 == N) };
-        Ok(self.system()?.datasheet(Const::<N1>, Const::<N2>, tol)?)
+    crate::fixed_size_fn! {
+        /// The data sheet on fixed-size matrices (`N1 = N − 1`, `N2 = N − 2`).
+        pub fn datasheet[const N1: usize, const N2: usize](
+            &self,
+            tol: &Tolerances,
+        ) -> Result<DataSheet<Const<N>, Const<N1>, Const<N2>>, Error> {
+            const { assert!(N1 + 1 == N && N2 + 2 == N) };
+            Ok(self.system()?.datasheet(Const::<N1>, Const::<N2>, tol)?)
+        }
     }
 
-    /// The data sheet, condensed when `s` applies (generic otherwise, with the same results
-    /// to round-off).
-    pub fn datasheet_with<const N1: usize, const N2: usize, const NF: usize>(
-        &self,
-        s: Option<&Structure<'_, NF>>,
-        tol: &Tolerances,
-    ) -> Result<DataSheet<Const<N>, Const<N1>, Const<N2>>, Error>
-    where
-        Const<N>: SquareDim,
-        Const<N1>: SquareDim,
-        Const<N2>: SquareDim,
-        DefaultAllocator: EigAlloc<Const<N>> + EigAlloc<Const<N1>> + EigAlloc<Const<N2>>,
-    {
-        let sys = self.system()?;
-        if let Some(ds) = s.and_then(|s| condensed::datasheet::<N, N1, N2, NF>(&sys, s, tol)) {
-            return Ok(ds);
+    crate::fixed_size_fn! {
+        /// The data sheet, condensed when `s` applies (generic otherwise, with the same results
+        /// to round-off).
+        pub fn datasheet_with[const N1: usize, const N2: usize, const NF: usize](
+            &self,
+            s: Option<&Structure<'_, NF>>,
+            tol: &Tolerances,
+        ) -> Result<DataSheet<Const<N>, Const<N1>, Const<N2>>, Error> {
+            let sys = self.system()?;
+            if let Some(ds) = s.and_then(|s| condensed::datasheet::<N, N1, N2, NF>(&sys, s, tol)) {
+                return Ok(ds);
+            }
+            Ok(sys.datasheet(Const::<N1>, Const::<N2>, tol)?)
         }
-        Ok(sys.datasheet(Const::<N1>, Const::<N2>, tol)?)
     }
 
-    /// The zero sets with the locked cases, condensed when `s` applies.
-    pub fn zero_sets<const N1: usize, const N2: usize, const NF: usize>(
-        &self,
-        s: Option<&Structure<'_, NF>>,
-        tol: &Tolerances,
-    ) -> Result<ZeroSets<Const<N1>, Const<N2>>, Error>
-    where
-        Const<N>: SquareDim,
-        Const<N1>: SquareDim,
-        Const<N2>: SquareDim,
-        DefaultAllocator: EigAlloc<Const<N>> + EigAlloc<Const<N1>> + EigAlloc<Const<N2>>,
-    {
-        let sys = self.system()?;
-        if let Some(z) = s.and_then(|s| condensed::zero_sets::<N, N1, N2, NF>(&sys, s, tol)) {
-            return Ok(z);
+    crate::fixed_size_fn! {
+        /// The zero sets with the locked cases, condensed when `s` applies.
+        pub fn zero_sets[const N1: usize, const N2: usize, const NF: usize](
+            &self,
+            s: Option<&Structure<'_, NF>>,
+            tol: &Tolerances,
+        ) -> Result<ZeroSets<Const<N1>, Const<N2>>, Error> {
+            let sys = self.system()?;
+            if let Some(z) = s.and_then(|s| condensed::zero_sets::<N, N1, N2, NF>(&sys, s, tol)) {
+                return Ok(z);
+            }
+            Ok(sys.zero_sets(Const::<N1>, Const::<N2>, tol)?)
         }
-        Ok(sys.zero_sets(Const::<N1>, Const::<N2>, tol)?)
     }
 }
 
-/// The owned data-sheet report of a fixed-size model (generic algorithm).
-pub fn report<const N: usize, const N1: usize, const N2: usize, const NU: usize, const NY: usize>(
-    model: &FixedModel<'_, N, NU, NY>,
-    theta2_deg: f64,
-    tol: &Tolerances,
-) -> Result<Report, Error>
-where
-    Const<N>: SquareDim,
-    Const<N1>: SquareDim,
-    Const<N2>: SquareDim,
-    DefaultAllocator: EigAlloc<Const<N>> + EigAlloc<Const<N1>> + EigAlloc<Const<N2>>,
-{
-    let ds = model.datasheet::<N1, N2>(tol)?;
-    let mut r = ds.report(model.technique, model.per_link, theta2_deg, N);
-    r.joints = model.joint_model.to_string();
-    Ok(r)
+crate::fixed_size_fn! {
+    /// The owned data-sheet report of a fixed-size model (generic algorithm).
+    pub fn report[const N: usize, const N1: usize, const N2: usize, const NU: usize, const NY: usize](
+        model: &FixedModel<'_, N, NU, NY>,
+        theta2_deg: f64,
+        tol: &Tolerances,
+    ) -> Result<Report, Error> {
+        let ds = model.datasheet::<N1, N2>(tol)?;
+        let mut r = ds.report(model.meta.technique.name(), model.meta.per_link, theta2_deg, N);
+        r.joints = model.meta.joints;
+        Ok(r)
+    }
 }
 
-/// The owned data-sheet report of a generated model at `p`: assembly, the condensed analysis
-/// where the structure applies, the report.
-pub fn def_report<
-    const N: usize,
-    const N1: usize,
-    const N2: usize,
-    const NU: usize,
-    const NY: usize,
-    const NF: usize,
->(
-    def: &FixedDef<N, NU, NY, NF>,
-    p: &Params,
-    tol: &Tolerances,
-) -> Result<Report, Error>
-where
-    Const<N>: SquareDim,
-    Const<N1>: SquareDim,
-    Const<N2>: SquareDim,
-    DefaultAllocator: EigAlloc<Const<N>> + EigAlloc<Const<N1>> + EigAlloc<Const<N2>>,
-{
-    let model = def.model(p);
-    let ds = model.datasheet_with::<N1, N2, NF>(def.structure().as_ref(), tol)?;
-    let mut r = ds.report(def.technique, def.per_link, p.theta2.to_degrees(), N);
-    r.joints = def.joint_model.to_string();
-    r.variant = def.variant.to_string();
-    Ok(r)
+crate::fixed_size_fn! {
+    /// The owned data-sheet report of a generated model at `p`: assembly, the condensed analysis
+    /// where the structure applies, the report.
+    pub fn def_report[
+        const N: usize,
+        const N1: usize,
+        const N2: usize,
+        const NU: usize,
+        const NY: usize,
+        const NF: usize,
+    ](
+        def: &FixedDef<N, NU, NY, NF>,
+        p: &Params,
+        tol: &Tolerances,
+    ) -> Result<Report, Error> {
+        let model = def.model(p);
+        let ds = model.datasheet_with::<N1, N2, NF>(def.structure().as_ref(), tol)?;
+        let m = &def.meta;
+        let mut r = ds.report(m.technique.name(), m.per_link, p.theta2.to_degrees(), N);
+        r.joints = m.joints;
+        r.set_options(m.shapes, m.reduction, m.tip_curvature);
+        Ok(r)
+    }
 }

@@ -2,8 +2,8 @@
 //! `register_models!` macro the generated code calls to register them, and the one place
 //! where a request is matched against that metadata ([`find`]).
 //!
-//! The metadata are strings today (`technique`, `variant`, `joints`, `skeleton`): every
-//! comparison of them is in this file.
+//! The metadata are the generated modules' `META` constants ([`modelgen_rt::meta::ModelMeta`]):
+//! every comparison is on its enums.
 
 /// The first of `names` that the generated models fix at build time (the geometry, see
 /// `crate::generated::BUILD_TIME`), if any: a request that varies it is served by the runtime
@@ -15,24 +15,9 @@ pub fn build_time_param<'a>(names: impl IntoIterator<Item = &'a str>) -> Option<
         .find(|n| crate::generated::BUILD_TIME.iter().any(|(b, _)| b == n))
 }
 
-/// A model generated at build time.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct GeneratedModel {
-    /// Module name in [`crate::generated`].
-    pub name: &'static str,
-    /// Technique name.
-    pub technique: &'static str,
-    /// Springs / modes / elements per link.
-    pub per_link: usize,
-    /// Technique variant: `""`, or the polynomial reduction (`truncate`, `project`).
-    pub variant: &'static str,
-    /// Joint model: `rigid` or `flexible`.
-    pub joints: &'static str,
-    /// Skeleton: `yokes` or `rough` (assumed modes; `yokes` for the fictitious joints).
-    pub skeleton: &'static str,
-    /// Degrees of freedom.
-    pub n_dof: usize,
-}
+/// A model generated at build time: its module's `META` constant (module name, technique and
+/// options, joint model, sizes).
+pub type GeneratedModel = modelgen_rt::meta::ModelMeta;
 
 /// The names and layout of a generated model (its module's constants).
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -51,24 +36,20 @@ pub struct ModelLayout {
 /// [`crate::generated::visit_models`]): `N` DOF, `N1 = N − 1`, `N2 = N − 2`, `NU` inputs, `NY`
 /// outputs, `NF` coordinates with stiffness.
 pub trait ModelVisitor {
-    /// Called once per model.
-    fn visit<
-        const N: usize,
-        const N1: usize,
-        const N2: usize,
-        const NU: usize,
-        const NY: usize,
-        const NF: usize,
-    >(
-        &mut self,
-        def: &crate::model::fixed::FixedDef<N, NU, NY, NF>,
-    ) where
-        nalgebra::Const<N>: crate::analysis::SquareDim,
-        nalgebra::Const<N1>: crate::analysis::SquareDim,
-        nalgebra::Const<N2>: crate::analysis::SquareDim,
-        nalgebra::DefaultAllocator: crate::analysis::EigAlloc<nalgebra::Const<N>>
-            + crate::analysis::EigAlloc<nalgebra::Const<N1>>
-            + crate::analysis::EigAlloc<nalgebra::Const<N2>>;
+    crate::fixed_size_fn! {
+        /// Called once per model.
+        fn visit[
+            const N: usize,
+            const N1: usize,
+            const N2: usize,
+            const NU: usize,
+            const NY: usize,
+            const NF: usize,
+        ](
+            &mut self,
+            def: &crate::model::fixed::FixedDef<N, NU, NY, NF>,
+        );
+    }
 }
 
 /// Called by the generated code with every model and its sizes `(module, n, n − 1, n − 2,
@@ -76,15 +57,7 @@ pub trait ModelVisitor {
 macro_rules! register_models {
     ($( ($name:ident, $n:literal, $n1:literal, $n2:literal, $nu:literal, $ny:literal, $nf:literal) )*) => {
         /// Every model generated from the spec.
-        pub const MODELS: &[crate::model::GeneratedModel] = &[$(crate::model::GeneratedModel {
-            name: stringify!($name),
-            technique: $name::TECHNIQUE,
-            per_link: $name::PER_LINK,
-            variant: $name::VARIANT,
-            joints: $name::JOINTS,
-            skeleton: $name::SKELETON,
-            n_dof: $n,
-        }),*];
+        pub const MODELS: &[crate::model::GeneratedModel] = &[$($name::META),*];
 
         /// One [`crate::model::fixed::FixedDef`] per generated model, named after its module.
         #[allow(non_upper_case_globals)]
@@ -93,11 +66,7 @@ macro_rules! register_models {
             $(
                 #[doc = concat!("The definition of [`", stringify!($name), "`](super::", stringify!($name), ").")]
                 pub const $name: crate::model::fixed::FixedDef<$n, $nu, $ny, $nf> = crate::model::fixed::FixedDef {
-                    name: stringify!($name),
-                    technique: $name::TECHNIQUE,
-                    per_link: $name::PER_LINK,
-                    variant: $name::VARIANT,
-                    joint_model: $name::JOINTS,
+                    meta: $name::META,
                     mass: $name::mass,
                     stiffness: $name::stiffness,
                     input: $name::input,
@@ -191,11 +160,13 @@ pub fn find(
     joints: modelgen::JointModel,
 ) -> Option<&'static GeneratedModel> {
     crate::generated::MODELS.iter().find(|m| {
-        m.technique == technique.name()
+        m.technique == technique.kind()
             && m.per_link == technique.per_link()
-            && m.skeleton == technique.skeleton().name()
-            && m.variant == technique.variant()
-            && m.joints == joints.name()
+            && m.skeleton == technique.skeleton()
+            && m.shapes == technique.shapes()
+            && m.reduction == technique.reduction()
+            && m.tip_curvature == technique.tip_curvature()
+            && m.joints == joints
     })
 }
 
@@ -208,15 +179,13 @@ pub fn by_name(name: &str) -> Option<&'static GeneratedModel> {
 /// same technique and joint model: `no generated fictitious model with 64 per link, the
 /// yokes skeleton and rigid joints (generated: fictitious1 (1 per link, yokes skeleton), …)`.
 pub fn not_generated(technique: modelgen::Technique, joints: modelgen::JointModel) -> String {
-    let (tech, jm) = (technique.name(), joints.name());
     let have: Vec<String> = crate::generated::MODELS
         .iter()
-        .filter(|m| m.technique == tech && m.joints == jm)
+        .filter(|m| m.technique == technique.kind() && m.joints == joints)
         .map(|m| {
-            let variant = if m.variant.is_empty() {
-                String::new()
-            } else {
-                format!(", {}", m.variant)
+            let variant = match m.variant() {
+                "" => String::new(),
+                v => format!(", {v}"),
             };
             format!(
                 "{} ({} per link, {} skeleton{variant})",
@@ -229,9 +198,10 @@ pub fn not_generated(technique: modelgen::Technique, joints: modelgen::JointMode
         v => format!(" ({v})"),
     };
     format!(
-        "no generated {tech} model{variant} with {} per link, the {} skeleton and {jm} joints (generated: {})",
+        "no generated {} model{variant} with {} per link, the {} skeleton and {joints} joints (generated: {})",
+        technique.name(),
         technique.per_link(),
-        technique.skeleton().name(),
+        technique.skeleton(),
         if have.is_empty() {
             "none".to_string()
         } else {
@@ -242,7 +212,7 @@ pub fn not_generated(technique: modelgen::Technique, joints: modelgen::JointMode
 
 /// True for an assumed-modes model (its data sheet names the skeleton and shapes).
 pub fn is_assumed_modes(m: &GeneratedModel) -> bool {
-    m.technique == "assumed-modes"
+    m.technique == modelgen_rt::meta::Technique::AssumedModes
 }
 
 /// Which output rows are θ1, θ2 and the tip angle: an encoder or tachometer on joints 1 and 2,

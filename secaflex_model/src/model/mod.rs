@@ -273,8 +273,7 @@ impl Served<'_> {
                     Error::Request(format!("model {} is not registered", m.name))
                 })??;
                 if generated::is_assumed_modes(m) {
-                    r.skeleton = Some(m.skeleton.to_string());
-                    r.variant = m.variant.to_string();
+                    r.skeleton = Some(m.skeleton);
                 }
                 Ok(r)
             }

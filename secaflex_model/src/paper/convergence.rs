@@ -33,7 +33,7 @@ fn fictitious(arm: &Arm, p: &ParamValues, springs: usize) -> Result<Report, Erro
 
 /// The techniques compared with the exact model.
 pub const TECHNIQUES: &[TechniqueEntry] = &[TechniqueEntry {
-    name: "fictitious",
+    name: modelgen_rt::meta::Technique::Fictitious.name(),
     count: "springs per link",
     report: fictitious,
 }];

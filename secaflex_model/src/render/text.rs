@@ -2,6 +2,7 @@
 
 use crate::analysis::datasheet::{Report, RootList, ZERO_NAMES};
 use crate::analysis::roots::Quoted;
+use modelgen_rt::meta::{Shapes, Technique};
 
 macro_rules! wln {
     ($o:expr) => {
@@ -36,20 +37,22 @@ pub fn datasheet(r: &Report, source: &str, reference: Option<&Reference>) -> Str
     let exact = r.technique == "exact";
     let size = if exact {
         "distributed parameters".to_string()
-    } else if r.technique == "polynomial" {
-        let mut v = r.variant.split('+').filter(|s| !s.is_empty()).peekable();
-        let reduce = match v.peek() {
-            Some(&s) if s != "tip_curvature" => format!("reduced by {s} to 2 per link"),
-            _ => "full".to_string(),
+    } else if Technique::from_name(&r.technique) == Some(Technique::Polynomial) {
+        let reduce = match r.reduction {
+            Some(s) => format!("reduced by {s} to 2 per link"),
+            None => "full".to_string(),
         };
-        let tip = if r.variant.contains("tip_curvature") {
+        let tip = if r.tip_curvature {
             ", last tip curvature kept"
         } else {
             ""
         };
         format!("one quintic per link, {reduce}{tip}")
     } else if let Some(s) = &r.skeleton {
-        let shapes = if r.variant == "loaded" { " loaded" } else { "" };
+        let shapes = match r.shapes {
+            Shapes::Loaded => " loaded",
+            Shapes::Free => "",
+        };
         format!("{}{shapes} per link, {s} skeleton", r.per_link)
     } else {
         format!("{} per link", r.per_link)

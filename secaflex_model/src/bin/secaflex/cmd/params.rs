@@ -27,11 +27,11 @@ fn to_json() -> serde_json::Value {
         .map(|m| {
             serde_json::json!({
                 "name": m.name,
-                "technique": m.technique,
+                "technique": m.technique.name(),
                 "per_link": m.per_link,
-                "variant": m.variant,
-                "joints": m.joints,
-                "skeleton": m.skeleton,
+                "variant": m.variant(),
+                "joints": m.joints.name(),
+                "skeleton": m.skeleton.name(),
                 "n_dof": m.n_dof,
             })
         })
@@ -58,10 +58,9 @@ fn text() -> String {
             m.name,
             m.technique,
             m.per_link,
-            if m.variant.is_empty() {
-                String::new()
-            } else {
-                format!(", {}", m.variant)
+            match m.variant() {
+                "" => String::new(),
+                v => format!(", {v}"),
             },
             m.n_dof
         );
