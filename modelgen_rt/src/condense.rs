@@ -204,7 +204,8 @@ pub struct Modes<const N: usize> {
 
 /// The modes by condensation; `None` if `(m, k)` lacks the structure `s`, `M_rr` is not
 /// positive definite or Jacobi does not converge (`eps`: its relative threshold, e.g.
-/// `f64::EPSILON`).
+/// `f64::EPSILON`). The models without that structure (assumed modes, polynomial
+/// superelements, flexible joints) have theirs by [`symmetric_modes`].
 #[inline]
 pub fn modes<const N: usize, const NF: usize>(
     m: &SMatrix<f64, N, N>,
@@ -291,9 +292,103 @@ pub fn modes<const N: usize, const NF: usize>(
     })
 }
 
+/// Relative size below which an `ω²` of [`symmetric_modes`] counts as a rigid mode (set to 0):
+/// `|ω²| ≤ RIGID_RATIO · max ω²`.
+pub const RIGID_RATIO: f64 = 1e-9;
+
+/// The modes of `M q̈ + K q = 0` for any symmetric `K ≥ 0` and `M > 0` (every technique:
+/// the assumed-modes and polynomial models, whose `K` is not diagonal, included): with
+/// `M = L Lᵀ` (Cholesky), the symmetric `A = L⁻¹ K L⁻ᵀ` has eigenvalues `ω²` and
+/// orthonormal eigenvectors `V` (cyclic Jacobi, `eps` its relative threshold, e.g.
+/// `f64::EPSILON`), and `Φ = L⁻ᵀ V` is mass-normalised. The `ω²` below
+/// [`RIGID_RATIO`] times the largest are the rigid modes (set to exactly 0, listed first).
+/// `None` if `M` is not positive definite, an entry is not finite, Jacobi does not converge
+/// or `K` has a clearly negative eigenvalue. Where the structure of [`modes`] applies, that
+/// function gives the same modes for less work.
+pub fn symmetric_modes<const N: usize>(
+    m: &SMatrix<f64, N, N>,
+    k: &SMatrix<f64, N, N>,
+    eps: f64,
+) -> Option<Modes<N>> {
+    if !(m.iter().sum::<f64>() + k.iter().sum::<f64>()).is_finite() {
+        return None;
+    }
+    let l = m.cholesky()?.unpack();
+    // A = L⁻¹ K L⁻ᵀ: X = L⁻¹ K, then A = (L⁻¹ Xᵀ)ᵀ = L⁻¹ K L⁻ᵀ (K symmetric).
+    let x = l.solve_lower_triangular(k)?;
+    let a = l.solve_lower_triangular(&x.transpose())?;
+    let mut arr = [[0.0; N]; N];
+    for (i, row) in arr.iter_mut().enumerate() {
+        for (j, v) in row.iter_mut().enumerate() {
+            *v = 0.5 * (a[(i, j)] + a[(j, i)]);
+        }
+    }
+    let (w2, v) = jacobi(arr, true, eps, SWEEPS)?;
+    let mut order = [0usize; N];
+    for (i, o) in order.iter_mut().enumerate() {
+        *o = i;
+    }
+    for i in 1..N {
+        let mut j = i;
+        while j > 0 && w2[order[j - 1]] > w2[order[j]] {
+            order.swap(j - 1, j);
+            j -= 1;
+        }
+    }
+    let largest = w2.iter().fold(0.0f64, |a, &b| a.max(libm::fabs(b)));
+    let mut omega2 = SVector::<f64, N>::zeros();
+    let mut vs = SMatrix::<f64, N, N>::zeros();
+    let mut rigid = 0;
+    for (c, &o) in order.iter().enumerate() {
+        let w = w2[o];
+        if libm::fabs(w) <= RIGID_RATIO * largest {
+            rigid += 1;
+        } else if w < 0.0 {
+            return None;
+        } else {
+            omega2[c] = w;
+        }
+        for r in 0..N {
+            vs[(r, c)] = v[r][o];
+        }
+    }
+    let shapes = l.transpose().solve_upper_triangular(&vs)?;
+    Some(Modes {
+        omega2,
+        shapes,
+        rigid,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn symmetric_modes_of_two_chains() {
+        // Closed form: M = diag(1, 2), K = k [[1, −1], [−1, 1]] (two masses, one spring):
+        // a rigid mode and ω² = k (1/m1 + 1/m2) = 1.5 k.
+        let k = 3.0;
+        let m = SMatrix::<f64, 2, 2>::new(1.0, 0.0, 0.0, 2.0);
+        let kk = SMatrix::<f64, 2, 2>::new(k, -k, -k, k);
+        let md = symmetric_modes(&m, &kk, f64::EPSILON).unwrap();
+        assert_eq!((md.rigid, md.omega2[0]), (1, 0.0));
+        assert!((md.omega2[1] - 1.5 * k).abs() < 1e-13 * k);
+        // Mass-normalised and diagonalising: Φᵀ M Φ = I, Φᵀ K Φ = diag ω².
+        let p = md.shapes;
+        assert!((p.transpose() * m * p - SMatrix::<f64, 2, 2>::identity()).amax() < 1e-14);
+        let kd = p.transpose() * kk * p;
+        assert!((kd - SMatrix::from_diagonal(&md.omega2)).amax() < 1e-12 * k);
+        // A non-diagonal K without rigid mode: M = I, K = [[2, −1], [−1, 2]] has ω² = 1, 3.
+        let id = SMatrix::<f64, 2, 2>::identity();
+        let k2 = SMatrix::<f64, 2, 2>::new(2.0, -1.0, -1.0, 2.0);
+        let md = symmetric_modes(&id, &k2, f64::EPSILON).unwrap();
+        assert_eq!(md.rigid, 0);
+        assert!((md.omega2[0] - 1.0).abs() < 1e-14 && (md.omega2[1] - 3.0).abs() < 1e-14);
+        // Not definite: refused.
+        assert!(symmetric_modes(&-id, &k2, f64::EPSILON).is_none());
+        assert!(symmetric_modes(&id, &-k2, f64::EPSILON).is_none());
+    }
 
     #[test]
     fn modes_diagonalise_the_pencil() {
