@@ -351,7 +351,7 @@ where
             || {
                 drop(black_box(report::<N, N1, N2, NU, NY>(
                     &def.model(black_box(&p)),
-                    p.theta2.to_degrees(),
+                    crate::degrees(p.theta2),
                     &tol,
                 )))
             },
@@ -376,7 +376,7 @@ where
     Ok(ModelBench {
         model: def.name,
         n_dof: N,
-        theta2_deg: opts.theta2.to_degrees(),
+        theta2_deg: crate::degrees(opts.theta2),
         sweep_points: points,
         timings,
     })

@@ -54,6 +54,20 @@ pub enum Error {
     Request(String),
 }
 
+/// The angle `rad` (radians) in degrees, in the shortest decimal form that converts back to
+/// exactly `rad`: `120f64.to_radians()` gives 120, not the 119.99999999999999 of
+/// `to_degrees`, while an angle no short decimal reaches keeps its full `to_degrees` value.
+pub fn degrees(rad: f64) -> f64 {
+    let d = rad.to_degrees();
+    if !d.is_finite() || d.to_radians() == rad && format!("{d}").len() <= 6 {
+        return d;
+    }
+    (1..=17)
+        .filter_map(|digits| format!("{d:.*e}", digits - 1).parse::<f64>().ok())
+        .find(|e| e.to_radians() == rad)
+        .unwrap_or(d)
+}
+
 /// The text of the spec the generated models come from (`specs/secaflex.toml`, or the one
 /// `SECAFLEX_SPEC` named at build time), for the models built at runtime from it.
 pub const SPEC_TEXT: &str = include_str!(env!("SECAFLEX_SPEC_FILE"));
@@ -71,4 +85,29 @@ pub fn default_arm() -> Result<modelgen::Arm, Error> {
 #[allow(clippy::all, clippy::pedantic, missing_docs)]
 pub mod generated {
     include!(concat!(env!("OUT_DIR"), "/generated_models.rs"));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::degrees;
+
+    #[test]
+    fn degrees_give_back_the_decimal_the_user_wrote() {
+        // The expected value is the input itself: the user's degrees, through radians and back.
+        for d in [0.0, 45.0, 90.0, 120.0, -30.0, 33.3, 0.1, 359.9, 1e-3] {
+            assert_eq!(degrees(f64::to_radians(d)), d, "{d}°");
+        }
+        assert_ne!(
+            120f64.to_radians().to_degrees(),
+            120.0,
+            "the case this fixes"
+        );
+    }
+
+    #[test]
+    fn degrees_of_any_angle_convert_back_exactly() {
+        for rad in [0.5, 1.0, -2.25, std::f64::consts::PI, 1e-9, 3.0e3] {
+            assert_eq!(degrees(rad).to_radians(), rad, "{rad} rad");
+        }
+    }
 }

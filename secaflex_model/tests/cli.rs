@@ -274,3 +274,25 @@ fn geometry_set_on_the_generated_path_is_evaluated_at_runtime() {
         "{text}"
     );
 }
+
+#[test]
+fn theta2_prints_as_the_user_wrote_it() {
+    // 120° goes to radians and back: the text and JSON say 120, not 119.99999999999999.
+    for args in [
+        vec!["datasheet", "--json", "--theta2", "120"],
+        vec!["basis", "--json", "--theta2", "120"],
+        vec![
+            "datasheet",
+            "--json",
+            "--technique",
+            "exact",
+            "--theta2",
+            "120",
+        ],
+    ] {
+        let v = json(&args);
+        assert_eq!(v["theta2_deg"].to_string(), "120.0", "{args:?}");
+    }
+    let text = support::ok(&["datasheet", "--theta2", "120"]);
+    assert!(text.contains("θ2 = 120°,"), "{text}");
+}

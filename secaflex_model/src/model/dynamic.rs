@@ -88,7 +88,7 @@ impl DynamicModel {
             )));
         }
         let ds = sys.datasheet(Dyn(n - 1), Dyn(n - 2), tol)?;
-        let theta2 = params.get("theta2").unwrap_or(0.0).to_degrees();
+        let theta2 = crate::degrees(params.get("theta2").unwrap_or(0.0));
         let per_link = self.model.technique.per_link();
         let mut r = ds.report(self.model.technique.name(), per_link, theta2, n);
         r.joints = self.model.joints.name().to_string();

@@ -1222,7 +1222,7 @@ impl ExactModel {
             per_link: 0,
             joints: "rigid".into(),
             variant: String::new(),
-            theta2_deg: self.theta2.to_degrees(),
+            theta2_deg: crate::degrees(self.theta2),
             n_dof: 0,
             free_modes: free,
             zeros: [nj11.clone(), nj12, nj22.clone(), ne1, ne2],

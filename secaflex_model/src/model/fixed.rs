@@ -239,7 +239,7 @@ where
 {
     let model = def.model(p);
     let ds = model.datasheet_with::<N1, N2, NF>(def.structure().as_ref(), tol)?;
-    let mut r = ds.report(def.technique, def.per_link, p.theta2.to_degrees(), N);
+    let mut r = ds.report(def.technique, def.per_link, crate::degrees(p.theta2), N);
     r.joints = def.joint_model.to_string();
     r.variant = def.variant.to_string();
     Ok(r)

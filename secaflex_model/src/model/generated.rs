@@ -170,7 +170,7 @@ macro_rules! register_models {
             $(
                 if name == stringify!($name) {
                     return Some(crate::model::fixed::report::<$n, $n1, $n2, $nu, $ny>(
-                        &defs::$name.model(p), p.theta2.to_degrees(), tol,
+                        &defs::$name.model(p), crate::degrees(p.theta2), tol,
                     ));
                 }
             )*

@@ -245,11 +245,11 @@ impl Served<'_> {
                 let layout = crate::generated::layout(m.name).ok_or_else(missing)?;
                 let sys = two_joint(mm, k, &b, &c, &layout)?;
                 let coords = layout.coordinates.iter().map(|s| s.to_string()).collect();
-                (sys, coords, p.theta2.to_degrees())
+                (sys, coords, crate::degrees(p.theta2))
             }
             Path::Evaluated(arm) => {
                 let model = Self::dynamic(arm, req)?;
-                let theta2 = model.params.get("theta2").unwrap_or(0.0).to_degrees();
+                let theta2 = crate::degrees(model.params.get("theta2").unwrap_or(0.0));
                 (model.system()?, model.model.coordinates.clone(), theta2)
             }
         };

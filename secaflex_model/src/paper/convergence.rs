@@ -152,7 +152,7 @@ impl Convergence {
             });
         }
         Ok(Convergence {
-            theta2_deg: exact_model.theta2.to_degrees(),
+            theta2_deg: crate::degrees(exact_model.theta2),
             exact,
             counts: counts.to_vec(),
             runs,
