@@ -120,6 +120,9 @@ pub struct Calibration {
 /// Significant digits of fitted values.
 pub const SIGNIFICANT: usize = 6;
 
+/// Relative margin on the best cost within which a start counts as reaching the optimum.
+pub const REACHED: f64 = 1e-3;
+
 impl Calibration {
     /// Root mean square of the relative errors.
     pub fn rms(&self) -> f64 {
@@ -129,6 +132,19 @@ impl Calibration {
     /// The largest relative error (absolute value) and its row.
     pub fn max(&self) -> (f64, usize) {
         max_error(&self.rows)
+    }
+
+    /// How many starts reached the best optimum: their cost within [`REACHED`] (relative)
+    /// of the best. Starts ending in the same minimum differ by the solver's stopping
+    /// tolerance (1e-8 to 1e-6 relative), distinct minima by far more, so the count does not
+    /// flip with the last digits of the arithmetic.
+    pub fn reached_by(&self) -> usize {
+        let best = self.start_costs[self.best_start].unwrap_or(f64::NAN);
+        self.start_costs
+            .iter()
+            .flatten()
+            .filter(|&&c| c <= best * (1.0 + REACHED) + 1e-14)
+            .count()
     }
 
     /// Number of targets whose computed root has the wrong type or is missing.
@@ -450,6 +466,15 @@ impl<'a> Problem<'a> {
 
     /// Runs the fit.
     pub fn fit(&self, opts: &Options) -> Result<Calibration, Error> {
+        self.fit_with(opts, &mut crate::no_progress)
+    }
+
+    /// [`Problem::fit`], reporting each start done and the best cost so far to `progress`.
+    pub fn fit_with(
+        &self,
+        opts: &Options,
+        progress: &mut dyn FnMut(&crate::Progress),
+    ) -> Result<Calibration, Error> {
         let n = self.groups.len();
         if n == 0 {
             return Err(Error::Request("calibrate: no free parameter".into()));
@@ -486,12 +511,19 @@ impl<'a> Problem<'a> {
             let cost = r.norm_squared();
             if r.iter().all(|&x| x == FAILED) || !cost.is_finite() {
                 start_costs.push(None);
-                continue;
+            } else {
+                start_costs.push(Some(cost));
+                if best.as_ref().is_none_or(|(c, ..)| cost < *c) {
+                    best = Some((cost, z, s));
+                }
             }
-            start_costs.push(Some(cost));
-            if best.as_ref().is_none_or(|(c, ..)| cost < *c) {
-                best = Some((cost, z, s));
-            }
+            progress(&crate::Progress {
+                done: s + 1,
+                total: opts.starts.max(1),
+                note: best
+                    .as_ref()
+                    .map_or(String::new(), |(c, ..)| format!("best cost {c:.3e}")),
+            });
         }
         let (_, z, best_start) = best.ok_or_else(|| {
             Error::Request("calibrate: the analysis failed at every start".into())
@@ -801,11 +833,16 @@ pub fn write_spec(
     edits.sort_by_key(|e| e.0.start);
     let mut out = String::new();
     out.push_str(header);
+    let old_header = previous_header(text);
     let mut pos = 0;
     let mut in_tables = false;
     for line in text.split_inclusive('\n') {
         let (start, end) = (pos, pos + line.len());
         pos = end;
+        if end <= old_header {
+            // The header of an earlier calibration of this file: replaced, not stacked.
+            continue;
+        }
         let trimmed = line.trim_start();
         if trimmed.starts_with('[') {
             in_tables = true;
@@ -846,6 +883,14 @@ pub fn write_spec(
         match tail.find('#') {
             Some(h) => {
                 let after = tail[h + 1..].strip_prefix(' ').unwrap_or(&tail[h + 1..]);
+                // An earlier calibration's mark is replaced, not stacked.
+                let after = match after.strip_prefix("FITTED (") {
+                    Some(rest) => rest
+                        .split_once(')')
+                        .map_or(after, |(_, r)| r.strip_prefix(';').unwrap_or(r))
+                        .trim_start(),
+                    None => after,
+                };
                 let _ = write!(new, "{}# {mark}; {after}", &tail[..h]);
             }
             None => {
@@ -856,6 +901,34 @@ pub fn write_spec(
         out.push_str(&new);
     }
     Ok(out)
+}
+
+/// The first line of the header [`run`] writes.
+const HEADER_START: &str = "# CALIBRATED by `secaflex calibrate` from ";
+/// The start of the header's last line (a blank line follows it).
+const HEADER_END: &str = "# Everything else, comments included, is ";
+
+/// The length in bytes of the calibration header `text` starts with (0 when it has none):
+/// calibrating a calibrated spec in place replaces its header.
+fn previous_header(text: &str) -> usize {
+    if !text.starts_with(HEADER_START) {
+        return 0;
+    }
+    let mut pos = 0;
+    let mut lines = text.split_inclusive('\n');
+    for line in lines.by_ref() {
+        pos += line.len();
+        if line.starts_with(HEADER_END) {
+            if let Some(blank) = lines.next().filter(|l| l.trim().is_empty()) {
+                pos += blank.len();
+            }
+            return pos;
+        }
+        if !line.starts_with('#') {
+            return 0;
+        }
+    }
+    0
 }
 
 /// What to calibrate: the spec, the targets, the free parameter groups (`NAME[,NAME...][=LO:HI]`,
@@ -902,6 +975,14 @@ impl From<Usage> for RunError {
 
 /// Runs a calibration: the text to print (and the calibrated spec written to `out`).
 pub fn run(a: &Request) -> Result<String, RunError> {
+    run_with(a, &mut crate::no_progress)
+}
+
+/// [`run`], reporting each start done to `progress`.
+pub fn run_with(
+    a: &Request,
+    progress: &mut dyn FnMut(&crate::Progress),
+) -> Result<String, RunError> {
     let text = modelgen::spec::read_text(&a.spec).map_err(|e| {
         Error::Spec(modelgen::Error::Io {
             file: a.spec.clone(),
@@ -940,7 +1021,7 @@ pub fn run(a: &Request) -> Result<String, RunError> {
     // The spec's own values first: the starting point of the table.
     let spec_values: Vec<f64> = groups.iter().map(|g| g.spec_value).collect();
     let before = problem.evaluate(&spec_values).ok();
-    let cal = problem.fit(&opts)?;
+    let cal = problem.fit_with(&opts, progress)?;
 
     let mut o = String::new();
     let theta2 = targets
@@ -956,13 +1037,7 @@ pub fn run(a: &Request) -> Result<String, RunError> {
         targets.joints.name()
     );
     let ok = cal.start_costs.iter().flatten().count();
-    let best = cal.start_costs[cal.best_start].unwrap_or(f64::NAN);
-    let near = cal
-        .start_costs
-        .iter()
-        .flatten()
-        .filter(|&&c| c <= best * (1.0 + 1e-6) + 1e-14)
-        .count();
+    let near = cal.reached_by();
     let _ = writeln!(
         o,
         "Least squares on ln|s| (+ a type penalty), {} free, log-parameter space; {} starts ({ok} ran), best: start {}, reached by {near} of them.",
@@ -1038,7 +1113,7 @@ fn write_calibrated(
     let mut header = String::new();
     let _ = writeln!(
         header,
-        "# CALIBRATED by `secaflex calibrate` from {}.\n# Do not edit the fitted values by hand; re-run (from the workspace root):\n#\n#   {}\n#",
+        "{HEADER_START}{}.\n# Do not edit the fitted values by hand; re-run (from the workspace root):\n#\n#   {}\n#",
         a.spec.display(),
         a.rerun
     );
@@ -1082,7 +1157,7 @@ fn write_calibrated(
     }
     let _ = writeln!(
         header,
-        "# Everything else, comments included, is {}; the values marked FITTED were replaced.\n",
+        "{HEADER_END}{}; the values marked FITTED were replaced.\n",
         a.spec.display()
     );
     let fitted: Vec<(String, f64)> = cal
