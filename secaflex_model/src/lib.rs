@@ -54,6 +54,22 @@ pub enum Error {
     Request(String),
 }
 
+/// How far a long computation is, for a progress display: `done` of `total` steps, and a
+/// short note on the latest one (e.g. the best residual so far). The library reports through
+/// a callback (`&mut dyn FnMut(&Progress)`) and draws nothing itself.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Progress {
+    /// Steps done.
+    pub done: usize,
+    /// Steps in all.
+    pub total: usize,
+    /// What the latest step gave.
+    pub note: String,
+}
+
+/// A progress callback that ignores every report.
+pub fn no_progress(_: &Progress) {}
+
 /// The angle `rad` (radians) in degrees, in the shortest decimal form that converts back to
 /// exactly `rad`: `120f64.to_radians()` gives 120, not the 119.99999999999999 of
 /// `to_degrees`, while an angle no short decimal reaches keeps its full `to_degrees` value.

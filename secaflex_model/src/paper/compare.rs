@@ -78,7 +78,18 @@ fn report(arm: &Arm, t: Technique, p: &ParamValues, tol: &Tolerances) -> Result<
 /// Runs the comparison on `arm` at the parameter values `base` (θ2 replaced by each
 /// configuration of `o`).
 pub fn compare(arm: &Arm, base: &ParamValues, o: &Options) -> Result<Vec<Table>, Error> {
+    compare_with(arm, base, o, &mut crate::no_progress)
+}
+
+/// [`compare`], reporting each configuration done to `progress`.
+pub fn compare_with(
+    arm: &Arm,
+    base: &ParamValues,
+    o: &Options,
+    progress: &mut dyn FnMut(&crate::Progress),
+) -> Result<Vec<Table>, Error> {
     let tol = Tolerances::default();
+    let total = o.theta2_deg.len();
     let am = |skeleton| Technique::AssumedModes {
         modes: o.modes,
         skeleton,
@@ -86,7 +97,13 @@ pub fn compare(arm: &Arm, base: &ParamValues, o: &Options) -> Result<Vec<Table>,
     };
     o.theta2_deg
         .iter()
-        .map(|&deg| {
+        .enumerate()
+        .map(|(i, &deg)| {
+            progress(&crate::Progress {
+                done: i,
+                total,
+                note: format!("θ2 = {deg}°"),
+            });
             let mut p = base.clone();
             p.set("theta2", deg.to_radians())?;
             let f = |n| report(arm, Technique::Fictitious { springs: n }, &p, &tol);

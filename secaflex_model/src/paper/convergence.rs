@@ -99,6 +99,22 @@ fn worst_free_error(values: &[Vec<f64>; 3], exact: &[Vec<f64>; 3]) -> Option<f64
 impl Convergence {
     /// Runs every technique of [`TECHNIQUES`] for the counts `counts` at the parameters `p`.
     pub fn run(arm: &Arm, p: &ParamValues, counts: &[usize]) -> Result<Self, Error> {
+        Self::run_with(arm, p, counts, &mut crate::no_progress)
+    }
+
+    /// [`Convergence::run`], reporting each technique and count done to `progress`.
+    pub fn run_with(
+        arm: &Arm,
+        p: &ParamValues,
+        counts: &[usize],
+        progress: &mut dyn FnMut(&crate::Progress),
+    ) -> Result<Self, Error> {
+        let total = 1 + TECHNIQUES.len() * counts.len();
+        let mut done = 0;
+        let mut step = |note: String| {
+            done += 1;
+            progress(&crate::Progress { done, total, note });
+        };
         if arm.joints.len() != 2 {
             return Err(Error::Request(format!(
                 "the convergence study is defined for 2-joint arms; this arm has {}",
@@ -123,6 +139,7 @@ impl Convergence {
                 .map(|q| q.modulus())
                 .collect();
         }
+        step("exact model".into());
         let mut runs = Vec::new();
         for t in TECHNIQUES {
             let mut values = Vec::new();
@@ -135,6 +152,7 @@ impl Convergence {
                     count_for_1pct = Some(n);
                 }
                 values.push(v);
+                step(format!("{} {n}", t.name));
             }
             let mut n = counts.iter().max().copied().unwrap_or(0) + 1;
             while count_for_1pct.is_none() && n <= MAX_COUNT_FOR_1PCT {
@@ -264,7 +282,7 @@ impl Convergence {
                     for m in 0..MODES {
                         if let Some(e) = self.error(ri, i, set, m) {
                             if e != 0.0 {
-                                errs.push(e.abs());
+                                errs.push(100.0 * e.abs());
                             }
                         }
                     }
@@ -279,7 +297,7 @@ impl Convergence {
                 10f64.powf(hi.log10().ceil()),
             )
         } else {
-            (1e-6, 1.0)
+            (1e-4, 100.0)
         };
         let cmax = self.counts.iter().max().copied().unwrap_or(1) as f64;
         let colours = [
@@ -290,9 +308,19 @@ impl Convergence {
         ];
         let mut buf = String::new();
         {
-            let root = SVGBackend::with_string(&mut buf, (1260, 440)).into_drawing_area();
+            let root = SVGBackend::with_string(&mut buf, (1260, 480)).into_drawing_area();
             root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
-            let panels = root.split_evenly((1, SETS.len()));
+            let (top, rest) = root.split_vertically(40);
+            top.draw(&Text::new(
+                format!(
+                    "Convergence to the exact Euler–Bernoulli model, θ2 = {}°: |relative error| (technique − exact)/exact, %",
+                    self.theta2_deg
+                ),
+                (20, 12),
+                ("sans-serif", 20).into_font(),
+            ))
+            .map_err(|e| fail(e.to_string()))?;
+            let panels = rest.split_evenly((1, SETS.len()));
             for (set, area) in panels.iter().enumerate() {
                 let mut chart = ChartBuilder::on(area)
                     .caption(
@@ -310,18 +338,20 @@ impl Convergence {
                     .map_or("count per link", |r| r.count_label);
                 chart
                     .configure_mesh()
+                    .label_style(("sans-serif", crate::render::plot::TICK_PX))
+                    .axis_desc_style(("sans-serif", crate::render::plot::DESC_PX))
                     .x_desc(label)
-                    .y_desc("|relative error|")
+                    .y_desc("|relative error| (%)")
                     .x_labels(self.counts.len())
                     .x_label_formatter(&|x| format!("{x:.0}"))
-                    .y_label_formatter(&|y| format!("{y:.0e}"))
+                    .y_label_formatter(&percent_label)
                     .draw()
                     .map_err(|e| fail(e.to_string()))?;
                 for (ri, run) in self.runs.iter().enumerate() {
                     for (m, colour) in colours.iter().enumerate() {
                         let pts: Vec<(f64, f64)> = (0..self.counts.len())
                             .filter_map(|i| {
-                                let e = self.error(ri, i, set, m)?.abs();
+                                let e = 100.0 * self.error(ri, i, set, m)?.abs();
                                 (e > 0.0).then_some((self.counts[i] as f64, e))
                             })
                             .collect();
@@ -349,6 +379,15 @@ impl Convergence {
             root.present().map_err(|e| fail(e.to_string()))?;
         }
         Ok(buf)
+    }
+}
+
+/// A tick of the log-scale % axis: `10`, `1`, `0.01`, and `1e-5` below a thousandth.
+fn percent_label(y: &f64) -> String {
+    if *y >= 1e-3 {
+        format!("{}", crate::calibrate::round_sig(*y, 2))
+    } else {
+        format!("{y:.0e}")
     }
 }
 

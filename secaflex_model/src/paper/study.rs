@@ -372,6 +372,17 @@ pub fn locus(
     to: f64,
     steps: usize,
 ) -> Result<Locus, Error> {
+    locus_with(src, req, tf, (from, to, steps), &mut crate::no_progress)
+}
+
+/// [`locus`] over `(from, to, steps)`, reporting each configuration done to `progress`.
+pub fn locus_with(
+    src: &Source,
+    req: &ModelRequest,
+    tf: Tf,
+    (from, to, steps): (f64, f64, usize),
+    progress: &mut dyn FnMut(&crate::Progress),
+) -> Result<Locus, Error> {
     let tol = Tolerances::default();
     let steps = steps.max(2);
     let mut points = Vec::new();
@@ -398,6 +409,11 @@ pub fn locus(
             });
         }
         zeros.push((th, t.zeros.quoted.clone()));
+        progress(&crate::Progress {
+            done: i + 1,
+            total: steps,
+            note: format!("θ2 = {}°", crate::analysis::transfer::fmt_deg(th)),
+        });
         poles.push((th, t.poles().to_vec()));
     }
     let first_pole = poles
@@ -722,6 +738,25 @@ fn resolution_errors(tf: &ModalTf, zeta: f64, per_decade: usize) -> (f64, f64) {
         })
         .fold(0.0f64, f64::max);
     (worst_db, step)
+}
+
+/// Runs the study; `progress` gets a report per step, its note the line [`run`] gives.
+pub fn run_with(
+    src: &Source,
+    progress: &mut dyn FnMut(&crate::Progress),
+) -> Result<StudyOutput, Error> {
+    // One report per line of `run`: a line per case, the converged solution, the figures,
+    // the claims and the end.
+    let total = CASES.len() + 4;
+    let mut done = 0;
+    run(src, &mut |line: &str| {
+        done = (done + 1).min(total);
+        progress(&crate::Progress {
+            done,
+            total,
+            note: line.to_string(),
+        });
+    })
 }
 
 /// Runs the study; `progress` gets one line per case.

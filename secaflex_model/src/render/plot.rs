@@ -19,6 +19,11 @@ const PALETTE: [RGBColor; 6] = [
     RGBColor(60, 60, 60),
 ];
 
+/// Tick label size (px).
+pub const TICK_PX: u32 = 14;
+/// Axis description size (px).
+pub const DESC_PX: u32 = 15;
+
 fn colour(i: usize) -> RGBColor {
     PALETTE[i % PALETTE.len()]
 }
@@ -91,6 +96,8 @@ fn frequency_chart<'a, DB: DrawingBackend>(
         .map_err(perr)?;
     chart
         .configure_mesh()
+        .label_style(("sans-serif", TICK_PX))
+        .axis_desc_style(("sans-serif", DESC_PX))
         .x_desc("ω (rad/s)")
         .y_desc(y_desc)
         .x_label_formatter(&log_label)
@@ -279,6 +286,8 @@ pub fn locus_svg(points: &[LocusPoint], radius: f64, title: &str) -> Result<Stri
             .map_err(perr)?;
         chart
             .configure_mesh()
+            .label_style(("sans-serif", TICK_PX))
+            .axis_desc_style(("sans-serif", DESC_PX))
             .x_desc("Re s (rad/s)")
             .y_desc("Im s (rad/s)")
             .draw()
@@ -288,21 +297,32 @@ pub fn locus_svg(points: &[LocusPoint], radius: f64, title: &str) -> Result<Stri
                 .draw_series(LineSeries::new(line, BLACK.mix(0.5)))
                 .map_err(perr)?;
         }
+        // Zeros first (hollow circles), then the poles above them (crosses, larger, thicker),
+        // so that a pole sitting on stacked zeros stays visible.
         chart
-            .draw_series(visible.iter().map(|p| {
+            .draw_series(visible.iter().filter(|p| !p.pole).map(|p| {
                 let col = ramp((p.theta2_deg - t0) / span);
-                let at = (p.s.re, p.s.im);
-                if p.pole {
-                    Cross::new(at, 5, col.stroke_width(2)).into_dyn()
-                } else {
-                    Circle::new(at, 5, col.stroke_width(2)).into_dyn()
-                }
+                Circle::new((p.s.re, p.s.im), 5, col.stroke_width(1))
             }))
             .map_err(perr)?;
-        for (text, t) in [
-            (format!("θ2 = {t0:.0}° (blue)"), 0.0),
-            (format!("θ2 = {t1:.0}° (red)"), 1.0),
-        ] {
+        chart
+            .draw_series(visible.iter().filter(|p| p.pole).map(|p| {
+                let col = ramp((p.theta2_deg - t0) / span);
+                Cross::new((p.s.re, p.s.im), 7, col.stroke_width(3))
+            }))
+            .map_err(perr)?;
+        // The colour scale in labelled steps.
+        let steps: Vec<(String, f64)> = (0..=4)
+            .map(|k| {
+                let t = f64::from(k) / 4.0;
+                let deg = t0 + t * span;
+                (
+                    format!("θ2 = {}°", crate::analysis::transfer::fmt_deg(deg)),
+                    t,
+                )
+            })
+            .collect();
+        for (text, t) in steps {
             chart
                 .draw_series(std::iter::empty::<Circle<(f64, f64), i32>>())
                 .map_err(perr)?
@@ -319,9 +339,9 @@ pub fn locus_svg(points: &[LocusPoint], radius: f64, title: &str) -> Result<Stri
                 .legend(
                     move |(x, y)| -> DynElement<'static, SVGBackend, (i32, i32)> {
                         if pole {
-                            Cross::new((x + 7, y), 5, BLACK.stroke_width(2)).into_dyn()
+                            Cross::new((x + 7, y), 6, BLACK.stroke_width(3)).into_dyn()
                         } else {
-                            Circle::new((x + 7, y), 5, BLACK.stroke_width(2)).into_dyn()
+                            Circle::new((x + 7, y), 5, BLACK.stroke_width(1)).into_dyn()
                         }
                     },
                 );
@@ -360,6 +380,8 @@ pub fn locus_svg(points: &[LocusPoint], radius: f64, title: &str) -> Result<Stri
             .map_err(perr)?;
         chart
             .configure_mesh()
+            .label_style(("sans-serif", TICK_PX))
+            .axis_desc_style(("sans-serif", DESC_PX))
             .x_desc("θ2 (deg)")
             .y_desc("root (rad/s)")
             .draw()
@@ -371,14 +393,15 @@ pub fn locus_svg(points: &[LocusPoint], radius: f64, title: &str) -> Result<Stri
             ))
             .map_err(perr)?;
         chart
-            .draw_series(pairs.iter().map(|p| {
+            .draw_series(pairs.iter().filter(|p| !p.pole).map(|p| {
                 let col = ramp((p.theta2_deg - t0) / span);
-                let at = (p.theta2_deg, signed(p));
-                if p.pole {
-                    Cross::new(at, 4, col.stroke_width(2)).into_dyn()
-                } else {
-                    Circle::new(at, 4, col.stroke_width(2)).into_dyn()
-                }
+                Circle::new((p.theta2_deg, signed(p)), 4, col.stroke_width(1))
+            }))
+            .map_err(perr)?;
+        chart
+            .draw_series(pairs.iter().filter(|p| p.pole).map(|p| {
+                let col = ramp((p.theta2_deg - t0) / span);
+                Cross::new((p.theta2_deg, signed(p)), 5, col.stroke_width(3))
             }))
             .map_err(perr)?;
         root.present().map_err(perr)?;

@@ -11,6 +11,7 @@ use clap::Parser;
 mod args;
 mod cmd;
 mod model;
+mod progress;
 
 use args::{Cli, Command};
 

@@ -2,9 +2,10 @@
 
 use std::fmt::Write as _;
 
-use secaflex_model::calibrate::{run as calibrate, Request, RunError};
+use secaflex_model::calibrate::{run_with as calibrate, Request, RunError};
 
 use crate::args::CalibrateArgs;
+use crate::progress::Bar;
 use crate::{Failure, Res};
 
 /// The command as it can be re-run (written into the calibrated spec's header).
@@ -35,7 +36,10 @@ pub fn run(a: &CalibrateArgs) -> Res<String> {
         seed: a.seed,
         rerun: command_line(a),
     };
-    calibrate(&req).map_err(|e| match e {
+    let bar = Bar::new("starts");
+    let result = calibrate(&req, &mut bar.callback());
+    drop(bar);
+    result.map_err(|e| match e {
         RunError::Free(u) => Failure::Usage(format!("--free {}", u.0)),
         RunError::Model(e) => Failure::Model(e),
     })

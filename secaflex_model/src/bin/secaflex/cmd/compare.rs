@@ -1,9 +1,10 @@
 //! `secaflex compare`.
 
-use secaflex_model::paper::compare::{compare, text, Options, Row, Table, NAKED, SETS};
+use secaflex_model::paper::compare::{compare_with, text, Options, Row, Table, NAKED, SETS};
 
 use super::json_line;
 use crate::args::CompareArgs;
+use crate::progress::Bar;
 use crate::Res;
 
 /// `--spec`, `--set`, `--theta2` (a list), `--modes` and `--springs` apply: the techniques
@@ -39,7 +40,9 @@ pub fn run(a: &CompareArgs) -> Res<String> {
             m.theta2.clone()
         },
     };
-    let tables = compare(&arm, &p, &o)?;
+    let bar = Bar::new("configurations");
+    let tables = compare_with(&arm, &p, &o, &mut bar.callback())?;
+    drop(bar);
     if a.json {
         return Ok(json_line(&to_json(&tables, a.naked)));
     }

@@ -5,6 +5,7 @@ use secaflex_model::paper::convergence::{default_counts, Convergence};
 
 use super::{create_dir, json_line, write};
 use crate::args::ConvergenceArgs;
+use crate::progress::Bar;
 use crate::Res;
 
 /// `--spec`, `--set` and one `--theta2` apply: every technique runs at counts 1 to 8.
@@ -19,7 +20,9 @@ pub fn run(a: &ConvergenceArgs) -> Res<String> {
     let src = m.source()?;
     let arm = src.arm()?;
     let p = model::params(&arm, &m.set, m.theta2.first().copied())?;
-    let c = Convergence::run(&arm, &p, &default_counts())?;
+    let bar = Bar::new("models");
+    let c = Convergence::run_with(&arm, &p, &default_counts(), &mut bar.callback())?;
+    drop(bar);
     let mut table = c.table();
     if let Some(dir) = &a.out {
         create_dir(dir)?;

@@ -8,6 +8,7 @@ use secaflex_model::render::plot::locus_svg;
 use super::{json_line, out_kind, write, OutKind};
 use crate::args::LocusArgs;
 use crate::model::{note, FLAGS};
+use crate::progress::Bar;
 use crate::{usage, Res};
 
 /// Every model flag but `--theta2` (swept by --from, --to, --steps) applies; one count.
@@ -22,7 +23,15 @@ pub fn run(a: &LocusArgs) -> Res<String> {
     let req = a.model.request("locus")?;
     let src = a.model.source()?;
     note(&select(&src, &req)?);
-    let loc = study::locus(&src, &req, a.tf, a.from, a.to, usize::from(a.steps))?;
+    let bar = Bar::new("configurations");
+    let loc = study::locus_with(
+        &src,
+        &req,
+        a.tf,
+        (a.from, a.to, usize::from(a.steps)),
+        &mut bar.callback(),
+    )?;
+    drop(bar);
     let radius = a.radius.unwrap_or(loc.default_radius);
     let title = format!(
         "Poles (×) and zeros (○) of {} for θ2 = {}° … {}°",

@@ -4,6 +4,7 @@ use secaflex_model::paper::study;
 
 use super::{create_dir, json_line, write};
 use crate::args::StudyArgs;
+use crate::progress::Bar;
 use crate::Res;
 
 /// Only `--spec` applies: the study runs its own cases at the spec's values.
@@ -14,7 +15,12 @@ pub fn run(a: &StudyArgs) -> Res<String> {
         "the study runs its own techniques, counts and configurations at the spec's values",
     )?;
     let src = a.model.source()?;
-    let out = study::run(&src, &mut |line| eprintln!("{line}"))?;
+    let bar = Bar::new("steps");
+    let out = study::run_with(&src, &mut |p| {
+        bar.println(&p.note);
+        bar.update(p);
+    })?;
+    drop(bar);
     create_dir(&a.out)?;
     for (name, text) in out.files() {
         write(&a.out.join(name), text)?;
