@@ -373,6 +373,7 @@ impl Convergence {
                     .background_style(WHITE.mix(0.8))
                     .border_style(BLACK)
                     .position(SeriesLabelPosition::UpperRight)
+                    .label_font(("sans-serif", crate::render::plot::TICK_PX))
                     .draw()
                     .map_err(|e| fail(e.to_string()))?;
             }

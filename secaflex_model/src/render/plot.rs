@@ -19,10 +19,10 @@ const PALETTE: [RGBColor; 6] = [
     RGBColor(60, 60, 60),
 ];
 
-/// Tick label size (px).
-pub const TICK_PX: u32 = 14;
+/// Tick label size as given to plotters (its SVG writes 0.806 of it: 16 → 12.9 px).
+pub const TICK_PX: u32 = 16;
 /// Axis description size (px).
-pub const DESC_PX: u32 = 15;
+pub const DESC_PX: u32 = 17;
 
 fn colour(i: usize) -> RGBColor {
     PALETTE[i % PALETTE.len()]
@@ -195,7 +195,7 @@ fn draw_magnitude<DB: DrawingBackend>(
         .position(SeriesLabelPosition::UpperRight)
         .background_style(WHITE.mix(0.85))
         .border_style(BLACK)
-        .label_font(("sans-serif", 14))
+        .label_font(("sans-serif", TICK_PX))
         .draw()
         .map_err(perr)?;
     Ok(())
@@ -351,7 +351,7 @@ pub fn locus_svg(points: &[LocusPoint], radius: f64, title: &str) -> Result<Stri
             .position(SeriesLabelPosition::UpperLeft)
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
-            .label_font(("sans-serif", 14))
+            .label_font(("sans-serif", TICK_PX))
             .draw()
             .map_err(perr)?;
 
