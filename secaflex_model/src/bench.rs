@@ -346,7 +346,7 @@ crate::fixed_size_fn! {
                 || {
                     drop(black_box(report::<N, N1, N2, NU, NY>(
                         &def.model(black_box(&p)),
-                        p.theta2.to_degrees(),
+                        crate::degrees(p.theta2),
                         &tol,
                     )))
                 },
@@ -371,7 +371,7 @@ crate::fixed_size_fn! {
         Ok(ModelBench {
             model: def.meta.name,
             n_dof: N,
-            theta2_deg: opts.theta2.to_degrees(),
+            theta2_deg: crate::degrees(opts.theta2),
             sweep_points: points,
             timings,
         })

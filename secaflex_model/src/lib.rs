@@ -55,6 +55,49 @@ pub enum Error {
     Request(String),
 }
 
+/// How far a long computation is, for a progress display: `done` of `total` steps, and a
+/// short note on the latest one (e.g. the best residual so far). The library reports through
+/// a callback (`&mut dyn FnMut(&Progress)`) and draws nothing itself.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Progress {
+    /// Steps done.
+    pub done: usize,
+    /// Steps in all.
+    pub total: usize,
+    /// What the latest step gave.
+    pub note: String,
+}
+
+/// A progress callback that ignores every report.
+pub fn no_progress(_: &Progress) {}
+
+/// The angle `rad` (radians) in degrees, in the shortest decimal form that converts back to
+/// exactly `rad`: `120f64.to_radians()` gives 120, not the 119.99999999999999 of
+/// `to_degrees`, while an angle no short decimal reaches keeps its full `to_degrees` value.
+pub fn degrees(rad: f64) -> f64 {
+    let d = rad.to_degrees();
+    if !d.is_finite() {
+        return d;
+    }
+    // Fewest decimal places first, without allocating (the fixed-size data sheet calls this).
+    let mut scale = 1.0;
+    for _ in 0..=12 {
+        let c = (d * scale).round() / scale;
+        if c.to_radians() == rad {
+            return c;
+        }
+        scale *= 10.0;
+    }
+    if d.to_radians() == rad {
+        return d;
+    }
+    // Rare: no short form and `to_degrees` does not convert back; 17 digits always do.
+    (1..=17)
+        .filter_map(|digits| format!("{d:.*e}", digits - 1).parse::<f64>().ok())
+        .find(|e| e.to_radians() == rad)
+        .unwrap_or(d)
+}
+
 /// The text of the spec the generated models come from (`specs/secaflex.toml`, or the one
 /// `SECAFLEX_SPEC` named at build time), for the models built at runtime from it.
 pub const SPEC_TEXT: &str = include_str!(env!("SECAFLEX_SPEC_FILE"));
@@ -72,4 +115,29 @@ pub fn default_arm() -> Result<modelgen::Arm, Error> {
 #[allow(clippy::all, clippy::pedantic, missing_docs)]
 pub mod generated {
     include!(concat!(env!("OUT_DIR"), "/generated_models.rs"));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::degrees;
+
+    #[test]
+    fn degrees_give_back_the_decimal_the_user_wrote() {
+        // The expected value is the input itself: the user's degrees, through radians and back.
+        for d in [0.0, 45.0, 90.0, 120.0, -30.0, 33.3, 0.1, 359.9, 1e-3] {
+            assert_eq!(degrees(f64::to_radians(d)), d, "{d}°");
+        }
+        assert_ne!(
+            120f64.to_radians().to_degrees(),
+            120.0,
+            "the case this fixes"
+        );
+    }
+
+    #[test]
+    fn degrees_of_any_angle_convert_back_exactly() {
+        for rad in [0.5, 1.0, -2.25, std::f64::consts::PI, 1e-9, 3.0e3] {
+            assert_eq!(degrees(rad).to_radians(), rad, "{rad} rad");
+        }
+    }
 }

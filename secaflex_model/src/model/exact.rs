@@ -1224,7 +1224,7 @@ impl ExactModel {
             shapes: modelgen::Shapes::Free,
             reduction: None,
             tip_curvature: false,
-            theta2_deg: self.theta2.to_degrees(),
+            theta2_deg: crate::degrees(self.theta2),
             n_dof: 0,
             free_modes: free,
             zeros: [nj11.clone(), nj12, nj22.clone(), ne1, ne2],

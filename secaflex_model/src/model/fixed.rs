@@ -233,7 +233,7 @@ crate::fixed_size_fn! {
         let model = def.model(p);
         let ds = model.datasheet_with::<N1, N2, NF>(def.structure().as_ref(), tol)?;
         let m = &def.meta;
-        let mut r = ds.report(m.technique.name(), m.per_link, p.theta2.to_degrees(), N);
+        let mut r = ds.report(m.technique.name(), m.per_link, crate::degrees(p.theta2), N);
         r.joints = m.joints;
         r.set_options(m.shapes, m.reduction, m.tip_curvature);
         Ok(r)
