@@ -4,7 +4,7 @@
 use nalgebra::DMatrix;
 
 use crate::error::Error;
-use crate::ir::Param;
+use crate::ir::{Bound, Param, ParamKind};
 use crate::symbolic::PolyMatrix;
 use crate::technique::SymbolicModel;
 
@@ -13,6 +13,8 @@ use crate::technique::SymbolicModel;
 pub struct ParamValues {
     names: Vec<String>,
     values: Vec<f64>,
+    /// The rule and kind of each parameter, as the checker recorded them.
+    rules: Vec<(Bound, ParamKind)>,
 }
 
 impl ParamValues {
@@ -21,13 +23,20 @@ impl ParamValues {
         ParamValues {
             names: params.iter().map(|p| p.name.clone()).collect(),
             values: params.iter().map(|p| p.default).collect(),
+            rules: params.iter().map(|p| (p.bound, p.kind)).collect(),
         }
     }
 
-    /// Sets a parameter by its dotted name.
+    /// Sets a parameter by its dotted name; a value outside the parameter's bound (the rule
+    /// its spec value passed) is refused with the spec's wording.
     pub fn set(&mut self, name: &str, value: f64) -> Result<(), Error> {
         match self.names.iter().position(|n| n == name) {
             Some(i) => {
+                let (bound, kind) = self.rules[i];
+                let field = name.rsplit('.').next().unwrap_or(name);
+                bound
+                    .check(field, kind.unit(), value)
+                    .map_err(|(m, _)| Error::Request(format!("parameter {name}: {m}")))?;
                 self.values[i] = value;
                 Ok(())
             }

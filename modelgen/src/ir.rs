@@ -46,6 +46,77 @@ impl ParamKind {
     }
 }
 
+/// Largest magnitude accepted for a parameter value (SI units; degrees for a configuration
+/// angle in a spec). Far beyond any arm (a gear stiffness of 1e12 N m/rad is rigid for every
+/// purpose), and small enough that the products in the mass matrix (N² J, m x²) stay finite.
+pub const MAX_MAGNITUDE: f64 = 1e12;
+
+/// The range of values a parameter admits, as the checker reads it from the spec; a value
+/// given at runtime (an override, a calibration bound) passes the same rule
+/// ([`Bound::check`], [`Arm::check_value`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Bound {
+    /// `> 0`.
+    Positive,
+    /// `>= 0`.
+    NonNegative,
+    /// `!= 0` (a gear ratio).
+    NonZero,
+    /// Any finite value.
+    Finite,
+}
+
+impl Bound {
+    /// True if `x` satisfies the bound (finiteness and magnitude apart).
+    pub fn admits(self, x: f64) -> bool {
+        match self {
+            Bound::Positive => x > 0.0,
+            Bound::NonNegative => x >= 0.0,
+            Bound::NonZero => x != 0.0,
+            Bound::Finite => true,
+        }
+    }
+
+    /// The rule in words (`> 0`, `>= 0`, `non-zero`, `finite`).
+    pub fn what(self) -> &'static str {
+        match self {
+            Bound::Positive => "> 0",
+            Bound::NonNegative => ">= 0",
+            Bound::NonZero => "non-zero",
+            Bound::Finite => "finite",
+        }
+    }
+
+    /// `Err((message, help))` if `x` is not a finite number of magnitude at most
+    /// [`MAX_MAGNITUDE`] satisfying the bound; `field` and `unit` name it in the message. The
+    /// one wording of these rules, for spec values and runtime values alike.
+    pub fn check(
+        self,
+        field: &str,
+        unit: &str,
+        x: f64,
+    ) -> Result<(), (String, Option<&'static str>)> {
+        if !x.is_finite() {
+            return Err((format!("{field} must be a finite number, got {x}"), None));
+        }
+        if x.abs() > MAX_MAGNITUDE {
+            return Err((
+                format!("{field} must be at most {MAX_MAGNITUDE:e} in magnitude, got {x:e}"),
+                Some("values are in SI units (m, kg, kg m², N m², N m/rad); an absent stiffness is a rigid joint"),
+            ));
+        }
+        if !self.admits(x) {
+            let unit = if unit.is_empty() || unit == "1" {
+                String::new()
+            } else {
+                format!(" {unit}")
+            };
+            return Err((format!("{field} must be {}{unit}, got {x}", self.what()), None));
+        }
+        Ok(())
+    }
+}
+
 /// A runtime parameter of the generated and evaluated models.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Param {
@@ -63,6 +134,23 @@ pub struct Param {
     /// angles), so that a calibration can write a new value in place; `None` when the value
     /// is derived (a sum, `mass_per_length × length`) or the key is absent.
     pub source: Option<std::ops::Range<usize>>,
+    /// The values it admits (the rule the checker applied to the spec's value).
+    pub bound: Bound,
+}
+
+impl Param {
+    /// The last segment of the dotted name (`ei` of `link1.ei`), as messages name it.
+    pub fn field(&self) -> &str {
+        self.name.rsplit('.').next().unwrap_or(&self.name)
+    }
+
+    /// `Err` with a one-line message naming the parameter if `value` is outside its
+    /// [`Bound`] (the spec's wording: `parameter link1.ei: ei must be > 0 N m², got -5`).
+    pub fn check_value(&self, value: f64) -> Result<(), crate::Error> {
+        self.bound
+            .check(self.field(), self.kind.unit(), value)
+            .map_err(|(m, _)| crate::Error::Request(format!("parameter {}: {m}", self.name)))
+    }
 }
 
 /// A rigid yoke along a link axis.
@@ -390,6 +478,22 @@ impl Arm {
     /// The parameter with a dotted name.
     pub fn param(&self, name: &str) -> Option<ParamId> {
         self.params.iter().position(|p| p.name == name).map(ParamId)
+    }
+
+    /// `Err` naming the parameter if there is none called `name` or `value` is outside its
+    /// bound (see [`Param::check_value`]).
+    pub fn check_value(&self, name: &str, value: f64) -> Result<(), crate::Error> {
+        match self.param(name) {
+            Some(id) => self.params[id.0].check_value(value),
+            None => Err(crate::Error::Request(format!(
+                "unknown parameter {name:?}; parameters are: {}",
+                self.params
+                    .iter()
+                    .map(|p| p.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ))),
+        }
     }
 
     /// Default values of all parameters.

@@ -41,14 +41,14 @@ impl Checker<'_> {
             let mass = self.param(
                 format!("{name}.mass"),
                 mass,
-                ParamKind::Mass,
+                (ParamKind::Mass, Bound::NonNegative),
                 format!("mass of {name}"),
                 Some(b.mass.span()),
             );
             let inertia = self.param(
                 format!("{name}.inertia"),
                 inertia,
-                ParamKind::Inertia,
+                (ParamKind::Inertia, Bound::NonNegative),
                 format!("inertia of {name} about its centre of mass"),
                 b.inertia.as_ref().map(|v| v.span()),
             );
@@ -57,7 +57,7 @@ impl Checker<'_> {
                 self.param(
                     format!("{name}.position_{}", ["x", "y"][k]),
                     pos[k],
-                    ParamKind::Length,
+                    (ParamKind::Length, Bound::Finite),
                     format!(
                         "{} of the centre of mass of {name} in {link_name}'s frame (valid on the rigid piece its spec position puts it on)",
                         ["abscissa", "ordinate"][k]

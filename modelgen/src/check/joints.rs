@@ -24,8 +24,7 @@ impl Checker<'_> {
                 &j.gear_ratio,
                 &format!("{key}.gear_ratio"),
                 "",
-                |x| x != 0.0,
-                "non-zero",
+                Bound::NonZero,
             )?;
             let mut motor = 0.0;
             for (v, field) in [
@@ -52,14 +51,14 @@ impl Checker<'_> {
             let gear_ratio = self.param(
                 format!("{name}.gear_ratio"),
                 n,
-                ParamKind::GearRatio,
+                (ParamKind::GearRatio, Bound::NonZero),
                 format!("gear ratio of {name}"),
                 Some(j.gear_ratio.span()),
             );
             let motor_inertia = self.param(
                 format!("{name}.motor_inertia"),
                 motor,
-                ParamKind::Inertia,
+                (ParamKind::Inertia, Bound::NonNegative),
                 format!("motor-side inertia of {name} (rotor + tachometer + wave generator)"),
                 None,
             );
@@ -69,7 +68,7 @@ impl Checker<'_> {
                     Some(self.param(
                         format!("{name}.gear_stiffness"),
                         k,
-                        ParamKind::Stiffness,
+                        (ParamKind::Stiffness, Bound::Positive),
                         format!("gear stiffness of {name}"),
                         Some(v.span()),
                     ))
@@ -82,7 +81,7 @@ impl Checker<'_> {
                     Some(self.param(
                         format!("{name}.torquemeter_stiffness"),
                         k,
-                        ParamKind::Stiffness,
+                        (ParamKind::Stiffness, Bound::Positive),
                         format!("torquemeter stiffness of {name}"),
                         Some(v.span()),
                     ))
@@ -105,15 +104,14 @@ impl Checker<'_> {
                         c,
                         &format!("{key}.configuration_deg"),
                         "deg",
-                        |_| true,
-                        "finite",
+                        Bound::Finite,
                     )?,
                     None => 0.0,
                 };
                 Some(self.param(
                     format!("theta{}", i + 1),
                     deg.to_radians(),
-                    ParamKind::Angle,
+                    (ParamKind::Angle, Bound::Finite),
                     format!(
                         "configuration angle of {name} (link {} relative to link {i})",
                         i + 1

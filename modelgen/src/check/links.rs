@@ -53,14 +53,14 @@ impl Checker<'_> {
             let ei = self.param(
                 format!("{name}.ei"),
                 ei,
-                ParamKind::BendingStiffness,
+                (ParamKind::BendingStiffness, Bound::Positive),
                 format!("bending stiffness EI of {name}"),
                 Some(l.ei.span()),
             );
             let mass = self.param(
                 format!("{name}.mass"),
                 mass,
-                ParamKind::Mass,
+                (ParamKind::Mass, Bound::Positive),
                 format!("mass of the flexible part of {name}"),
                 l.mass.as_ref().map(|m| m.span()),
             );
@@ -83,7 +83,7 @@ impl Checker<'_> {
             let rotary_inertia_factor = self.param(
                 format!("{name}.rotary_inertia_factor"),
                 factor,
-                ParamKind::Factor,
+                (ParamKind::Factor, Bound::NonNegative),
                 format!(
                     "factor on the rotary inertia of the beam pieces of {name} (1: uniform bars)"
                 ),
@@ -127,7 +127,7 @@ impl Checker<'_> {
         let length_param = self.param(
             format!("{pname}.length"),
             length,
-            ParamKind::Length,
+            (ParamKind::Length, Bound::NonNegative),
             format!("length of {pname} along the link axis"),
             Some(y.length.span()),
         );
@@ -139,14 +139,14 @@ impl Checker<'_> {
             mass: self.param(
                 format!("{pname}.mass"),
                 mass,
-                ParamKind::Mass,
+                (ParamKind::Mass, Bound::NonNegative),
                 format!("mass of {pname}"),
                 Some(y.mass.span()),
             ),
             inertia: self.param(
                 format!("{pname}.inertia"),
                 inertia,
-                ParamKind::Inertia,
+                (ParamKind::Inertia, Bound::NonNegative),
                 format!("inertia of {pname} about its centre of mass"),
                 y.inertia.as_ref().map(|v| v.span()),
             ),

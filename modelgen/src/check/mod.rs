@@ -8,6 +8,7 @@ mod diagnostics;
 mod joints;
 mod links;
 mod models;
+mod overrides;
 mod sensors;
 
 use std::collections::BTreeMap;
@@ -50,11 +51,6 @@ struct Checker<'a> {
     src: &'a Source,
     params: Vec<Param>,
 }
-
-/// Largest magnitude accepted for a spec value (SI units). Far beyond any arm (a gear stiffness
-/// of 1e12 N m/rad is rigid for every purpose), and small enough that the products in the
-/// mass matrix (N² J, m x²) stay finite.
-const MAX_MAGNITUDE: f64 = 1e12;
 
 /// Names become Rust identifiers (module names, parameter fields): lower-case, not a keyword.
 fn is_ident(s: &str) -> bool {
@@ -112,63 +108,34 @@ impl Checker<'_> {
         seen.insert(s.clone(), owner.to_string());
         Ok(s.clone())
     }
-    /// A finite number satisfying `ok`, described by `what` in the message.
+    /// A finite number within `bound` (the rule of [`Bound::check`], in the spec's words).
     fn number(
         &self,
         v: &Spanned<f64>,
         key: &str,
         unit: &str,
-        ok: fn(f64) -> bool,
-        what: &str,
+        bound: Bound,
     ) -> Result<f64, Error> {
         let x = *v.get_ref();
         let field = key.rsplit('.').next().unwrap_or(key);
-        if !x.is_finite() {
-            return Err(self.err(
-                v.span(),
-                key,
-                format!("{field} must be a finite number, got {x}"),
-                None,
-            ));
-        }
-        if x.abs() > MAX_MAGNITUDE {
-            return Err(self.err(
-                v.span(),
-                key,
-                format!("{field} must be at most {MAX_MAGNITUDE:e} in magnitude, got {x:e}"),
-                Some("values are in SI units (m, kg, kg m², N m², N m/rad); an absent stiffness is a rigid joint"),
-            ));
-        }
-        if !ok(x) {
-            return Err(self.err(
-                v.span(),
-                key,
-                format!(
-                    "{field} must be {what}{}, got {x}",
-                    if unit.is_empty() {
-                        String::new()
-                    } else {
-                        format!(" {unit}")
-                    }
-                ),
-                None,
-            ));
-        }
+        bound
+            .check(field, unit, x)
+            .map_err(|(m, help)| self.err(v.span(), key, m, help))?;
         Ok(x)
     }
     fn positive(&self, v: &Spanned<f64>, key: &str, unit: &str) -> Result<f64, Error> {
-        self.number(v, key, unit, |x| x > 0.0, "> 0")
+        self.number(v, key, unit, Bound::Positive)
     }
 
     fn non_negative(&self, v: &Spanned<f64>, key: &str, unit: &str) -> Result<f64, Error> {
-        self.number(v, key, unit, |x| x >= 0.0, ">= 0")
+        self.number(v, key, unit, Bound::NonNegative)
     }
 
     fn param(
         &mut self,
         name: String,
         default: f64,
-        kind: ParamKind,
+        (kind, bound): (ParamKind, Bound),
         doc: String,
         source: Option<Range<usize>>,
     ) -> ParamId {
@@ -180,6 +147,7 @@ impl Checker<'_> {
             kind,
             doc,
             source,
+            bound,
         });
         ParamId(self.params.len() - 1)
     }
