@@ -99,6 +99,17 @@ impl Source {
         path.map_or(Ok(Source::Generated), Source::spec)
     }
 
+    /// The arm with the overrides `sets` checked and the geometry ones applied (see
+    /// [`overridden`]): what the analyses that take an arm and parameter values (the exact
+    /// model, convergence, comparisons) run on.
+    pub fn arm_for(&self, sets: &[(String, f64)]) -> Result<Cow<'_, Arm>, Error> {
+        let arm = self.arm()?;
+        Ok(match overridden(&arm, sets)? {
+            Some(edited) => Cow::Owned(edited),
+            None => arm,
+        })
+    }
+
     /// The arm: the spec's, or the one the generated models come from.
     pub fn arm(&self) -> Result<Cow<'_, Arm>, Error> {
         match self {
@@ -166,21 +177,40 @@ pub struct Served<'a> {
     pub why: Option<String>,
 }
 
+/// The arm a request's overrides are applied to: each value checked against its parameter's
+/// bound (the rule its spec value passed, with the spec's wording), and the geometry ones
+/// (yoke lengths, body positions) written into the arm, which is then what the spec edited to
+/// hold them gives (`None`: no geometry override).
+pub fn overridden(arm: &Arm, sets: &[(String, f64)]) -> Result<Option<Arm>, Error> {
+    for (name, v) in sets {
+        arm.check_value(name, *v)?;
+    }
+    Ok(arm.with_geometry(sets.iter().map(|(n, v)| (n.as_str(), *v)))?)
+}
+
 /// The one choice between the generated models and the evaluator, for every command and
 /// analysis: a spec given → evaluated from it; otherwise the generated model of the request,
 /// unless a parameter fixed at build time is varied or the spec's `[[model]]` list has no such
-/// model → evaluated from the spec the generated models come from, with the reason.
+/// model → evaluated from the spec the generated models come from, with the reason. Every
+/// override is checked first ([`overridden`]), whichever path serves; a geometry override is
+/// derived from the arm with that value, like the edited spec.
 pub fn select<'a>(src: &'a Source, req: &ModelRequest) -> Result<Served<'a>, Error> {
-    let arm = match src {
+    match src {
         Source::Spec(arm) => {
-            return Ok(Served {
-                path: Path::Evaluated(Cow::Borrowed(arm)),
-                why: None,
-            })
+            let path = match overridden(arm, &req.sets)? {
+                Some(edited) => Path::Evaluated(Cow::Owned(edited)),
+                None => Path::Evaluated(Cow::Borrowed(arm)),
+            };
+            Ok(Served { path, why: None })
         }
         Source::Generated => {
+            let mut arm = None;
+            if !req.sets.is_empty() {
+                let base = crate::default_arm()?;
+                arm = Some(overridden(&base, &req.sets)?.unwrap_or(base));
+            }
             let geometry = generated::build_time_param(req.sets.iter().map(|(n, _)| n.as_str()));
-            match (geometry, generated::find(req.technique, req.joints)) {
+            let why = match (geometry, generated::find(req.technique, req.joints)) {
                 (None, Some(m)) => {
                     return Ok(Served {
                         path: Path::Generated(m),
@@ -189,13 +219,17 @@ pub fn select<'a>(src: &'a Source, req: &ModelRequest) -> Result<Served<'a>, Err
                 }
                 (Some(g), _) => format!("{g} is fixed at build time in the generated models"),
                 (None, None) => generated::not_generated(req.technique, req.joints),
-            }
+            };
+            let arm = match arm {
+                Some(a) => a,
+                None => crate::default_arm()?,
+            };
+            Ok(Served {
+                path: Path::Evaluated(Cow::Owned(arm)),
+                why: Some(why),
+            })
         }
-    };
-    Ok(Served {
-        path: Path::Evaluated(Cow::Owned(crate::default_arm()?)),
-        why: Some(arm),
-    })
+    }
 }
 
 impl Served<'_> {

@@ -156,15 +156,36 @@ impl ModelArgs {
         Ok(())
     }
 
-    /// The spec (a usage error for an unknown `--set` name or a `--theta2` the arm has no
-    /// joint 2 for; a model error for a bad spec).
+    /// The spec (a usage error for an unknown, repeated or out-of-bound `--set`, a `--theta2`
+    /// the arm has no joint 2 for or given beside `--set theta2`; a model error for a bad
+    /// spec).
     pub fn source(&self) -> Res<Source> {
         let src = Source::from_path(self.spec.as_deref())?;
-        for (name, _) in &self.set {
+        for (i, (name, _)) in self.set.iter().enumerate() {
             src.check_param(name).map_err(Failure::Usage)?;
+            if self.set[..i].iter().any(|(n, _)| n == name) {
+                return usage(format!(
+                    "--set {name} is given more than once; give each parameter once"
+                ));
+            }
         }
         if !self.theta2.is_empty() && src.check_param("theta2").is_err() {
             return usage("--theta2: this arm has no joint 2");
+        }
+        if !self.theta2.is_empty() && self.set.iter().any(|(n, _)| n == "theta2") {
+            return usage(
+                "--theta2 and --set theta2 both set the configuration angle; give one (--theta2 in degrees)",
+            );
+        }
+        if !self.set.is_empty() {
+            let arm = src.arm()?;
+            // The library's rule and wording (naming the parameter), with the flag.
+            for (name, v) in &self.set {
+                let one = [(name.clone(), *v)];
+                model::overridden(&arm, &one)
+                    .map_err(|e| Failure::Usage(format!("--set {name}={v}: {e}")))?;
+            }
+            model::overridden(&arm, &self.set).map_err(|e| Failure::Usage(format!("--set: {e}")))?;
         }
         Ok(src)
     }

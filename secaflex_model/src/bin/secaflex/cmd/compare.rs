@@ -27,7 +27,7 @@ pub fn run(a: &CompareArgs) -> Res<String> {
     };
     sets.extend(m.set.iter().cloned());
     let src = m.source()?;
-    let arm = src.arm()?;
+    let arm = src.arm_for(&sets)?;
     let p = secaflex_model::model::params(&arm, &sets, None)
         .map_err(|e| crate::Failure::Usage(e.to_string()))?;
     let o = Options {

@@ -17,7 +17,7 @@ pub fn run(a: &ConvergenceArgs) -> Res<String> {
     )?;
     m.single_values("convergence")?;
     let src = m.source()?;
-    let arm = src.arm()?;
+    let arm = src.arm_for(&m.set)?;
     let p = model::params(&arm, &m.set, m.theta2.first().copied())?;
     let c = Convergence::run(&arm, &p, &default_counts())?;
     let mut table = c.table();

@@ -40,7 +40,7 @@ fn exact_datasheet(a: &DatasheetArgs) -> Res<String> {
     m.single_values("datasheet")?;
     m.check_technique(TechniqueArg::Exact)?;
     let src = m.source()?;
-    let arm = src.arm()?;
+    let arm = src.arm_for(&m.set)?;
     let p = model::params(&arm, &m.set, m.theta2.first().copied())?;
     let roots = usize::from(a.roots.unwrap_or(4));
     let report = exact::ExactModel::new(&arm, &p)?.report(
