@@ -249,6 +249,11 @@ pub fn parse_free(arm: &Arm, springs: usize, s: &str) -> Result<FreeGroup, Usage
         None => (s, None),
     };
     let names: Vec<String> = names.split(',').map(|n| n.trim().to_string()).collect();
+    for (i, n) in names.iter().enumerate() {
+        if names[..i].contains(n) {
+            return Err(Usage(format!("{s}: {n} is named more than once")));
+        }
+    }
     let mut kind = None;
     let mut spec_value = 0.0;
     for n in &names {
@@ -297,7 +302,14 @@ pub fn parse_free(arm: &Arm, springs: usize, s: &str) -> Result<FreeGroup, Usage
                     .filter(|v| v.is_finite())
                     .ok_or_else(|| Usage(format!("{s}: {x:?} is not a finite number")))
             };
-            (num(lo)?, num(hi)?)
+            let (lo, hi) = (num(lo)?, num(hi)?);
+            // A bound is a value the parameters may take: the spec's rule applies to it.
+            for n in &names {
+                for v in [lo, hi] {
+                    arm.check_value(n, v).map_err(|e| Usage(format!("{s}: {e}")))?;
+                }
+            }
+            (lo, hi)
         }
         None => default_bounds(kind, spec_value).ok_or_else(|| {
             Usage(format!(

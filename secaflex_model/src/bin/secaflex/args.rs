@@ -35,9 +35,9 @@ pub enum Command {
     Calibrate(CalibrateArgs),
     /// Prints the Rust code modelgen generates for a spec (what build.rs writes to OUT_DIR).
     Generate {
-        /// The spec file.
-        #[arg(long, default_value = "specs/secaflex.toml")]
-        spec: PathBuf,
+        /// The spec file [default: specs/secaflex.toml, from the current directory].
+        #[arg(long)]
+        spec: Option<PathBuf>,
     },
     /// The common modal basis (paper §3.3): frequencies, normalised B and C, residues.
     Basis(BasisArgs),

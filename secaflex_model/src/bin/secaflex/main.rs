@@ -82,9 +82,7 @@ fn main() -> ExitCode {
         Command::Convergence(a) => cmd::convergence::run(&a),
         Command::Params(a) => Ok(cmd::params::run(&a)),
         Command::Calibrate(a) => cmd::calibrate::run(&a),
-        Command::Generate { spec } => modelgen::Config::new(&spec)
-            .generate()
-            .map_err(|e| Failure::Model(e.into())),
+        Command::Generate { spec } => generate(spec.as_deref()),
         Command::Basis(a) => cmd::basis::run(&a),
         Command::Bode(a) => cmd::bode::run(&a),
         Command::Locus(a) => cmd::locus::run(&a),
@@ -106,6 +104,26 @@ fn main() -> ExitCode {
             ExitCode::from(1)
         }
     }
+}
+
+/// `secaflex generate`: the code of `spec`, or of `specs/secaflex.toml` in the current
+/// directory (a usage error saying so when there is none).
+fn generate(spec: Option<&std::path::Path>) -> Res<String> {
+    const DEFAULT: &str = "specs/secaflex.toml";
+    let path = match spec {
+        Some(p) => p,
+        None if std::path::Path::new(DEFAULT).is_file() => std::path::Path::new(DEFAULT),
+        None => {
+            let here = std::env::current_dir()
+                .map_or_else(|_| ".".to_string(), |d| d.display().to_string());
+            return usage(format!(
+                "no --spec given and the default {DEFAULT} is not in {here}; pass a spec with --spec FILE"
+            ));
+        }
+    };
+    modelgen::Config::new(path)
+        .generate()
+        .map_err(|e| Failure::Model(e.into()))
 }
 
 /// Writes to stdout; a closed pipe (`secaflex … | head`) is not an error.

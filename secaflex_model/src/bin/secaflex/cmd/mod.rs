@@ -25,9 +25,13 @@ pub enum OutKind {
     Csv,
 }
 
-/// The kind of `--out FILE` (`.svg` or `.csv`).
+/// The kind of `--out FILE` (`.svg` or `.csv`, in any case).
 pub fn out_kind(p: &Path) -> Res<OutKind> {
-    match p.extension().and_then(|e| e.to_str()) {
+    let ext = p
+        .extension()
+        .and_then(|e| e.to_str())
+        .map(str::to_ascii_lowercase);
+    match ext.as_deref() {
         Some("svg") => Ok(OutKind::Svg),
         Some("csv") => Ok(OutKind::Csv),
         _ => usage(format!(

@@ -4,7 +4,7 @@ use secaflex_model::paper::study;
 
 use super::{create_dir, json_line, write};
 use crate::args::StudyArgs;
-use crate::Res;
+use crate::{Failure, Res};
 
 /// Only `--spec` applies: the study runs its own cases at the spec's values.
 pub fn run(a: &StudyArgs) -> Res<String> {
@@ -14,8 +14,10 @@ pub fn run(a: &StudyArgs) -> Res<String> {
         "the study runs its own techniques, counts and configurations at the spec's values",
     )?;
     let src = a.model.source()?;
-    let out = study::run(&src, &mut |line| eprintln!("{line}"))?;
+    // Fail on an unwritable --out before the minutes of computing, not after.
     create_dir(&a.out)?;
+    writable(&a.out)?;
+    let out = study::run(&src, &mut |line| eprintln!("{line}"))?;
     for (name, text) in out.files() {
         write(&a.out.join(name), text)?;
     }
@@ -46,4 +48,17 @@ pub fn run(a: &StudyArgs) -> Res<String> {
         out.figures.len(),
         a.out.display()
     ))
+}
+
+/// `Err` naming `dir` if a file cannot be created in it (a probe file, removed at once).
+fn writable(dir: &std::path::Path) -> Res<()> {
+    let probe = dir.join(".secaflex-write-probe");
+    std::fs::write(&probe, b"")
+        .and_then(|()| std::fs::remove_file(&probe))
+        .map_err(|e| {
+            Failure::Model(secaflex_model::Error::Request(format!(
+                "cannot write in {}: {e}",
+                dir.display()
+            )))
+        })
 }
