@@ -266,3 +266,71 @@ fn non_finite_numbers_have_one_message() {
         assert!(e.contains(if args.contains(&"--set") { "--set" } else { "--theta2" }), "{e}");
     }
 }
+
+/// Calibration bounds pass the spec's rules, and a group names each parameter once.
+#[test]
+fn calibration_bounds_pass_the_spec_rules() {
+    let base = [
+        "calibrate",
+        "--spec",
+        "specs/secaflex.toml",
+        "--targets",
+        "specs/targets/secaflex-paper.toml",
+        "--free",
+    ];
+    let mut args = base.to_vec();
+    args.push("link1.ei,link1.ei");
+    let (code, e) = run(&args);
+    assert_eq!(code, 2, "{e}");
+    assert!(e.contains("link1.ei is named more than once"), "{e}");
+    let mut args = base.to_vec();
+    args.push("link1.rotary_inertia_factor=-1:2");
+    let (code, e) = run(&args);
+    assert_eq!(code, 2, "{e}");
+    assert!(
+        e.contains("--free link1.rotary_inertia_factor=-1:2")
+            && e.contains("rotary_inertia_factor must be >= 0, got -1"),
+        "{e}"
+    );
+}
+
+/// `generate` with no `--spec` outside the repository says which spec it looked for and how
+/// to give one.
+#[test]
+fn generate_without_a_spec_says_what_it_looked_for() {
+    let dir = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("no-spec-here");
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_secaflex"))
+        .arg("generate")
+        .current_dir(&dir)
+        .output()
+        .unwrap();
+    let e = String::from_utf8(out.stderr).unwrap();
+    assert_eq!(out.status.code(), Some(2), "{e}");
+    assert!(e.contains("specs/secaflex.toml") && e.contains("--spec FILE"), "{e}");
+}
+
+/// Output extensions are matched in any case.
+#[test]
+fn output_extensions_in_any_case() {
+    let path = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("bode-upper.SVG");
+    let _ = std::fs::remove_file(&path);
+    let (code, e) = run(&["bode", "--tf", "nj11", "--out", path.to_str().unwrap()]);
+    assert_eq!(code, 0, "{e}");
+    let svg = std::fs::read_to_string(&path).unwrap();
+    assert!(svg.contains("<svg"), "an SVG file");
+}
+
+/// `study --out` somewhere it cannot write fails at once, before the study runs (a regular
+/// file stands where the directory should be).
+#[test]
+fn study_checks_its_output_before_computing() {
+    let file = PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("study-out-is-a-file");
+    std::fs::write(&file, "not a directory").unwrap();
+    let out = file.join("report");
+    let start = std::time::Instant::now();
+    let (code, e) = run(&["study", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 1, "{e}");
+    assert!(e.contains("cannot create") && e.contains("study-out-is-a-file"), "{e}");
+    assert!(start.elapsed() < std::time::Duration::from_secs(5), "it ran the study first");
+}
