@@ -10,6 +10,8 @@ use clap::Parser;
 
 mod args;
 mod cmd;
+#[cfg(test)]
+mod fuzz;
 mod model;
 
 use args::{Cli, Command};
