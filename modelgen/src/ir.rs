@@ -111,7 +111,10 @@ impl Bound {
             } else {
                 format!(" {unit}")
             };
-            return Err((format!("{field} must be {}{unit}, got {x}", self.what()), None));
+            return Err((
+                format!("{field} must be {}{unit}, got {x}", self.what()),
+                None,
+            ));
         }
         Ok(())
     }

@@ -31,13 +31,23 @@ fn run(args: &[&str]) -> (i32, String) {
     (out.status.code().unwrap(), e)
 }
 
+/// (extra flags, NAME=VALUE, spec text, edited text, spec key, shared wording).
+type Case = (
+    &'static [&'static str],
+    &'static str,
+    &'static str,
+    &'static str,
+    &'static str,
+    &'static str,
+);
+
 /// Each override the spec would refuse, refused up front with exit 2 naming the flag and the
 /// parameter; the same value written in the spec refused with file:line:col and the key; both
 /// in the same words (the rule the checker applies to spec values).
 #[test]
 fn set_values_pass_the_spec_rules() {
     // (extra flags, NAME=VALUE, spec text, edited text, spec key, shared wording)
-    let cases: [(&[&str], &str, &str, &str, &str, &str); 7] = [
+    let cases: [Case; 7] = [
         (
             &[],
             "link1.ei=-5",
@@ -117,7 +127,10 @@ fn set_values_pass_the_spec_rules() {
         let after = &e[e.find(&format!("{spec_arg}:")).unwrap() + spec_arg.len() + 1..];
         let mut pos = after.split(':');
         let (line, col) = (pos.next().unwrap(), pos.next().unwrap());
-        assert!(line.parse::<usize>().is_ok() && col.trim().parse::<usize>().is_ok(), "{e}");
+        assert!(
+            line.parse::<usize>().is_ok() && col.trim().parse::<usize>().is_ok(),
+            "{e}"
+        );
         assert!(e.contains(key), "key {key}: {e}");
         assert!(e.contains(words), "wording {words:?}: {e}");
     }
@@ -128,7 +141,10 @@ fn set_values_pass_the_spec_rules() {
 fn convergence_refuses_a_bad_override_up_front() {
     let (code, e) = run(&["convergence", "--set", "link1.ei=-1"]);
     assert_eq!(code, 2, "{e}");
-    assert!(e.contains("--set link1.ei=-1") && e.contains("ei must be > 0"), "{e}");
+    assert!(
+        e.contains("--set link1.ei=-1") && e.contains("ei must be > 0"),
+        "{e}"
+    );
 }
 
 /// The data sheet's JSON without the fields that name where it comes from.
@@ -194,7 +210,14 @@ fn geometry_overrides_give_the_edited_spec() {
     for (i, (set, from, to)) in edits.into_iter().enumerate() {
         let spec = edited_spec(&format!("set-geometry-{i}.toml"), from, to);
         for technique in ["fictitious", "assumed-modes"] {
-            let by_set = datasheet(&["datasheet", "--json", "--technique", technique, "--set", set]);
+            let by_set = datasheet(&[
+                "datasheet",
+                "--json",
+                "--technique",
+                technique,
+                "--set",
+                set,
+            ]);
             let by_spec = datasheet(&[
                 "datasheet",
                 "--json",
@@ -232,7 +255,8 @@ fn a_yoke_shorter_than_its_centre_of_mass_is_refused() {
     ]);
     assert_eq!(code, 2, "{e}");
     assert!(
-        e.contains("--set link2.tip_yoke.length=0.03") && e.contains("com must lie within the yoke"),
+        e.contains("--set link2.tip_yoke.length=0.03")
+            && e.contains("com must lie within the yoke"),
         "{e}"
     );
 }
@@ -240,7 +264,13 @@ fn a_yoke_shorter_than_its_centre_of_mass_is_refused() {
 /// One name given twice, and θ2 given by both flags, are refused naming them.
 #[test]
 fn ambiguous_overrides_are_refused() {
-    let (code, e) = run(&["datasheet", "--set", "link1.ei=300", "--set", "link1.ei=400"]);
+    let (code, e) = run(&[
+        "datasheet",
+        "--set",
+        "link1.ei=300",
+        "--set",
+        "link1.ei=400",
+    ]);
     assert_eq!(code, 2, "{e}");
     assert!(e.contains("--set link1.ei is given more than once"), "{e}");
     let (code, e) = run(&["datasheet", "--theta2", "10", "--set", "theta2=0.2"]);
@@ -263,7 +293,14 @@ fn non_finite_numbers_have_one_message() {
         let (code, e) = run(args);
         assert_eq!(code, 2, "{args:?}: {e}");
         assert!(e.contains("is not a finite number"), "{args:?}: {e}");
-        assert!(e.contains(if args.contains(&"--set") { "--set" } else { "--theta2" }), "{e}");
+        assert!(
+            e.contains(if args.contains(&"--set") {
+                "--set"
+            } else {
+                "--theta2"
+            }),
+            "{e}"
+        );
     }
 }
 
@@ -307,7 +344,10 @@ fn generate_without_a_spec_says_what_it_looked_for() {
         .unwrap();
     let e = String::from_utf8(out.stderr).unwrap();
     assert_eq!(out.status.code(), Some(2), "{e}");
-    assert!(e.contains("specs/secaflex.toml") && e.contains("--spec FILE"), "{e}");
+    assert!(
+        e.contains("specs/secaflex.toml") && e.contains("--spec FILE"),
+        "{e}"
+    );
 }
 
 /// Output extensions are matched in any case.
@@ -331,6 +371,12 @@ fn study_checks_its_output_before_computing() {
     let start = std::time::Instant::now();
     let (code, e) = run(&["study", "--out", out.to_str().unwrap()]);
     assert_eq!(code, 1, "{e}");
-    assert!(e.contains("cannot create") && e.contains("study-out-is-a-file"), "{e}");
-    assert!(start.elapsed() < std::time::Duration::from_secs(5), "it ran the study first");
+    assert!(
+        e.contains("cannot create") && e.contains("study-out-is-a-file"),
+        "{e}"
+    );
+    assert!(
+        start.elapsed() < std::time::Duration::from_secs(5),
+        "it ran the study first"
+    );
 }

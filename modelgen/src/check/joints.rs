@@ -100,12 +100,9 @@ impl Checker<'_> {
                 None
             } else {
                 let deg = match &j.configuration_deg {
-                    Some(c) => self.number(
-                        c,
-                        &format!("{key}.configuration_deg"),
-                        "deg",
-                        Bound::Finite,
-                    )?,
+                    Some(c) => {
+                        self.number(c, &format!("{key}.configuration_deg"), "deg", Bound::Finite)?
+                    }
                     None => 0.0,
                 };
                 Some(self.param(

@@ -109,13 +109,7 @@ impl Checker<'_> {
         Ok(s.clone())
     }
     /// A finite number within `bound` (the rule of [`Bound::check`], in the spec's words).
-    fn number(
-        &self,
-        v: &Spanned<f64>,
-        key: &str,
-        unit: &str,
-        bound: Bound,
-    ) -> Result<f64, Error> {
+    fn number(&self, v: &Spanned<f64>, key: &str, unit: &str, bound: Bound) -> Result<f64, Error> {
         let x = *v.get_ref();
         let field = key.rsplit('.').next().unwrap_or(key);
         bound

@@ -29,7 +29,10 @@ impl Arm {
         let mut arm = self.clone();
         arm.params[id.0].default = value;
         for link in &mut arm.links {
-            for y in [&mut link.root_yoke, &mut link.tip_yoke].into_iter().flatten() {
+            for y in [&mut link.root_yoke, &mut link.tip_yoke]
+                .into_iter()
+                .flatten()
+            {
                 if y.length_param != id {
                     continue;
                 }
@@ -108,8 +111,14 @@ mass = 0.3
         }
         assert_eq!(got, edited);
         let short = arm.with_value("l1.tip_yoke.length", 0.05).unwrap_err();
-        assert!(short.to_string().contains("com must lie within the yoke"), "{short}");
+        assert!(
+            short.to_string().contains("com must lie within the yoke"),
+            "{short}"
+        );
         let neg = arm.with_value("l1.tip_yoke.length", -0.1).unwrap_err();
-        assert!(neg.to_string().contains("length must be >= 0 m, got -0.1"), "{neg}");
+        assert!(
+            neg.to_string().contains("length must be >= 0 m, got -0.1"),
+            "{neg}"
+        );
     }
 }

@@ -306,7 +306,8 @@ pub fn parse_free(arm: &Arm, springs: usize, s: &str) -> Result<FreeGroup, Usage
             // A bound is a value the parameters may take: the spec's rule applies to it.
             for n in &names {
                 for v in [lo, hi] {
-                    arm.check_value(n, v).map_err(|e| Usage(format!("{s}: {e}")))?;
+                    arm.check_value(n, v)
+                        .map_err(|e| Usage(format!("{s}: {e}")))?;
                 }
             }
             (lo, hi)

@@ -33,12 +33,64 @@ impl Rng {
 /// paths, lists, bounds and junk.
 fn values() -> Vec<String> {
     let mut v: Vec<String> = [
-        "0", "1", "2", "8", "64", "256", "257", "65536", "-1", "0.5", "-0.1", "1e-160", "1e160",
-        "1e300", "-1e300", "nan", "NaN", "inf", "-inf", "", " ", "=", "x=", "=1", "1:2", "2:1",
-        "-1:2", "0:0", "a,a", ",", "1,2,3", "0,45,90", "nj11", "nj12", "ne2", "xx", "é", "\u{0}",
-        "../specs/secaflex.toml", "/dev/zero", "/", "/nonexistent.toml", "x.SVG", "x.csv",
-        "fictitious", "assumed-modes", "polynomial", "exact", "rigid", "flexible", "yokes",
-        "rough", "free", "loaded", "truncate", "project", "fictitious2", "theta2=0.1",
+        "0",
+        "1",
+        "2",
+        "8",
+        "64",
+        "256",
+        "257",
+        "65536",
+        "-1",
+        "0.5",
+        "-0.1",
+        "1e-160",
+        "1e160",
+        "1e300",
+        "-1e300",
+        "nan",
+        "NaN",
+        "inf",
+        "-inf",
+        "",
+        " ",
+        "=",
+        "x=",
+        "=1",
+        "1:2",
+        "2:1",
+        "-1:2",
+        "0:0",
+        "a,a",
+        ",",
+        "1,2,3",
+        "0,45,90",
+        "nj11",
+        "nj12",
+        "ne2",
+        "xx",
+        "é",
+        "\u{0}",
+        "../specs/secaflex.toml",
+        "/dev/zero",
+        "/",
+        "/nonexistent.toml",
+        "x.SVG",
+        "x.csv",
+        "fictitious",
+        "assumed-modes",
+        "polynomial",
+        "exact",
+        "rigid",
+        "flexible",
+        "yokes",
+        "rough",
+        "free",
+        "loaded",
+        "truncate",
+        "project",
+        "fictitious2",
+        "theta2=0.1",
         "theta2=nan",
     ]
     .iter()
@@ -115,7 +167,10 @@ fn random_command_lines_never_panic() {
             (s.get_name().to_string(), flags)
         })
         .collect();
-    assert!(subcommands.len() >= 10, "the subcommands are read from clap");
+    assert!(
+        subcommands.len() >= 10,
+        "the subcommands are read from clap"
+    );
     let values = values();
     let junk: Vec<String> = ["--", "-x", "--nope", "--help=1", "-"]
         .iter()
@@ -144,7 +199,10 @@ fn random_command_lines_never_panic() {
             }
         }
         // `--help` and `--version` only print; leave them to clap.
-        if args.iter().any(|a| a.starts_with("--help") || a == "-h" || a == "-V") {
+        if args
+            .iter()
+            .any(|a| a.starts_with("--help") || a == "-h" || a == "-V")
+        {
             continue;
         }
         match catch_unwind(AssertUnwindSafe(|| exercise(&args))) {
@@ -159,5 +217,9 @@ fn random_command_lines_never_panic() {
         panics.len()
     );
     assert!(parsed > rounds / 10, "too few vectors parse: {parsed}");
-    assert!(panics.is_empty(), "panics on: {:?}", &panics[..panics.len().min(5)]);
+    assert!(
+        panics.is_empty(),
+        "panics on: {:?}",
+        &panics[..panics.len().min(5)]
+    );
 }

@@ -185,7 +185,8 @@ impl ModelArgs {
                 model::overridden(&arm, &one)
                     .map_err(|e| Failure::Usage(format!("--set {name}={v}: {e}")))?;
             }
-            model::overridden(&arm, &self.set).map_err(|e| Failure::Usage(format!("--set: {e}")))?;
+            model::overridden(&arm, &self.set)
+                .map_err(|e| Failure::Usage(format!("--set: {e}")))?;
         }
         Ok(src)
     }
