@@ -144,11 +144,13 @@ fn folded_and_mirrored_configurations() {
 
 #[test]
 fn nan_parameter_is_an_error_not_a_nan() {
+    // Refused where it is set, with the spec's wording, before any analysis sees it.
     let mut m = secaflex(JointModel::Rigid);
-    m.params.set("elbow.mass", f64::NAN).unwrap();
-    let e = m.report(&Tolerances::default()).unwrap_err();
+    let e = m.params.set("elbow.mass", f64::NAN).unwrap_err();
     assert!(
-        matches!(e, Error::Analysis(AnalysisError::NotFinite)),
+        e.to_string()
+            .contains("parameter elbow.mass: mass must be a finite number"),
         "{e}"
     );
+    assert!(m.report(&Tolerances::default()).is_ok());
 }
