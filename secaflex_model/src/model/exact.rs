@@ -299,6 +299,16 @@ impl Problem {
     pub fn is_symmetric(&self) -> bool {
         self.rows == self.cols
     }
+
+    /// The column kept that is not a row (the input's coordinate of a transfer problem).
+    fn rows_missing(&self, cols: &[usize]) -> Option<usize> {
+        cols.iter().copied().find(|c| !self.rows.contains(c))
+    }
+
+    /// The row kept that is not a column (the output's coordinate of a transfer problem).
+    fn cols_missing(&self, rows: &[usize]) -> Option<usize> {
+        rows.iter().copied().find(|r| !self.cols.contains(r))
+    }
 }
 
 /// The roots of one set: `±jω` pairs, `±σ` pairs, `±a ± bj` quadruples.
@@ -335,7 +345,8 @@ impl ExactRoots {
     pub fn root_list(&self, tol: &Tolerances) -> RootList {
         let s2 = self.s2();
         let n = s2.len().max(1);
-        let sp = Spectrum::from_raw(nalgebra::Dyn(n), s2.into_iter(), 0, tol);
+        // Every value is a root off the origin (the search starts above it): none is dropped.
+        let sp = Spectrum::from_raw_with_origin(nalgebra::Dyn(n), s2.into_iter(), 0, -1.0, tol);
         RootList::from(&sp)
     }
 
@@ -824,12 +835,60 @@ impl ExactModel {
                         .filter(|&&e| e < 0.0)
                         .count()
                 };
-                return Ok(j0 + neg);
+                // Every unlocked joint is a rigid mode at λ = 0, below any ω > 0: the count is
+                // at least their number, however round-off signs their tiny −λ J terms.
+                let rigid = if omega > 0.0 { self.rigid_modes(p) } else { 0 };
+                return Ok((j0 + neg).max(rigid));
             }
             // Exactly on a clamped-clamped pole: move off it.
             lambda *= 1.0 + 1e-14;
         }
         Err(ExactError::NotFinite(omega))
+    }
+
+    /// The number of rigid modes of a problem: one per unlocked joint (structural).
+    pub fn rigid_modes(&self, p: &Problem) -> usize {
+        self.unlocked(p).len()
+    }
+
+    /// The joints a problem leaves unlocked (their angle is a row or a column of it).
+    fn unlocked(&self, p: &Problem) -> Vec<usize> {
+        (0..self.theta.len())
+            .filter(|&k| p.rows.contains(&self.theta[k]) || p.cols.contains(&self.theta[k]))
+            .collect()
+    }
+
+    /// The order of the zero of `F` at `λ = 0` for a transfer problem, from the structure:
+    /// `det D` has one zero per rigid mode there (`r`), and the transfer function
+    /// `q_out / Γ_in` has a simple pole at `λ = 0` when the rigid residue
+    /// `ψ_outᵀ (Ψᵀ M Ψ)⁻¹ ψ_in` (`Ψ` the rigid motions) is non-zero: `r − 1`; `r` when the
+    /// residue vanishes (to round-off of its terms).
+    pub fn zeros_at_origin(&self, p: &Problem) -> usize {
+        let joints = self.unlocked(p);
+        let r = joints.len();
+        let input = p.rows_missing(&p.cols);
+        let output = p.cols_missing(&p.rows);
+        let (Some(i), Some(o)) = (input, output) else {
+            return r;
+        };
+        if r == 0 {
+            return 0;
+        }
+        let psi = DMatrix::from_fn(self.n_coordinates(), r, |a, b| {
+            self.rigid_motion[joints[b]][a]
+        });
+        let mr = psi.transpose() * &self.mass0_q * &psi;
+        let Some(inv) = mr.try_inverse() else {
+            return r;
+        };
+        let (pi, po) = (psi.row(i).transpose(), psi.row(o).transpose());
+        let rho = (po.transpose() * &inv * &pi)[(0, 0)];
+        let size = po.norm() * inv.norm() * pi.norm();
+        if rho.abs() > 1e-9 * size {
+            r - 1
+        } else {
+            r
+        }
     }
 
     /// `F(λ)` divided by a positive real scale: the determinant of the problem's matrix times
@@ -1082,17 +1141,19 @@ impl ExactModel {
                 ..Default::default()
             });
         }
+        // The zeros at λ = 0 are counted from the structure; the scan starts on the smallest
+        // circle round the origin that resolves exactly them (on a tinier one, a stiff link's
+        // round-off swamps F and its sign changes are noise).
+        let at_origin = self.zeros_at_origin(p);
+        let origin = self.inner_radius(p, origin, radius, at_origin)?;
         // Keep the contour away from roots: shift the radius if a root lies near it.
         let mut radius = radius;
         for _ in 0..8 {
-            let counted = self
-                .winding_count(p, radius)
-                .zip(self.winding_count(p, origin));
-            let Some((outer, inner)) = counted else {
+            let Some(outer) = self.winding_count(p, radius) else {
                 radius *= 1.0137;
                 continue;
             };
-            let counted = outer.saturating_sub(inner);
+            let counted = outer.saturating_sub(at_origin);
             let mut best = ExactRoots::default();
             for refine in 0..=s.refinements {
                 let grid = self.grid(origin, radius, 4f64.powi(refine as i32), s);
@@ -1134,6 +1195,36 @@ impl ExactModel {
             found: 0,
             counted: 0,
             radius,
+        })
+    }
+
+    /// The smallest radius from `from` up (×2 steps, below `to`) on which the winding count of
+    /// a transfer problem is exactly its `at_origin` structural zeros at `λ = 0`: no other
+    /// zero lies inside it.
+    fn inner_radius(
+        &self,
+        p: &Problem,
+        from: f64,
+        to: f64,
+        at_origin: usize,
+    ) -> Result<f64, ExactError> {
+        let mut r = from;
+        let mut last = None;
+        while r < to {
+            last = self.winding_count(p, r);
+            if last == Some(at_origin) {
+                return Ok(r);
+            }
+            if last.is_some_and(|n| n > at_origin) {
+                break;
+            }
+            r *= 2.0;
+        }
+        Err(ExactError::Inconsistent {
+            set: p.name.clone(),
+            found: at_origin,
+            counted: last.unwrap_or(0),
+            radius: r,
         })
     }
 
