@@ -12,6 +12,7 @@
 //! [`crate::analysis::transfer::modal_damping`]: ratio ζ on every flexible mode, rigid modes
 //! undamped. The writers (JSON, Octave/MATLAB, CSV) are in [`crate::render::export`].
 
+use modelgen_rt::meta::Technique;
 use nalgebra::DMatrix;
 
 use modelgen::ir::SensorKind;
@@ -139,7 +140,7 @@ impl LinearModel {
                 .then(|| technique.skeleton().name().to_string()),
             joints: sym.joints.name().to_string(),
             model: "dynamic".to_string(),
-            theta2_deg: model.params.get("theta2").map(f64::to_degrees),
+            theta2_deg: model.params.get("theta2").map(crate::degrees),
             damping: zeta,
             parameters: model
                 .params
@@ -205,13 +206,14 @@ impl LinearModel {
             )
             .collect();
         let header = Header {
-            technique: entry.technique.to_string(),
+            technique: entry.technique.name().to_string(),
             per_link: entry.per_link,
-            variant: entry.variant.to_string(),
-            skeleton: (entry.technique == "assumed-modes").then(|| entry.skeleton.to_string()),
-            joints: entry.joints.to_string(),
+            variant: entry.variant().to_string(),
+            skeleton: (entry.technique == Technique::AssumedModes)
+                .then(|| entry.skeleton.name().to_string()),
+            joints: entry.joints.name().to_string(),
             model: entry.name.to_string(),
-            theta2_deg: Some(p.theta2.to_degrees()),
+            theta2_deg: Some(crate::degrees(p.theta2)),
             damping: zeta,
             parameters,
             spec: SPEC_NAME.to_string(),

@@ -120,6 +120,7 @@ fn model_args(c: &Command) -> Option<&ModelArgs> {
         Command::Study(a) => Some(&a.model),
         Command::Compare(a) => Some(&a.model),
         Command::Bench(a) => Some(&a.model),
+        Command::Export(a) => Some(&a.model),
         Command::Params(_) | Command::Calibrate(_) | Command::Generate { .. } => None,
     }
 }
