@@ -309,17 +309,13 @@ impl Convergence {
         let mut buf = String::new();
         {
             let root = SVGBackend::with_string(&mut buf, (1260, 480)).into_drawing_area();
-            root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
-            let (top, rest) = root.split_vertically(40);
-            top.draw(&Text::new(
-                format!(
+            let rest = crate::render::plot::titled(
+                &root,
+                &format!(
                     "Convergence to the exact Euler–Bernoulli model, θ2 = {}°: |relative error| (technique − exact)/exact, %",
                     self.theta2_deg
                 ),
-                (20, 12),
-                ("sans-serif", 20).into_font(),
-            ))
-            .map_err(|e| fail(e.to_string()))?;
+            )?;
             let panels = rest.split_evenly((1, SETS.len()));
             for (set, area) in panels.iter().enumerate() {
                 let mut chart = ChartBuilder::on(area)

@@ -32,6 +32,23 @@ fn perr<E: std::fmt::Display>(e: E) -> Error {
     Error::Request(format!("plot: {e}"))
 }
 
+/// Fills `root` white and writes `title` in a 40-pixel strip at its top: the setup every chart
+/// shares. Returns the area below the strip.
+pub(crate) fn titled<'a>(
+    root: &DrawingArea<SVGBackend<'a>, Shift>,
+    title: &str,
+) -> Result<DrawingArea<SVGBackend<'a>, Shift>, Error> {
+    root.fill(&WHITE).map_err(perr)?;
+    let (top, rest) = root.split_vertically(40);
+    top.draw(&Text::new(
+        title.to_string(),
+        (20, 12),
+        ("sans-serif", 20).into_font(),
+    ))
+    .map_err(perr)?;
+    Ok(rest)
+}
+
 /// Marker kinds: × pole, ○ imaginary zero, △ real or complex zero.
 fn zero_is_imaginary(q: &Quoted) -> bool {
     matches!(q, Quoted::Imaginary(_))
@@ -58,14 +75,7 @@ pub fn bode_svg(bode: &Bode, title: &str) -> Result<String, Error> {
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (1000, 820)).into_drawing_area();
-        root.fill(&WHITE).map_err(perr)?;
-        let (top, rest) = root.split_vertically(40);
-        top.draw(&Text::new(
-            title.to_string(),
-            (20, 12),
-            ("sans-serif", 20).into_font(),
-        ))
-        .map_err(perr)?;
+        let rest = titled(&root, title)?;
         let (mag_area, phase_area) = rest.split_vertically(430);
         draw_magnitude(bode, &mag_area)?;
         draw_phase(bode, &phase_area)?;
@@ -267,14 +277,7 @@ pub fn locus_svg(points: &[LocusPoint], radius: f64, title: &str) -> Result<Stri
     let mut svg = String::new();
     {
         let root = SVGBackend::with_string(&mut svg, (1400, 720)).into_drawing_area();
-        root.fill(&WHITE).map_err(perr)?;
-        let (top, rest) = root.split_vertically(40);
-        top.draw(&Text::new(
-            title.to_string(),
-            (20, 12),
-            ("sans-serif", 20).into_font(),
-        ))
-        .map_err(perr)?;
+        let rest = titled(&root, title)?;
         let (left, right) = rest.split_horizontally(700);
         let r = radius * 1.05;
         let mut chart = ChartBuilder::on(&left)
