@@ -90,6 +90,33 @@ fn x_range(bode: &Bode) -> (f64, f64) {
     (lo, hi.max(lo * 1.0001))
 }
 
+/// A chart over `area` with a caption and linear axes `x`, `y` described by `x_desc`, `y_desc`,
+/// and its mesh drawn: the setup of both locus panels.
+fn linear_chart<'a, DB: DrawingBackend>(
+    area: &'a DrawingArea<DB, Shift>,
+    caption: &str,
+    x: (f64, f64),
+    y: (f64, f64),
+    (x_desc, y_desc): (&str, &str),
+) -> Result<ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>, Error> {
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 16))
+        .margin(14)
+        .x_label_area_size(42)
+        .y_label_area_size(60)
+        .build_cartesian_2d(x.0..x.1, y.0..y.1)
+        .map_err(perr)?;
+    chart
+        .configure_mesh()
+        .label_style(("sans-serif", TICK_PX))
+        .axis_desc_style(("sans-serif", DESC_PX))
+        .x_desc(x_desc)
+        .y_desc(y_desc)
+        .draw()
+        .map_err(perr)?;
+    Ok(chart)
+}
+
 /// A chart over `area` with a logarithmic frequency axis `x` (rad/s), the linear axis `y`
 /// described by `y_desc`, and its mesh drawn: the setup of both Bode panels.
 fn frequency_chart<'a, DB: DrawingBackend>(
@@ -280,21 +307,13 @@ pub fn locus_svg(points: &[LocusPoint], radius: f64, title: &str) -> Result<Stri
         let rest = titled(&root, title)?;
         let (left, right) = rest.split_horizontally(700);
         let r = radius * 1.05;
-        let mut chart = ChartBuilder::on(&left)
-            .caption("s-plane", ("sans-serif", 16))
-            .margin(14)
-            .x_label_area_size(42)
-            .y_label_area_size(60)
-            .build_cartesian_2d(-r..r, -r..r)
-            .map_err(perr)?;
-        chart
-            .configure_mesh()
-            .label_style(("sans-serif", TICK_PX))
-            .axis_desc_style(("sans-serif", DESC_PX))
-            .x_desc("Re s (rad/s)")
-            .y_desc("Im s (rad/s)")
-            .draw()
-            .map_err(perr)?;
+        let mut chart = linear_chart(
+            &left,
+            "s-plane",
+            (-r, r),
+            (-r, r),
+            ("Re s (rad/s)", "Im s (rad/s)"),
+        )?;
         for line in [vec![(-r, 0.0), (r, 0.0)], vec![(0.0, -r), (0.0, r)]] {
             chart
                 .draw_series(LineSeries::new(line, BLACK.mix(0.5)))
@@ -371,24 +390,13 @@ pub fn locus_svg(points: &[LocusPoint], radius: f64, title: &str) -> Result<Stri
             .filter(|p| p.s.re > 0.0 || (p.s.re.abs() <= 1e-12 * p.s.norm() && p.s.im > 0.0))
             .filter(|p| p.s.re <= 0.0 || p.s.im >= 0.0)
             .collect();
-        let mut chart = ChartBuilder::on(&right)
-            .caption(
-                "against θ2: Im s of imaginary pairs (> 0), −|s| of real pairs (< 0)",
-                ("sans-serif", 16),
-            )
-            .margin(14)
-            .x_label_area_size(42)
-            .y_label_area_size(60)
-            .build_cartesian_2d(t0..(t0 + span), -r..r)
-            .map_err(perr)?;
-        chart
-            .configure_mesh()
-            .label_style(("sans-serif", TICK_PX))
-            .axis_desc_style(("sans-serif", DESC_PX))
-            .x_desc("θ2 (deg)")
-            .y_desc("root (rad/s)")
-            .draw()
-            .map_err(perr)?;
+        let mut chart = linear_chart(
+            &right,
+            "against θ2: Im s of imaginary pairs (> 0), −|s| of real pairs (< 0)",
+            (t0, t0 + span),
+            (-r, r),
+            ("θ2 (deg)", "root (rad/s)"),
+        )?;
         chart
             .draw_series(LineSeries::new(
                 vec![(t0, 0.0), (t0 + span, 0.0)],
