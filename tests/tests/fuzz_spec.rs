@@ -10,17 +10,15 @@ use modelgen::{JointModel, Technique};
 use secaflex_model::model::dynamic::DynamicModel;
 use secaflex_model::Tolerances;
 
-struct Rng(u64);
+/// A seeded generator, so that a failing vector can be replayed.
+struct Rng(rand::rngs::StdRng);
+
 impl Rng {
-    fn next(&mut self) -> u64 {
-        // xorshift64*
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545F4914F6CDD1D)
+    fn new(seed: u64) -> Self {
+        Rng(rand::SeedableRng::seed_from_u64(seed))
     }
     fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
+        rand::RngExt::random_range(&mut self.0, 0..n)
     }
 }
 
@@ -124,7 +122,7 @@ fn mutate(text: &str, rng: &mut Rng) -> String {
 #[test]
 fn fuzz_parse_check_derive_analyse() {
     let corpus = corpus();
-    let mut rng = Rng(0x9E3779B97F4A7C15);
+    let mut rng = Rng::new(0x9E3779B97F4A7C15);
     let (mut inputs, mut valid, mut analysed) = (0usize, 0usize, 0usize);
     while inputs < 100_000 {
         let base = &corpus[rng.below(corpus.len())];

@@ -11,18 +11,15 @@ use secaflex_model::model;
 
 use crate::args::{Cli, Command, ModelArgs};
 
-/// A small deterministic generator (xorshift64*), so that a failing vector can be replayed.
-struct Rng(u64);
+/// A seeded generator, so that a failing vector can be replayed.
+struct Rng(rand::rngs::StdRng);
 
 impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_F491_4F6C_DD1D)
+    fn new(seed: u64) -> Self {
+        Rng(rand::SeedableRng::seed_from_u64(seed))
     }
     fn below(&mut self, n: usize) -> usize {
-        (self.next() % n as u64) as usize
+        rand::RngExt::random_range(&mut self.0, 0..n)
     }
     fn pick<'a>(&mut self, v: &'a [String]) -> &'a str {
         &v[self.below(v.len())]
@@ -177,7 +174,7 @@ fn random_command_lines_never_panic() {
         .iter()
         .map(|s| s.to_string())
         .collect();
-    let mut rng = Rng(0x5eca_f1e7);
+    let mut rng = Rng::new(0x5eca_f1e7);
     let (rounds, start) = (100_000, Instant::now());
     let (mut parsed, mut panics) = (0, Vec::new());
     for _ in 0..rounds {
