@@ -21,6 +21,7 @@
 
 pub mod basis;
 pub mod bode;
+pub mod chain;
 pub mod datasheet;
 pub mod roots;
 pub mod transfer;

@@ -6,6 +6,7 @@ use nalgebra::{DVector, Dyn};
 use modelgen::ir::SensorKind;
 use modelgen::{Arm, JointModel, Matrices, ParamValues, SymbolicModel, Technique};
 
+use crate::analysis::chain::{ChainOutput, ChainSystem};
 use crate::analysis::datasheet::{Report, TwoJointSystem};
 use crate::analysis::roots::Tolerances;
 use crate::model::datasheet_rows;
@@ -70,6 +71,48 @@ impl DynamicModel {
             mass: mats.mass,
             stiffness: mats.stiffness,
         })
+    }
+
+    /// The chain system (any number of joints, every sensor an output) at parameter values
+    /// `params` (of this model).
+    pub fn chain_with(&self, params: &ParamValues) -> ChainSystem {
+        let mats = self.model.evaluate(params);
+        let outputs = self
+            .model
+            .outputs
+            .iter()
+            .enumerate()
+            .map(|(r, o)| ChainOutput {
+                name: o.name.clone(),
+                row: mats.output.row(r).transpose(),
+                rate: matches!(
+                    o.kind,
+                    SensorKind::Tachometer { .. } | SensorKind::Gyrometer { .. }
+                ),
+                joint: match o.kind {
+                    SensorKind::Encoder { joint }
+                    | SensorKind::Tachometer { joint }
+                    | SensorKind::Torquemeter { joint } => Some(joint),
+                    SensorKind::Gyrometer { .. } | SensorKind::TipPosition { .. } => None,
+                },
+            })
+            .collect();
+        ChainSystem {
+            joint_names: self
+                .model
+                .inputs
+                .iter()
+                .map(|i| i.strip_suffix(".torque").unwrap_or(i).to_string())
+                .collect(),
+            inputs: (0..mats.input.ncols())
+                .map(|j| mats.input.column(j).into_owned())
+                .collect(),
+            joints: self.model.joint_coordinates.clone(),
+            angles: self.model.joint_angles.clone(),
+            outputs,
+            mass: mats.mass,
+            stiffness: mats.stiffness,
+        }
     }
 
     /// The data sheet on dynamic matrices.

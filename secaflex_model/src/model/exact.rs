@@ -1327,6 +1327,63 @@ impl ExactModel {
     }
 }
 
+/// One root set of a chain's data sheet, as the exact model computes it: the free modes or
+/// the zeros of one transfer, with some joints locked. Indices are the arm's: joints in spec
+/// order, sensors in spec order.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RootSet {
+    /// Joints held fixed (their angle a constant).
+    pub locked: Vec<usize>,
+    /// `None`: the free modes; `Some((joint, sensor))`: the zeros of the transfer from the
+    /// torque of `joint` to the sensor `sensor`.
+    pub transfer: Option<(usize, usize)>,
+}
+
+impl ExactModel {
+    /// The `k` lowest roots of each set, for any chain. A sensor that the exact model does not
+    /// read is an error naming it.
+    pub fn root_sets(
+        &self,
+        sets: &[RootSet],
+        k: usize,
+        s: &Search,
+        tol: &Tolerances,
+    ) -> Result<Vec<RootList>, Error> {
+        sets.iter()
+            .map(|set| {
+                let name = match set.transfer {
+                    None => format!("free modes (locked {:?})", set.locked),
+                    Some((j, o)) => format!(
+                        "joint {} to sensor {} (locked {:?})",
+                        j + 1,
+                        o + 1,
+                        set.locked
+                    ),
+                };
+                let problem = match set.transfer {
+                    None => self.modes(&name, &set.locked),
+                    Some((j, o)) => {
+                        let input = *self.theta.get(j).ok_or_else(|| {
+                            Error::Request(format!("the arm has no joint {}", j + 1))
+                        })?;
+                        let kind = *self.sensors.get(o).ok_or_else(|| {
+                            Error::Request(format!("the arm has no sensor {}", o + 1))
+                        })?;
+                        let output = self.output_coordinate(kind).ok_or_else(|| {
+                            Error::Request(format!(
+                                "the exact model does not read sensor {} ({kind:?})",
+                                o + 1
+                            ))
+                        })?;
+                        self.transfer(&name, &set.locked, input, output)
+                    }
+                };
+                Ok(self.lowest_roots(&problem, k, s)?.root_list(tol))
+            })
+            .collect()
+    }
+}
+
 /// Brent's method on `[a, b]` with `f(a) fa < 0`, to `rel` relative in x.
 fn brent(f: impl Fn(f64) -> f64, a: f64, b: f64, fa: f64, fb: f64, rel: f64) -> f64 {
     let (mut a, mut b, mut fa, mut fb) = (a, b, fa, fb);
