@@ -8,9 +8,14 @@
 
 use nalgebra::{DMatrix, DVector, Dyn};
 
-use crate::analysis::datasheet::RootList;
+use crate::analysis::datasheet::{joint_inertia, RootList};
 use crate::analysis::roots::Tolerances;
 use crate::analysis::{free_modes, zeros, AnalysisError};
+
+/// The joint of an input name `<joint>.torque`.
+pub fn joint_of(input: &str) -> &str {
+    input.strip_suffix(".torque").unwrap_or(input)
+}
 
 /// One output of a chain: a sensor of the spec.
 #[derive(Debug, Clone, PartialEq)]
@@ -139,4 +144,92 @@ impl ChainSystem {
         )?;
         Ok(RootList::from(&z))
     }
+
+    /// Inertia seen from joint `j` with the rest of the chain rigid (see
+    /// [`crate::analysis::datasheet::joint_inertia`]).
+    pub fn rigid_inertia(&self, j: usize) -> f64 {
+        joint_inertia(&self.mass, self.angles[j], self.joints[j])
+    }
+
+    /// The zeros of every input → output transfer, inputs outer, both in spec order.
+    pub fn transfers(&self, tol: &Tolerances) -> Result<Vec<TransferZeros>, AnalysisError> {
+        let mut out = Vec::new();
+        for j in 0..self.inputs.len() {
+            for (o, y) in self.outputs.iter().enumerate() {
+                out.push(TransferZeros {
+                    input: self.input_name(j),
+                    output: y.name.clone(),
+                    zeros: self.transfer_zeros(j, o, tol)?,
+                });
+            }
+        }
+        Ok(out)
+    }
+
+    /// The data sheet of the chain: its free modes, every transfer's zeros, and each joint
+    /// locked in turn (free modes and the transfers of what remains).
+    pub fn sheet(&self, tol: &Tolerances) -> Result<ChainSheet, AnalysisError> {
+        let locked = (0..self.joints.len())
+            .map(|j| {
+                let l = self.locked(&[j]);
+                Ok(LockedSheet {
+                    joint: self.joint_names[j].clone(),
+                    free_modes: l.free_modes(tol)?,
+                    transfers: l.transfers(tol)?,
+                })
+            })
+            .collect::<Result<_, AnalysisError>>()?;
+        Ok(ChainSheet {
+            inputs: (0..self.inputs.len()).map(|j| self.input_name(j)).collect(),
+            outputs: self.outputs.iter().map(|o| o.name.clone()).collect(),
+            n_dof: self.n_dof(),
+            free_modes: self.free_modes(tol)?,
+            transfers: self.transfers(tol)?,
+            locked,
+            rigid_inertia: (0..self.joints.len())
+                .map(|j| (self.joint_names[j].clone(), self.rigid_inertia(j)))
+                .collect(),
+        })
+    }
+}
+
+/// The zeros of one transfer, by input and output name.
+#[derive(Debug, Clone, PartialEq)]
+pub struct TransferZeros {
+    /// `<joint>.torque`.
+    pub input: String,
+    /// The sensor's name.
+    pub output: String,
+    /// Its zeros.
+    pub zeros: RootList,
+}
+
+/// One joint locked: the free modes and transfers of the rest of the chain.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LockedSheet {
+    /// The locked joint's name.
+    pub joint: String,
+    /// Free modes with the joint locked.
+    pub free_modes: RootList,
+    /// From the other joints' torques to the outputs that do not read the locked joint.
+    pub transfers: Vec<TransferZeros>,
+}
+
+/// The data sheet of any chain.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChainSheet {
+    /// The inputs' names, `<joint>.torque`, base outwards.
+    pub inputs: Vec<String>,
+    /// The outputs' names, in the spec's sensor order.
+    pub outputs: Vec<String>,
+    /// Degrees of freedom (0 for the exact model).
+    pub n_dof: usize,
+    /// Free modes.
+    pub free_modes: RootList,
+    /// Every input × output pair, inputs outer.
+    pub transfers: Vec<TransferZeros>,
+    /// Each joint locked in turn, base outwards.
+    pub locked: Vec<LockedSheet>,
+    /// Rigid inertia seen from each joint, kg m², by joint name.
+    pub rigid_inertia: Vec<(String, f64)>,
 }

@@ -6,6 +6,7 @@ use nalgebra::allocator::Allocator;
 use nalgebra::{Complex, DefaultAllocator, Dim, OMatrix, OVector};
 use serde::Serialize;
 
+use crate::analysis::chain::{ChainSheet, TransferZeros};
 use crate::analysis::roots::{Quoted, Spectrum, Tolerances};
 use crate::analysis::{delete, delete_vec, free_modes, zeros, AnalysisError, EigAlloc, SquareDim};
 
@@ -95,13 +96,21 @@ where
     /// Inertia seen from joint k with the rest of the arm rigid: `eᵀ M e` for the motion `e`
     /// that turns joint k (its angle, and its motor with it when the joint is flexible).
     pub fn rigid_inertia(&self, k: usize) -> f64 {
-        let (a, d) = (self.angles[k], self.joints[k]);
-        let m = &self.mass;
-        if a == d {
-            m[(a, a)]
-        } else {
-            m[(a, a)] + m[(d, d)] + 2.0 * m[(a, d)]
-        }
+        joint_inertia(&self.mass, self.angles[k], self.joints[k])
+    }
+}
+
+/// Inertia seen from a joint with the rest of the arm rigid: `eᵀ M e` for the motion `e` that
+/// turns the joint's angle `a` and its drive coordinate `d` with it (`a == d` for a rigid
+/// joint).
+pub fn joint_inertia<D: Dim>(m: &OMatrix<f64, D, D>, a: usize, d: usize) -> f64
+where
+    DefaultAllocator: Allocator<D, D>,
+{
+    if a == d {
+        m[(a, a)]
+    } else {
+        m[(a, a)] + m[(d, d)] + 2.0 * m[(a, d)]
     }
 }
 
@@ -359,22 +368,213 @@ impl Report {
             },
             "rigid_inertia": {"joint1": self.rigid_inertia[0], "joint2": self.rigid_inertia[1]},
         });
-        // Added compatibly: present for the shape-function techniques only.
-        // With it (assumed modes), "shapes": "free" | "loaded".
-        if let (Some(s), Some(map)) = (self.skeleton, v.as_object_mut()) {
-            map.insert("skeleton".into(), serde_json::json!(s.name()));
-            map.insert("shapes".into(), serde_json::json!(self.shapes.name()));
+        if let Some(o) = v.as_object_mut() {
+            insert_options(
+                o,
+                self.skeleton,
+                self.shapes,
+                self.reduction,
+                self.tip_curvature,
+            );
         }
-        // Polynomial variants only (added compatibly: other outputs are unchanged):
+        v
+    }
+}
+
+/// The technique's options in a data sheet's JSON, each added compatibly.
+fn insert_options(
+    o: &mut serde_json::Map<String, serde_json::Value>,
+    skeleton: Option<Skeleton>,
+    shapes: Shapes,
+    reduction: Option<Reduction>,
+    tip_curvature: bool,
+) {
+    // Present for the shape-function techniques only.
+    // With it (assumed modes), "shapes": "free" | "loaded".
+    if let Some(s) = skeleton {
+        o.insert("skeleton".into(), serde_json::json!(s.name()));
+        o.insert("shapes".into(), serde_json::json!(shapes.name()));
+    } else {
+        // Polynomial variants only (other outputs are unchanged):
         // "reduce": "truncate" | "project", "tip_curvature": true.
-        if let (None, Some(o)) = (self.skeleton, v.as_object_mut()) {
-            if let Some(r) = self.reduction {
-                o.insert("reduce".into(), serde_json::json!(r.name()));
+        if let Some(r) = reduction {
+            o.insert("reduce".into(), serde_json::json!(r.name()));
+        }
+        if tip_curvature {
+            o.insert("tip_curvature".into(), serde_json::json!(true));
+        }
+    }
+}
+
+/// The data sheet of any arm: the sets of [`ChainSheet`] by input and output name, with the
+/// paper's [`Report`] beside them on the arms that have its sets (two joints, an encoder or
+/// tachometer on each, a gyrometer on link 2) and no joint locked by the request.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sheet {
+    /// Technique name.
+    pub technique: String,
+    /// Springs / modes / elements per link (0 for the exact model).
+    pub per_link: usize,
+    /// Joint model.
+    pub joints: JointModel,
+    /// Shape family (assumed modes; [`Shapes::Free`] for the other techniques).
+    pub shapes: Shapes,
+    /// Reduction of a polynomial model, if any.
+    pub reduction: Option<Reduction>,
+    /// Polynomial model keeping the last link's tip curvature.
+    pub tip_curvature: bool,
+    /// Skeleton of a shape-function technique; `None` for the others.
+    pub skeleton: Option<Skeleton>,
+    /// Configuration angle of each joint but the first (θ2, θ3, …), degrees, by joint name.
+    pub configuration_deg: Vec<(String, f64)>,
+    /// The joints the request holds locked (the sheet is that of the rest of the arm).
+    pub locks: Vec<String>,
+    /// The general sets.
+    pub chain: ChainSheet,
+    /// The paper's sets, on the arms that have them.
+    pub paper: Option<Report>,
+    /// The outputs the paper's sets read (θ1, θ2, the tip rate), on the arms that have them.
+    pub paper_outputs: Option<[String; 3]>,
+}
+
+impl Sheet {
+    /// The sheet with the header of `r` (technique and options) and its sets kept as the
+    /// paper's.
+    /// `outputs` are the outputs the paper's sets read (θ1, θ2, the tip rate).
+    pub fn with_report(
+        r: Report,
+        chain: ChainSheet,
+        configuration_deg: Vec<(String, f64)>,
+        outputs: [String; 3],
+    ) -> Self {
+        Sheet {
+            technique: r.technique.clone(),
+            per_link: r.per_link,
+            joints: r.joints,
+            shapes: r.shapes,
+            reduction: r.reduction,
+            tip_curvature: r.tip_curvature,
+            skeleton: r.skeleton,
+            configuration_deg,
+            locks: Vec::new(),
+            chain,
+            paper: Some(r),
+            paper_outputs: Some(outputs),
+        }
+    }
+
+    /// The paper's name of the transfer `input → output` (with joint `locked` locked), on the
+    /// paper's arms: nj11 … ne2, and nj^l, ne^l with a joint locked.
+    pub fn paper_alias(&self, locked: Option<&str>, input: &str, output: &str) -> Option<&'static str> {
+        let outs = self.paper_outputs.as_ref()?;
+        let j = self.chain.inputs.iter().position(|i| i == input)?;
+        let y = outs.iter().position(|o| o == output)?;
+        Some(match (locked.is_some(), j, y) {
+            (false, 0, 0) => "nj11",
+            (false, 0, 1) | (false, 1, 0) => "nj12",
+            (false, 1, 1) => "nj22",
+            (false, 0, 2) => "ne1",
+            (false, 1, 2) => "ne2",
+            (true, _, 2) => "ne^l",
+            (true, _, _) => "nj^l",
+            _ => return None,
+        })
+    }
+
+    /// θ2 in degrees, if the arm has a second joint.
+    pub fn theta2_deg(&self) -> Option<f64> {
+        self.configuration_deg.first().map(|(_, d)| *d)
+    }
+
+    /// The JSON of `secaflex datasheet --json`: on the paper's arms every field of
+    /// [`Report::to_json`], and for any arm `inputs`, `outputs`, `transfers`, `locked.<joint>`
+    /// (`free_modes`, `transfers`), `rigid_inertia.<joint>`, `configuration_deg.<joint>`.
+    pub fn to_json(&self) -> serde_json::Value {
+        let mut v = match &self.paper {
+            Some(r) => r.to_json(),
+            None => self.header_json(),
+        };
+        let Some(o) = v.as_object_mut() else {
+            return v;
+        };
+        let c = &self.chain;
+        o.insert("inputs".into(), serde_json::json!(c.inputs));
+        o.insert("outputs".into(), serde_json::json!(c.outputs));
+        o.insert("transfers".into(), transfers_json(&c.transfers));
+        if !self.configuration_deg.is_empty() {
+            o.insert(
+                "configuration_deg".into(),
+                name_map(self.configuration_deg.iter().map(|(n, d)| (n, serde_json::json!(d)))),
+            );
+        }
+        if !self.locks.is_empty() {
+            o.insert("locks".into(), serde_json::json!(self.locks));
+        }
+        let locked = o.entry("locked").or_insert_with(|| serde_json::json!({}));
+        if let Some(locked) = locked.as_object_mut() {
+            for l in &c.locked {
+                let e = locked
+                    .entry(l.joint.clone())
+                    .or_insert_with(|| serde_json::json!({}));
+                if let Some(e) = e.as_object_mut() {
+                    e.entry("free_modes")
+                        .or_insert_with(|| serde_json::json!(pairs(&l.free_modes)));
+                    e.insert("transfers".into(), transfers_json(&l.transfers));
+                }
             }
-            if self.tip_curvature {
-                o.insert("tip_curvature".into(), serde_json::json!(true));
+        }
+        let inertia = o
+            .entry("rigid_inertia")
+            .or_insert_with(|| serde_json::json!({}));
+        if let Some(inertia) = inertia.as_object_mut() {
+            for (n, m) in &c.rigid_inertia {
+                inertia.entry(n.clone()).or_insert(serde_json::json!(m));
             }
         }
         v
     }
+
+    /// The header of an arm without the paper's sets: the keys of [`Report::to_json`] that
+    /// every arm has.
+    fn header_json(&self) -> serde_json::Value {
+        let mut o = serde_json::Map::new();
+        o.insert("technique".into(), serde_json::json!(self.technique));
+        o.insert("per_link".into(), serde_json::json!(self.per_link));
+        o.insert("joints".into(), serde_json::json!(self.joints.name()));
+        if let Some(t) = self.theta2_deg() {
+            o.insert("theta2_deg".into(), serde_json::json!(t));
+        }
+        o.insert("n_dof".into(), serde_json::json!(self.chain.n_dof));
+        o.insert(
+            "free_modes".into(),
+            serde_json::json!(pairs(&self.chain.free_modes)),
+        );
+        insert_options(
+            &mut o,
+            self.skeleton,
+            self.shapes,
+            self.reduction,
+            self.tip_curvature,
+        );
+        serde_json::Value::Object(o)
+    }
+}
+
+fn name_map<'a>(
+    entries: impl Iterator<Item = (&'a String, serde_json::Value)>,
+) -> serde_json::Value {
+    serde_json::Value::Object(entries.map(|(n, v)| (n.clone(), v)).collect())
+}
+
+fn transfers_json(t: &[TransferZeros]) -> serde_json::Value {
+    t.iter()
+        .map(|t| {
+            serde_json::json!({
+                "input": t.input,
+                "output": t.output,
+                "zeros": pairs(&t.zeros),
+                "zeros_at_infinity": t.zeros.at_infinity,
+            })
+        })
+        .collect()
 }

@@ -6,7 +6,7 @@ use nalgebra::{DVector, Dyn};
 use modelgen::ir::SensorKind;
 use modelgen::{Arm, JointModel, Matrices, ParamValues, SymbolicModel, Technique};
 
-use crate::analysis::chain::{ChainOutput, ChainSystem};
+use crate::analysis::chain::{joint_of, ChainOutput, ChainSystem};
 use crate::analysis::datasheet::{Report, TwoJointSystem};
 use crate::analysis::roots::Tolerances;
 use crate::model::datasheet_rows;
@@ -47,19 +47,7 @@ impl DynamicModel {
     /// The two-joint system at parameter values `params` (of this model).
     pub fn system_with(&self, params: &ParamValues) -> Result<TwoJointSystem<Dyn>, Error> {
         let mats = self.model.evaluate(params);
-        let sensors: Vec<(&str, usize)> = self
-            .model
-            .outputs
-            .iter()
-            .map(|o| match o.kind {
-                SensorKind::Encoder { joint } => ("encoder", joint),
-                SensorKind::Tachometer { joint } => ("tachometer", joint),
-                SensorKind::Gyrometer { link } => ("gyrometer", link),
-                SensorKind::Torquemeter { joint } => ("torquemeter", joint),
-                SensorKind::TipPosition { link } => ("tip_position", link),
-            })
-            .collect();
-        let rows = datasheet_rows(&sensors, self.model.joint_coordinates.len())?;
+        let rows = datasheet_rows(&self.sensors(), self.model.joint_coordinates.len())?;
         let col = |j: usize| -> DVector<f64> { mats.input.column(j).into_owned() };
         let row = |r: usize| -> DVector<f64> { mats.output.row(r).transpose() };
         let jc = &self.model.joint_coordinates;
@@ -71,6 +59,16 @@ impl DynamicModel {
             mass: mats.mass,
             stiffness: mats.stiffness,
         })
+    }
+
+    /// The sensor kind and joint or link index of each output, as the generated models'
+    /// `OUTPUT_SENSORS` list them.
+    pub fn sensors(&self) -> Vec<(&'static str, usize)> {
+        self.model
+            .outputs
+            .iter()
+            .map(|o| sensor_index(o.kind))
+            .collect()
     }
 
     /// The chain system (any number of joints, every sensor an output) at parameter values
@@ -85,16 +83,8 @@ impl DynamicModel {
             .map(|(r, o)| ChainOutput {
                 name: o.name.clone(),
                 row: mats.output.row(r).transpose(),
-                rate: matches!(
-                    o.kind,
-                    SensorKind::Tachometer { .. } | SensorKind::Gyrometer { .. }
-                ),
-                joint: match o.kind {
-                    SensorKind::Encoder { joint }
-                    | SensorKind::Tachometer { joint }
-                    | SensorKind::Torquemeter { joint } => Some(joint),
-                    SensorKind::Gyrometer { .. } | SensorKind::TipPosition { .. } => None,
-                },
+                rate: o.kind.is_rate(),
+                joint: sensor_joint(o.kind),
             })
             .collect();
         ChainSystem {
@@ -102,7 +92,7 @@ impl DynamicModel {
                 .model
                 .inputs
                 .iter()
-                .map(|i| i.strip_suffix(".torque").unwrap_or(i).to_string())
+                .map(|i| joint_of(i).to_string())
                 .collect(),
             inputs: (0..mats.input.ncols())
                 .map(|j| mats.input.column(j).into_owned())
@@ -141,5 +131,27 @@ impl DynamicModel {
         let t = self.model.technique;
         r.set_options(t.shapes(), t.reduction(), t.tip_curvature());
         Ok(r)
+    }
+}
+
+/// The joint a sensor reads (encoders, tachometers, torquemeters): with that joint locked the
+/// sensor is left out of the data sheet.
+pub fn sensor_joint(kind: SensorKind) -> Option<usize> {
+    match kind {
+        SensorKind::Encoder { joint }
+        | SensorKind::Tachometer { joint }
+        | SensorKind::Torquemeter { joint } => Some(joint),
+        SensorKind::Gyrometer { .. } | SensorKind::TipPosition { .. } => None,
+    }
+}
+
+/// A sensor's kind and the index of its joint or link, as `OUTPUT_SENSORS` spells them.
+pub fn sensor_index(kind: SensorKind) -> (&'static str, usize) {
+    match kind {
+        SensorKind::Encoder { joint } => ("encoder", joint),
+        SensorKind::Tachometer { joint } => ("tachometer", joint),
+        SensorKind::Gyrometer { link } => ("gyrometer", link),
+        SensorKind::Torquemeter { joint } => ("torquemeter", joint),
+        SensorKind::TipPosition { link } => ("tip_position", link),
     }
 }

@@ -30,6 +30,12 @@ pub struct ModelLayout {
     pub joints: &'static [usize],
     /// Link-side angle of each joint (the drive coordinate for rigid joints).
     pub angles: &'static [usize],
+    /// Inputs (`<joint>.torque`), in the order of the columns of B.
+    pub inputs: &'static [&'static str],
+    /// Outputs (sensor names), in the order of the rows of C.
+    pub outputs: &'static [&'static str],
+    /// For each output, true if it reads a rate.
+    pub rates: &'static [bool],
 }
 
 /// Something done with each generated model, at its sizes (see
@@ -106,6 +112,9 @@ macro_rules! register_models {
                         sensors: &$name::OUTPUT_SENSORS,
                         joints: &$name::JOINT_COORDINATES,
                         angles: &$name::JOINT_ANGLES,
+                        inputs: &$name::INPUTS,
+                        outputs: &$name::OUTPUTS,
+                        rates: &$name::OUTPUT_IS_RATE,
                     });
                 }
             )*

@@ -16,6 +16,7 @@ pub mod dynamic;
 pub mod exact;
 pub mod fixed;
 pub mod linear;
+pub mod sheet;
 
 use std::borrow::Cow;
 

@@ -1,6 +1,7 @@
 //! Text tables: the data sheet, beside reference values when given.
 
-use crate::analysis::datasheet::{Report, RootList, ZERO_NAMES};
+use crate::analysis::chain::TransferZeros;
+use crate::analysis::datasheet::{Report, RootList, Sheet, ZERO_NAMES};
 use crate::analysis::roots::Quoted;
 use modelgen_rt::meta::{Shapes, Technique};
 
@@ -121,33 +122,115 @@ pub fn datasheet(r: &Report, source: &str, reference: Option<&Reference>) -> Str
     ];
     let prefs = reference.map_or([None; 12], |p| p.sets);
     for ((set, title), pref) in sets.iter().zip(&titles).zip(prefs) {
-        wln!(o);
-        let inf = if set.at_infinity > 0 {
-            format!("  [{} pair(s) at infinity]", set.at_infinity)
-        } else {
-            String::new()
-        };
-        wln!(o, "{title}{inf}");
-        let cell = |q: &Quoted| format!("{:>14}", q.to_string());
-        let computed: String = set.quoted.iter().map(cell).collect();
-        wln!(o, "  computed {computed}");
-        if let Some(p) = pref {
-            let paper_row: String = p.iter().map(cell).collect();
-            wln!(o, "  paper    {paper_row}");
-            let errs: String = set
-                .quoted
-                .iter()
-                .zip(p.iter())
-                .map(|(c, p)| {
-                    let mark = if c.kind() == p.kind() { "" } else { " type≠" };
-                    format!(
-                        "{:>14}",
-                        format!("{:+.1} %{mark}", 100.0 * rel(c.modulus(), p.modulus()))
-                    )
-                })
-                .collect();
-            wln!(o, "  error    {errs}");
+        push_set(&mut o, title, set, pref);
+    }
+    o
+}
+
+/// One root set of a data sheet: its title, the computed roots and the reference's if given.
+fn push_set(o: &mut String, title: &str, set: &RootList, pref: Option<&[Quoted]>) {
+    wln!(o);
+    let inf = if set.at_infinity > 0 {
+        format!("  [{} pair(s) at infinity]", set.at_infinity)
+    } else {
+        String::new()
+    };
+    wln!(o, "{title}{inf}");
+    let cell = |q: &Quoted| format!("{:>14}", q.to_string());
+    let computed: String = set.quoted.iter().map(cell).collect();
+    wln!(o, "  computed {computed}");
+    if let Some(p) = pref {
+        let paper_row: String = p.iter().map(cell).collect();
+        wln!(o, "  paper    {paper_row}");
+        let errs: String = set
+            .quoted
+            .iter()
+            .zip(p.iter())
+            .map(|(c, p)| {
+                let mark = if c.kind() == p.kind() { "" } else { " type≠" };
+                format!(
+                    "{:>14}",
+                    format!("{:+.1} %{mark}", 100.0 * rel(c.modulus(), p.modulus()))
+                )
+            })
+            .collect();
+        wln!(o, "  error    {errs}");
+    }
+}
+
+/// The text data sheet of any arm: on the paper's arms [`datasheet`] (beside `reference`),
+/// then for every arm one section per transfer titled `input → output` (with the paper's
+/// name as an alias where it has one) and each joint locked in turn.
+pub fn sheet(s: &Sheet, source: &str, reference: Option<&Reference>) -> String {
+    let c = &s.chain;
+    let mut o = match &s.paper {
+        Some(r) => datasheet(r, source, reference),
+        None => sheet_header(s, source),
+    };
+    let alias = |locked: Option<&str>, t: &TransferZeros| {
+        s.paper_alias(locked, &t.input, &t.output)
+            .map_or(String::new(), |a| format!(" ({a})"))
+    };
+    wln!(o);
+    wln!(o, "Transfers: inputs {}; outputs {}", c.inputs.join(", "), c.outputs.join(", "));
+    for t in &c.transfers {
+        push_set(&mut o, &format!("{} → {}{}", t.input, t.output, alias(None, t)), &t.zeros, None);
+    }
+    for l in &c.locked {
+        let title = format!("{} locked: free modes", l.joint);
+        push_set(&mut o, &title, &l.free_modes, None);
+        for t in &l.transfers {
+            let title = format!(
+                "{} locked: {} → {}{}",
+                l.joint,
+                t.input,
+                t.output,
+                alias(Some(l.joint.as_str()), t)
+            );
+            push_set(&mut o, &title, &t.zeros, None);
         }
     }
+    o
+}
+
+/// The first lines of a data sheet without the paper's sets: technique, configuration, size,
+/// rigid inertias and the free modes.
+fn sheet_header(s: &Sheet, source: &str) -> String {
+    let mut o = String::new();
+    let size = match (s.technique.as_str(), s.skeleton) {
+        ("exact", _) => "distributed parameters".to_string(),
+        (_, Some(k)) => format!("{} per link, {k} skeleton", s.per_link),
+        _ => format!("{} per link", s.per_link),
+    };
+    let conf: String = s
+        .configuration_deg
+        .iter()
+        .map(|(j, d)| format!(", {j} at {d}°"))
+        .collect();
+    let locks = if s.locks.is_empty() {
+        String::new()
+    } else {
+        format!(", locked: {}", s.locks.join(", "))
+    };
+    let dof = if s.chain.n_dof == 0 {
+        String::new()
+    } else {
+        format!(", {} DOF", s.chain.n_dof)
+    };
+    wln!(
+        o,
+        "Data sheet: technique {}, {size}, {} joints{conf}{locks}{dof} ({source})",
+        s.technique,
+        s.joints
+    );
+    wln!(o, "Frequencies in rad/s, damping 0; ±x j imaginary pair, ±x real pair, ±a±b j complex quadruple.");
+    let inertia: Vec<String> = s
+        .chain
+        .rigid_inertia
+        .iter()
+        .map(|(j, m)| format!("{j} {m:.4} kg m²"))
+        .collect();
+    wln!(o, "Rigid inertia: {}", inertia.join(", "));
+    push_set(&mut o, "Free modes (non-zero roots of Δ)", &s.chain.free_modes, None);
     o
 }

@@ -24,7 +24,8 @@ pub struct Cli {
 /// The subcommands.
 #[derive(Subcommand, Debug)]
 pub enum Command {
-    /// Free modes, the zeros of nj11, nj12, nj22, ne1, ne2 and the locked-joint cases (paper §3.4).
+    /// Free modes, the zeros of every joint torque → sensor transfer and the locked-joint cases
+    /// (paper §3.4: nj11, nj12, nj22, ne1, ne2), for any arm.
     Datasheet(DatasheetArgs),
     /// Each technique's first four free modes and colocated zeros against the exact model, as
     /// the count per link goes from 1 to 8: a table, and with --out an SVG plot and JSON.
@@ -211,9 +212,13 @@ pub struct DatasheetArgs {
     /// Model selection.
     #[command(flatten)]
     pub model: ModelArgs,
-    /// Exact technique: roots reported per set (the lowest by modulus) [default: 4].
+    /// Exact technique: roots reported per set (the lowest by modulus) [default: two per
+    /// link].
     #[arg(long, value_parser = clap::value_parser!(u16).range(1..=64))]
     pub roots: Option<u16>,
+    /// Hold this joint fixed (by name; repeatable): the data sheet of the rest of the arm.
+    #[arg(long, value_name = "JOINT")]
+    pub lock: Vec<String>,
     /// Print the JSON contract instead of the text data sheet.
     #[arg(long)]
     pub json: bool,
@@ -352,6 +357,10 @@ pub struct BenchArgs {
 /// `secaflex params`.
 #[derive(Args, Debug)]
 pub struct ParamsArgs {
+    /// List this spec's runtime parameters (with their defaults) and `[[model]]` list
+    /// instead of the generated models'.
+    #[arg(long)]
+    pub spec: Option<PathBuf>,
     /// Print JSON instead of the lists.
     #[arg(long)]
     pub json: bool,

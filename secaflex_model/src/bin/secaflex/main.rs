@@ -83,7 +83,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Datasheet(a) => cmd::datasheet::run(&a),
         Command::Convergence(a) => cmd::convergence::run(&a),
-        Command::Params(a) => Ok(cmd::params::run(&a)),
+        Command::Params(a) => cmd::params::run(&a),
         Command::Calibrate(a) => cmd::calibrate::run(&a),
         Command::Generate { spec } => generate(spec.as_deref()),
         Command::Basis(a) => cmd::basis::run(&a),

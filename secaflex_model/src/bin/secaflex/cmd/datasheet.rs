@@ -1,9 +1,10 @@
 //! `secaflex datasheet`.
 
-use secaflex_model::model::{self, exact, select};
+use secaflex_model::analysis::datasheet::Sheet;
+use secaflex_model::model::sheet::exact_sheet;
+use secaflex_model::model::{self, exact, select, Source};
 use secaflex_model::render::text;
-use secaflex_model::Tolerances;
-use secaflex_model::{paper, Report};
+use secaflex_model::{paper, Tolerances};
 
 use crate::args::{DatasheetArgs, TechniqueArg};
 use crate::model::note;
@@ -24,15 +25,37 @@ pub fn run(a: &DatasheetArgs) -> Res<String> {
     }
     let req = m.request("datasheet")?;
     let src = m.source()?;
+    let locks = locks(&src, &a.lock)?;
     let tol = Tolerances::default();
     let served = select(&src, &req)?;
-    let report = served.report(&req, &tol)?;
+    let sheet = served.sheet(&req, &locks, &tol)?;
     Ok(if a.json {
         note(&served);
-        format!("{}\n", report.to_json())
+        format!("{}\n", sheet.to_json())
     } else {
-        text::datasheet(&report, &served.describe(), paper_at(&report).as_ref())
+        text::sheet(&sheet, &served.describe(), paper_at(&sheet).as_ref())
     })
+}
+
+/// The joints `--lock` names, as indices (a usage error listing the joints for an unknown or
+/// repeated one).
+fn locks(src: &Source, names: &[String]) -> Res<Vec<usize>> {
+    let arm = src.arm()?;
+    let joints: Vec<&str> = arm.joints.iter().map(|j| j.name.as_str()).collect();
+    let mut out = Vec::new();
+    for (i, name) in names.iter().enumerate() {
+        let Some(j) = joints.iter().position(|n| n == name) else {
+            return usage(format!(
+                "--lock {name}: no such joint; joints are: {}",
+                joints.join(", ")
+            ));
+        };
+        if names[..i].contains(name) {
+            return usage(format!("--lock {name} is given more than once"));
+        }
+        out.push(j);
+    }
+    Ok(out)
 }
 
 fn exact_datasheet(a: &DatasheetArgs) -> Res<String> {
@@ -40,26 +63,35 @@ fn exact_datasheet(a: &DatasheetArgs) -> Res<String> {
     m.single_values("datasheet")?;
     m.check_technique(TechniqueArg::Exact)?;
     let src = m.source()?;
+    let locks = locks(&src, &a.lock)?;
     let arm = src.arm_for(&m.set)?;
     let p = model::params(&arm, &m.set, m.theta2.first().copied())?;
-    let roots = usize::from(a.roots.unwrap_or(4));
-    let report = exact::ExactModel::new(&arm, &p)?.report(
+    let roots = a.roots.map(usize::from);
+    let sheet = exact_sheet(
+        &arm,
+        &p,
         roots,
+        &locks,
         &exact::Search::default(),
         &Tolerances::default(),
     )?;
     Ok(if a.json {
-        format!("{}\n", report.to_json())
+        format!("{}\n", sheet.to_json())
     } else {
+        let k = roots.unwrap_or(2 * arm.links.len());
         let source = format!(
-            "exact model of {}, the {roots} lowest roots of each set",
+            "exact model of {}, the {k} lowest roots of each set",
             src.spec_name()
         );
-        text::datasheet(&report, &source, paper_at(&report).as_ref())
+        text::sheet(&sheet, &source, paper_at(&sheet).as_ref())
     })
 }
 
-/// The paper's data sheet, beside which a data sheet at its configuration (θ2 = 0) is printed.
-fn paper_at(r: &Report) -> Option<text::Reference> {
-    (r.theta2_deg == 0.0).then(paper::datasheet)
+/// The paper's data sheet, beside which a data sheet at its configuration (θ2 = 0) of the
+/// paper's arm is printed.
+fn paper_at(s: &Sheet) -> Option<text::Reference> {
+    s.paper
+        .as_ref()
+        .is_some_and(|r| r.theta2_deg == 0.0)
+        .then(paper::datasheet)
 }

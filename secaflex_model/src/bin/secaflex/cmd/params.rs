@@ -4,6 +4,7 @@ use secaflex_model::generated;
 
 use super::json_line;
 use crate::args::ParamsArgs;
+use crate::Res;
 
 macro_rules! wln {
     ($o:expr, $($t:tt)*) => {{
@@ -12,13 +13,64 @@ macro_rules! wln {
     }};
 }
 
-/// The generated models and the runtime parameters, as text or JSON.
-pub fn run(a: &ParamsArgs) -> String {
-    if a.json {
+/// The generated models and the runtime parameters (or those of `--spec`), as text or JSON.
+pub fn run(a: &ParamsArgs) -> Res<String> {
+    if let Some(path) = &a.spec {
+        let arm = modelgen::parse_file(path).map_err(secaflex_model::Error::from)?;
+        return Ok(if a.json {
+            json_line(&spec_json(&arm))
+        } else {
+            spec_text(&arm)
+        });
+    }
+    Ok(if a.json {
         json_line(&to_json())
     } else {
         text()
+    })
+}
+
+/// A spec's `[[model]]` list and runtime parameters, in the keys of the generated models'
+/// JSON (`build_time` empty: the evaluator keeps every parameter free).
+fn spec_json(arm: &modelgen::Arm) -> serde_json::Value {
+    let models: Vec<serde_json::Value> = arm
+        .models
+        .iter()
+        .map(|m| {
+            serde_json::json!({
+                "name": m.name,
+                "technique": m.technique.name(),
+                "per_link": m.technique.per_link(),
+                "variant": m.technique.variant(),
+                "joints": m.joints.name(),
+                "skeleton": m.technique.skeleton().name(),
+            })
+        })
+        .collect();
+    let params: serde_json::Map<String, serde_json::Value> = arm
+        .params
+        .iter()
+        .map(|p| (p.name.clone(), serde_json::json!(p.default)))
+        .collect();
+    serde_json::json!({
+        "spec": arm.file.display().to_string(),
+        "models": models,
+        "params": params,
+        "build_time": {},
+    })
+}
+
+fn spec_text(arm: &modelgen::Arm) -> String {
+    let mut o = String::new();
+    wln!(o, "models of {} (evaluated at runtime with --spec):", arm.file.display());
+    for m in &arm.models {
+        wln!(o, "  {:<14} {}, {} joints", m.name, m.technique.option_label(), m.joints);
     }
+    wln!(o, "runtime parameters (SI; --set NAME=VALUE):");
+    for p in &arm.params {
+        wln!(o, "  {:<34} {:<12} {}", p.name, p.default, p.doc);
+    }
+    o
 }
 
 fn to_json() -> serde_json::Value {

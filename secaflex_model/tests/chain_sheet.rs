@@ -1,0 +1,110 @@
+//! The general data sheet (every input → output transfer of a [`ChainSystem`], each joint
+//! locked in turn) against the paper's sets of SECAFLEX.
+//!
+//! Independent reference: the paper's sets (nj11 … ne2 and the locked cases) computed by the
+//! existing two-joint code path (`TwoJointSystem`, on the fixed-size and condensed problems
+//! for a generated model, the evaluator's for the others): the general path must give the
+//! same roots to 1e-12 relative, for every technique and the flexible joints.
+#![allow(clippy::unwrap_used, clippy::expect_used)]
+
+use modelgen::{JointModel, Reduction, Skeleton, Shapes, Technique};
+use secaflex_model::analysis::chain::TransferZeros;
+use secaflex_model::analysis::datasheet::{Report, RootList};
+use secaflex_model::model::{select, ModelRequest, Source};
+use secaflex_model::Tolerances;
+
+/// Asserts two root sets equal to `rel` relative (of the set's largest modulus), matching
+/// each root to its nearest (the ± members of a pair may come in either order).
+fn same(a: &RootList, b: &RootList, rel: f64, what: &str) {
+    assert_eq!(a.roots.len(), b.roots.len(), "{what}: counts {a:?} {b:?}");
+    assert_eq!(a.at_infinity, b.at_infinity, "{what}: at infinity");
+    assert_eq!(a.quoted.len(), b.quoted.len(), "{what}: pairs");
+    for (x, y) in a.quoted.iter().zip(&b.quoted) {
+        assert_eq!(x.kind(), y.kind(), "{what}: {x} vs {y}");
+    }
+    let scale = b.roots.iter().map(|z| z.norm()).fold(1.0, f64::max);
+    for x in &a.roots {
+        let d = b.roots.iter().map(|y| (x - y).norm()).fold(f64::INFINITY, f64::min);
+        assert!(d <= rel * scale, "{what}: {x} is {d:e} from the reference ({b:?})");
+    }
+}
+
+fn transfer<'a>(t: &'a [TransferZeros], input: &str, output: &str) -> &'a RootList {
+    &t.iter()
+        .find(|t| t.input == input && t.output == output)
+        .unwrap_or_else(|| panic!("no transfer {input} → {output}"))
+        .zeros
+}
+
+fn check(req: ModelRequest) {
+    let src = Source::Generated;
+    let tol = Tolerances::default();
+    let served = select(&src, &req).unwrap();
+    let sheet = served.sheet(&req, &[], &tol).unwrap();
+    // The reference: the two-joint path (what `Served::report` computes).
+    let r: Report = served.report(&req, &tol).unwrap();
+    let what = format!("{} ({})", served.describe(), req.joints);
+    let c = &sheet.chain;
+    assert_eq!(c.inputs, ["joint1.torque", "joint2.torque"], "{what}");
+    let rel = 1e-12;
+    same(&c.free_modes, &r.free_modes, rel, &format!("{what} free modes"));
+    let t = &c.transfers;
+    same(transfer(t, "joint1.torque", "theta1"), &r.zeros[0], rel, &format!("{what} nj11"));
+    same(transfer(t, "joint2.torque", "theta1"), &r.zeros[1], rel, &format!("{what} nj12"));
+    same(transfer(t, "joint1.torque", "theta2"), &r.zeros[1], rel, &format!("{what} nj21"));
+    same(transfer(t, "joint2.torque", "theta2"), &r.zeros[2], rel, &format!("{what} nj22"));
+    same(transfer(t, "joint1.torque", "omega"), &r.zeros[3], rel, &format!("{what} ne1"));
+    same(transfer(t, "joint2.torque", "omega"), &r.zeros[4], rel, &format!("{what} ne2"));
+    let [l1, l2] = [&c.locked[0], &c.locked[1]];
+    assert_eq!((l1.joint.as_str(), l2.joint.as_str()), ("joint1", "joint2"));
+    same(&l1.free_modes, &r.locked1[0], rel, &format!("{what} locked1 free"));
+    same(transfer(&l1.transfers, "joint2.torque", "theta2"), &r.locked1[1], rel, &format!("{what} locked1 nj22"));
+    same(transfer(&l1.transfers, "joint2.torque", "omega"), &r.locked1[2], rel, &format!("{what} locked1 ne2"));
+    same(&l2.free_modes, &r.locked2[0], rel, &format!("{what} locked2 free"));
+    same(transfer(&l2.transfers, "joint1.torque", "theta1"), &r.locked2[1], rel, &format!("{what} locked2 nj11"));
+    same(transfer(&l2.transfers, "joint1.torque", "omega"), &r.locked2[2], rel, &format!("{what} locked2 ne1"));
+    // A locked joint's own sensors are left out of its transfers.
+    assert!(l1.transfers.iter().all(|t| t.output != "theta1" && t.input != "joint1.torque"));
+    for (k, (name, m)) in c.rigid_inertia.iter().enumerate() {
+        assert_eq!(name, ["joint1", "joint2"][k]);
+        assert!((m - r.rigid_inertia[k]).abs() <= 1e-12 * m.abs(), "{what} inertia {k}");
+    }
+    assert_eq!(sheet.paper.as_ref(), Some(&r));
+}
+
+#[test]
+fn fictitious2_general_path_equals_the_paper_sets() {
+    check(ModelRequest::fictitious(2));
+    check(ModelRequest::fictitious(2).theta2(45.0));
+}
+
+#[test]
+fn assumed2_general_path_equals_the_paper_sets() {
+    check(ModelRequest::new(Technique::AssumedModes {
+        modes: 2,
+        skeleton: Skeleton::Yokes,
+        shapes: Shapes::Free,
+    }));
+}
+
+#[test]
+fn polynomial_general_path_equals_the_paper_sets() {
+    check(ModelRequest::new(Technique::Polynomial {
+        reduce: None,
+        tip_curvature: false,
+    }));
+    check(ModelRequest::new(Technique::Polynomial {
+        reduce: Some(Reduction::Project),
+        tip_curvature: false,
+    }));
+}
+
+#[test]
+fn flexible_joints_general_path_equals_the_paper_sets() {
+    let mut req = ModelRequest::fictitious(2).flexible_joints();
+    assert_eq!(req.joints, JointModel::Flexible);
+    check(req.clone());
+    // Not generated: the evaluator's path, against its own two-joint sets.
+    req.technique = Technique::Fictitious { springs: 4 };
+    check(req);
+}
