@@ -30,10 +30,11 @@
 use nalgebra::{Complex, DMatrix, DVector, Dyn};
 use serde_json::json;
 
+use crate::analysis::chain::ChainSystem;
 use crate::analysis::datasheet::TwoJointSystem;
 use crate::analysis::free_modes;
 use crate::analysis::roots::Tolerances;
-use crate::analysis::transfer::{frequencies, ArmModel};
+use crate::analysis::transfer::{frequencies, ArmModel, ChainModel};
 use crate::Error;
 
 /// Names of the outputs (rows of C) and inputs (columns of B).
@@ -74,42 +75,85 @@ pub struct MinimalMode {
 /// Step 1: the mass-normalised modal basis with the deterministic rigid subspace basis and
 /// signs described in the module documentation.
 pub fn modal_basis(sys: &TwoJointSystem<Dyn>, tol: &Tolerances) -> Result<ModalBasis, Error> {
-    let m = &sys.mass;
-    let modes = free_modes(m, &sys.stiffness, tol)?;
-    if modes.rigid != 2 {
+    modal_basis_of(
+        (&sys.mass, &sys.stiffness),
+        &sys.inputs,
+        &sys.outputs,
+        &sys.outputs[..2],
+        tol,
+    )
+}
+
+/// Step 1 for any chain (see [`crate::analysis::basis`]): one rigid mode per joint, from the
+/// motions that read 1 on one joint's drive coordinate and 0 on the others' (what the joint
+/// encoders read); C's rows are the chain's outputs in order.
+pub fn chain_basis(chain: &ChainSystem, tol: &Tolerances) -> Result<ModalBasis, Error> {
+    let n = chain.n_dof();
+    let reading: Vec<DVector<f64>> = chain
+        .joints
+        .iter()
+        .map(|&j| DVector::from_fn(n, |i, _| if i == j { 1.0 } else { 0.0 }))
+        .collect();
+    let rows: Vec<DVector<f64>> = chain.outputs.iter().map(|o| o.row.clone()).collect();
+    modal_basis_of(
+        (&chain.mass, &chain.stiffness),
+        &chain.inputs,
+        &rows,
+        &reading,
+        tol,
+    )
+}
+
+/// Step 1 on M, K with the input columns `inputs`, the output rows `outputs` and the rows
+/// `reading` that fix the rigid subspace's basis (one per rigid mode: motion j reads 1 on row
+/// j and 0 on the others).
+fn modal_basis_of(
+    (m, k): (&DMatrix<f64>, &DMatrix<f64>),
+    inputs: &[DVector<f64>],
+    outputs: &[DVector<f64>],
+    reading: &[DVector<f64>],
+    tol: &Tolerances,
+) -> Result<ModalBasis, Error> {
+    let nr = reading.len();
+    let modes = free_modes(m, k, tol)?;
+    if modes.rigid != nr {
         return Err(Error::Request(format!(
-            "the common modal basis expects the 2 rigid modes of a free two-joint arm, found {}",
+            "the common modal basis expects the {nr} rigid modes of a free {nr}-joint arm, found {}",
             modes.rigid
         )));
     }
     let omega = frequencies(&modes);
     let n = m.nrows();
     let mut phi = modes.shapes.clone();
-    // Rigid block: r_j = rigid motion reading θ = e_j on the encoders.
-    let phi_r = phi.columns(0, 2).into_owned();
-    let ct = DMatrix::from_fn(2, n, |i, j| sys.outputs[i][j]);
+    // Rigid block: r_j = rigid motion reading e_j on the rows of `reading`.
+    let phi_r = phi.columns(0, nr).into_owned();
+    let ct = DMatrix::from_fn(nr, n, |i, j| reading[i][j]);
     let a = &ct * &phi_r;
     let a_inv = a.try_inverse().ok_or_else(|| {
         Error::Request("the rigid modes are not observable from the joint encoders".into())
     })?;
     let r = &phi_r * a_inv;
     let m_norm = |v: &DVector<f64>| v.dot(&(m * v)).sqrt();
-    let r1: DVector<f64> = r.column(0).into_owned();
-    let r2: DVector<f64> = r.column(1).into_owned();
-    let p1 = &r1 / m_norm(&r1);
-    let v = &r2 - &p1 * p1.dot(&(m * &r2));
-    let p2 = &v / m_norm(&v);
-    phi.set_column(0, &p1);
-    phi.set_column(1, &p2);
-    // Signs of the flexible modes: B*[k, Γ1] > 0 (or the first non-negligible of B*[k, Γ2],
-    // then of the shape, when the mode is at a node of joint 1).
-    for k in 2..n {
+    // Gram–Schmidt in the M inner product, in joint order.
+    let mut rigid: Vec<DVector<f64>> = Vec::with_capacity(nr);
+    for j in 0..nr {
+        let rj: DVector<f64> = r.column(j).into_owned();
+        let mut v = rj.clone();
+        for p in &rigid {
+            v = &v - p * p.dot(&(m * &rj));
+        }
+        let p = &v / m_norm(&v);
+        phi.set_column(j, &p);
+        rigid.push(p);
+    }
+    // Signs of the flexible modes: B*[k, Γ1] > 0 (or the first non-negligible of the next
+    // inputs, then of the shape, when the mode is at a node of joint 1).
+    for k in nr..n {
         let col: DVector<f64> = phi.column(k).into_owned();
-        let b1 = col.dot(&sys.inputs[0]);
-        let b2 = col.dot(&sys.inputs[1]);
         let big = col.amax();
-        let key = [b1, b2]
-            .into_iter()
+        let key = inputs
+            .iter()
+            .map(|b| col.dot(b))
             .chain(col.iter().copied())
             .find(|x| x.abs() > 1e-9 * big)
             .unwrap_or(1.0);
@@ -117,11 +161,11 @@ pub fn modal_basis(sys: &TwoJointSystem<Dyn>, tol: &Tolerances) -> Result<ModalB
             phi.set_column(k, &(-col));
         }
     }
-    let bmat = DMatrix::from_fn(n, 2, |i, j| sys.inputs[j][i]);
-    let cmat = DMatrix::from_fn(3, n, |i, j| sys.outputs[i][j]);
+    let bmat = DMatrix::from_fn(n, inputs.len(), |i, j| inputs[j][i]);
+    let cmat = DMatrix::from_fn(outputs.len(), n, |i, j| outputs[i][j]);
     Ok(ModalBasis {
         omega,
-        rigid: 2,
+        rigid: nr,
         b: phi.transpose() * bmat,
         c: cmat * &phi,
         shapes: phi,
@@ -144,10 +188,10 @@ impl ModalBasis {
                     self.omega[k]
                 )));
             }
-            for j in 0..2 {
+            for j in 0..self.b.ncols() {
                 out.b[(k, j)] /= alpha;
             }
-            for i in 0..3 {
+            for i in 0..self.c.nrows() {
                 out.c[(i, k)] *= alpha;
             }
             for i in 0..n {
@@ -211,6 +255,22 @@ pub struct BasisReport {
     pub mass_normalised: ModalBasis,
     /// Step 2.
     pub normalised: ModalBasis,
+    /// The names of a chain's inputs and outputs; `None` for the paper's layout (inputs Γ1,
+    /// Γ2; outputs θ1, θ2 and the tip angle).
+    pub names: Option<ChainNames>,
+}
+
+/// The inputs and outputs of a chain's basis, by name.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChainNames {
+    /// `<joint>.torque`, one per column of B.
+    pub inputs: Vec<String>,
+    /// The sensors, one per row of C.
+    pub outputs: Vec<String>,
+    /// Whether each output is a rate (its row of C applies to `η̇`).
+    pub rate: Vec<bool>,
+    /// The configuration angles (`theta2`, degrees), ….
+    pub angles_deg: Vec<(String, f64)>,
 }
 
 impl BasisReport {
@@ -225,11 +285,138 @@ impl BasisReport {
             theta2_deg: model.theta2_deg,
             mass_normalised,
             normalised,
+            names: None,
         })
+    }
+
+    /// Both steps for any chain model: one rigid mode per joint, B's columns the joints'
+    /// torques, C's rows the sensors.
+    pub fn of_chain(model: &ChainModel, tol: &Tolerances) -> Result<BasisReport, Error> {
+        let chain = &model.chain;
+        let mass_normalised = chain_basis(chain, tol)?;
+        let normalised = mass_normalised.normalised()?;
+        let angle = |n: &str| model.angles_deg.iter().find(|(a, _)| a == n).map(|a| a.1);
+        Ok(BasisReport {
+            label: model.label(),
+            technique: model.technique.clone(),
+            per_link: model.per_link,
+            theta2_deg: angle("theta2").unwrap_or(0.0),
+            mass_normalised,
+            normalised,
+            names: Some(ChainNames {
+                inputs: (0..chain.joint_names.len())
+                    .map(|j| chain.input_name(j))
+                    .collect(),
+                outputs: chain.outputs.iter().map(|o| o.name.clone()).collect(),
+                rate: chain.outputs.iter().map(|o| o.rate).collect(),
+                angles_deg: model.angles_deg.clone(),
+            }),
+        })
+    }
+
+    /// The text of a chain's basis: B and C of step 2, the residues of every input → output.
+    fn chain_text(&self, names: &ChainNames) -> String {
+        use std::fmt::Write as _;
+        let mut o = String::new();
+        let b = &self.normalised;
+        let n = b.omega.len();
+        let _ = writeln!(o, "Common modal basis: {}, {} DOF", self.label, n);
+        let _ = writeln!(
+            o,
+            "η̈ + diag(2ζω) η̇ + diag(ω²) η = B u,  y = C η (C η̇ for the rate sensors: {})   (SI)",
+            rate_list(names)
+        );
+        let _ = writeln!(
+            o,
+            "Rigid modes: M-orthonormal Gram–Schmidt of the motions turning one joint at a time, from the base outwards."
+        );
+        let _ = writeln!(
+            o,
+            "Flexible modes: M-orthonormal, then scaled so that B[k, {}] = 1.",
+            names.inputs[0]
+        );
+        let _ = writeln!(o);
+        let mut head = format!("  {:<8} {:>10}", "mode", "ω rad/s");
+        for i in &names.inputs {
+            let _ = write!(head, " {:>14}", format!("B {i}"));
+        }
+        let _ = write!(head, "  ");
+        for y in &names.outputs {
+            let _ = write!(head, " {:>12}", format!("C {y}"));
+        }
+        let _ = writeln!(o, "{}", head.trim_end());
+        for k in 0..n {
+            let name = if k >= b.rigid {
+                format!("flex {}", k - b.rigid + 1)
+            } else {
+                format!("rigid {}", k + 1)
+            };
+            let _ = write!(o, "  {:<8} {:>10.3}", name, b.omega[k]);
+            for i in 0..b.b.ncols() {
+                let _ = write!(o, " {:>14.5}", b.b[(k, i)]);
+            }
+            let _ = write!(o, "  ");
+            for j in 0..b.c.nrows() {
+                let _ = write!(o, " {:>12.5}", b.c[(j, k)]);
+            }
+            let _ = writeln!(o);
+        }
+        let _ = writeln!(o);
+        let _ = writeln!(
+            o,
+            "Residues C[j,k]·B[k,i] of the flexible modes (the same in both steps):"
+        );
+        for (name, i, j) in pairs(names) {
+            let r: Vec<String> = (b.rigid..n)
+                .map(|k| format!("{:.3e}", b.residue(i, j, k)))
+                .collect();
+            let _ = writeln!(o, "  {name}: {}", r.join("  "));
+        }
+        o
+    }
+
+    /// The JSON of a chain's basis (see docs/study.md).
+    fn chain_json(&self, names: &ChainNames) -> serde_json::Value {
+        let step = |b: &ModalBasis| json!({"b": rows(&b.b), "c": rows(&b.c)});
+        let b = &self.normalised;
+        let residues: serde_json::Map<String, serde_json::Value> = pairs(names)
+            .into_iter()
+            .map(|(name, i, j)| {
+                let r: Vec<f64> = (b.rigid..b.omega.len())
+                    .map(|k| b.residue(i, j, k))
+                    .collect();
+                (name, json!(r))
+            })
+            .collect();
+        let angles: serde_json::Map<String, serde_json::Value> = names
+            .angles_deg
+            .iter()
+            .map(|(n, d)| (format!("{n}_deg"), json!(d)))
+            .collect();
+        let mut v = json!({
+            "technique": self.technique,
+            "per_link": self.per_link,
+            "n_dof": b.omega.len(),
+            "rigid": b.rigid,
+            "omega": b.omega,
+            "inputs": names.inputs,
+            "outputs": names.outputs,
+            "rate": names.rate,
+            "mass_normalised": step(&self.mass_normalised),
+            "normalised": step(&self.normalised),
+            "residues": residues,
+        });
+        if let Some(o) = v.as_object_mut() {
+            o.extend(angles);
+        }
+        v
     }
 
     /// The data-sheet text.
     pub fn text(&self) -> String {
+        if let Some(names) = &self.names {
+            return self.chain_text(names);
+        }
         use std::fmt::Write as _;
         let mut o = String::new();
         let b = &self.normalised;
@@ -315,14 +502,12 @@ impl BasisReport {
         o
     }
 
-    /// The JSON shape of `secaflex basis --json` (README).
+    /// The JSON shape of `secaflex basis --json` (README; a chain's in docs/study.md).
     pub fn to_json(&self) -> serde_json::Value {
-        let mat = |m: &DMatrix<f64>| -> Vec<Vec<f64>> {
-            (0..m.nrows())
-                .map(|i| m.row(i).iter().copied().collect())
-                .collect()
-        };
-        let step = |b: &ModalBasis| json!({"b": mat(&b.b), "c": mat(&b.c)});
+        if let Some(names) = &self.names {
+            return self.chain_json(names);
+        }
+        let step = |b: &ModalBasis| json!({"b": rows(&b.b), "c": rows(&b.c)});
         let b = &self.normalised;
         let minimal: Vec<_> = b
             .minimal()
@@ -361,5 +546,39 @@ impl BasisReport {
             "minimal": minimal,
             "residues": residues,
         })
+    }
+}
+
+/// A matrix as its rows.
+fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    (0..m.nrows())
+        .map(|i| m.row(i).iter().copied().collect())
+        .collect()
+}
+
+/// Every input → output pair, inputs outer: (`hub.torque → tip`, input, output).
+fn pairs(names: &ChainNames) -> Vec<(String, usize, usize)> {
+    let mut out = Vec::new();
+    for (i, u) in names.inputs.iter().enumerate() {
+        for (j, y) in names.outputs.iter().enumerate() {
+            out.push((format!("{u} → {y}"), i, j));
+        }
+    }
+    out
+}
+
+/// The rate sensors, comma-separated (`none` when there are none).
+fn rate_list(names: &ChainNames) -> String {
+    let r: Vec<&str> = names
+        .outputs
+        .iter()
+        .zip(&names.rate)
+        .filter(|(_, &r)| r)
+        .map(|(n, _)| n.as_str())
+        .collect();
+    if r.is_empty() {
+        "none".into()
+    } else {
+        r.join(", ")
     }
 }

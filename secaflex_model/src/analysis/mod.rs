@@ -23,6 +23,7 @@ pub mod basis;
 pub mod bode;
 pub mod chain;
 pub mod datasheet;
+pub mod locus;
 pub mod roots;
 pub mod transfer;
 

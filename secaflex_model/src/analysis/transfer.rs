@@ -18,9 +18,10 @@
 
 use nalgebra::{Complex, DMatrix, DVector, Dyn};
 
+use crate::analysis::chain::{ChainOutput, ChainSystem};
 use crate::analysis::datasheet::{RootList, TwoJointSystem};
 use crate::analysis::roots::Tolerances;
-use crate::analysis::{delete, delete_vec, free_modes, zeros, FreeModes};
+use crate::analysis::{free_modes, zeros, FreeModes};
 use crate::Error;
 
 /// One transfer function of the paper: free (eq. 3.5) or with a joint locked (eq. 3.6).
@@ -121,6 +122,16 @@ impl Tf {
         }
     }
 
+    /// The transfer it stands for on [`two_joint_chain`]: input joint, output (0 θ1, 1 θ2,
+    /// 2 tip), the locked joint.
+    pub fn transfer(self) -> Transfer {
+        Transfer {
+            input: self.input(),
+            output: self.output(),
+            locked: self.locked().into_iter().collect(),
+        }
+    }
+
     /// True when the output is the tip rate ω (`y = cᵀ q̇`).
     pub fn is_rate(self) -> bool {
         self.output() == 2
@@ -148,30 +159,177 @@ pub struct Siso {
 }
 
 impl Siso {
-    /// The transfer `tf` of a two-joint system, the locked coordinate deleted if any.
+    /// The transfer `tf` of a two-joint system, the locked coordinate deleted if any: the
+    /// general [`Siso::of`] on the system as a chain ([`two_joint_chain`]) and the triple `tf`
+    /// stands for ([`Tf::transfer`]).
     pub fn new(sys: &TwoJointSystem<Dyn>, tf: Tf) -> Siso {
-        let b = &sys.inputs[tf.input()];
-        let c = &sys.outputs[tf.output()];
-        match tf.locked() {
-            None => Siso {
-                mass: sys.mass.clone(),
-                stiffness: sys.stiffness.clone(),
-                input: b.clone(),
-                output: c.clone(),
-                rate: tf.is_rate(),
-            },
-            Some(j) => {
-                let i = sys.joints[j];
-                let d1 = Dyn(sys.mass.nrows() - 1);
-                Siso {
-                    mass: delete(&sys.mass, i, d1),
-                    stiffness: delete(&sys.stiffness, i, d1),
-                    input: delete_vec(b, i, d1),
-                    output: delete_vec(c, i, d1),
-                    rate: tf.is_rate(),
-                }
+        let chain = two_joint_chain(sys);
+        #[allow(clippy::expect_used)]
+        Siso::of(&chain, &tf.transfer()).expect("every Tf names a transfer of the 2-joint chain")
+    }
+
+    /// The transfer `t` of a chain: the joints `t.locked` held fixed (their drive coordinates
+    /// deleted), then the input column of joint `t.input` and the row of output `t.output`.
+    pub fn of(chain: &ChainSystem, t: &Transfer) -> Result<Siso, Error> {
+        let out = &chain.outputs[t.output];
+        if t.locked.is_empty() {
+            return Ok(Siso {
+                mass: chain.mass.clone(),
+                stiffness: chain.stiffness.clone(),
+                input: chain.inputs[t.input].clone(),
+                output: out.row.clone(),
+                rate: out.rate,
+            });
+        }
+        let sub = chain.locked(&t.locked);
+        let name = chain.joint_names[t.input].as_str();
+        let missing = || Error::Request(t.name(chain) + ": not a transfer of the locked arm");
+        let input = sub.joint(name).ok_or_else(missing)?;
+        let output = sub.output(&out.name).ok_or_else(missing)?;
+        Ok(Siso {
+            input: sub.inputs[input].clone(),
+            output: sub.outputs[output].row.clone(),
+            rate: sub.outputs[output].rate,
+            mass: sub.mass,
+            stiffness: sub.stiffness,
+        })
+    }
+}
+
+/// A transfer of a chain: the torque of joint `input` to the output `output` (indices in the
+/// free chain), with the joints `locked` held fixed.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Transfer {
+    /// The joint whose torque drives.
+    pub input: usize,
+    /// The output (a sensor of the spec).
+    pub output: usize,
+    /// The joints held fixed, ascending.
+    pub locked: Vec<usize>,
+}
+
+impl Transfer {
+    /// The transfer named by a joint (`hub`, or its input `hub.torque`), a sensor and the
+    /// joints locked; a one-line error listing the valid names otherwise.
+    pub fn by_name(
+        chain: &ChainSystem,
+        input: &str,
+        output: &str,
+        locked: &[String],
+    ) -> Result<Transfer, NameError> {
+        let joint = |name: &str| {
+            let bare = name.strip_suffix(".torque").unwrap_or(name);
+            chain.joint(bare).ok_or_else(|| NameError::Joint {
+                name: name.to_string(),
+                valid: chain.joint_names.clone(),
+            })
+        };
+        let input = joint(input)?;
+        let mut held = Vec::new();
+        for l in locked {
+            let j = joint(l)?;
+            if !held.contains(&j) {
+                held.push(j);
             }
         }
+        held.sort_unstable();
+        let output = chain.output(output).ok_or_else(|| NameError::Output {
+            name: output.to_string(),
+            valid: chain.outputs.iter().map(|o| o.name.clone()).collect(),
+        })?;
+        let t = Transfer {
+            input,
+            output,
+            locked: held,
+        };
+        if t.locked.contains(&input) {
+            return Err(NameError::Locked(format!(
+                "joint {} is locked: its torque drives nothing",
+                chain.joint_names[input]
+            )));
+        }
+        if chain.outputs[output]
+            .joint
+            .is_some_and(|j| t.locked.contains(&j))
+        {
+            return Err(NameError::Locked(format!(
+                "sensor {} reads a locked joint",
+                chain.outputs[output].name
+            )));
+        }
+        if t.locked.len() == chain.joint_names.len() {
+            return Err(NameError::Locked("every joint is locked".into()));
+        }
+        Ok(t)
+    }
+
+    /// `hub.torque → tip`, with `, elbow locked` (joint names) when joints are held.
+    pub fn name(&self, chain: &ChainSystem) -> String {
+        let mut s = format!(
+            "{} → {}",
+            chain.input_name(self.input),
+            chain.outputs[self.output].name
+        );
+        if !self.locked.is_empty() {
+            let names: Vec<&str> = self
+                .locked
+                .iter()
+                .map(|&j| chain.joint_names[j].as_str())
+                .collect();
+            s += &format!(", {} locked", names.join(", "));
+        }
+        s
+    }
+}
+
+/// A joint or sensor name a chain does not have, or a transfer its locked joints remove.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum NameError {
+    /// No such joint.
+    #[error("unknown joint {name:?}; the joints are: {}", valid.join(", "))]
+    Joint {
+        /// The name given.
+        name: String,
+        /// The arm's joints.
+        valid: Vec<String>,
+    },
+    /// No such sensor.
+    #[error("unknown sensor {name:?}; the sensors are: {}", valid.join(", "))]
+    Output {
+        /// The name given.
+        name: String,
+        /// The arm's sensors.
+        valid: Vec<String>,
+    },
+    /// The locked joints leave no such transfer.
+    #[error("{0}")]
+    Locked(String),
+}
+
+/// A two-joint system as a chain: joints `joint1`, `joint2`, outputs `theta1`, `theta2` (the
+/// joint encoders) and `tip` (the tip angle, read as its rate ω), the names of
+/// [`crate::analysis::basis`]'s paper layout.
+pub fn two_joint_chain(sys: &TwoJointSystem<Dyn>) -> ChainSystem {
+    let names = ["theta1", "theta2", "tip"];
+    ChainSystem {
+        mass: sys.mass.clone(),
+        stiffness: sys.stiffness.clone(),
+        joint_names: vec!["joint1".into(), "joint2".into()],
+        inputs: sys.inputs.to_vec(),
+        joints: sys.joints.to_vec(),
+        angles: sys.angles.to_vec(),
+        outputs: sys
+            .outputs
+            .iter()
+            .zip(names)
+            .enumerate()
+            .map(|(i, (row, name))| ChainOutput {
+                name: name.to_string(),
+                row: row.clone(),
+                rate: i == 2,
+                joint: (i < 2).then_some(i),
+            })
+            .collect(),
     }
 }
 
@@ -336,6 +494,58 @@ impl ArmModel {
             },
             fmt_deg(self.theta2_deg)
         )
+    }
+}
+
+/// A model of any serial arm with what the analyses need: the chain system (every joint's
+/// torque an input, every sensor an output) and names.
+#[derive(Debug, Clone)]
+pub struct ChainModel {
+    /// Technique name.
+    pub technique: String,
+    /// Springs / modes / elements per link.
+    pub per_link: usize,
+    /// Joint model.
+    pub joints: modelgen::JointModel,
+    /// The configuration angles of joints 2, 3, …: (`theta2`, degrees), … (none on a
+    /// one-link arm).
+    pub angles_deg: Vec<(String, f64)>,
+    /// Generalised coordinates.
+    pub coordinates: Vec<String>,
+    /// M, K, the joints' inputs, the sensors' outputs.
+    pub chain: ChainSystem,
+}
+
+impl ChainModel {
+    /// The transfer `t` in modal form with damping ratio `zeta`.
+    pub fn transfer(&self, t: &Transfer, zeta: f64, tol: &Tolerances) -> Result<ModalTf, Error> {
+        ModalTf::new(&Siso::of(&self.chain, t)?, zeta, tol)
+    }
+
+    /// A short label: `fictitious 2/link, θ2 = 0°, θ3 = 0°` (as [`ArmModel::label`]; no
+    /// angle on a one-link arm).
+    pub fn label(&self) -> String {
+        let mut s = format!(
+            "{} {}/link{}",
+            self.technique,
+            self.per_link,
+            match self.joints {
+                modelgen::JointModel::Rigid => "",
+                modelgen::JointModel::Flexible => ", flexible joints",
+            }
+        );
+        for (name, deg) in &self.angles_deg {
+            s += &format!(", {} = {}°", angle_symbol(name), fmt_deg(*deg));
+        }
+        s
+    }
+}
+
+/// `θ2` for the runtime parameter `theta2` (any `thetaK`); other names unchanged.
+pub fn angle_symbol(name: &str) -> String {
+    match name.strip_prefix("theta") {
+        Some(k) if !k.is_empty() && k.chars().all(|c| c.is_ascii_digit()) => format!("θ{k}"),
+        _ => name.to_string(),
     }
 }
 

@@ -26,6 +26,10 @@ pub struct ModelLayout {
     pub coordinates: &'static [&'static str],
     /// Sensor kind and joint/link index of each output row.
     pub sensors: &'static [(&'static str, usize)],
+    /// The input names (`<joint>.torque`), one per column of B.
+    pub inputs: &'static [&'static str],
+    /// The output (sensor) names, one per row of C.
+    pub outputs: &'static [&'static str],
     /// Drive coordinate of each actuated joint.
     pub joints: &'static [usize],
     /// Link-side angle of each joint (the drive coordinate for rigid joints).
@@ -104,6 +108,8 @@ macro_rules! register_models {
                     return Some(crate::model::ModelLayout {
                         coordinates: &$name::COORDINATES,
                         sensors: &$name::OUTPUT_SENSORS,
+                        inputs: &$name::INPUTS,
+                        outputs: &$name::OUTPUTS,
                         joints: &$name::JOINT_COORDINATES,
                         angles: &$name::JOINT_ANGLES,
                     });

@@ -16,6 +16,7 @@ pub mod dynamic;
 pub mod exact;
 pub mod fixed;
 pub mod linear;
+pub mod sweep;
 
 use std::borrow::Cow;
 
@@ -27,8 +28,9 @@ use crate::analysis::datasheet::Report;
 use crate::analysis::roots::Tolerances;
 use nalgebra::{DMatrix, DVector, Dyn};
 
+use crate::analysis::chain::{ChainOutput, ChainSystem};
 use crate::analysis::datasheet::TwoJointSystem;
-use crate::analysis::transfer::ArmModel;
+use crate::analysis::transfer::{ArmModel, ChainModel};
 use crate::model::dynamic::DynamicModel;
 use crate::Error;
 
@@ -157,6 +159,11 @@ impl Source {
     /// The model asked for (see [`select`]).
     pub fn model(&self, req: &ModelRequest) -> Result<ArmModel, Error> {
         select(self, req)?.arm_model(req)
+    }
+
+    /// The chain model asked for, any arm (see [`select`]).
+    pub fn chain_model(&self, req: &ModelRequest) -> Result<ChainModel, Error> {
+        select(self, req)?.chain_model(req)
     }
 }
 
@@ -299,6 +306,37 @@ impl Served<'_> {
         })
     }
 
+    /// The chain system of the request (any number of joints; every joint's torque an input,
+    /// every sensor an output), with names.
+    pub fn chain_model(&self, req: &ModelRequest) -> Result<ChainModel, Error> {
+        let (chain, coordinates, angles) = match &self.path {
+            Path::Generated(m) => {
+                let p = generated_params(req)?;
+                let missing = || Error::Request(format!("model {} is not registered", m.name));
+                let [mm, k, b, c] =
+                    crate::generated::matrices_dyn(m.name, &p).ok_or_else(missing)?;
+                let layout = crate::generated::layout(m.name).ok_or_else(missing)?;
+                let angles = config_angles(|n| p.get(n), layout.joints.len());
+                let coords = layout.coordinates.iter().map(|s| s.to_string()).collect();
+                (generated_chain(mm, k, &b, &c, &layout), coords, angles)
+            }
+            Path::Evaluated(arm) => {
+                let model = Self::dynamic(arm, req)?;
+                let chain = model.chain_with(&model.params);
+                let angles = config_angles(|n| model.params.get(n), chain.joint_names.len());
+                (chain, model.model.coordinates.clone(), angles)
+            }
+        };
+        Ok(ChainModel {
+            technique: req.technique.name().to_string(),
+            per_link: req.technique.per_link(),
+            joints: req.joints,
+            angles_deg: angles,
+            coordinates,
+            chain,
+        })
+    }
+
     /// The data sheet of the request (on fixed-size matrices, condensed where the structure
     /// applies, for a generated model).
     pub fn report(&self, req: &ModelRequest, tol: &Tolerances) -> Result<Report, Error> {
@@ -351,6 +389,54 @@ pub fn params(
         p.set("theta2", deg.to_radians())?;
     }
     Ok(p)
+}
+
+/// The configuration angles `theta2` … `thetaN` of an arm of `n` joints (degrees), read by
+/// `get` (radians).
+fn config_angles(get: impl Fn(&str) -> Option<f64>, n: usize) -> Vec<(String, f64)> {
+    (2..=n)
+        .filter_map(|k| {
+            let name = format!("theta{k}");
+            get(&name).map(|v| (name, crate::degrees(v)))
+        })
+        .collect()
+}
+
+/// The chain system of a generated model from its matrices and layout.
+fn generated_chain(
+    mass: DMatrix<f64>,
+    stiffness: DMatrix<f64>,
+    input: &DMatrix<f64>,
+    output: &DMatrix<f64>,
+    layout: &ModelLayout,
+) -> ChainSystem {
+    let outputs = layout
+        .sensors
+        .iter()
+        .zip(layout.outputs)
+        .enumerate()
+        .map(|(r, (&(kind, index), name))| ChainOutput {
+            name: name.to_string(),
+            row: output.row(r).transpose(),
+            rate: matches!(kind, "tachometer" | "gyrometer"),
+            joint: matches!(kind, "encoder" | "tachometer" | "torquemeter").then_some(index),
+        })
+        .collect();
+    ChainSystem {
+        joint_names: layout
+            .inputs
+            .iter()
+            .map(|i| i.strip_suffix(".torque").unwrap_or(i).to_string())
+            .collect(),
+        inputs: (0..input.ncols())
+            .map(|j| input.column(j).into_owned())
+            .collect(),
+        joints: layout.joints.to_vec(),
+        angles: layout.angles.to_vec(),
+        outputs,
+        mass,
+        stiffness,
+    }
 }
 
 /// The two-joint system of a generated model from its matrices and layout.

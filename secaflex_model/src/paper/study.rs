@@ -7,16 +7,18 @@
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
-use nalgebra::{Complex, Dyn};
+use nalgebra::Dyn;
 
 use crate::analysis::basis::{modal_basis, ModalBasis};
 use crate::analysis::bode::{bode, BodeOptions};
 use crate::analysis::datasheet::{Report, RootList};
+pub use crate::analysis::locus::Locus;
 use crate::analysis::roots::{Quoted, Tolerances};
 use crate::analysis::transfer::{fmt_deg, ArmModel, ModalTf, Tf};
+pub use crate::model::sweep::{locus, locus_with};
 use crate::model::{ModelRequest, Source};
 use crate::paper::{self, rel};
-use crate::render::plot::{bode_svg, locus_svg, LocusPoint};
+use crate::render::plot::{bode_svg, locus_svg};
 use crate::Error;
 
 /// A modelling technique of the paper and whether it exists here.
@@ -345,119 +347,6 @@ fn compute(
         basis,
         tfs,
     })
-}
-
-/// A pole/zero locus over configurations.
-#[derive(Debug, Clone)]
-pub struct Locus {
-    /// The transfer function.
-    pub tf: Tf,
-    /// Every pole and zero at every configuration.
-    pub points: Vec<LocusPoint>,
-    /// The zeros at each configuration (θ2 in degrees, quoted zeros).
-    pub zeros: Vec<(f64, Vec<Quoted>)>,
-    /// The poles (flexible ω) at each configuration.
-    pub poles: Vec<(f64, Vec<f64>)>,
-    /// A radius showing the lowest dipole (Figure A.7): 1.3 × the larger of the lowest pole
-    /// and the lowest zero at the first configuration.
-    pub default_radius: f64,
-}
-
-/// Poles and zeros of `tf` (undamped) for θ2 from `from` to `to` degrees in `steps` points.
-pub fn locus(
-    src: &Source,
-    req: &ModelRequest,
-    tf: Tf,
-    from: f64,
-    to: f64,
-    steps: usize,
-) -> Result<Locus, Error> {
-    locus_with(src, req, tf, (from, to, steps), &mut crate::no_progress)
-}
-
-/// [`locus`] over `(from, to, steps)`, reporting each configuration done to `progress`.
-pub fn locus_with(
-    src: &Source,
-    req: &ModelRequest,
-    tf: Tf,
-    (from, to, steps): (f64, f64, usize),
-    progress: &mut dyn FnMut(&crate::Progress),
-) -> Result<Locus, Error> {
-    let tol = Tolerances::default();
-    let steps = steps.max(2);
-    let mut points = Vec::new();
-    let mut zeros = Vec::new();
-    let mut poles = Vec::new();
-    for i in 0..steps {
-        let th = from + (to - from) * i as f64 / (steps - 1) as f64;
-        let m = src.model(&req.clone().theta2(th))?;
-        let t = m.transfer(tf, 0.0, &tol)?;
-        for &w in t.poles() {
-            for sign in [1.0, -1.0] {
-                points.push(LocusPoint {
-                    theta2_deg: th,
-                    pole: true,
-                    s: Complex::new(0.0, sign * w),
-                });
-            }
-        }
-        for &z in &t.zeros.roots {
-            points.push(LocusPoint {
-                theta2_deg: th,
-                pole: false,
-                s: z,
-            });
-        }
-        zeros.push((th, t.zeros.quoted.clone()));
-        progress(&crate::Progress {
-            done: i + 1,
-            total: steps,
-            note: format!("θ2 = {}°", crate::analysis::transfer::fmt_deg(th)),
-        });
-        poles.push((th, t.poles().to_vec()));
-    }
-    let first_pole = poles
-        .first()
-        .and_then(|(_, p)| p.first().copied())
-        .unwrap_or(10.0);
-    let first_zero = zeros
-        .first()
-        .and_then(|(_, z)| z.first().map(|q| q.modulus()))
-        .unwrap_or(first_pole);
-    Ok(Locus {
-        tf,
-        points,
-        zeros,
-        poles,
-        default_radius: 1.3 * first_pole.max(first_zero),
-    })
-}
-
-impl Locus {
-    /// CSV: `theta2_deg,kind,re,im` (rad/s).
-    pub fn to_csv(&self) -> String {
-        let mut o = String::from("theta2_deg,kind,re_rad_s,im_rad_s\n");
-        for p in &self.points {
-            let _ = writeln!(
-                o,
-                "{},{},{:.9e},{:.9e}",
-                p.theta2_deg,
-                if p.pole { "pole" } else { "zero" },
-                p.s.re,
-                p.s.im
-            );
-        }
-        o
-    }
-
-    /// The first configuration at which the lowest zero is no longer imaginary, if any.
-    pub fn first_non_imaginary(&self) -> Option<(f64, Quoted)> {
-        self.zeros.iter().find_map(|(th, z)| {
-            z.first()
-                .filter(|q| q.kind() != "imaginary")
-                .map(|q| (*th, *q))
-        })
-    }
 }
 
 /// What `study` produces: the report and the figures.

@@ -7,6 +7,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use crate::analysis::bode::Bode;
+pub use crate::analysis::locus::LocusPoint;
+use crate::analysis::locus::Sweep;
 use crate::analysis::roots::Quoted;
 use crate::Error;
 
@@ -266,17 +268,6 @@ fn draw_phase<DB: DrawingBackend>(bode: &Bode, area: &DrawingArea<DB, Shift>) ->
     Ok(())
 }
 
-/// A point of a pole/zero locus.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct LocusPoint {
-    /// Configuration angle, degrees.
-    pub theta2_deg: f64,
-    /// True for a pole, false for a zero.
-    pub pole: bool,
-    /// The root, rad/s.
-    pub s: nalgebra::Complex<f64>,
-}
-
 fn ramp(t: f64) -> RGBColor {
     // Blue (θ2 = first) to red (θ2 = last).
     let t = t.clamp(0.0, 1.0);
@@ -287,16 +278,27 @@ fn ramp(t: f64) -> RGBColor {
     )
 }
 
-/// The locus of `points` within `|s| ≤ radius`, in two panels: the s-plane (poles ×, zeros
-/// ○, coloured from blue at the first θ2 to red at the last), and each root against θ2 —
-/// `Im s` for imaginary pairs (upper half), `−|s|` for real pairs and complex quadruples
-/// (lower half), so that an imaginary pair turning real crosses the θ2 axis. Returns the
-/// SVG text.
+/// The θ2 locus of `points` (values in degrees), as [`locus_svg_over`] draws it.
 pub fn locus_svg(points: &[LocusPoint], radius: f64, title: &str) -> Result<String, Error> {
+    locus_svg_over(points, radius, title, &Sweep::theta2(0.0, 1.0, 2))
+}
+
+/// The locus of `points` within `|s| ≤ radius`, in two panels: the s-plane (poles ×, zeros
+/// ○, coloured from blue at the first value of the swept parameter to red at the last, the
+/// legend naming the parameter and its unit), and each root against the parameter —
+/// `Im s` for imaginary pairs (upper half), `−|s|` for real pairs and complex quadruples
+/// (lower half), so that an imaginary pair turning real crosses the parameter axis. Only the
+/// parameter's name and unit are read from `sweep`. Returns the SVG text.
+pub fn locus_svg_over(
+    points: &[LocusPoint],
+    radius: f64,
+    title: &str,
+    sweep: &Sweep,
+) -> Result<String, Error> {
     let (t0, t1) = points
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-            (a.min(p.theta2_deg), b.max(p.theta2_deg))
+            (a.min(p.value), b.max(p.value))
         });
     let (t0, t1) = if t0.is_finite() { (t0, t1) } else { (0.0, 1.0) };
     let span = if t1 > t0 { t1 - t0 } else { 1.0 };
@@ -323,13 +325,13 @@ pub fn locus_svg(points: &[LocusPoint], radius: f64, title: &str) -> Result<Stri
         // so that a pole sitting on stacked zeros stays visible.
         chart
             .draw_series(visible.iter().filter(|p| !p.pole).map(|p| {
-                let col = ramp((p.theta2_deg - t0) / span);
+                let col = ramp((p.value - t0) / span);
                 Circle::new((p.s.re, p.s.im), 5, col.stroke_width(1))
             }))
             .map_err(perr)?;
         chart
             .draw_series(visible.iter().filter(|p| p.pole).map(|p| {
-                let col = ramp((p.theta2_deg - t0) / span);
+                let col = ramp((p.value - t0) / span);
                 Cross::new((p.s.re, p.s.im), 7, col.stroke_width(3))
             }))
             .map_err(perr)?;
@@ -337,11 +339,7 @@ pub fn locus_svg(points: &[LocusPoint], radius: f64, title: &str) -> Result<Stri
         let steps: Vec<(String, f64)> = (0..=4)
             .map(|k| {
                 let t = f64::from(k) / 4.0;
-                let deg = t0 + t * span;
-                (
-                    format!("θ2 = {}°", crate::analysis::transfer::fmt_deg(deg)),
-                    t,
-                )
+                (sweep.label(t0 + t * span), t)
             })
             .collect();
         for (text, t) in steps {
@@ -392,10 +390,13 @@ pub fn locus_svg(points: &[LocusPoint], radius: f64, title: &str) -> Result<Stri
             .collect();
         let mut chart = linear_chart(
             &right,
-            "against θ2: Im s of imaginary pairs (> 0), −|s| of real pairs (< 0)",
+            &format!(
+                "against {}: Im s of imaginary pairs (> 0), −|s| of real pairs (< 0)",
+                sweep.symbol()
+            ),
             (t0, t0 + span),
             (-r, r),
-            ("θ2 (deg)", "root (rad/s)"),
+            (sweep.axis().as_str(), "root (rad/s)"),
         )?;
         chart
             .draw_series(LineSeries::new(
@@ -405,14 +406,14 @@ pub fn locus_svg(points: &[LocusPoint], radius: f64, title: &str) -> Result<Stri
             .map_err(perr)?;
         chart
             .draw_series(pairs.iter().filter(|p| !p.pole).map(|p| {
-                let col = ramp((p.theta2_deg - t0) / span);
-                Circle::new((p.theta2_deg, signed(p)), 4, col.stroke_width(1))
+                let col = ramp((p.value - t0) / span);
+                Circle::new((p.value, signed(p)), 4, col.stroke_width(1))
             }))
             .map_err(perr)?;
         chart
             .draw_series(pairs.iter().filter(|p| p.pole).map(|p| {
-                let col = ramp((p.theta2_deg - t0) / span);
-                Cross::new((p.theta2_deg, signed(p)), 5, col.stroke_width(3))
+                let col = ramp((p.value - t0) / span);
+                Cross::new((p.value, signed(p)), 5, col.stroke_width(3))
             }))
             .map_err(perr)?;
         root.present().map_err(perr)?;

@@ -130,6 +130,21 @@ pub fn parse_set(s: &str) -> Result<(String, f64), String> {
     Ok((name.trim().to_string(), v))
 }
 
+/// Parses `NAME=LO:HI` (finite numbers, LO ≠ HI).
+pub fn parse_range(s: &str) -> Result<(String, f64, f64), String> {
+    let (name, range) = s
+        .split_once('=')
+        .ok_or_else(|| format!("expected NAME=LO:HI, got {s:?}"))?;
+    let (lo, hi) = range
+        .split_once(':')
+        .ok_or_else(|| format!("expected NAME=LO:HI, got {s:?}"))?;
+    let (lo, hi) = (parse_finite(lo)?, parse_finite(hi)?);
+    if lo == hi {
+        return Err(format!("{s:?}: LO and HI must differ"));
+    }
+    Ok((name.trim().to_string(), lo, hi))
+}
+
 /// Parses a finite number.
 pub fn parse_finite(s: &str) -> Result<f64, String> {
     let v: f64 = s
@@ -230,16 +245,35 @@ pub struct BasisArgs {
     pub json: bool,
 }
 
+/// The transfer of an arm by name: the torque of a joint to a sensor, joints locked.
+#[derive(Args, Debug, Clone, Default)]
+pub struct TransferArgs {
+    /// The joint whose torque drives (a `[[joint]]` name of the spec, or `JOINT.torque`).
+    #[arg(long, value_name = "JOINT", requires = "output")]
+    pub input: Option<String>,
+    /// The sensor read (a `[[sensor]]` name of the spec).
+    #[arg(long, value_name = "SENSOR", requires = "input")]
+    pub output: Option<String>,
+    /// A joint held fixed (repeatable).
+    #[arg(long, value_name = "JOINT", requires = "input")]
+    pub lock: Vec<String>,
+}
+
 /// `secaflex bode`.
 #[derive(Args, Debug)]
+#[command(group(clap::ArgGroup::new("transfer").required(true).args(["tf", "input"])))]
 pub struct BodeArgs {
     /// Model selection.
     #[command(flatten)]
     pub model: ModelArgs,
-    /// The transfer function: nj11, nj12, nj22, ne1, ne2, nj22-locked1, ne2-locked1,
-    /// nj11-locked2, ne1-locked2.
-    #[arg(long, value_parser = parse_tf)]
-    pub tf: Tf,
+    /// The transfer function by the paper's name (2-joint arms with two encoders and a
+    /// gyrometer): nj11, nj12, nj22, ne1, ne2, nj22-locked1, ne2-locked1, nj11-locked2,
+    /// ne1-locked2. Or name it with --input, --output, --lock.
+    #[arg(long, value_parser = parse_tf, conflicts_with_all = ["input", "output", "lock"])]
+    pub tf: Option<Tf>,
+    /// The transfer by name, on any arm.
+    #[command(flatten)]
+    pub transfer: TransferArgs,
     /// Modal damping ratio(s) ζ of the flexible modes, 0 < ζ < 1; several compare.
     #[arg(long, value_delimiter = ',', default_value = "0.001", value_parser = parse_damping)]
     pub damping: Vec<f64>,
@@ -260,18 +294,29 @@ pub struct BodeArgs {
 /// `secaflex locus`.
 #[derive(Args, Debug)]
 pub struct LocusArgs {
-    /// Model selection (θ2 is swept: --from, --to, --steps).
+    /// Model selection (θ2 is swept: --from, --to, --steps; or the parameter of --param).
     #[command(flatten)]
     pub model: ModelArgs,
-    /// The transfer function whose zeros are followed (poles: its denominator).
-    #[arg(long, value_parser = parse_tf, default_value = "ne1")]
-    pub tf: Tf,
-    /// First configuration angle θ2, degrees.
-    #[arg(long, default_value_t = 0.0, allow_hyphen_values = true, value_parser = parse_finite)]
-    pub from: f64,
-    /// Last configuration angle θ2, degrees.
-    #[arg(long, default_value_t = 90.0, allow_hyphen_values = true, value_parser = parse_finite)]
-    pub to: f64,
+    /// The transfer function whose zeros are followed (poles: its denominator), by the
+    /// paper's name [default: ne1]; or name it with --input, --output, --lock.
+    #[arg(long, value_parser = parse_tf, conflicts_with_all = ["input", "output", "lock"])]
+    pub tf: Option<Tf>,
+    /// The transfer by name, on any arm.
+    #[command(flatten)]
+    pub transfer: TransferArgs,
+    /// Sweep this runtime parameter from LO to HI instead of θ2 (`secaflex params --spec`
+    /// lists them; SI units, but a configuration angle thetaK in degrees): `payload.mass=1:10`.
+    #[arg(long, value_name = "NAME=LO:HI", value_parser = parse_range, allow_hyphen_values = true, conflicts_with_all = ["from", "to"])]
+    pub param: Option<(String, f64, f64)>,
+    /// With --param: geometric steps from LO to HI (both of one sign, not 0).
+    #[arg(long, requires = "param")]
+    pub log: bool,
+    /// First configuration angle θ2, degrees [default: 0].
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_finite)]
+    pub from: Option<f64>,
+    /// Last configuration angle θ2, degrees [default: 90].
+    #[arg(long, allow_hyphen_values = true, value_parser = parse_finite)]
+    pub to: Option<f64>,
     /// Number of configurations (≥ 2).
     #[arg(long, default_value_t = 91, value_parser = clap::value_parser!(u16).range(2..=2000))]
     pub steps: u16,

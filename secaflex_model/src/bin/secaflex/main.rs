@@ -41,7 +41,8 @@ pub fn usage<T>(m: impl Into<String>) -> Res<T> {
 }
 
 /// clap's error as one line: its first line, with the names that follow "the following
-/// required arguments were not provided:" and the "[possible values: …]" line kept.
+/// required arguments were not provided:" or "cannot be used with:" and the "[possible
+/// values: …]" line kept.
 fn one_line(text: &str) -> String {
     let mut lines = text.lines().map(str::trim).filter(|l| !l.is_empty());
     let mut out = lines
@@ -49,7 +50,7 @@ fn one_line(text: &str) -> String {
         .unwrap_or("error: bad command line")
         .to_string();
     let mut extra = Vec::new();
-    if out.ends_with("were not provided:") {
+    if out.ends_with("were not provided:") || out.ends_with("cannot be used with:") {
         extra.extend(
             lines
                 .clone()

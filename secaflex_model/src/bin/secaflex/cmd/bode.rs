@@ -5,7 +5,7 @@ use secaflex_model::model::select;
 use secaflex_model::render::plot::bode_svg;
 use secaflex_model::Tolerances;
 
-use super::{json_line, out_kind, write, OutKind};
+use super::{json_line, named_transfer, out_kind, write, OutKind};
 use crate::args::BodeArgs;
 use crate::model::note;
 use crate::{usage, Res};
@@ -24,15 +24,29 @@ pub fn run(a: &BodeArgs) -> Res<String> {
     let src = a.model.source()?;
     let tol = Tolerances::default();
     let mut tfs = Vec::new();
+    let mut name = a.tf.map(|t| t.name().to_string());
     for req in a.model.requests()? {
         let served = select(&src, &req)?;
         note(&served);
-        let m = served.arm_model(&req)?;
+        if let Some(tf) = a.tf {
+            let m = served.arm_model(&req)?;
+            for &zeta in &a.damping {
+                let label = format!("{}, ζ = {zeta}", m.label());
+                tfs.push((label, m.transfer(tf, zeta, &tol)?));
+            }
+            continue;
+        }
+        let m = served.chain_model(&req)?;
+        let Some(t) = named_transfer(&a.transfer, &m.chain)? else {
+            return usage("give --tf, or --input and --output");
+        };
+        name = Some(t.name(&m.chain));
         for &zeta in &a.damping {
             let label = format!("{}, ζ = {zeta}", m.label());
-            tfs.push((label, m.transfer(a.tf, zeta, &tol)?));
+            tfs.push((label, m.transfer(&t, zeta, &tol)?));
         }
     }
+    let name = name.unwrap_or_default();
     let refs: Vec<_> = tfs.iter().map(|(_, t)| t).collect();
     let mut opts = BodeOptions::covering(&refs);
     if let Some(w) = a.wmin {
@@ -45,7 +59,10 @@ pub fn run(a: &BodeArgs) -> Res<String> {
         return usage("--wmin must be below --wmax");
     }
     let b = bode(tfs, &opts);
-    let title = format!("Bode plot of {}", a.tf.describe());
+    let title = match a.tf {
+        Some(tf) => format!("Bode plot of {}", tf.describe()),
+        None => format!("Bode plot of {name}"),
+    };
     let wrote = match (kind, &a.out) {
         (Some(OutKind::Svg), Some(p)) => {
             write(p, &bode_svg(&b, &title)?)?;
@@ -58,7 +75,7 @@ pub fn run(a: &BodeArgs) -> Res<String> {
         _ => None,
     };
     Ok(match wrote {
-        _ if a.json => json_line(&to_json(&b, a.tf.name())),
+        _ if a.json => json_line(&to_json(&b, &name)),
         Some(p) => format!("wrote {} ({} frequencies)\n", p.display(), b.omega.len()),
         None => b.to_csv(),
     })

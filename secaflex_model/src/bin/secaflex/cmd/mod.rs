@@ -14,9 +14,30 @@ pub mod study;
 
 use std::path::Path;
 
+use secaflex_model::analysis::chain::ChainSystem;
+use secaflex_model::analysis::transfer::{NameError, Transfer};
 use secaflex_model::Error;
 
+use crate::args::TransferArgs;
 use crate::{usage, Failure, Res};
+
+/// The transfer `--input`, `--output`, `--lock` name on `chain` (`None` when --input is not
+/// given), or a usage error naming the flag and listing the valid names.
+pub fn named_transfer(t: &TransferArgs, chain: &ChainSystem) -> Res<Option<Transfer>> {
+    let (Some(input), Some(output)) = (&t.input, &t.output) else {
+        return Ok(None);
+    };
+    Transfer::by_name(chain, input, output, &t.lock)
+        .map(Some)
+        .map_err(|e| {
+            let flag = match &e {
+                NameError::Joint { name, .. } if name == input => "--input",
+                NameError::Output { .. } => "--output",
+                _ => "--lock",
+            };
+            Failure::Usage(format!("{flag}: {e}"))
+        })
+}
 
 /// What `--out FILE` writes, from its extension.
 pub enum OutKind {
