@@ -34,10 +34,6 @@ pub struct ModelLayout {
     pub joints: &'static [usize],
     /// Link-side angle of each joint (the drive coordinate for rigid joints).
     pub angles: &'static [usize],
-    /// Inputs (`<joint>.torque`), in the order of the columns of B.
-    pub inputs: &'static [&'static str],
-    /// Outputs (sensor names), in the order of the rows of C.
-    pub outputs: &'static [&'static str],
     /// For each output, true if it reads a rate.
     pub rates: &'static [bool],
 }
@@ -118,8 +114,6 @@ macro_rules! register_models {
                         outputs: &$name::OUTPUTS,
                         joints: &$name::JOINT_COORDINATES,
                         angles: &$name::JOINT_ANGLES,
-                        inputs: &$name::INPUTS,
-                        outputs: &$name::OUTPUTS,
                         rates: &$name::OUTPUT_IS_RATE,
                     });
                 }
