@@ -23,6 +23,10 @@ pub mod one_link {
 
 /// The three-link arm of the workspace's `specs/three-link.toml` (models `fictitious2` and
 /// `polynomial`).
+// The spec's default θ3 = −45° is written as its f64 value, which clippy's `approx_constant`
+// (an error by default) takes for a mistyped `-FRAC_PI_4`: the one lint the generated code
+// needs allowed (rustc itself gives no warning, denied above).
+#[allow(clippy::approx_constant)]
 pub mod three_link {
     include!(concat!(env!("OUT_DIR"), "/three_link.rs"));
 }
