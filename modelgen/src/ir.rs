@@ -207,6 +207,24 @@ impl Link {
     pub fn total_length(&self) -> f64 {
         self.beam_end() + self.tip_yoke.as_ref().map_or(0.0, |y| y.length)
     }
+    /// Why a body whose centre of mass is at abscissa `x` cannot be on this link: a body lies
+    /// on its link (0 ..= the end of the tip yoke) or overhangs one of its ends by at most
+    /// the link's length (a mount cantilevered on a yoke, as a payload may be); farther is a
+    /// misplaced value, not a model (a relative 1e-9 absorbs the rounding of the lengths'
+    /// sum). The one rule for the spec, `--set` and calibration bounds.
+    pub fn off_link(&self, x: f64) -> Option<String> {
+        let end = self.total_length();
+        let reach = end.abs() * (1.0 + 1e-9);
+        (x > end + reach || x < -reach).then(|| {
+            // To the µm: the sum of the lengths carries rounding digits.
+            let end = format!("{end:.6}");
+            let end = end.trim_end_matches('0').trim_end_matches('.');
+            format!(
+                "x = {x} m is off {}: a body lies on its link (0 to {end} m: root yoke, beam, tip yoke) or overhangs one of its ends by at most that length",
+                self.name
+            )
+        })
+    }
 }
 
 /// An actuated joint with its geared drive.
@@ -484,10 +502,18 @@ impl Arm {
     }
 
     /// `Err` naming the parameter if there is none called `name` or `value` is outside its
-    /// bound (see [`Param::check_value`]).
+    /// bound (see [`Param::check_value`]), or puts a body off its link
+    /// ([`Link::off_link`]).
     pub fn check_value(&self, name: &str, value: f64) -> Result<(), crate::Error> {
         match self.param(name) {
-            Some(id) => self.params[id.0].check_value(value),
+            Some(id) => {
+                self.params[id.0].check_value(value)?;
+                let body = self.bodies.iter().find(|b| b.position_params[0] == id);
+                match body.and_then(|b| self.links[b.link].off_link(value)) {
+                    Some(why) => Err(crate::Error::Request(format!("parameter {name}: {why}"))),
+                    None => Ok(()),
+                }
+            }
             None => Err(crate::Error::Request(format!(
                 "unknown parameter {name:?}; parameters are: {}",
                 self.params

@@ -211,3 +211,78 @@ fn exact_model_with_a_very_stiff_link_tends_to_the_rigid_link() {
         );
     }
 }
+
+/// Every zero set of the free arm with rigid joints has `n − 2` values of s² besides the
+/// origin, finite or at infinity: the reduced pencil is (n − 1)-square, and the rigid-body
+/// residue `cᵀΦᵣΦᵣᵀb` of every transfer from a joint torque is non-zero (the torque turns the
+/// arm, every sensor sees it), so exactly `r − 1 = 1` of its values is at the origin (the
+/// count derived in `analysis::origin_zeros`, closed-form from the modal expansion; for the
+/// colocated sets the joint's own rigid mode is locked away and the other one is at the
+/// origin). With link 1 stiffened to EI = 1e8 the lowest non-colocated zeros were once
+/// taken for zeros at the origin (a threshold relative to the shift); they must all be there.
+fn assert_every_zero(v: &serde_json::Value, what: &str) {
+    let n = v["n_dof"].as_u64().unwrap() as usize;
+    for set in ["nj11", "nj12", "nj22", "ne1", "ne2"] {
+        let finite = moduli(&v["zeros"][set]).len() / 2;
+        let inf = v["zeros_at_infinity"][set].as_u64().unwrap() as usize;
+        assert_eq!(
+            finite + inf,
+            n - 2,
+            "{what}: {set} ({finite} + {inf} at infinity)"
+        );
+    }
+}
+
+#[test]
+fn a_stiff_link_keeps_every_non_colocated_zero() {
+    for springs in ["32", "64"] {
+        let v = json(&[
+            "datasheet",
+            "--json",
+            "--spec",
+            "specs/secaflex.toml",
+            "--springs",
+            springs,
+            "--set",
+            "link1.ei=1e8",
+        ]);
+        assert_every_zero(&v, &format!("{springs} springs, link1.ei = 1e8"));
+    }
+    // The generated path (no --spec) and the evaluator agree on the extreme spread.
+    for spec in [&["--spec", "specs/secaflex.toml"][..], &[]] {
+        let mut args = vec!["datasheet", "--json"];
+        args.extend_from_slice(spec);
+        args.extend_from_slice(&["--set", "link1.ei=1e12", "--set", "link2.ei=2"]);
+        let (code, out, e) = bounded(&args, Duration::from_secs(10));
+        if code == 0 {
+            let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+            assert_every_zero(&v, &format!("{args:?}"));
+        } else {
+            assert!(e.contains("cannot be told"), "{e}");
+        }
+    }
+}
+
+/// A body far beyond its link's end (x = 50 m on link 2, 1.53 m from joint to tip yoke end)
+/// is refused by `--set` and by calibration bounds with the spec's rule, naming the parameter.
+#[test]
+fn a_body_off_its_link_is_refused_everywhere() {
+    let e = one_line_error(&["datasheet", "--set", "payload.position_x=50"]);
+    assert!(
+        e.contains("payload.position_x") && e.contains("off link2"),
+        "{e}"
+    );
+    let e = one_line_error(&[
+        "calibrate",
+        "--spec",
+        "specs/secaflex-physical.toml",
+        "--targets",
+        "specs/targets/secaflex-paper.toml",
+        "--free",
+        "payload.position_x=1.2:60",
+    ]);
+    assert!(
+        e.contains("payload.position_x") && e.contains("off link2"),
+        "{e}"
+    );
+}

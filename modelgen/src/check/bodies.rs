@@ -33,6 +33,9 @@ impl Checker<'_> {
                     None,
                 ));
             }
+            if let Some(why) = links[link].off_link(pos[0]) {
+                return Err(self.err(spans[0].clone(), &format!("{key}.position"), why, None));
+            }
             let mass = self.non_negative(&b.mass, &format!("{key}.mass"), "kg")?;
             let inertia = match &b.inertia {
                 Some(v) => self.non_negative(v, &format!("{key}.inertia"), "kg m²")?,

@@ -55,6 +55,15 @@ impl Arm {
                 }
             }
         }
+        // A shorter yoke may leave a body off its link, as in the edited spec.
+        for b in &arm.bodies {
+            if let Some(why) = arm.links[b.link].off_link(b.position[0]) {
+                return Err(Error::Request(format!(
+                    "parameter {name}: body {}: {why}",
+                    b.name
+                )));
+            }
+        }
         Ok(arm)
     }
 
@@ -120,5 +129,38 @@ mass = 0.3
             neg.to_string().contains("length must be >= 0 m, got -0.1"),
             "{neg}"
         );
+    }
+
+    /// A body is off its link beyond the end of its tip yoke by more than the link's length:
+    /// refused in the spec, by `--set` of its position, and when a shorter yoke leaves it
+    /// there (as the edited spec would be refused). Lengths: 1.0 m beam + 0.2 m tip yoke.
+    #[test]
+    fn a_body_off_its_link_is_refused() {
+        let far = SPEC.replace("position = [1.1, 0.0]", "position = [2.5, 0.0]");
+        let e = crate::parse_str("a.toml", &far).unwrap_err().to_string();
+        assert!(e.contains("body[0].position: x = 2.5 m is off l1"), "{e}");
+        let arm = crate::parse_str("a.toml", SPEC).unwrap();
+        let e = arm
+            .with_value("tool.position_x", 2.5)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("parameter tool.position_x: x = 2.5 m is off l1"),
+            "{e}"
+        );
+        assert!(arm.with_value("tool.position_x", 2.4).is_ok());
+        assert!(arm.with_value("tool.position_x", -1.2).is_ok());
+        assert!(arm.with_value("tool.position_x", -1.3).is_err());
+        // At 2.3 m the body is within reach (2.4 m) until the tip yoke shrinks to 0.12 m.
+        let edge = crate::parse_str(
+            "a.toml",
+            &SPEC.replace("position = [1.1, 0.0]", "position = [2.3, 0.0]"),
+        )
+        .unwrap();
+        let e = edge
+            .with_value("l1.tip_yoke.length", 0.12)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("body tool: x = 2.3 m is off l1"), "{e}");
     }
 }
