@@ -25,7 +25,17 @@
 //! on link k's axis and normal (this is where θ2 ≠ 0 couples bending of link 1 with the
 //! axial motion of link 2), and the root rotation is the carrier rotation plus θk. The torque
 //! Γk is the generalised force on θk; encoders read θk; the gyrometer of link k reads the
-//! rotation of its distal end (the last node).
+//! rotation of its distal end (the last node). Any serial chain the spec describes is built
+//! this way, one link after the other, at any configuration.
+//!
+//! A `tip_position` sensor reads, as in `modelgen`'s techniques, the linearised displacement of
+//! the link's distal end (the end of its tip yoke) normal to the link's undeformed direction:
+//! `y = w + b φ` at the last node, `b` the tip yoke length. On a link such a sensor reads, `y`
+//! replaces `w` as the last node's coordinate (`w = y − b φ`): a unimodular change of
+//! coordinates, so `D(λ)` stays symmetric, its determinant and its inertia (the
+//! Wittrick–Williams count) are unchanged, and the transfer to the tip position is a minor of
+//! `D` like every other. A torquemeter reads a joint spring: rigid joints have none, and a
+//! transfer to one is refused naming the sensor.
 //!
 //! # Dynamic stiffness
 //!
@@ -420,14 +430,23 @@ pub struct ExactModel {
     pub theta: Vec<usize>,
     /// Index in `q` of the rotation of each link's distal end.
     pub tip_rotation: Vec<usize>,
+    /// Index in `q` of the tip position of each link a `tip_position` sensor reads (the
+    /// displacement of its distal end normal to the link), `None` for the others.
+    pub tip_position: Vec<Option<usize>>,
     /// Rigid rotation of the arm about each joint (θk = 1, the rest rigid), in `q`.
     rigid_motion: Vec<Vec<f64>>,
     /// Frequency scale (smallest segment frequency at βl = 1), rad/s.
     pub scale: f64,
     /// Outputs: the sensor kinds, in the arm's order.
     pub sensors: Vec<SensorKind>,
+    /// The sensors' names, in the arm's order.
+    pub sensor_names: Vec<String>,
+    /// The joints' names, from the base outwards.
+    pub joint_names: Vec<String>,
     /// Configuration angle θ2, rad (0 for a one-link arm).
     pub theta2: f64,
+    /// The spec file the arm was read from (for messages).
+    source: std::path::PathBuf,
 }
 
 /// A linear form over `q`.
@@ -456,31 +475,105 @@ fn axpy(y: &mut Form, a: f64, x: &Form) {
     }
 }
 
-impl ExactModel {
-    /// Builds the exact model of `arm` at the parameter values `p` (rigid joints).
-    pub fn new(arm: &Arm, p: &ParamValues) -> Result<Self, Error> {
-        let v = p.as_slice();
-        let val = |id: modelgen::ir::ParamId| v[id.0];
-        // The geometry (yoke lengths, body positions) is read from the spec here; those
-        // runtime parameters exist for the fictitious models (calibration), so a changed one
-        // is refused rather than ignored. (`rotary_inertia_factor` is a fictitious-joints
-        // knob: the continuous beam has none.)
-        if let Some((q, x)) = arm
-            .params
-            .iter()
-            .zip(v)
-            .find(|(q, x)| q.kind == modelgen::ir::ParamKind::Length && **x != q.default)
-        {
-            return Err(Error::Request(format!(
-                "the exact technique takes the geometry from the spec: {} = {x} differs from the spec's {} (write it in the spec instead)",
-                q.name, q.default
-            )));
+/// Where the coordinates sit. `q`, the model's coordinates: per link θk, then the transverse
+/// displacement and rotation of every node after the root — except that on a link a
+/// `tip_position` sensor reads, the last node's displacement coordinate is the displacement
+/// of the link's distal end `y = w + b φ` (`b` the tip yoke length), so that the sensor reads
+/// one coordinate. The full coordinates, in which the segments and the rigid masses are
+/// written: per link the axial displacement `U`, `(w, φ)` of every node, θk.
+struct Layout {
+    /// Node abscissae per link (link frame): beam start, interior bodies, beam end.
+    nodes: Vec<Vec<f64>>,
+    /// Names of `q`.
+    coordinates: Vec<String>,
+    /// `q` index of each θk.
+    theta: Vec<usize>,
+    /// `q` index of the displacement of node i ≥ 1 of each link (its rotation is the next
+    /// index); `usize::MAX` for the root node, which follows from the joint.
+    q_node: Vec<Vec<usize>>,
+    /// Per link: its last node's coordinate is the tip position `y`.
+    tip_y: Vec<bool>,
+    /// Full index of each link's `U`.
+    f_u: Vec<usize>,
+    /// Full index of `w` at each node (`φ` is the next index).
+    f_node: Vec<Vec<usize>>,
+    /// Full index of each θk.
+    f_theta: Vec<usize>,
+    /// Number of full coordinates.
+    nf: usize,
+}
+
+impl Layout {
+    fn new(arm: &Arm) -> Layout {
+        let nodes = node_abscissae(arm);
+        let tip_y: Vec<bool> = (0..arm.links.len())
+            .map(|l| {
+                arm.sensors
+                    .iter()
+                    .any(|s| matches!(s.kind, SensorKind::TipPosition { link } if link == l))
+            })
+            .collect();
+        let mut lay = Layout {
+            nodes: Vec::new(),
+            coordinates: Vec::new(),
+            theta: Vec::new(),
+            q_node: Vec::new(),
+            tip_y,
+            f_u: Vec::new(),
+            f_node: Vec::new(),
+            f_theta: Vec::new(),
+            nf: 0,
+        };
+        for (l, xs) in nodes.iter().enumerate() {
+            lay.theta.push(lay.coordinates.len());
+            lay.coordinates.push(format!("theta{}", l + 1));
+            let mut qn = vec![usize::MAX];
+            let name = &arm.links[l].name;
+            for i in 1..xs.len() {
+                qn.push(lay.coordinates.len());
+                if lay.tip_y[l] && i == xs.len() - 1 {
+                    lay.coordinates.push(format!("{name}.tip"));
+                } else {
+                    lay.coordinates.push(format!("{name}.w{i}"));
+                }
+                lay.coordinates.push(format!("{name}.phi{i}"));
+            }
+            lay.q_node.push(qn);
+            lay.f_u.push(lay.nf);
+            lay.nf += 1;
+            let base = lay.nf;
+            lay.f_node.push((0..xs.len()).map(|i| base + 2 * i).collect());
+            lay.nf += 2 * xs.len();
+            lay.f_theta.push(lay.nf);
+            lay.nf += 1;
         }
-        // Node abscissae per link (link frame): beam start, interior bodies, beam end.
-        let mut nodes: Vec<Vec<f64>> = Vec::new();
-        for (l, link) in arm.links.iter().enumerate() {
+        lay.nodes = nodes;
+        lay
+    }
+
+    fn nq(&self) -> usize {
+        self.coordinates.len()
+    }
+
+    fn unit(&self, i: usize) -> Form {
+        let mut f = vec![0.0; self.nq()];
+        f[i] = 1.0;
+        f
+    }
+
+    /// Index of the last node of link `l`.
+    fn last(&self, l: usize) -> usize {
+        self.nodes[l].len() - 1
+    }
+}
+
+/// Node abscissae per link (link frame): beam start, interior bodies, beam end.
+fn node_abscissae(arm: &Arm) -> Vec<Vec<f64>> {
+    arm.links
+        .iter()
+        .enumerate()
+        .map(|(l, link)| {
             let (a, e) = (link.beam_start(), link.beam_end());
-            let mut xs = vec![a];
             let mut inner: Vec<f64> = arm
                 .bodies
                 .iter()
@@ -489,211 +582,266 @@ impl ExactModel {
                 .collect();
             inner.sort_by(f64::total_cmp);
             inner.dedup();
+            let mut xs = vec![a];
             xs.extend(inner);
             xs.push(e);
-            nodes.push(xs);
-        }
-        // q: per link θ, then (w, φ) of nodes 1..; full: per link U, (w, φ) of all nodes, θ.
-        let mut coordinates = Vec::new();
-        let mut theta = Vec::new();
-        let mut q_node: Vec<Vec<usize>> = Vec::new(); // q index of w at node i (φ = +1), i ≥ 1
-        let mut f_u = Vec::new();
-        let mut f_node: Vec<Vec<usize>> = Vec::new(); // full index of w at node i
-        let mut f_theta = Vec::new();
-        let mut nf = 0;
-        for (l, xs) in nodes.iter().enumerate() {
-            theta.push(coordinates.len());
-            coordinates.push(format!("theta{}", l + 1));
-            let mut qn = vec![usize::MAX];
-            for i in 1..xs.len() {
-                qn.push(coordinates.len());
-                let name = &arm.links[l].name;
-                coordinates.push(format!("{name}.w{i}"));
-                coordinates.push(format!("{name}.phi{i}"));
+            xs
+        })
+        .collect()
+}
+
+/// The absolute direction of each link at the configuration, rad (the sum of the
+/// configuration angles up to it).
+fn link_angles(arm: &Arm, v: &[f64]) -> Vec<f64> {
+    let mut alpha = 0.0;
+    arm.joints
+        .iter()
+        .map(|j| {
+            if let Some(id) = j.angle {
+                alpha += v[id.0];
             }
-            q_node.push(qn);
-            f_u.push(nf);
-            nf += 1;
-            f_node.push((0..xs.len()).map(|i| nf + 2 * i).collect());
-            nf += 2 * xs.len();
-            f_theta.push(nf);
-            nf += 1;
-        }
-        let nq = coordinates.len();
-        let unit = |i: usize| -> Form {
-            let mut f = vec![0.0; nq];
-            f[i] = 1.0;
-            f
+            alpha
+        })
+        .collect()
+}
+
+/// The tip yoke length of a link (0 without one), m.
+fn tip_yoke_length(link: &modelgen::ir::Link) -> f64 {
+    link.tip_yoke.as_ref().map_or(0.0, |y| y.length)
+}
+
+/// The geometry (yoke lengths, body positions) is read from the spec; those runtime
+/// parameters exist for the fictitious models (calibration), so a changed one is refused
+/// rather than ignored. (`rotary_inertia_factor` is a fictitious-joints knob: the continuous
+/// beam has none.)
+fn check_geometry(arm: &Arm, v: &[f64]) -> Result<(), Error> {
+    if let Some((q, x)) = arm
+        .params
+        .iter()
+        .zip(v)
+        .find(|(q, x)| q.kind == modelgen::ir::ParamKind::Length && **x != q.default)
+    {
+        return Err(Error::Request(format!(
+            "the exact technique takes the geometry from the spec: {} = {x} differs from the spec's {} (write it in the spec instead)",
+            q.name, q.default
+        )));
+    }
+    Ok(())
+}
+
+/// The full coordinates as linear forms over `q` (`full = t · q`), the `q` index of the
+/// rotation of each link's distal end, and the position of each joint (and of the arm's end).
+struct Kinematics {
+    t: DMatrix<f64>,
+    tip_rotation: Vec<usize>,
+    joint_pos: Vec<[f64; 2]>,
+}
+
+/// The kinematics of the chain: the joint point of link k moves with the distal end of link
+/// k−1 (its tip yoke rigid); `U_k` and the root displacement are that motion projected on link
+/// k's axis and normal, the root rotation is the carrier rotation plus θk.
+fn kinematics(arm: &Arm, lay: &Layout, angles: &[f64]) -> Kinematics {
+    let nq = lay.nq();
+    let zero = vec![0.0; nq];
+    let mut rows: Vec<Form> = vec![zero.clone(); lay.nf];
+    let mut prev: Option<DistalEnd> = None;
+    let mut tip_rotation = Vec::new();
+    let mut joint_pos = vec![[0.0f64, 0.0]];
+    for (l, link) in arm.links.iter().enumerate() {
+        let alpha = angles[l];
+        let e = [alpha.cos(), alpha.sin()];
+        let n = [-alpha.sin(), alpha.cos()];
+        let (carrier, dp) = match &prev {
+            None => (zero.clone(), [zero.clone(), zero.clone()]),
+            Some(d) => {
+                let (mut dx, mut dy) = (zero.clone(), zero.clone());
+                let mut wt = d.w.clone();
+                axpy(&mut wt, d.b, &d.phi);
+                axpy(&mut dx, d.e[0], &d.u);
+                axpy(&mut dy, d.e[1], &d.u);
+                axpy(&mut dx, d.n[0], &wt);
+                axpy(&mut dy, d.n[1], &wt);
+                (d.phi.clone(), [dx, dy])
+            }
         };
-        let mut rows: Vec<Form> = vec![vec![0.0; nq]; nf];
-        let mut alpha = 0.0f64;
-        let mut prev: Option<DistalEnd> = None;
-        let mut tip_rotation = Vec::new();
-        let mut joint_pos = vec![[0.0f64, 0.0]];
-        for (l, link) in arm.links.iter().enumerate() {
-            if let Some(id) = arm.joints[l].angle {
-                alpha += val(id);
-            }
-            let e = [alpha.cos(), alpha.sin()];
-            let n = [-alpha.sin(), alpha.cos()];
-            let a = link.beam_start();
-            let zero = vec![0.0; nq];
-            let (carrier, dp) = match &prev {
-                None => (zero.clone(), [zero.clone(), zero.clone()]),
-                Some(DistalEnd {
-                    u,
-                    w,
-                    phi,
-                    e: pe,
-                    n: pn,
-                    b,
-                }) => {
-                    let mut dx = zero.clone();
-                    let mut dy = zero.clone();
-                    let mut wt = w.clone();
-                    axpy(&mut wt, *b, phi);
-                    axpy(&mut dx, pe[0], u);
-                    axpy(&mut dy, pe[1], u);
-                    axpy(&mut dx, pn[0], &wt);
-                    axpy(&mut dy, pn[1], &wt);
-                    (phi.clone(), [dx, dy])
-                }
-            };
-            let mut phi0 = carrier.clone();
-            phi0[theta[l]] += 1.0;
-            let mut u = zero.clone();
-            axpy(&mut u, e[0], &dp[0]);
-            axpy(&mut u, e[1], &dp[1]);
-            let mut w0 = zero.clone();
-            axpy(&mut w0, n[0], &dp[0]);
-            axpy(&mut w0, n[1], &dp[1]);
-            axpy(&mut w0, a, &phi0);
-            rows[f_u[l]] = u.clone();
-            rows[f_node[l][0]] = w0;
-            rows[f_node[l][0] + 1] = phi0;
-            for i in 1..nodes[l].len() {
-                rows[f_node[l][i]] = unit(q_node[l][i]);
-                rows[f_node[l][i] + 1] = unit(q_node[l][i] + 1);
-            }
-            rows[f_theta[l]] = unit(theta[l]);
-            let last = nodes[l].len() - 1;
-            tip_rotation.push(q_node[l][last] + 1);
-            let b = link.tip_yoke.as_ref().map_or(0.0, |y| y.length);
-            prev = Some(DistalEnd {
-                u,
-                w: unit(q_node[l][last]),
-                phi: unit(q_node[l][last] + 1),
-                e,
-                n,
-                b,
+        let mut phi0 = carrier;
+        phi0[lay.theta[l]] += 1.0;
+        let mut u = zero.clone();
+        axpy(&mut u, e[0], &dp[0]);
+        axpy(&mut u, e[1], &dp[1]);
+        let mut w0 = zero.clone();
+        axpy(&mut w0, n[0], &dp[0]);
+        axpy(&mut w0, n[1], &dp[1]);
+        axpy(&mut w0, link.beam_start(), &phi0);
+        rows[lay.f_u[l]] = u.clone();
+        rows[lay.f_node[l][0]] = w0;
+        rows[lay.f_node[l][0] + 1] = phi0;
+        for i in 1..lay.nodes[l].len() {
+            rows[lay.f_node[l][i]] = lay.unit(lay.q_node[l][i]);
+            rows[lay.f_node[l][i] + 1] = lay.unit(lay.q_node[l][i] + 1);
+        }
+        rows[lay.f_theta[l]] = lay.unit(lay.theta[l]);
+        let last = lay.last(l);
+        let b = tip_yoke_length(link);
+        if lay.tip_y[l] {
+            // w = y − b φ at the last node.
+            axpy(&mut rows[lay.f_node[l][last]], -b, &lay.unit(lay.q_node[l][last] + 1));
+        }
+        tip_rotation.push(lay.q_node[l][last] + 1);
+        prev = Some(DistalEnd {
+            u,
+            w: rows[lay.f_node[l][last]].clone(),
+            phi: lay.unit(lay.q_node[l][last] + 1),
+            e,
+            n,
+            b,
+        });
+        let pl = joint_pos[l];
+        let tl = link.total_length();
+        joint_pos.push([pl[0] + tl * e[0], pl[1] + tl * e[1]]);
+    }
+    Kinematics {
+        t: DMatrix::from_fn(lay.nf, nq, |i, j| rows[i][j]),
+        tip_rotation,
+        joint_pos,
+    }
+}
+
+/// The beam segments: each link's flexible length cut at its nodes.
+fn segments(arm: &Arm, v: &[f64], lay: &Layout) -> Vec<Segment> {
+    let mut segments = Vec::new();
+    for (l, link) in arm.links.iter().enumerate() {
+        let (ei, mu) = (v[link.ei.0], v[link.mass.0] / link.length);
+        let (xs, f) = (&lay.nodes[l], &lay.f_node[l]);
+        for i in 0..xs.len() - 1 {
+            segments.push(Segment {
+                link: l,
+                dofs: [f[i], f[i] + 1, f[i + 1], f[i + 1] + 1],
+                length: xs[i + 1] - xs[i],
+                ei,
+                mu,
             });
-            let pl = joint_pos[l];
-            let tl = link.total_length();
-            joint_pos.push([pl[0] + tl * e[0], pl[1] + tl * e[1]]);
         }
-        let t = DMatrix::from_fn(nf, nq, |i, j| rows[i][j]);
+    }
+    segments
+}
 
-        // Segments and the rigid mass (full coordinates).
-        let mut segments = Vec::new();
-        let mut mf = DMatrix::<f64>::zeros(nf, nf);
-        for (l, link) in arm.links.iter().enumerate() {
-            let (ei, m) = (val(link.ei), val(link.mass));
-            let mu = m / link.length;
-            let xs = &nodes[l];
-            for i in 0..xs.len() - 1 {
-                let (i0, i1) = (f_node[l][i], f_node[l][i + 1]);
-                segments.push(Segment {
-                    link: l,
-                    dofs: [i0, i0 + 1, i1, i1 + 1],
-                    length: xs[i + 1] - xs[i],
-                    ei,
-                    mu,
-                });
-            }
-            // The beam translates axially as a whole (inextensible).
-            mf[(f_u[l], f_u[l])] += m;
-            let last = xs.len() - 1;
-            let mut attach = |x: f64, y: f64, mass: f64, inertia: f64| {
-                let i = if x <= xs[0] {
-                    0
-                } else if x >= xs[last] {
-                    last
-                } else {
-                    xs.iter().position(|&xn| xn == x).unwrap_or(0)
-                };
-                let dx = x - xs[i];
-                let idx = [f_u[l], f_node[l][i], f_node[l][i] + 1];
-                let mb = [
-                    [mass, 0.0, -mass * y],
-                    [0.0, mass, mass * dx],
-                    [-mass * y, mass * dx, mass * (dx * dx + y * y) + inertia],
-                ];
-                for r in 0..3 {
-                    for c in 0..3 {
-                        mf[(idx[r], idx[c])] += mb[r][c];
-                    }
-                }
+/// The rigid mass in the full coordinates: each beam's axial translation (inextensible), the
+/// yokes and bodies riding on the beam node they are fixed to, the rotors
+/// (`½ J (φ̇_carrier + r θ̇k)²`).
+fn rigid_mass(arm: &Arm, v: &[f64], lay: &Layout) -> DMatrix<f64> {
+    let val = |id: modelgen::ir::ParamId| v[id.0];
+    let mut mf = DMatrix::<f64>::zeros(lay.nf, lay.nf);
+    for (l, link) in arm.links.iter().enumerate() {
+        mf[(lay.f_u[l], lay.f_u[l])] += val(link.mass);
+        let xs = &lay.nodes[l];
+        let last = xs.len() - 1;
+        let mut attach = |x: f64, y: f64, mass: f64, inertia: f64| {
+            let i = if x <= xs[0] {
+                0
+            } else if x >= xs[last] {
+                last
+            } else {
+                xs.iter().position(|&xn| xn == x).unwrap_or(0)
             };
-            if let Some(y) = &link.root_yoke {
-                attach(y.com, 0.0, val(y.mass), val(y.inertia));
-            }
-            if let Some(y) = &link.tip_yoke {
-                attach(link.beam_end() + y.com, 0.0, val(y.mass), val(y.inertia));
-            }
-            for b in arm.bodies.iter().filter(|b| b.link == l) {
-                attach(b.position[0], b.position[1], val(b.mass), val(b.inertia));
-            }
-            // Rotor of joint l: ½ J (φ̇_carrier + r θ̇)².
-            let joint = &arm.joints[l];
-            let j = val(joint.motor_inertia);
-            let r = joint.rotor_direction * val(joint.gear_ratio);
-            let th = f_theta[l];
-            mf[(th, th)] += j * r * r;
-            if l > 0 {
-                let lp = l - 1;
-                let carrier = f_node[lp][nodes[lp].len() - 1] + 1;
-                mf[(carrier, carrier)] += j;
-                mf[(carrier, th)] += j * r;
-                mf[(th, carrier)] += j * r;
-            }
-        }
-        let mass_q = t.transpose() * &mf * &t;
-        let mut mc = mf.clone();
-        for s in &segments {
-            let m = s.consistent_mass();
-            for (r, &i) in s.dofs.iter().enumerate() {
-                for (c, &k) in s.dofs.iter().enumerate() {
-                    mc[(i, k)] += m[r][c];
+            let dx = x - xs[i];
+            let idx = [lay.f_u[l], lay.f_node[l][i], lay.f_node[l][i] + 1];
+            let mb = [
+                [mass, 0.0, -mass * y],
+                [0.0, mass, mass * dx],
+                [-mass * y, mass * dx, mass * (dx * dx + y * y) + inertia],
+            ];
+            for r in 0..3 {
+                for c in 0..3 {
+                    mf[(idx[r], idx[c])] += mb[r][c];
                 }
             }
+        };
+        if let Some(y) = &link.root_yoke {
+            attach(y.com, 0.0, val(y.mass), val(y.inertia));
         }
-        let mass0_q = t.transpose() * &mc * &t;
+        if let Some(y) = &link.tip_yoke {
+            attach(link.beam_end() + y.com, 0.0, val(y.mass), val(y.inertia));
+        }
+        for b in arm.bodies.iter().filter(|b| b.link == l) {
+            attach(b.position[0], b.position[1], val(b.mass), val(b.inertia));
+        }
+        // Rotor of joint l: ½ J (φ̇_carrier + r θ̇)².
+        let joint = &arm.joints[l];
+        let j = val(joint.motor_inertia);
+        let r = joint.rotor_direction * val(joint.gear_ratio);
+        let th = lay.f_theta[l];
+        mf[(th, th)] += j * r * r;
+        if l > 0 {
+            let carrier = lay.f_node[l - 1][lay.last(l - 1)] + 1;
+            mf[(carrier, carrier)] += j;
+            mf[(carrier, th)] += j * r;
+            mf[(th, carrier)] += j * r;
+        }
+    }
+    mf
+}
 
-        // Rigid rotation about joint k, as values of q.
-        let mut rigid_motion = Vec::new();
-        for k in 0..arm.links.len() {
-            let mut q = vec![0.0; nq];
-            q[theta[k]] = 1.0;
+/// The rigid mass plus every segment's consistent mass (`−D'(0)` in the full coordinates).
+fn consistent_mass(mf: &DMatrix<f64>, segments: &[Segment]) -> DMatrix<f64> {
+    let mut mc = mf.clone();
+    for s in segments {
+        let m = s.consistent_mass();
+        for (r, &i) in s.dofs.iter().enumerate() {
+            for (c, &k) in s.dofs.iter().enumerate() {
+                mc[(i, k)] += m[r][c];
+            }
+        }
+    }
+    mc
+}
+
+/// The rigid rotation about each joint k (θk = 1, every other joint and the beams rigid) as
+/// values of `q`: a node at `r` moves by `ẑ × (r − p_k)`, read along its link's normal.
+fn rigid_motions(arm: &Arm, lay: &Layout, angles: &[f64], joint_pos: &[[f64; 2]]) -> Vec<Form> {
+    (0..arm.links.len())
+        .map(|k| {
+            let mut q = vec![0.0; lay.nq()];
+            q[lay.theta[k]] = 1.0;
             let pk = joint_pos[k];
-            let mut alpha = 0.0;
-            for (l, xs) in nodes.iter().enumerate() {
-                if let Some(id) = arm.joints[l].angle {
-                    alpha += val(id);
-                }
-                if l < k {
-                    continue;
-                }
-                let (e, n) = ([alpha.cos(), alpha.sin()], [-alpha.sin(), alpha.cos()]);
+            for (l, xs) in lay.nodes.iter().enumerate().skip(k) {
+                let (e, n) = (
+                    [angles[l].cos(), angles[l].sin()],
+                    [-angles[l].sin(), angles[l].cos()],
+                );
                 for (i, &xn) in xs.iter().enumerate().skip(1) {
-                    let r = [joint_pos[l][0] + xn * e[0], joint_pos[l][1] + xn * e[1]];
+                    // The tip position coordinate is the distal end's, beyond the tip yoke.
+                    let x = if lay.tip_y[l] && i == xs.len() - 1 {
+                        xn + tip_yoke_length(&arm.links[l])
+                    } else {
+                        xn
+                    };
+                    let r = [joint_pos[l][0] + x * e[0], joint_pos[l][1] + x * e[1]];
                     let d = [-(r[1] - pk[1]), r[0] - pk[0]];
-                    q[q_node[l][i]] = d[0] * n[0] + d[1] * n[1];
-                    q[q_node[l][i] + 1] = 1.0;
+                    q[lay.q_node[l][i]] = d[0] * n[0] + d[1] * n[1];
+                    q[lay.q_node[l][i] + 1] = 1.0;
                 }
             }
-            rigid_motion.push(q);
-        }
+            q
+        })
+        .collect()
+}
 
+impl ExactModel {
+    /// Builds the exact model of `arm` at the parameter values `p` (rigid joints), for any
+    /// serial chain the spec describes.
+    pub fn new(arm: &Arm, p: &ParamValues) -> Result<Self, Error> {
+        let v = p.as_slice();
+        check_geometry(arm, v)?;
+        let lay = Layout::new(arm);
+        let angles = link_angles(arm, v);
+        let kin = kinematics(arm, &lay, &angles);
+        let segments = segments(arm, v, &lay);
+        let mf = rigid_mass(arm, v, &lay);
+        let t = &kin.t;
+        let mass_q = t.transpose() * &mf * t;
+        let mass0_q = t.transpose() * consistent_mass(&mf, &segments) * t;
+        let rigid_motion = rigid_motions(arm, &lay, &angles, &kin.joint_pos);
         let scale = segments
             .iter()
             .map(Segment::frequency_scale)
@@ -703,12 +851,11 @@ impl ExactModel {
                 "the exact model needs finite, positive beam parameters".into(),
             ));
         }
-        let theta2 = arm.joints.get(1).and_then(|j| j.angle).map_or(0.0, &val);
         let seg_t = segments
             .iter()
             .map(|s| {
                 s.dofs.map(|r| {
-                    (0..nq)
+                    (0..lay.nq())
                         .filter_map(|j| {
                             let x = t[(r, j)];
                             (x != 0.0).then_some((j, x))
@@ -717,18 +864,29 @@ impl ExactModel {
                 })
             })
             .collect();
+        let tip_position = (0..arm.links.len())
+            .map(|l| lay.tip_y[l].then(|| lay.q_node[l][lay.last(l)]))
+            .collect();
         Ok(ExactModel {
             segments,
             seg_t,
             mass_q,
             mass0_q,
-            coordinates,
-            theta,
-            tip_rotation,
+            theta2: arm
+                .joints
+                .get(1)
+                .and_then(|j| j.angle)
+                .map_or(0.0, |id| v[id.0]),
+            coordinates: lay.coordinates,
+            theta: lay.theta,
+            tip_rotation: kin.tip_rotation,
+            tip_position,
             rigid_motion,
             scale,
             sensors: arm.sensors.iter().map(|s| s.kind).collect(),
-            theta2,
+            sensor_names: arm.sensors.iter().map(|s| s.name.clone()).collect(),
+            joint_names: arm.joints.iter().map(|j| j.name.clone()).collect(),
+            source: arm.file.clone(),
         })
     }
 
@@ -1254,16 +1412,48 @@ impl ExactModel {
     }
 
     /// Index in `q` of the coordinate an output sensor reads (encoders and tachometers: the
-    /// joint angle; gyrometers: the rotation of the link's distal end).
+    /// joint angle; gyrometers: the rotation of the link's distal end; tip positions: the
+    /// displacement of the link's distal end normal to the link, a coordinate of its own on
+    /// every link a `tip_position` sensor of the arm reads). `None` for a torquemeter (rigid
+    /// joints have no spring) and for a tip position no sensor of the arm reads.
     pub fn output_coordinate(&self, kind: SensorKind) -> Option<usize> {
         match kind {
             SensorKind::Encoder { joint } | SensorKind::Tachometer { joint } => {
                 self.theta.get(joint).copied()
             }
             SensorKind::Gyrometer { link } => self.tip_rotation.get(link).copied(),
-            // The exact model reads rotations only: no tip translation coordinate.
-            SensorKind::Torquemeter { .. } | SensorKind::TipPosition { .. } => None,
+            SensorKind::TipPosition { link } => self.tip_position.get(link).copied().flatten(),
+            SensorKind::Torquemeter { .. } => None,
         }
+    }
+
+    /// The coordinate sensor `o` (index in the arm's sensors) reads, or an error naming it.
+    fn sensor_coordinate(&self, o: usize) -> Result<usize, Error> {
+        let (kind, name) = self
+            .sensors
+            .get(o)
+            .zip(self.sensor_names.get(o))
+            .ok_or_else(|| Error::Request(format!("the arm has no sensor {}", o + 1)))?;
+        self.output_coordinate(*kind).ok_or_else(|| {
+            let why = match kind {
+                SensorKind::Torquemeter { .. } => {
+                    "a torquemeter reads a joint's spring, and the exact model's joints are rigid (no spring)"
+                }
+                _ => "the exact model does not read this sensor",
+            };
+            Error::Request(format!(
+                "{}: sensor {name}: {why}",
+                self.source.display()
+            ))
+        })
+    }
+
+    /// A joint's name (`joint k` past the arm's joints).
+    fn joint_name(&self, j: usize) -> String {
+        self.joint_names
+            .get(j)
+            .cloned()
+            .unwrap_or_else(|| format!("joint {}", j + 1))
     }
 
     /// The data sheet (same sets as the other techniques), `k` roots per set.
@@ -1351,30 +1541,34 @@ impl ExactModel {
     ) -> Result<Vec<RootList>, Error> {
         sets.iter()
             .map(|set| {
-                let name = match set.transfer {
-                    None => format!("free modes (locked {:?})", set.locked),
-                    Some((j, o)) => format!(
-                        "joint {} to sensor {} (locked {:?})",
-                        j + 1,
-                        o + 1,
-                        set.locked
-                    ),
+                let locked: Vec<String> = set.locked.iter().map(|&j| self.joint_name(j)).collect();
+                let with = if locked.is_empty() {
+                    String::new()
+                } else {
+                    format!(" ({} locked)", locked.join(", "))
                 };
                 let problem = match set.transfer {
-                    None => self.modes(&name, &set.locked),
+                    None => self.modes(&format!("free modes{with}"), &set.locked),
                     Some((j, o)) => {
                         let input = *self.theta.get(j).ok_or_else(|| {
                             Error::Request(format!("the arm has no joint {}", j + 1))
                         })?;
-                        let kind = *self.sensors.get(o).ok_or_else(|| {
-                            Error::Request(format!("the arm has no sensor {}", o + 1))
-                        })?;
-                        let output = self.output_coordinate(kind).ok_or_else(|| {
-                            Error::Request(format!(
-                                "the exact model does not read sensor {} ({kind:?})",
-                                o + 1
-                            ))
-                        })?;
+                        let output = self.sensor_coordinate(o)?;
+                        if let Some(&l) = set.locked.iter().find(|&&l| {
+                            self.theta.get(l).is_some_and(|&t| t == input || t == output)
+                        }) {
+                            return Err(Error::Request(format!(
+                                "{}.torque → {}: joint {} is locked (its torque is no input, its angle no output)",
+                                self.joint_name(j),
+                                self.sensor_names[o],
+                                self.joint_name(l)
+                            )));
+                        }
+                        let name = format!(
+                            "{}.torque → {}{with}",
+                            self.joint_name(j),
+                            self.sensor_names[o]
+                        );
                         self.transfer(&name, &set.locked, input, output)
                     }
                 };
