@@ -51,17 +51,34 @@ fn assemble(arm: &Arm, p: &ParamValues, n: usize) -> Assembly {
     let mut ends: Vec<([f64; 2], [f64; 2], usize)> = Vec::new();
     let (mut origin, mut angle) = ([0.0f64, 0.0], 0.0f64);
     for (l, link) in arm.links.iter().enumerate() {
-        assert!(link.root_yoke.is_none() && link.tip_yoke.is_none(), "no yokes here");
+        assert!(
+            link.root_yoke.is_none() && link.tip_yoke.is_none(),
+            "no yokes here"
+        );
         let joint = &arm.joints[l];
         if l > 0 {
             angle += get(format!("theta{}", l + 1));
         }
         let e = [angle.cos(), angle.sin()];
-        let at = |x: f64, y: f64| [origin[0] + x * e[0] - y * e[1], origin[1] + x * e[1] + y * e[0]];
+        let at = |x: f64, y: f64| {
+            [
+                origin[0] + x * e[0] - y * e[1],
+                origin[1] + x * e[1] + y * e[0],
+            ]
+        };
         let name = &link.name;
-        let (len, m, ei) = (link.length, get(format!("{name}.mass")), get(format!("{name}.ei")));
+        let (len, m, ei) = (
+            link.length,
+            get(format!("{name}.mass")),
+            get(format!("{name}.ei")),
+        );
         let ratio = get(format!("{}.gear_ratio", joint.name)) * joint.rotor_direction;
-        rotors.push((get(format!("{}.motor_inertia", joint.name)), ratio, l, axes.len()));
+        rotors.push((
+            get(format!("{}.motor_inertia", joint.name)),
+            ratio,
+            l,
+            axes.len(),
+        ));
         axes.push((origin, l));
         // Cuts at (2k − 1) l / 2n, the pieces between them.
         let mut cuts = vec![0.0];
@@ -83,7 +100,10 @@ fn assemble(arm: &Arm, p: &ParamValues, n: usize) -> Assembly {
         }
         for b in arm.bodies.iter().filter(|b| b.link == l) {
             let bn = &b.name;
-            let (x, y) = (get(format!("{bn}.position_x")), get(format!("{bn}.position_y")));
+            let (x, y) = (
+                get(format!("{bn}.position_x")),
+                get(format!("{bn}.position_y")),
+            );
             // On the piece its abscissa falls on (the last one at the beam's end).
             let on = axes.len() - n + cuts[1..=n].iter().filter(|&&c| c <= b.position[0]).count();
             pieces.push(Piece {
@@ -172,11 +192,16 @@ fn check(spec: &str, set: &[(&str, f64)], n: usize) {
     let reference = assemble(&arm, &p, n);
     let what = format!("{} ({n} springs per link, {set:?})", arm.name);
     close_matrix(&chain.mass, &reference.mass, &format!("M of {what}"));
-    close_matrix(&chain.stiffness, &reference.stiffness, &format!("K of {what}"));
+    close_matrix(
+        &chain.stiffness,
+        &reference.stiffness,
+        &format!("K of {what}"),
+    );
     for (s, out) in arm.sensors.iter().zip(&chain.outputs) {
         if let modelgen::ir::SensorKind::TipPosition { link } = s.kind {
             let a = DMatrix::from_column_slice(out.row.len(), 1, out.row.as_slice());
-            let b = DMatrix::from_column_slice(out.row.len(), 1, reference.tip_rows[link].as_slice());
+            let b =
+                DMatrix::from_column_slice(out.row.len(), 1, reference.tip_rows[link].as_slice());
             close_matrix(&a, &b, &format!("tip row {} of {what}", s.name));
         }
     }
@@ -198,7 +223,10 @@ fn three_link_fictitious_matches_an_independent_lagrange_assembly() {
     // Another pose, another count.
     check(
         THREE,
-        &[("theta2", 100f64.to_radians()), ("theta3", 70f64.to_radians())],
+        &[
+            ("theta2", 100f64.to_radians()),
+            ("theta3", 70f64.to_radians()),
+        ],
         2,
     );
 }

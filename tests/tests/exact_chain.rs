@@ -37,7 +37,10 @@ fn exact_sets(arm: &modelgen::Arm, sets: &[RootSet], k: usize) -> Vec<RootList> 
 
 /// Relative errors of the first `k` roots of `approx` against `exact`, the root types equal.
 fn errors(approx: &[Quoted], exact: &[Quoted], k: usize, what: &str) -> Vec<f64> {
-    assert!(approx.len() >= k && exact.len() >= k, "{what}: {approx:?} vs {exact:?}");
+    assert!(
+        approx.len() >= k && exact.len() >= k,
+        "{what}: {approx:?} vs {exact:?}"
+    );
     (0..k)
         .map(|i| {
             let (a, e) = (approx[i], exact[i]);
@@ -51,15 +54,36 @@ fn errors(approx: &[Quoted], exact: &[Quoted], k: usize, what: &str) -> Vec<f64>
 fn three_link_exact_is_the_limit_of_the_fictitious_joints() {
     let arm = modelgen::parse_file(THREE).unwrap();
     let (shoulder, elbow) = (joint(&arm, "shoulder"), joint(&arm, "elbow"));
-    let (q1, tip, rate) = (sensor(&arm, "q1"), sensor(&arm, "tip"), sensor(&arm, "tip_rate"));
+    let (q1, tip, rate) = (
+        sensor(&arm, "q1"),
+        sensor(&arm, "tip"),
+        sensor(&arm, "tip_rate"),
+    );
     let k = 3;
     let sets = [
-        RootSet { locked: vec![], transfer: None },
-        RootSet { locked: vec![], transfer: Some((shoulder, q1)) },
-        RootSet { locked: vec![], transfer: Some((shoulder, tip)) },
-        RootSet { locked: vec![], transfer: Some((elbow, rate)) },
+        RootSet {
+            locked: vec![],
+            transfer: None,
+        },
+        RootSet {
+            locked: vec![],
+            transfer: Some((shoulder, q1)),
+        },
+        RootSet {
+            locked: vec![],
+            transfer: Some((shoulder, tip)),
+        },
+        RootSet {
+            locked: vec![],
+            transfer: Some((elbow, rate)),
+        },
     ];
-    let names = ["free modes", "shoulder → q1", "shoulder → tip", "elbow → tip_rate"];
+    let names = [
+        "free modes",
+        "shoulder → q1",
+        "shoulder → tip",
+        "elbow → tip_rate",
+    ];
     let exact = exact_sets(&arm, &sets, k);
     for (name, e) in names.iter().zip(&exact) {
         eprintln!("exact {name}: {:?}", e.quoted);
@@ -88,7 +112,11 @@ fn three_link_exact_is_the_limit_of_the_fictitious_joints() {
             // Second order: ≈ 4 per doubling of the count.
             for w in e.windows(2) {
                 let ratio = w[0] / w[1];
-                assert!((3.0..5.5).contains(&ratio), "{name} root {}: errors {e:?}", i + 1);
+                assert!(
+                    (3.0..5.5).contains(&ratio),
+                    "{name} root {}: errors {e:?}",
+                    i + 1
+                );
             }
         }
     }
@@ -168,16 +196,28 @@ fn locking_a_joint_equals_fusing_it() {
     let one = modelgen::parse_str("one_fused.toml", FUSED).unwrap();
     let k = 4;
     let sets = |arm: &modelgen::Arm, locked: Vec<usize>| {
-        let mut v = vec![RootSet { locked: locked.clone(), transfer: None }];
+        let mut v = vec![RootSet {
+            locked: locked.clone(),
+            transfer: None,
+        }];
         for s in ["q1", "rate", "tip"] {
-            v.push(RootSet { locked: locked.clone(), transfer: Some((0, sensor(arm, s))) });
+            v.push(RootSet {
+                locked: locked.clone(),
+                transfer: Some((0, sensor(arm, s))),
+            });
         }
         v
     };
     let locked = exact_sets(&two, &sets(&two, vec![1]), k);
     let fused = exact_sets(&one, &sets(&one, vec![]), k);
-    for (name, (a, b)) in ["free modes", "q1", "rate", "tip"].iter().zip(locked.iter().zip(&fused)) {
-        eprintln!("{name}: locked {:?}\n{name}: fused  {:?}", a.quoted, b.quoted);
+    for (name, (a, b)) in ["free modes", "q1", "rate", "tip"]
+        .iter()
+        .zip(locked.iter().zip(&fused))
+    {
+        eprintln!(
+            "{name}: locked {:?}\n{name}: fused  {:?}",
+            a.quoted, b.quoted
+        );
         let e = errors(&a.quoted, &b.quoted, k, name);
         assert!(e.iter().all(|x| x.abs() < 1e-9), "{name}: {e:?}");
     }
@@ -193,12 +233,18 @@ fn a_torquemeter_is_refused_by_name() {
     let arm = modelgen::parse_str("with_torquemeter.toml", &text).unwrap();
     let p = ParamValues::defaults(&arm.params);
     let m = ExactModel::new(&arm, &p).unwrap();
-    let set = RootSet { locked: vec![], transfer: Some((1, sensor(&arm, "torque2"))) };
+    let set = RootSet {
+        locked: vec![],
+        transfer: Some((1, sensor(&arm, "torque2"))),
+    };
     let err = m
         .root_sets(&[set], 2, &Search::default(), &Tolerances::default())
         .unwrap_err()
         .to_string();
-    assert!(err.contains("with_torquemeter.toml") && err.contains("sensor torque2"), "{err}");
+    assert!(
+        err.contains("with_torquemeter.toml") && err.contains("sensor torque2"),
+        "{err}"
+    );
     assert!(err.contains("rigid"), "{err}");
     assert!(!err.contains('\n'), "{err}");
 }
@@ -209,7 +255,10 @@ fn a_transfer_through_a_locked_joint_is_refused() {
     let p = ParamValues::defaults(&arm.params);
     let m = ExactModel::new(&arm, &p).unwrap();
     for transfer in [(1, sensor(&arm, "tip")), (0, sensor(&arm, "q2"))] {
-        let set = RootSet { locked: vec![1], transfer: Some(transfer) };
+        let set = RootSet {
+            locked: vec![1],
+            transfer: Some(transfer),
+        };
         let err = m
             .root_sets(&[set], 2, &Search::default(), &Tolerances::default())
             .unwrap_err()

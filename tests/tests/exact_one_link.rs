@@ -123,7 +123,11 @@ fn reference_roots(b: &Beam, hub: Hub, k: usize) -> Vec<Quoted> {
             let fn_ = f(next);
             if fn_.signum() != prev.signum() {
                 let r = bisect(f, nu, next);
-                out.push(if sign > 0.0 { Quoted::Imaginary(r) } else { Quoted::Real(r) });
+                out.push(if sign > 0.0 {
+                    Quoted::Imaginary(r)
+                } else {
+                    Quoted::Real(r)
+                });
             }
             nu = next;
             prev = fn_;
@@ -134,7 +138,12 @@ fn reference_roots(b: &Beam, hub: Hub, k: usize) -> Vec<Quoted> {
     out
 }
 
-fn exact_sets(arm: &modelgen::Arm, p: &ParamValues, sets: &[RootSet], k: usize) -> Vec<Vec<Quoted>> {
+fn exact_sets(
+    arm: &modelgen::Arm,
+    p: &ParamValues,
+    sets: &[RootSet],
+    k: usize,
+) -> Vec<Vec<Quoted>> {
     let m = ExactModel::new(arm, p).unwrap();
     m.root_sets(sets, k, &Search::default(), &Tolerances::default())
         .unwrap()
@@ -144,12 +153,20 @@ fn exact_sets(arm: &modelgen::Arm, p: &ParamValues, sets: &[RootSet], k: usize) 
 }
 
 fn same(exact: &[Quoted], reference: &[Quoted], rel: f64, what: &str) {
-    assert_eq!(exact.len(), reference.len(), "{what}: {exact:?} vs {reference:?}");
+    assert_eq!(
+        exact.len(),
+        reference.len(),
+        "{what}: {exact:?} vs {reference:?}"
+    );
     for (e, r) in exact.iter().zip(reference) {
         eprintln!("{what}: exact {e:?}, determinant {r:?}");
         assert_eq!(e.kind(), r.kind(), "{what}: {e:?} vs {r:?}");
         let (x, y) = (e.modulus(), r.modulus());
-        assert!((x - y).abs() <= rel * y, "{what}: {x} vs {y} ({:.2e})", (x - y) / y);
+        assert!(
+            (x - y).abs() <= rel * y,
+            "{what}: {x} vs {y} ({:.2e})",
+            (x - y) / y
+        );
     }
 }
 
@@ -161,7 +178,11 @@ const FREE: RootSet = RootSet {
 #[test]
 fn one_link_free_modes_and_zeros_match_the_boundary_value_determinant() {
     let (arm, p, b) = arm_and_params(&[]);
-    let hub_angle = arm.sensors.iter().position(|s| s.name == "hub_angle").unwrap();
+    let hub_angle = arm
+        .sensors
+        .iter()
+        .position(|s| s.name == "hub_angle")
+        .unwrap();
     let tip = arm.sensors.iter().position(|s| s.name == "tip").unwrap();
     let sets = [
         FREE,
@@ -176,8 +197,18 @@ fn one_link_free_modes_and_zeros_match_the_boundary_value_determinant() {
     ];
     let k = 4;
     let exact = exact_sets(&arm, &p, &sets, k);
-    same(&exact[0], &reference_roots(&b, Hub::Free, k), 1e-9, "free modes");
-    same(&exact[1], &reference_roots(&b, Hub::Locked, k), 1e-9, "hub → hub_angle");
+    same(
+        &exact[0],
+        &reference_roots(&b, Hub::Free, k),
+        1e-9,
+        "free modes",
+    );
+    same(
+        &exact[1],
+        &reference_roots(&b, Hub::Locked, k),
+        1e-9,
+        "hub → hub_angle",
+    );
     let tip_zeros = reference_roots(&b, Hub::TipZero, k);
     same(&exact[2], &tip_zeros, 1e-9, "hub → tip");
     // The tip position is non-colocated: its zeros include real, non-minimum-phase pairs.
@@ -187,7 +218,11 @@ fn one_link_free_modes_and_zeros_match_the_boundary_value_determinant() {
 #[test]
 fn one_link_with_a_tip_inertia_and_another_hub() {
     // Off the spec's values, so that every term of the determinant counts.
-    let set = [("hub.motor_inertia", 0.013), ("tip_mass.inertia", 2e-3), ("tip_mass.mass", 0.35)];
+    let set = [
+        ("hub.motor_inertia", 0.013),
+        ("tip_mass.inertia", 2e-3),
+        ("tip_mass.mass", 0.35),
+    ];
     let (arm, p, b) = arm_and_params(&set);
     let tip = arm.sensors.iter().position(|s| s.name == "tip").unwrap();
     let sets = [
@@ -198,8 +233,18 @@ fn one_link_with_a_tip_inertia_and_another_hub() {
         },
     ];
     let exact = exact_sets(&arm, &p, &sets, 4);
-    same(&exact[0], &reference_roots(&b, Hub::Free, 4), 1e-9, "free modes");
-    same(&exact[1], &reference_roots(&b, Hub::TipZero, 4), 1e-9, "hub → tip");
+    same(
+        &exact[0],
+        &reference_roots(&b, Hub::Free, 4),
+        1e-9,
+        "free modes",
+    );
+    same(
+        &exact[1],
+        &reference_roots(&b, Hub::TipZero, 4),
+        1e-9,
+        "hub → tip",
+    );
 }
 
 /// `βL = (ω² μ L⁴ / EI)^{1/4}` of imaginary roots.
@@ -217,8 +262,16 @@ fn beta_l(b: &Beam, roots: &[Quoted]) -> Vec<f64> {
 fn one_link_textbook_limits() {
     // Textbook βL (e.g. Blevins, Formulas for natural frequency and mode shape, table 8-1).
     let cases: [(&str, f64, &[f64]); 2] = [
-        ("clamped-free (hub inertia → ∞)", 1e9, &[1.875_104_07, 4.694_091_13, 7.854_757_44]),
-        ("pinned-free (no hub inertia)", 0.0, &[3.926_602_31, 7.068_582_75]),
+        (
+            "clamped-free (hub inertia → ∞)",
+            1e9,
+            &[1.875_104_07, 4.694_091_13, 7.854_757_44],
+        ),
+        (
+            "pinned-free (no hub inertia)",
+            0.0,
+            &[3.926_602_31, 7.068_582_75],
+        ),
     ];
     for (what, hub, book) in cases {
         let (arm, p, b) = arm_and_params(&[("hub.motor_inertia", hub), ("tip_mass.mass", 0.0)]);
@@ -229,7 +282,11 @@ fn one_link_textbook_limits() {
             for (i, (x, y)) in x.iter().zip(book).enumerate() {
                 eprintln!("{what} βL{} {name}: {x:.9} vs {y:.9}", i + 1);
                 // 1e9 kg m² against a 0.2 kg beam: clamped to ~1e-9 relative.
-                assert!((x - y).abs() < 5e-8, "{what} {name} βL{}: {x} vs {y}", i + 1);
+                assert!(
+                    (x - y).abs() < 5e-8,
+                    "{what} {name} βL{}: {x} vs {y}",
+                    i + 1
+                );
             }
         }
     }

@@ -542,7 +542,8 @@ impl Layout {
             lay.f_u.push(lay.nf);
             lay.nf += 1;
             let base = lay.nf;
-            lay.f_node.push((0..xs.len()).map(|i| base + 2 * i).collect());
+            lay.f_node
+                .push((0..xs.len()).map(|i| base + 2 * i).collect());
             lay.nf += 2 * xs.len();
             lay.f_theta.push(lay.nf);
             lay.nf += 1;
@@ -685,7 +686,11 @@ fn kinematics(arm: &Arm, lay: &Layout, angles: &[f64]) -> Kinematics {
         let b = tip_yoke_length(link);
         if lay.tip_y[l] {
             // w = y − b φ at the last node.
-            axpy(&mut rows[lay.f_node[l][last]], -b, &lay.unit(lay.q_node[l][last] + 1));
+            axpy(
+                &mut rows[lay.f_node[l][last]],
+                -b,
+                &lay.unit(lay.q_node[l][last] + 1),
+            );
         }
         tip_rotation.push(lay.q_node[l][last] + 1);
         prev = Some(DistalEnd {
