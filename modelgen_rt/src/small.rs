@@ -238,19 +238,7 @@ pub fn hessenberg_qr<const N: usize>(
                 // (Never: tells the optimiser that every index below is in bounds.)
                 return None;
             }
-            // Look for a single small subdiagonal element.
-            let mut l = n;
-            while l >= 1 {
-                let mut s = a[l - 1][l - 1].abs() + a[l][l].abs();
-                if s == 0.0 {
-                    s = anorm;
-                }
-                if a[l][l - 1].abs() + s == s {
-                    a[l][l - 1] = 0.0;
-                    break;
-                }
-                l -= 1;
-            }
+            let l = small_subdiagonal(&mut a, n, anorm);
             let mut x = a[n][n];
             if l == n {
                 // One root found.
@@ -263,22 +251,8 @@ pub fn hessenberg_qr<const N: usize>(
             let mut w = a[n][n - 1] * a[n - 1][n];
             if l == n - 1 {
                 // Two roots found.
-                let p = 0.5 * (y - x);
-                let q = p * p + w;
-                let z = libm::sqrt(q.abs());
-                x += t;
-                if q >= 0.0 {
-                    let z = p + z.copysign(p);
-                    wr[n - 1] = x + z;
-                    wr[n] = if z != 0.0 { x - w / z } else { x + z };
-                    wi[n - 1] = 0.0;
-                    wi[n] = 0.0;
-                } else {
-                    wr[n - 1] = x + p;
-                    wr[n] = x + p;
-                    wi[n - 1] = -z;
-                    wi[n] = z;
-                }
+                let (r0, r1) = two_roots(x, y, w, t);
+                (wr[n - 1], wi[n - 1], wr[n], wi[n]) = (r0.re, r0.im, r1.re, r1.im);
                 nn -= 2;
                 break;
             }
@@ -298,88 +272,8 @@ pub fn hessenberg_qr<const N: usize>(
             }
             its += 1;
             total += 1;
-            // Look for two consecutive small subdiagonal elements.
-            let mut m = n - 2;
-            let (mut p, mut q, mut r);
-            loop {
-                let z = a[m][m];
-                let rr = x - z;
-                let ss = y - z;
-                p = (rr * ss - w) / a[m + 1][m] + a[m][m + 1];
-                q = a[m + 1][m + 1] - z - rr - ss;
-                r = a[m + 2][m + 1];
-                let inv = 1.0 / (p.abs() + q.abs() + r.abs());
-                p *= inv;
-                q *= inv;
-                r *= inv;
-                if m == l {
-                    break;
-                }
-                let u = a[m][m - 1].abs() * (q.abs() + r.abs());
-                let v = p.abs() * (a[m - 1][m - 1].abs() + z.abs() + a[m + 1][m + 1].abs());
-                if u + v == v {
-                    break;
-                }
-                m -= 1;
-            }
-            for i in m + 2..=n {
-                a[i][i - 2] = 0.0;
-                if i != m + 2 {
-                    a[i][i - 3] = 0.0;
-                }
-            }
-            // Double QR step on rows l..=n and columns m..=n.
-            for k in m..n {
-                if k != m {
-                    p = a[k][k - 1];
-                    q = a[k + 1][k - 1];
-                    r = if k != n - 1 { a[k + 2][k - 1] } else { 0.0 };
-                    x = p.abs() + q.abs() + r.abs();
-                    if x != 0.0 {
-                        let inv = 1.0 / x;
-                        p *= inv;
-                        q *= inv;
-                        r *= inv;
-                    }
-                }
-                let s = libm::sqrt(p * p + q * q + r * r).copysign(p);
-                if s != 0.0 {
-                    if k == m {
-                        if l != m {
-                            a[k][k - 1] = -a[k][k - 1];
-                        }
-                    } else {
-                        a[k][k - 1] = -s * x;
-                    }
-                    p += s;
-                    let is = 1.0 / s;
-                    x = p * is;
-                    y = q * is;
-                    let z = r * is;
-                    let ip = 1.0 / p;
-                    q *= ip;
-                    r *= ip;
-                    for j in k..=n {
-                        let mut pp = a[k][j] + q * a[k + 1][j];
-                        if k != n - 1 {
-                            pp += r * a[k + 2][j];
-                            a[k + 2][j] -= pp * z;
-                        }
-                        a[k + 1][j] -= pp * y;
-                        a[k][j] -= pp * x;
-                    }
-                    let mmin = if n < k + 3 { n } else { k + 3 };
-                    for row in a.iter_mut().take(mmin + 1).skip(l) {
-                        let mut pp = x * row[k] + y * row[k + 1];
-                        if k != n - 1 {
-                            pp += z * row[k + 2];
-                            row[k + 2] -= pp * r;
-                        }
-                        row[k + 1] -= pp * q;
-                        row[k] -= pp;
-                    }
-                }
-            }
+            let (m, pqr) = francis_start(&mut a, l, n, (x, y, w));
+            double_qr_step(&mut a, l, m, n, pqr);
         }
     }
     let mut out = [Complex::new(0.0, 0.0); N];
@@ -387,6 +281,150 @@ pub fn hessenberg_qr<const N: usize>(
         *o = Complex::new(*re, *im);
     }
     Some(out)
+}
+
+/// The first row `l ≤ n` of the active block: the row below the last negligible subdiagonal
+/// element above row `n` (set to 0), or 0.
+#[inline(always)]
+fn small_subdiagonal<const N: usize>(a: &mut [[f64; N]; N], n: usize, anorm: f64) -> usize {
+    let mut l = n;
+    while l >= 1 {
+        let mut s = a[l - 1][l - 1].abs() + a[l][l].abs();
+        if s == 0.0 {
+            s = anorm;
+        }
+        if a[l][l - 1].abs() + s == s {
+            a[l][l - 1] = 0.0;
+            break;
+        }
+        l -= 1;
+    }
+    l
+}
+
+/// The two eigenvalues of a deflated 2 × 2 block with diagonal `(y, x)` (upper, lower), `w`
+/// the product of its off-diagonal entries and `t` the shift accumulated so far: the upper
+/// row's first.
+#[inline(always)]
+fn two_roots(x: f64, y: f64, w: f64, t: f64) -> (Complex<f64>, Complex<f64>) {
+    let p = 0.5 * (y - x);
+    let q = p * p + w;
+    let z = libm::sqrt(q.abs());
+    let x = x + t;
+    if q >= 0.0 {
+        let z = p + z.copysign(p);
+        let lower = if z != 0.0 { x - w / z } else { x + z };
+        (Complex::new(x + z, 0.0), Complex::new(lower, 0.0))
+    } else {
+        (Complex::new(x + p, -z), Complex::new(x + p, z))
+    }
+}
+
+/// Looks for two consecutive small subdiagonal elements between rows `l` and `n`: the row
+/// `m` where the Francis double step starts and its first Householder vector `(p, q, r)`
+/// for the shifts of `(x, y, w)`; clears the entries below the subdiagonal it will fill.
+#[inline(always)]
+fn francis_start<const N: usize>(
+    a: &mut [[f64; N]; N],
+    l: usize,
+    n: usize,
+    (x, y, w): (f64, f64, f64),
+) -> (usize, [f64; 3]) {
+    let mut m = n - 2;
+    let (mut p, mut q, mut r);
+    loop {
+        let z = a[m][m];
+        let rr = x - z;
+        let ss = y - z;
+        p = (rr * ss - w) / a[m + 1][m] + a[m][m + 1];
+        q = a[m + 1][m + 1] - z - rr - ss;
+        r = a[m + 2][m + 1];
+        let inv = 1.0 / (p.abs() + q.abs() + r.abs());
+        p *= inv;
+        q *= inv;
+        r *= inv;
+        if m == l {
+            break;
+        }
+        let u = a[m][m - 1].abs() * (q.abs() + r.abs());
+        let v = p.abs() * (a[m - 1][m - 1].abs() + z.abs() + a[m + 1][m + 1].abs());
+        if u + v == v {
+            break;
+        }
+        m -= 1;
+    }
+    for i in m + 2..=n {
+        a[i][i - 2] = 0.0;
+        if i != m + 2 {
+            a[i][i - 3] = 0.0;
+        }
+    }
+    (m, [p, q, r])
+}
+
+/// One Francis double QR step on rows `l..=n` and columns `m..=n`, starting from the
+/// Householder vector `(p, q, r)` of [`francis_start`].
+#[inline(always)]
+fn double_qr_step<const N: usize>(
+    a: &mut [[f64; N]; N],
+    l: usize,
+    m: usize,
+    n: usize,
+    [mut p, mut q, mut r]: [f64; 3],
+) {
+    let mut x = 0.0;
+    for k in m..n {
+        if k != m {
+            p = a[k][k - 1];
+            q = a[k + 1][k - 1];
+            r = if k != n - 1 { a[k + 2][k - 1] } else { 0.0 };
+            x = p.abs() + q.abs() + r.abs();
+            if x != 0.0 {
+                let inv = 1.0 / x;
+                p *= inv;
+                q *= inv;
+                r *= inv;
+            }
+        }
+        let s = libm::sqrt(p * p + q * q + r * r).copysign(p);
+        if s == 0.0 {
+            continue;
+        }
+        if k == m {
+            if l != m {
+                a[k][k - 1] = -a[k][k - 1];
+            }
+        } else {
+            a[k][k - 1] = -s * x;
+        }
+        p += s;
+        let is = 1.0 / s;
+        x = p * is;
+        let y = q * is;
+        let z = r * is;
+        let ip = 1.0 / p;
+        q *= ip;
+        r *= ip;
+        for j in k..=n {
+            let mut pp = a[k][j] + q * a[k + 1][j];
+            if k != n - 1 {
+                pp += r * a[k + 2][j];
+                a[k + 2][j] -= pp * z;
+            }
+            a[k + 1][j] -= pp * y;
+            a[k][j] -= pp * x;
+        }
+        let mmin = if n < k + 3 { n } else { k + 3 };
+        for row in a.iter_mut().take(mmin + 1).skip(l) {
+            let mut pp = x * row[k] + y * row[k + 1];
+            if k != n - 1 {
+                pp += z * row[k + 2];
+                row[k + 2] -= pp * r;
+            }
+            row[k + 1] -= pp * q;
+            row[k] -= pp;
+        }
+    }
 }
 
 /// `a⁻¹` by Gauss–Jordan elimination with partial pivoting; `None` if the smallest pivot is
