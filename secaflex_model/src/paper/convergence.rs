@@ -6,37 +6,27 @@
 //! Techniques are entries of [`TECHNIQUES`]: a name, what their count counts, and a function
 //! giving the data sheet for a count. A technique added to the workspace adds one entry.
 
-use modelgen::{Arm, ParamValues, Technique};
+use modelgen::{Arm, ParamValues};
 
 use crate::analysis::datasheet::Report;
 use crate::analysis::roots::Tolerances;
 use crate::model::dynamic::DynamicModel;
 use crate::model::exact::{ExactModel, Search};
+use crate::paper::TechniqueEntry;
 use crate::Error;
 
-/// One technique of the comparison.
-#[derive(Debug, Clone, Copy)]
-pub struct TechniqueEntry {
-    /// Name, as in the data sheets.
-    pub name: &'static str,
-    /// What the count counts (x-axis label).
-    pub count: &'static str,
-    /// The data sheet of the technique with `count` per link.
-    pub report: fn(&Arm, &ParamValues, usize) -> Result<Report, Error>,
-}
-
-fn fictitious(arm: &Arm, p: &ParamValues, springs: usize) -> Result<Report, Error> {
-    let mut m = DynamicModel::new(arm, Technique::Fictitious { springs })?;
+/// The data sheet of technique `t` with `count` per link at the parameters `p`.
+fn report(t: &TechniqueEntry, arm: &Arm, p: &ParamValues, count: usize) -> Result<Report, Error> {
+    let build = t
+        .build
+        .ok_or_else(|| Error::Request(format!("the {} technique is not available", t.name)))?;
+    let mut m = DynamicModel::new(arm, build(count))?;
     m.params = p.clone();
     m.report(&Tolerances::default())
 }
 
 /// The techniques compared with the exact model.
-pub const TECHNIQUES: &[TechniqueEntry] = &[TechniqueEntry {
-    name: modelgen_rt::meta::Technique::Fictitious.name(),
-    count: "springs per link",
-    report: fictitious,
-}];
+pub const TECHNIQUES: &[TechniqueEntry] = &[crate::paper::FICTITIOUS];
 
 /// The compared sets, in order.
 pub const SETS: [&str; 3] = ["free modes", "nj11", "nj22"];
@@ -145,7 +135,7 @@ impl Convergence {
             let mut values = Vec::new();
             let mut count_for_1pct = None;
             for &n in counts {
-                let v = sets_of(&(t.report)(arm, p, n)?);
+                let v = sets_of(&report(t, arm, p, n)?);
                 if count_for_1pct.is_none()
                     && worst_free_error(&v, &exact).is_some_and(|e| e < 0.01)
                 {
@@ -156,7 +146,7 @@ impl Convergence {
             }
             let mut n = counts.iter().max().copied().unwrap_or(0) + 1;
             while count_for_1pct.is_none() && n <= MAX_COUNT_FOR_1PCT {
-                let v = sets_of(&(t.report)(arm, p, n)?);
+                let v = sets_of(&report(t, arm, p, n)?);
                 if worst_free_error(&v, &exact).is_some_and(|e| e < 0.01) {
                     count_for_1pct = Some(n);
                 }

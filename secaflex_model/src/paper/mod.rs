@@ -57,6 +57,32 @@ pub fn reference_sets() -> [(&'static str, Option<&'static [Quoted]>); 12] {
 
 pub use crate::render::text::rel;
 
+/// A modelling technique the paper compares, and how to build it for a count per link.
+#[derive(Debug, Clone, Copy)]
+pub struct TechniqueEntry {
+    /// Name, as in the CLI and the data sheets.
+    pub name: &'static str,
+    /// The paper's section.
+    pub paper: &'static str,
+    /// What the count per link counts (an axis label).
+    pub count: &'static str,
+    /// The technique for a count per link, when it is implemented.
+    pub build: Option<fn(usize) -> modelgen::Technique>,
+}
+
+/// The fictitious joints with `springs` springs per link.
+pub fn fictitious(springs: usize) -> modelgen::Technique {
+    modelgen::Technique::Fictitious { springs }
+}
+
+/// The paper's reference technique, fictitious joints (§2.2.2).
+pub const FICTITIOUS: TechniqueEntry = TechniqueEntry {
+    name: modelgen_rt::meta::Technique::Fictitious.name(),
+    paper: "§2.2.2 fictitious joints (lumped springs)",
+    count: "springs per link",
+    build: Some(fictitious),
+};
+
 /// The §3.4 data sheet as the reference of a text data sheet (`render::text::datasheet`),
 /// for the configuration it was computed at (θ2 = 0).
 pub fn datasheet() -> crate::render::text::Reference {
