@@ -70,6 +70,11 @@ fn convergence_refuses_an_inapplicable_flag() {
 #[test]
 fn study_refuses_an_inapplicable_flag() {
     refused(&["study", "--theta2", "10"], "--theta2");
+    refused(&["study", "--springs", "3"], "--springs");
+    // `--set` applies, but not to the configuration angle each case sets itself, and each
+    // name is checked before the minutes of computing.
+    refused(&["study", "--set", "theta2=0.5"], "--set theta2");
+    refused(&["study", "--set", "link9.ei=1"], "link9.ei");
 }
 
 #[test]

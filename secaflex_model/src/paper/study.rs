@@ -11,28 +11,13 @@ use nalgebra::{Complex, Dyn};
 
 use crate::analysis::basis::{modal_basis, ModalBasis};
 use crate::analysis::bode::{bode, BodeOptions};
-use crate::analysis::datasheet::{Report, RootList};
+use crate::analysis::datasheet::Report;
 use crate::analysis::roots::{Quoted, Tolerances};
 use crate::analysis::transfer::{fmt_deg, ArmModel, ModalTf, Tf};
 use crate::model::{ModelRequest, Source};
-use crate::paper::{self, rel};
+use crate::paper::{self, fictitious, rel, TechniqueEntry};
 use crate::render::plot::{bode_svg, locus_svg, LocusPoint};
 use crate::Error;
-
-/// A modelling technique of the paper and whether it exists here.
-#[derive(Debug, Clone, Copy)]
-pub struct TechniqueEntry {
-    /// Name (as in the CLI).
-    pub name: &'static str,
-    /// The paper's section.
-    pub paper: &'static str,
-    /// The technique for a number per link, when it is implemented.
-    pub build: Option<fn(usize) -> modelgen::Technique>,
-}
-
-fn fictitious(springs: usize) -> modelgen::Technique {
-    modelgen::Technique::Fictitious { springs }
-}
 
 fn assumed_modes(modes: usize) -> modelgen::Technique {
     modelgen::Technique::AssumedModes {
@@ -62,23 +47,22 @@ fn polynomial(per_link: usize) -> modelgen::Technique {
 
 /// The paper's three techniques.
 pub const TECHNIQUES: &[TechniqueEntry] = &[
-    TechniqueEntry {
-        name: "fictitious",
-        paper: "§2.2.2 fictitious joints (lumped springs)",
-        build: Some(fictitious),
-    },
+    paper::FICTITIOUS,
     TechniqueEntry {
         name: "assumed_modes",
+        count: "modes per link",
         paper: "§2.2.3 assumed Euler–Bernoulli cantilever-free modes (yoke skeleton)",
         build: Some(assumed_modes),
     },
     TechniqueEntry {
         name: "assumed_modes_rough",
+        count: "modes per link",
         paper: "§2.2.3 assumed cantilever-free modes on the paper's rough skeleton (§3.5.3: beams joint to joint)",
         build: Some(assumed_modes_rough),
     },
     TechniqueEntry {
         name: "polynomial",
+        count: "superelements per link",
         paper: "§2.2.4 5th-order polynomial superelements: 2 per link the 12th-order modal truncation the paper uses, 4 per link the full 18th-order model",
         build: Some(polynomial),
     },
@@ -315,8 +299,21 @@ impl CaseResult {
     }
 }
 
+/// The overrides of a case on top of the study's `sets`: the case's own values win (they
+/// are what the case varies).
+fn case_sets(sets: &[(String, f64)], def: &CaseDef) -> Vec<(String, f64)> {
+    let mut out: Vec<(String, f64)> = sets
+        .iter()
+        .filter(|(n, _)| !def.sets.iter().any(|(m, _)| m == n))
+        .cloned()
+        .collect();
+    out.extend(def.sets.iter().map(|(n, v)| (n.to_string(), *v)));
+    out
+}
+
 fn compute(
     src: &Source,
+    sets: &[(String, f64)],
     def: &CaseDef,
     build: fn(usize) -> modelgen::Technique,
 ) -> Result<CaseResult, Error> {
@@ -325,7 +322,7 @@ fn compute(
         technique: build(def.per_link),
         joints: def.joints,
         theta2_deg: Some(def.theta2_deg),
-        sets: def.sets.iter().map(|(n, v)| (n.to_string(), *v)).collect(),
+        sets: case_sets(sets, def),
     };
     let model = src.model(&req)?;
     let n = model.system.mass.nrows();
@@ -743,13 +740,14 @@ fn resolution_errors(tf: &ModalTf, zeta: f64, per_decade: usize) -> (f64, f64) {
 /// Runs the study; `progress` gets a report per step, its note the line [`run`] gives.
 pub fn run_with(
     src: &Source,
+    sets: &[(String, f64)],
     progress: &mut dyn FnMut(&crate::Progress),
 ) -> Result<StudyOutput, Error> {
     // One report per line of `run`: a line per case, the converged solution, the figures,
     // the claims and the end.
     let total = CASES.len() + 4;
     let mut done = 0;
-    run(src, &mut |line: &str| {
+    run(src, sets, &mut |line: &str| {
         done = (done + 1).min(total);
         progress(&crate::Progress {
             done,
@@ -759,8 +757,19 @@ pub fn run_with(
     })
 }
 
-/// Runs the study; `progress` gets one line per case.
-pub fn run(src: &Source, progress: &mut dyn FnMut(&str)) -> Result<StudyOutput, Error> {
+/// Runs the study on `src` with the parameter overrides `sets` (SI) applied to every case
+/// (a case's own overrides take precedence; the configuration angle is the cases' own);
+/// `progress` gets one line per case.
+pub fn run(
+    src: &Source,
+    sets: &[(String, f64)],
+    progress: &mut dyn FnMut(&str),
+) -> Result<StudyOutput, Error> {
+    if sets.iter().any(|(n, _)| n == "theta2") {
+        return Err(Error::Request(
+            "parameter theta2: the study sets the configuration angle of each case itself".into(),
+        ));
+    }
     let t0 = std::time::Instant::now();
     let mut results: Vec<CaseResult> = Vec::new();
     let mut missing: Vec<(CaseDef, String)> = Vec::new();
@@ -782,7 +791,7 @@ pub fn run(src: &Source, progress: &mut dyn FnMut(&str)) -> Result<StudyOutput, 
             continue;
         }
         let build = tech.and_then(|t| t.build).unwrap_or(fictitious);
-        let r = compute(src, def, build)?;
+        let r = compute(src, sets, def, build)?;
         progress(&format!(
             "[{:>2}/{total}] {:<20} {} DOF, free modes {}",
             i + 1,
@@ -793,7 +802,7 @@ pub fn run(src: &Source, progress: &mut dyn FnMut(&str)) -> Result<StudyOutput, 
         results.push(r);
     }
     let cases = Cases::new(&results)?;
-    let converged = converged_modes(src)?;
+    let converged = converged_modes(src, sets)?;
     progress(&format!(
         "converged beam solution ({CONVERGED_SPRINGS} springs per link, free modes only): {}",
         converged
@@ -804,12 +813,13 @@ pub fn run(src: &Source, progress: &mut dyn FnMut(&str)) -> Result<StudyOutput, 
             .join(" ")
     ));
 
-    let (figures, loc) = figures(src, &cases, progress)?;
+    let (figures, loc) = figures(src, sets, &cases, progress)?;
 
     progress("claims");
     let claims = claims(&results, &loc, &converged)?;
     let report = report_md(
         &src.spec_name(),
+        sets,
         &results,
         &missing,
         &claims,
@@ -828,6 +838,7 @@ pub fn run(src: &Source, progress: &mut dyn FnMut(&str)) -> Result<StudyOutput, 
 /// The study's figures (name, SVG) and the θ2 locus of ne1 (Figure A.7) they include.
 fn figures(
     src: &Source,
+    sets: &[(String, f64)],
     cases: &Cases,
     progress: &mut dyn FnMut(&str),
 ) -> Result<(Vec<(String, String)>, Locus), Error> {
@@ -862,7 +873,7 @@ fn figures(
         technique: fictitious(2),
         joints: modelgen::JointModel::Rigid,
         theta2_deg: None,
-        sets: Vec::new(),
+        sets: sets.to_vec(),
     };
     let loc = locus(src, &req, Tf::Ne1, 0.0, 90.0, 91)?;
     figures.push((
@@ -941,8 +952,8 @@ pub const CONVERGED_SPRINGS: usize = 64;
 
 /// The flexible free modes (rad/s, ascending) of the converged beam solution at θ2 = 0°:
 /// fictitious joints with [`CONVERGED_SPRINGS`] per link, evaluated at runtime on the spec of
-/// `src` (the generated models' spec for [`Source::Generated`]).
-pub fn converged_modes(src: &Source) -> Result<Vec<f64>, Error> {
+/// `src` (the generated models' spec for [`Source::Generated`]) with the overrides `sets`.
+pub fn converged_modes(src: &Source, sets: &[(String, f64)]) -> Result<Vec<f64>, Error> {
     let spec;
     let src = match src {
         Source::Generated => {
@@ -951,7 +962,9 @@ pub fn converged_modes(src: &Source) -> Result<Vec<f64>, Error> {
         }
         Source::Spec(_) => src,
     };
-    let m = src.model(&ModelRequest::fictitious(CONVERGED_SPRINGS).theta2(0.0))?;
+    let mut req = ModelRequest::fictitious(CONVERGED_SPRINGS).theta2(0.0);
+    req.sets = sets.to_vec();
+    let m = src.model(&req)?;
     let modes =
         crate::analysis::free_modes(&m.system.mass, &m.system.stiffness, &Tolerances::default())?;
     Ok(crate::analysis::transfer::frequencies(&modes)[modes.rigid..].to_vec())
@@ -1899,6 +1912,7 @@ fn md_escape(s: &str) -> String {
 
 fn report_md(
     spec: &str,
+    sets: &[(String, f64)],
     results: &[CaseResult],
     missing: &[(CaseDef, String)],
     claims: &[Claim],
@@ -1908,7 +1922,7 @@ fn report_md(
 ) -> String {
     let mut o = String::new();
     let w = &mut o;
-    report_intro(w, spec, seconds);
+    report_intro(w, spec, sets, seconds);
     report_reference_sheet(w, &results[0]);
     report_basis(w, results);
     report_cases(w, results, missing);
@@ -1919,7 +1933,7 @@ fn report_md(
 }
 
 /// The title, how to read the numbers, what is missing and the run time.
-fn report_intro(w: &mut String, spec: &str, seconds: f64) {
+fn report_intro(w: &mut String, spec: &str, sets: &[(String, f64)], seconds: f64) {
     let _ = writeln!(
         w,
         "# SECAFLEX parametric study (paper §3.5), generated by `secaflex study`\n"
@@ -1927,6 +1941,14 @@ fn report_intro(w: &mut String, spec: &str, seconds: f64) {
     let _ = writeln!(w, "SECAFLEX is a two-joint planar arm with flexible links, driven by geared DC motors. Its linear model is `M q̈ + D q̇ + K q = B Γ`, outputs `y = C q`: the inputs are the joint torques Γ1 (shoulder) and Γ2 (elbow), the outputs the joint angles θ1, θ2 (encoders, *colocated* with the torques) and the payload's absolute angular rate ω (a gyrometer at the tip, *non-colocated*). The reference model replaces each flexible link by rigid pieces joined by 2 torsion springs (\"fictitious joints\"), the arm is stretched out (θ2 = 0°) and undamped; each case below changes one thing.\n");
     let _ = writeln!(w, "How to read the numbers (rad/s): a transfer function's **poles** are the free vibration modes (both joints torque-free); its **zeros** are the frequencies the output cannot see. `±8.45j` is an imaginary pair (a lightly damped resonance or notch), `±14.25` a real pair (one zero in the right half plane: *non-minimum phase*, it inverts the phase), `±a±bj` a complex quadruple. In a colocated transfer every pole follows a zero: a **dipole**, whose size is its **relative residue** ρ = r_k / r_rigid (the mode's weight against the rigid-body term; ρ ≈ 2 × the relative zero–pole spacing). Transfer names: nj11 = θ1/Γ1, nj12 = θ1/Γ2, nj22 = θ2/Γ2, ne1 = ω/Γ1, ne2 = ω/Γ2 (paper eq. 3.5); \"locked\" cases hold the other joint fixed (eq. 3.6). Damping is modal: ratio ζ on every flexible mode (ζ = 0 for poles and zeros, 0.001 and 0.01 for the plots).\n");
     let _ = writeln!(w, "{} Computed in {seconds:.2} s.\n", spec_used(spec));
+    if !sets.is_empty() {
+        let list: Vec<String> = sets.iter().map(|(n, v)| format!("`{n}` = {v}")).collect();
+        let _ = writeln!(
+            w,
+            "Parameters set for every case (SI; a case's own values take precedence): {}.\n",
+            list.join(", ")
+        );
+    }
 }
 
 /// Which spec the study used, against the two the repository ships.
@@ -1955,30 +1977,19 @@ fn report_reference_sheet(w: &mut String, r0: &CaseResult) {
         "| set | computed | paper | worst error |\n|---|---|---|---|"
     );
     let sheet = &r0.sheet;
-    let sets: [&RootList; 12] = [
-        &sheet.free_modes,
-        &sheet.zeros[0],
-        &sheet.zeros[1],
-        &sheet.zeros[2],
-        &sheet.zeros[3],
-        &sheet.zeros[4],
-        &sheet.locked1[0],
-        &sheet.locked1[1],
-        &sheet.locked1[2],
-        &sheet.locked2[0],
-        &sheet.locked2[1],
-        &sheet.locked2[2],
-    ];
-    for (set, (name, pref)) in sets.iter().zip(paper::reference_sets()) {
-        let (p, e) = match pref {
+    let rows = crate::render::text::sheet_rows(sheet, Some(&paper::datasheet()));
+    for (row, (name, _)) in rows.iter().zip(paper::reference_sets()) {
+        let (p, e) = match row.reference {
             Some(p) => {
-                let worst = set
-                    .quoted
-                    .iter()
-                    .zip(p)
-                    .map(|(c, p)| rel(c.modulus(), p.modulus()))
-                    .fold(0.0f64, |a, x| if x.abs() > a.abs() { x } else { a });
-                let types = set.quoted.iter().zip(p).all(|(c, p)| c.kind() == p.kind());
+                let errors = row.errors();
+                let worst = errors.iter().map(|&(x, _)| x).fold(0.0f64, |a, x| {
+                    if x.abs() > a.abs() {
+                        x
+                    } else {
+                        a
+                    }
+                });
+                let types = errors.iter().all(|&(_, same)| same);
                 (
                     list(p),
                     format!(
@@ -1990,6 +2001,7 @@ fn report_reference_sheet(w: &mut String, r0: &CaseResult) {
             }
             None => ("not given".into(), "—".into()),
         };
+        let set = row.computed;
         let _ = writeln!(w, "| {name} | {} | {p} | {e} |", list(&set.quoted));
     }
     let _ = writeln!(
@@ -2199,7 +2211,43 @@ fn report_claims(w: &mut String, claims: &[Claim]) {
 
 #[cfg(test)]
 mod tests {
-    use super::spec_used;
+    use super::{case_sets, report_intro, spec_used, CASES};
+
+    #[test]
+    fn a_case_keeps_its_own_values_over_the_study_overrides() {
+        // The rotor case zeroes both rotor inertias (its definition); a study-wide override
+        // of one of them must not undo it, one of another parameter must reach the case.
+        let def = CASES.iter().find(|c| c.id == "no_rotors").unwrap();
+        let sets = vec![
+            ("joint1.motor_inertia".to_string(), 5.0),
+            ("link1.ei".to_string(), 400.0),
+        ];
+        let got = case_sets(&sets, def);
+        assert_eq!(
+            got,
+            vec![
+                ("link1.ei".to_string(), 400.0),
+                ("joint1.motor_inertia".to_string(), 0.0),
+                ("joint2.motor_inertia".to_string(), 0.0),
+            ]
+        );
+    }
+
+    #[test]
+    fn the_report_says_which_values_were_set() {
+        let mut none = String::new();
+        report_intro(&mut none, "specs/secaflex.toml", &[], 1.0);
+        assert!(!none.contains("Parameters set"), "{none}");
+        let mut some = String::new();
+        report_intro(
+            &mut some,
+            "specs/secaflex.toml",
+            &[("link1.ei".into(), 400.0)],
+            1.0,
+        );
+        assert!(some.contains("Parameters set for every case"), "{some}");
+        assert!(some.contains("`link1.ei` = 400"), "{some}");
+    }
 
     #[test]
     fn the_report_names_the_spec_it_used() {

@@ -26,6 +26,59 @@ pub struct Reference {
     pub sets: [Option<&'static [Quoted]>; 12],
 }
 
+/// One set of a data sheet beside its reference roots, if any.
+#[derive(Debug, Clone, Copy)]
+pub struct SheetRow<'a> {
+    /// The computed roots.
+    pub computed: &'a RootList,
+    /// The reference roots.
+    pub reference: Option<&'static [Quoted]>,
+}
+
+impl SheetRow<'_> {
+    /// Per computed root with a reference: the relative error of the modulus and whether
+    /// the two have the same type (empty without a reference).
+    pub fn errors(&self) -> Vec<(f64, bool)> {
+        let Some(p) = self.reference else {
+            return Vec::new();
+        };
+        self.computed
+            .quoted
+            .iter()
+            .zip(p)
+            .map(|(c, p)| (rel(c.modulus(), p.modulus()), c.kind() == p.kind()))
+            .collect()
+    }
+}
+
+/// The twelve sets of a data sheet in order (free modes, the five zero sets, the two locked
+/// cases), each beside its reference set when `reference` gives one.
+pub fn sheet_rows<'a>(r: &'a Report, reference: Option<&Reference>) -> [SheetRow<'a>; 12] {
+    let sets: [&RootList; 12] = [
+        &r.free_modes,
+        &r.zeros[0],
+        &r.zeros[1],
+        &r.zeros[2],
+        &r.zeros[3],
+        &r.zeros[4],
+        &r.locked1[0],
+        &r.locked1[1],
+        &r.locked1[2],
+        &r.locked2[0],
+        &r.locked2[1],
+        &r.locked2[2],
+    ];
+    let prefs = reference.map_or([None; 12], |p| p.sets);
+    let mut k = 0;
+    sets.map(|computed| {
+        k += 1;
+        SheetRow {
+            computed,
+            reference: prefs[k - 1],
+        }
+    })
+}
+
 /// The relative difference `(x − r) / r` of a value from its reference.
 pub fn rel(x: f64, r: f64) -> f64 {
     (x - r) / r
@@ -91,20 +144,6 @@ pub fn datasheet(r: &Report, source: &str, reference: Option<&Reference>) -> Str
             String::new()
         },
     );
-    let sets: [&RootList; 12] = [
-        &r.free_modes,
-        &r.zeros[0],
-        &r.zeros[1],
-        &r.zeros[2],
-        &r.zeros[3],
-        &r.zeros[4],
-        &r.locked1[0],
-        &r.locked1[1],
-        &r.locked1[2],
-        &r.locked2[0],
-        &r.locked2[1],
-        &r.locked2[2],
-    ];
     let titles = [
         "Free modes (non-zero roots of Δ)".to_string(),
         format!("Joint 1 zeros ({})", ZERO_NAMES[0]),
@@ -119,8 +158,8 @@ pub fn datasheet(r: &Report, source: &str, reference: Option<&Reference>) -> Str
         "Joint 2 locked: joint 1 zeros (nj^l)".into(),
         "Joint 2 locked: joint 1 to tip zeros (ne^l)".into(),
     ];
-    let prefs = reference.map_or([None; 12], |p| p.sets);
-    for ((set, title), pref) in sets.iter().zip(&titles).zip(prefs) {
+    for (row, title) in sheet_rows(r, reference).iter().zip(&titles) {
+        let set = row.computed;
         wln!(o);
         let inf = if set.at_infinity > 0 {
             format!("  [{} pair(s) at infinity]", set.at_infinity)
@@ -131,19 +170,15 @@ pub fn datasheet(r: &Report, source: &str, reference: Option<&Reference>) -> Str
         let cell = |q: &Quoted| format!("{:>14}", q.to_string());
         let computed: String = set.quoted.iter().map(cell).collect();
         wln!(o, "  computed {computed}");
-        if let Some(p) = pref {
+        if let Some(p) = row.reference {
             let paper_row: String = p.iter().map(cell).collect();
             wln!(o, "  paper    {paper_row}");
-            let errs: String = set
-                .quoted
-                .iter()
-                .zip(p.iter())
-                .map(|(c, p)| {
-                    let mark = if c.kind() == p.kind() { "" } else { " type≠" };
-                    format!(
-                        "{:>14}",
-                        format!("{:+.1} %{mark}", 100.0 * rel(c.modulus(), p.modulus()))
-                    )
+            let errs: String = row
+                .errors()
+                .into_iter()
+                .map(|(e, same)| {
+                    let mark = if same { "" } else { " type≠" };
+                    format!("{:>14}", format!("{:+.1} %{mark}", 100.0 * e))
                 })
                 .collect();
             wln!(o, "  error    {errs}");

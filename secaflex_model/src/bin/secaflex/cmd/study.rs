@@ -7,19 +7,25 @@ use crate::args::StudyArgs;
 use crate::progress::Bar;
 use crate::{Failure, Res};
 
-/// Only `--spec` applies: the study runs its own cases at the spec's values.
+/// Only `--spec` and `--set` apply: the study runs its own cases (techniques, counts,
+/// configurations) at the spec's values with the `--set` overrides.
 pub fn run(a: &StudyArgs) -> Res<String> {
     a.model.accept_only(
         "study",
-        &["--spec"],
-        "the study runs its own techniques, counts and configurations at the spec's values",
+        &["--spec", "--set"],
+        "the study runs its own techniques, counts and configurations",
     )?;
+    if a.model.set.iter().any(|(n, _)| n == "theta2") {
+        return crate::usage(
+            "--set theta2 does not apply to `secaflex study` (each case sets its own configuration)",
+        );
+    }
     let src = a.model.source()?;
     // Fail on an unwritable --out before the minutes of computing, not after.
     create_dir(&a.out)?;
     writable(&a.out)?;
     let bar = Bar::new("steps");
-    let out = study::run_with(&src, &mut |p| {
+    let out = study::run_with(&src, &a.model.set, &mut |p| {
         bar.println(&p.note);
         bar.update(p);
     })?;
