@@ -108,7 +108,7 @@ impl Chain {
 
 /// Adds a geared rotor's kinetic energy `½ J (ω_c + ratio · q̇_spin)²` to the mass matrix `m`
 /// (model coordinates), with the carrier's angular rate `ω_c = Σ c_a q̇_a` given as
-/// `(coordinate, c_a)` terms. Shared by every technique (DESIGN.md §2: rotor 1 on the base,
+/// `(coordinate, c_a)` terms. Shared by every technique (rotor 1 on the base,
 /// `carrier` empty; rotor k + 1 on the distal end of link k).
 pub fn add_rotor(
     m: &mut PolyMatrix,
