@@ -7,7 +7,7 @@ use quote::{format_ident, quote};
 
 use crate::error::Error;
 use crate::ir::{JointModel, Param, ParamKind, Reduction, SensorKind, Shapes, Skeleton};
-use crate::symbolic::{Monomial, PolyMatrix, Var};
+use crate::symbolic::{LinkLength, Monomial, PolyMatrix, Var};
 use crate::technique::SymbolicModel;
 
 /// Options of the emitter.
@@ -53,7 +53,16 @@ fn is_constant(p: &Param) -> bool {
 
 /// True for the factors fixed at build time (products of them fold to one number).
 fn is_constant_var(v: Var, params: &[Param]) -> bool {
-    matches!(v, Var::Param(id) if is_constant(&params[id.0]))
+    match v {
+        Var::Param(id) => is_constant(&params[id.0]),
+        Var::Length(_) | Var::PerLength(_) => true,
+        Var::Cos(_) | Var::Sin(_) | Var::Series(..) => false,
+    }
+}
+
+/// The name of the constant holding a link's flexible length: `LINK1_LENGTH`.
+fn length_ident(links: &[String], l: LinkLength) -> proc_macro2::Ident {
+    format_ident!("{}_LENGTH", links[l.link].to_ascii_uppercase())
 }
 
 fn param_ident(p: &Param) -> proc_macro2::Ident {
@@ -67,9 +76,14 @@ fn trig_idents(p: &Param) -> (proc_macro2::Ident, proc_macro2::Ident) {
     )
 }
 
-/// Tokens of one factor `v`.
-fn var_tokens(v: Var, alone: bool, params: &[Param]) -> TokenStream {
+/// Tokens of one factor `v` (of an inverse length: the length, the caller divides by it).
+fn var_tokens(v: Var, alone: bool, names: Names<'_>) -> TokenStream {
+    let (params, links) = names;
     match v {
+        Var::Length(l) | Var::PerLength(l) => {
+            let i = length_ident(links, l);
+            quote!(#i)
+        }
         Var::Param(id) if is_constant(&params[id.0]) => {
             let i = param_ident(&params[id.0]);
             quote!(#i)
@@ -98,15 +112,30 @@ fn var_tokens(v: Var, alone: bool, params: &[Param]) -> TokenStream {
     }
 }
 
-fn monomial_tokens(m: &Monomial, params: &[Param]) -> Vec<TokenStream> {
-    let mut factors = Vec::new();
+/// The parameters and the links' names: what the factors' tokens are named after.
+type Names<'a> = (&'a [Param], &'a [String]);
+
+/// The factors of `m`, each repeated by its power; the inverse lengths apart (the caller
+/// divides by them).
+fn monomial_tokens(m: &Monomial, names: Names<'_>) -> Vec<TokenStream> {
+    monomial_parts(m, names).0
+}
+
+/// The factors of `m` to multiply by and those to divide by.
+fn monomial_parts(m: &Monomial, names: Names<'_>) -> (Vec<TokenStream>, Vec<TokenStream>) {
+    let (mut factors, mut divisors) = (Vec::new(), Vec::new());
     for &(v, pow) in &m.0 {
-        let f = var_tokens(v, m.0.len() == 1 && pow == 1, params);
+        let f = var_tokens(v, m.0.len() == 1 && pow == 1, names);
+        let to = if matches!(v, Var::PerLength(_)) {
+            &mut divisors
+        } else {
+            &mut factors
+        };
         for _ in 0..pow {
-            factors.push(f.clone());
+            to.push(f.clone());
         }
     }
-    factors
+    (factors, divisors)
 }
 
 /// One summand of an entry: its sign (true: subtracted) and its magnitude's tokens.
@@ -131,12 +160,12 @@ fn sum_tokens(summands: &[Summand]) -> TokenStream {
     out
 }
 
-/// `c * A * B`: a number times build-time constants, as a signed summand; the number is left
-/// out when it is 1 and something follows.
-fn constant_term(m: &Monomial, c: f64, params: &[Param], more: bool) -> Summand {
-    let mut factors = monomial_tokens(m, params);
+/// `c * A * B / L`: a number times build-time constants, divided by link lengths, as a signed
+/// summand; the number is left out when it is 1 and a factor follows.
+fn constant_term(m: &Monomial, c: f64, names: Names<'_>, more: bool) -> Summand {
+    let (mut factors, divisors) = monomial_parts(m, names);
     let mag = c.abs();
-    if mag != 1.0 || (factors.is_empty() && !more) {
+    if mag != 1.0 || (factors.is_empty() && (!more || !divisors.is_empty())) {
         let l = lit(mag);
         factors.insert(0, quote!(#l));
     }
@@ -147,22 +176,25 @@ fn constant_term(m: &Monomial, c: f64, params: &[Param], more: bool) -> Summand 
         }
         term.extend(f);
     }
+    for d in divisors {
+        term.extend(quote!(/ #d));
+    }
     (c < 0.0, term)
 }
 
 /// The terms of a flat sum, `c0 * p.a`, `(c1 + c2 * L) * p.b * c_theta2`, … as signed
 /// summands; the constant factors come first so that they fold.
-fn flat_summands(terms: &[(Monomial, Coef)], params: &[Param]) -> Vec<Summand> {
+fn flat_summands(terms: &[(Monomial, Coef)], names: Names<'_>) -> Vec<Summand> {
     terms
         .iter()
         .map(|(m, coef)| {
-            let runtime = monomial_tokens(m, params);
+            let runtime = monomial_tokens(m, names);
             let (neg, head) = match coef.as_slice() {
-                [(g, c)] => constant_term(g, *c, params, !runtime.is_empty()),
+                [(g, c)] => constant_term(g, *c, names, !runtime.is_empty()),
                 _ => {
                     let parts: Vec<Summand> = coef
                         .iter()
-                        .map(|(g, c)| constant_term(g, *c, params, false))
+                        .map(|(g, c)| constant_term(g, *c, names, false))
                         .collect();
                     let sum = sum_tokens(&parts);
                     (false, quote!((#sum)))
@@ -223,9 +255,9 @@ fn pivot(terms: &[(Monomial, Coef)]) -> Option<Var> {
 /// round-off (tests compare the generated code with the evaluator, which reads the expanded
 /// polynomial). Returns the entry's signed summands; a negative factored product is written
 /// `- v * …`, which is the same number as `v * -…`.
-fn nested_summands(terms: &[(Monomial, Coef)], params: &[Param]) -> Vec<Summand> {
+fn nested_summands(terms: &[(Monomial, Coef)], names: Names<'_>) -> Vec<Summand> {
     let Some(v) = pivot(terms) else {
-        return flat_summands(terms, params);
+        return flat_summands(terms, names);
     };
     let (with, rest): (Vec<_>, Vec<_>) = terms
         .iter()
@@ -235,8 +267,8 @@ fn nested_summands(terms: &[(Monomial, Coef)], params: &[Param]) -> Vec<Summand>
         .iter()
         .map(|(m, c)| (divide(m, v), c.clone()))
         .collect();
-    let f = var_tokens(v, false, params);
-    let inner = nested_summands(&inner, params);
+    let f = var_tokens(v, false, names);
+    let inner = nested_summands(&inner, names);
     let product = match inner.as_slice() {
         [(neg, t)] => (*neg, quote!(#f * #t)),
         _ => {
@@ -245,26 +277,26 @@ fn nested_summands(terms: &[(Monomial, Coef)], params: &[Param]) -> Vec<Summand>
         }
     };
     let mut out = vec![product];
-    out.extend(nested_summands(&rest, params));
+    out.extend(nested_summands(&rest, names));
     out
 }
 
 /// One entry, in nested form (see [`nested_tokens`]).
-fn poly_tokens(poly: &crate::symbolic::Poly, params: &[Param]) -> TokenStream {
+fn poly_tokens(poly: &crate::symbolic::Poly, names: Names<'_>) -> TokenStream {
     // Terms grouped by their runtime part: each runtime monomial once, with the sum of its
     // constant coefficients (one number after folding: as many runtime operations as the
     // fully folded polynomial).
     let mut grouped: std::collections::BTreeMap<Monomial, Coef> = Default::default();
     for (m, c) in poly.terms() {
         let (geometry, runtime): (Vec<_>, Vec<_>) =
-            m.0.iter().partition(|&&(v, _)| is_constant_var(v, params));
+            m.0.iter().partition(|&&(v, _)| is_constant_var(v, names.0));
         grouped
             .entry(Monomial(runtime))
             .or_default()
             .push((Monomial(geometry), c));
     }
     let terms: Vec<(Monomial, Coef)> = grouped.into_iter().collect();
-    sum_tokens(&nested_summands(&terms, params))
+    sum_tokens(&nested_summands(&terms, names))
 }
 
 /// The angle parameters whose sine or cosine an entry uses: `(id, uses_sin, uses_cos)`.
@@ -278,7 +310,7 @@ fn uses_angle(m: &PolyMatrix) -> Vec<(usize, bool, bool)> {
         let (id, sin) = match v {
             Var::Sin(id) => (id.0, true),
             Var::Cos(id) => (id.0, false),
-            Var::Param(_) | Var::Series(..) => continue,
+            Var::Param(_) | Var::Series(..) | Var::Length(_) | Var::PerLength(_) => continue,
         };
         match out.iter_mut().find(|e| e.0 == id) {
             Some(e) => {
@@ -339,7 +371,7 @@ struct MatrixFn<'a> {
     col_names: &'a [String],
 }
 
-fn matrix_fn(f: MatrixFn<'_>, params: &[Param], libm: bool, notes: &mut Comments) -> TokenStream {
+fn matrix_fn(f: MatrixFn<'_>, names: Names<'_>, libm: bool, notes: &mut Comments) -> TokenStream {
     let MatrixFn {
         name,
         doc,
@@ -350,7 +382,7 @@ fn matrix_fn(f: MatrixFn<'_>, params: &[Param], libm: bool, notes: &mut Comments
     } = f;
     let fname = format_ident!("{name}");
     let (r, c) = (m.rows, m.cols);
-    let trig = trig_tokens(m, params, libm);
+    let trig = trig_tokens(m, names.0, libm);
     let mut stmts = Vec::new();
     for (i, row_name) in row_names.iter().enumerate().take(r) {
         for (j, col_name) in col_names.iter().enumerate().take(c) {
@@ -362,7 +394,7 @@ fn matrix_fn(f: MatrixFn<'_>, params: &[Param], libm: bool, notes: &mut Comments
                 continue;
             }
             let note = notes.marker(format!(" {row_name} × {col_name}"));
-            let val = poly_tokens(e, params);
+            let val = poly_tokens(e, names);
             let (li, lj) = (Literal::usize_unsuffixed(i), Literal::usize_unsuffixed(j));
             stmts.push(quote! {
                 #note
@@ -374,10 +406,10 @@ fn matrix_fn(f: MatrixFn<'_>, params: &[Param], libm: bool, notes: &mut Comments
         }
     }
     let (rl, cl) = (Literal::usize_unsuffixed(r), Literal::usize_unsuffixed(c));
-    let uses_p = m
-        .data
-        .iter()
-        .any(|e| e.terms().any(|(mo, _)| !mo.0.is_empty()));
+    let uses_p = m.data.iter().any(|e| {
+        e.terms()
+            .any(|(mo, _)| mo.0.iter().any(|&(v, _)| !is_constant_var(v, names.0)))
+    });
     // A constant matrix does not read the parameters: the argument is kept for a uniform
     // signature and named `_p`.
     let p = if uses_p {
@@ -581,23 +613,73 @@ fn sensor_tokens(model: &SymbolicModel) -> Vec<TokenStream> {
         .collect()
 }
 
-/// The build-time constants a model's matrices use (imported from the parent module).
+/// The link lengths a model's matrices use, by link.
+fn used_lengths(model: &SymbolicModel) -> std::collections::BTreeMap<usize, LinkLength> {
+    let mut used = std::collections::BTreeMap::new();
+    for (mo, _) in model_terms(model) {
+        for &(v, _) in &mo.0 {
+            if let Var::Length(l) | Var::PerLength(l) = v {
+                used.insert(l.link, l);
+            }
+        }
+    }
+    used
+}
+
+/// Every term of a model's M, K, B, C.
+fn model_terms(model: &SymbolicModel) -> impl Iterator<Item = (&Monomial, f64)> {
+    [&model.mass, &model.stiffness, &model.input, &model.output]
+        .into_iter()
+        .flat_map(|m| m.data.iter().flat_map(|p| p.terms()))
+}
+
+/// The build-time constants a model's matrices use (imported from the parent module): the
+/// folded parameters, then the link lengths.
 fn used_constants(model: &SymbolicModel) -> Vec<proc_macro2::Ident> {
     let mut used = std::collections::BTreeSet::new();
-    for m in [&model.mass, &model.stiffness, &model.input, &model.output] {
-        for (mo, _) in m.data.iter().flat_map(|p| p.terms()) {
-            for &(v, _) in &mo.0 {
-                if let Var::Param(id) = v {
-                    if is_constant(&model.params[id.0]) {
-                        used.insert(id);
-                    }
+    for (mo, _) in model_terms(model) {
+        for &(v, _) in &mo.0 {
+            if let Var::Param(id) = v {
+                if is_constant(&model.params[id.0]) {
+                    used.insert(id);
                 }
             }
         }
     }
+    let lengths = used_lengths(model)
+        .into_values()
+        .map(|l| length_ident(&model.link_names, l));
     used.into_iter()
         .map(|id| param_ident(&model.params[id.0]))
+        .chain(lengths)
         .collect()
+}
+
+/// `pub const LINK1_LENGTH: f64 = 1.39;` for each link length the models use.
+fn length_tokens(models: &[SymbolicModel]) -> TokenStream {
+    let mut lengths = std::collections::BTreeMap::new();
+    for m in models {
+        for (link, l) in used_lengths(m) {
+            lengths.entry(link).or_insert((
+                length_ident(&m.link_names, l),
+                m.link_names[link].clone(),
+                l.value(),
+            ));
+        }
+    }
+    let items = lengths.into_values().map(|(ident, link, value)| {
+        let v = lit(value);
+        let doc = doc_lines(&format!(
+            " Flexible length of the link `{link}`, m (fixed at build time: the models' \
+             structure depends on it)."
+        ));
+        quote! {
+            #doc
+            #[allow(dead_code)]
+            pub const #ident: f64 = #v;
+        }
+    });
+    quote!(#(#items)*)
 }
 
 /// The module of one model: metadata, coordinates and sensors, M, K, B, C and the structure.
@@ -616,8 +698,8 @@ fn model_tokens(model: &SymbolicModel, libm: bool, notes: &mut Comments) -> Toke
         |v: &[usize]| -> Vec<Literal> { v.iter().map(|&j| Literal::usize_unsuffixed(j)).collect() };
     let (jc, ja) = (lits(&model.joint_coordinates), lits(&model.joint_angles));
     let njc = Literal::usize_unsuffixed(model.joint_coordinates.len());
-    let ps = &model.params;
-    let mut fun = |f: MatrixFn<'_>| matrix_fn(f, ps, libm, notes);
+    let names = (model.params.as_slice(), model.link_names.as_slice());
+    let mut fun = |f: MatrixFn<'_>| matrix_fn(f, names, libm, notes);
     let mass = fun(MatrixFn {
         name: "mass",
         doc: format!(
@@ -761,7 +843,7 @@ fn structure_tokens(model: &SymbolicModel, libm: bool, notes: &mut Comments) -> 
             row_names: &names,
             col_names: &["k".to_string()],
         },
-        &model.params,
+        (&model.params, &model.link_names),
         libm,
         notes,
     );
@@ -891,6 +973,7 @@ pub fn emit(
     let mut items = params_tokens(&runtime, arm, &opts.source_name);
     items.extend(build_time_tokens(params, &opts.build_time));
     items.extend(geometry_tokens(&named, &opts.build_time));
+    items.extend(length_tokens(models));
     for m in models {
         let folded;
         let m = if opts.build_time.is_empty() {

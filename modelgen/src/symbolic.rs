@@ -9,6 +9,31 @@ use std::collections::BTreeMap;
 
 use crate::ir::ParamId;
 
+/// The flexible length of a link: not a parameter (a technique's structure depends on it),
+/// kept as a factor so that the generated code names it (`LINK1_LENGTH`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct LinkLength {
+    /// Index of the link.
+    pub link: usize,
+    /// The length in m, as its bits (so that the variable is `Eq` and `Ord`).
+    bits: u64,
+}
+
+impl LinkLength {
+    /// The flexible length `value` (m) of link `link`.
+    pub fn new(link: usize, value: f64) -> Self {
+        LinkLength {
+            link,
+            bits: value.to_bits(),
+        }
+    }
+
+    /// The length, m.
+    pub fn value(self) -> f64 {
+        f64::from_bits(self.bits)
+    }
+}
+
 /// A variable of a monomial.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub enum Var {
@@ -20,6 +45,10 @@ pub enum Var {
     Sin(ParamId),
     /// Two stiffness parameters in series: `a b / (a + b)` (gear and torquemeter).
     Series(ParamId, ParamId),
+    /// The flexible length of a link, a constant.
+    Length(LinkLength),
+    /// The inverse of the flexible length of a link.
+    PerLength(LinkLength),
 }
 
 /// A product of variables with positive integer powers, sorted by variable.
@@ -37,6 +66,27 @@ impl Monomial {
         for &(v, p) in &other.0 {
             *out.entry(v).or_insert(0) += p;
         }
+        // A length times its inverse is 1.
+        let lengths: Vec<LinkLength> = out
+            .keys()
+            .filter_map(|v| match v {
+                Var::Length(l) => Some(*l),
+                _ => None,
+            })
+            .collect();
+        for l in lengths {
+            if let Some(&inv) = out.get(&Var::PerLength(l)) {
+                let common = inv.min(out[&Var::Length(l)]);
+                for v in [Var::Length(l), Var::PerLength(l)] {
+                    let left = out[&v] - common;
+                    if left == 0 {
+                        out.remove(&v);
+                    } else {
+                        out.insert(v, left);
+                    }
+                }
+            }
+        }
         Monomial(out.into_iter().collect())
     }
 
@@ -50,6 +100,8 @@ impl Monomial {
                     Var::Cos(id) => x[id.0].cos(),
                     Var::Sin(id) => x[id.0].sin(),
                     Var::Series(a, b) => x[a.0] * x[b.0] / (x[a.0] + x[b.0]),
+                    Var::Length(l) => l.value(),
+                    Var::PerLength(l) => 1.0 / l.value(),
                 };
                 base.powi(p as i32)
             })
@@ -84,6 +136,16 @@ impl Poly {
     /// A parameter.
     pub fn param(id: ParamId) -> Self {
         Poly::var(Var::Param(id))
+    }
+
+    /// The flexible length of a link.
+    pub fn length(l: LinkLength) -> Self {
+        Poly::var(Var::Length(l))
+    }
+
+    /// The inverse of the flexible length of a link.
+    pub fn per_length(l: LinkLength) -> Self {
+        Poly::var(Var::PerLength(l))
     }
 
     /// True if no term is left.
@@ -356,6 +418,22 @@ mod tests {
             .add(&Poly::param(a).scale(4.0))
             .add(&Poly::param(a).mul(&Poly::param(a)).scale(4.0));
         assert_eq!(folded, expected);
+    }
+
+    #[test]
+    fn a_length_times_its_inverse_is_one() {
+        // L² · (EI / L) = EI L, by hand; the other link's length stays.
+        let (l1, l2) = (LinkLength::new(0, 1.39), LinkLength::new(1, 0.7));
+        let ei = Poly::param(ParamId(0));
+        let l1sq = Poly::length(l1).mul(&Poly::length(l1));
+        let got = l1sq
+            .mul(&ei.mul(&Poly::per_length(l1)))
+            .mul(&Poly::length(l2));
+        let want = ei.mul(&Poly::length(l1)).mul(&Poly::length(l2));
+        assert_eq!(got, want);
+        assert!((got.eval(&[2.0]) - 2.0 * 1.39 * 0.7).abs() < 1e-15);
+        let one = Poly::length(l2).mul(&Poly::per_length(l2));
+        assert_eq!(one, Poly::constant(1.0));
     }
 
     #[test]

@@ -34,7 +34,7 @@
 //! sections is neglected (Euler–Bernoulli). `μ = m / L` and `EI` stay runtime parameters; the
 //! shape integrals are constants supplied per link in a [`ShapeSet`].
 //!
-//! Rotors ("by modifying the mass matrix, as the paper does", §2.2.3; DESIGN.md §2): rotor 1
+//! Rotors ("by modifying the mass matrix, as the paper does", §2.2.3): rotor 1
 //! on the base, rotor k + 1 carried by link k's distal part, whose angular rate is the sum of
 //! the rotations up to there including the beam tip slopes ([`super::chain::add_rotor`]).
 //!
@@ -380,24 +380,7 @@ pub fn derive(
     joints: JointModel,
     links: &[BeamLink],
 ) -> Result<SymbolicModel, Error> {
-    if links.len() != arm.links.len() {
-        return Err(Error::Request(format!(
-            "{}: the deformable chain needs one shape set per link ({} links, {} given)",
-            arm.file.display(),
-            arm.links.len(),
-            links.len()
-        )));
-    }
-    for (link, bl) in arm.links.iter().zip(links) {
-        bl.shapes.check(&link.name)?;
-        let (_, span) = beam_span(link, bl.yokes);
-        if (bl.shapes.length - span).abs() > 1e-9 * span {
-            return Err(Error::Request(format!(
-                "{}: shapes of length {} m for a segment of {} m",
-                link.name, bl.shapes.length, span
-            )));
-        }
-    }
+    check_links(arm, links)?;
     let layout = JointLayout::new(arm, joints);
     let n_dof = layout.first_free() + links.iter().map(|b| b.shapes.len()).sum::<usize>();
     let mut coordinates = layout.names();
@@ -447,41 +430,16 @@ pub fn derive(
         };
         let beam_point = |xi: f64| to_base(&[start.add(&Poly::constant(xi)), Poly::zero()]);
         let p0 = beam_point(0.0);
-        let mu = Poly::param(link.mass).scale(1.0 / len);
         let q = |j: usize| shape_coordinate(&layout, links, l, j);
-
-        // Beam, rigid part: a uniform bar.
-        add_rigid(
-            &mut mass,
-            &Poly::param(link.mass),
-            &Poly::param(link.mass).scale(len * len / 12.0),
-            &beam_point(0.5 * len),
-            &root,
-        );
-        // Beam, root twists against its own shapes.
-        for (i, t) in &root {
-            let along = vdot(&t.velocity(&p0), &n);
-            for j in 0..shapes.len() {
-                let term = mu.mul(
-                    &along
-                        .scale(shapes.int_phi[j])
-                        .add(&t.omega.scale(shapes.int_xi_phi[j])),
-                );
-                mass.add_to(*i, q(j), &term);
-                mass.add_to(q(j), *i, &term);
-            }
-        }
-        // Beam, shapes against shapes; bending stiffness.
-        for i in 0..shapes.len() {
-            for j in 0..shapes.len() {
-                mass.add_to(q(i), q(j), &mu.scale(shapes.int_phi_phi[i][j]));
-                stiffness.add_to(
-                    q(i),
-                    q(j),
-                    &Poly::param(link.ei).scale(shapes.int_curv[i][j]),
-                );
-            }
-        }
+        let beam = Beam {
+            link,
+            shapes,
+            root: &root,
+            root_point: &p0,
+            middle: &beam_point(0.5 * len),
+            normal: &n,
+        };
+        beam.add_to(&mut mass, &mut stiffness, &q);
         // The twists of the shapes at an abscissa (the tip for the distal part).
         let shape_twists = |xi: f64, value: &[f64], slope: &[f64]| -> Vec<(usize, Twist)> {
             let pivot = beam_point(xi);
@@ -550,11 +508,96 @@ pub fn derive(
         inputs,
         outputs,
         params: arm.params.clone(),
+        link_names: arm.links.iter().map(|l| l.name.clone()).collect(),
         mass,
         stiffness,
         input,
         output,
     })
+}
+
+/// `Err` unless there is one shape set per link, each valid and as long as its segment.
+fn check_links(arm: &Arm, links: &[BeamLink]) -> Result<(), Error> {
+    if links.len() != arm.links.len() {
+        return Err(Error::Request(format!(
+            "{}: the deformable chain needs one shape set per link ({} links, {} given)",
+            arm.file.display(),
+            arm.links.len(),
+            links.len()
+        )));
+    }
+    for (link, bl) in arm.links.iter().zip(links) {
+        bl.shapes.check(&link.name)?;
+        let (_, span) = beam_span(link, bl.yokes);
+        if (bl.shapes.length - span).abs() > 1e-9 * span {
+            return Err(Error::Request(format!(
+                "{}: shapes of length {} m for a segment of {} m",
+                link.name, bl.shapes.length, span
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// A beam segment in the base frame, as [`derive`] places it.
+struct Beam<'a> {
+    link: &'a Link,
+    shapes: &'a ShapeSet,
+    /// The twists moving the segment's root.
+    root: &'a [(usize, Twist)],
+    /// The segment's root point and middle point.
+    root_point: &'a Vec2,
+    middle: &'a Vec2,
+    /// The unit normal to the undeformed segment.
+    normal: &'a Vec2,
+}
+
+impl Beam<'_> {
+    /// Adds the segment's own terms to M and K: its rigid motion as a uniform bar, the root
+    /// twists against its shapes, the shapes against each other and the bending stiffness;
+    /// `q(j)` is the coordinate of shape `j`.
+    fn add_to(
+        &self,
+        mass: &mut PolyMatrix,
+        stiffness: &mut PolyMatrix,
+        q: &dyn Fn(usize) -> usize,
+    ) {
+        let (link, shapes) = (self.link, self.shapes);
+        let len = shapes.length;
+        let mu = Poly::param(link.mass).scale(1.0 / len);
+        // Beam, rigid part: a uniform bar.
+        add_rigid(
+            mass,
+            &Poly::param(link.mass),
+            &Poly::param(link.mass).scale(len * len / 12.0),
+            self.middle,
+            self.root,
+        );
+        // Beam, root twists against its own shapes.
+        for (i, t) in self.root {
+            let along = vdot(&t.velocity(self.root_point), self.normal);
+            for j in 0..shapes.len() {
+                let term = mu.mul(
+                    &along
+                        .scale(shapes.int_phi[j])
+                        .add(&t.omega.scale(shapes.int_xi_phi[j])),
+                );
+                mass.add_to(*i, q(j), &term);
+                mass.add_to(q(j), *i, &term);
+            }
+        }
+        // Beam, shapes against shapes; bending stiffness.
+        for i in 0..shapes.len() {
+            for j in 0..shapes.len() {
+                mass.add_to(q(i), q(j), &mu.scale(shapes.int_phi_phi[i][j]));
+                stiffness.add_to(
+                    q(i),
+                    q(j),
+                    &Poly::param(link.ei).scale(shapes.int_curv[i][j]),
+                );
+            }
+        }
+    }
 }
 
 /// `Σ_k c_k p_k` for constant coefficients.

@@ -50,6 +50,8 @@ pub struct SymbolicModel {
     pub outputs: Vec<Output>,
     /// Runtime parameters (the arm's).
     pub params: Vec<Param>,
+    /// The links' names, in order (naming the link lengths of [`crate::symbolic::Var::Length`]).
+    pub link_names: Vec<String>,
     /// Mass matrix M (n × n, symmetric).
     pub mass: PolyMatrix,
     /// Stiffness matrix K (n × n, symmetric).
