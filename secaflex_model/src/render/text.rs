@@ -27,6 +27,59 @@ pub struct Reference {
     pub sets: [Option<&'static [Quoted]>; 12],
 }
 
+/// One set of a data sheet beside its reference roots, if any.
+#[derive(Debug, Clone, Copy)]
+pub struct SheetRow<'a> {
+    /// The computed roots.
+    pub computed: &'a RootList,
+    /// The reference roots.
+    pub reference: Option<&'static [Quoted]>,
+}
+
+impl SheetRow<'_> {
+    /// Per computed root with a reference: the relative error of the modulus and whether
+    /// the two have the same type (empty without a reference).
+    pub fn errors(&self) -> Vec<(f64, bool)> {
+        let Some(p) = self.reference else {
+            return Vec::new();
+        };
+        self.computed
+            .quoted
+            .iter()
+            .zip(p)
+            .map(|(c, p)| (rel(c.modulus(), p.modulus()), c.kind() == p.kind()))
+            .collect()
+    }
+}
+
+/// The twelve sets of a data sheet in order (free modes, the five zero sets, the two locked
+/// cases), each beside its reference set when `reference` gives one.
+pub fn sheet_rows<'a>(r: &'a Report, reference: Option<&Reference>) -> [SheetRow<'a>; 12] {
+    let sets: [&RootList; 12] = [
+        &r.free_modes,
+        &r.zeros[0],
+        &r.zeros[1],
+        &r.zeros[2],
+        &r.zeros[3],
+        &r.zeros[4],
+        &r.locked1[0],
+        &r.locked1[1],
+        &r.locked1[2],
+        &r.locked2[0],
+        &r.locked2[1],
+        &r.locked2[2],
+    ];
+    let prefs = reference.map_or([None; 12], |p| p.sets);
+    let mut k = 0;
+    sets.map(|computed| {
+        k += 1;
+        SheetRow {
+            computed,
+            reference: prefs[k - 1],
+        }
+    })
+}
+
 /// The relative difference `(x − r) / r` of a value from its reference.
 pub fn rel(x: f64, r: f64) -> f64 {
     (x - r) / r
@@ -92,20 +145,6 @@ pub fn datasheet(r: &Report, source: &str, reference: Option<&Reference>) -> Str
             String::new()
         },
     );
-    let sets: [&RootList; 12] = [
-        &r.free_modes,
-        &r.zeros[0],
-        &r.zeros[1],
-        &r.zeros[2],
-        &r.zeros[3],
-        &r.zeros[4],
-        &r.locked1[0],
-        &r.locked1[1],
-        &r.locked1[2],
-        &r.locked2[0],
-        &r.locked2[1],
-        &r.locked2[2],
-    ];
     let titles = [
         "Free modes (non-zero roots of Δ)".to_string(),
         format!("Joint 1 zeros ({})", ZERO_NAMES[0]),
@@ -120,15 +159,15 @@ pub fn datasheet(r: &Report, source: &str, reference: Option<&Reference>) -> Str
         "Joint 2 locked: joint 1 zeros (nj^l)".into(),
         "Joint 2 locked: joint 1 to tip zeros (ne^l)".into(),
     ];
-    let prefs = reference.map_or([None; 12], |p| p.sets);
-    for ((set, title), pref) in sets.iter().zip(&titles).zip(prefs) {
-        push_set(&mut o, title, set, pref);
+    for (row, title) in sheet_rows(r, reference).iter().zip(&titles) {
+        push_set(&mut o, title, row);
     }
     o
 }
 
 /// One root set of a data sheet: its title, the computed roots and the reference's if given.
-fn push_set(o: &mut String, title: &str, set: &RootList, pref: Option<&[Quoted]>) {
+fn push_set(o: &mut String, title: &str, row: &SheetRow) {
+    let set = row.computed;
     wln!(o);
     let inf = if set.at_infinity > 0 {
         format!("  [{} pair(s) at infinity]", set.at_infinity)
@@ -139,19 +178,15 @@ fn push_set(o: &mut String, title: &str, set: &RootList, pref: Option<&[Quoted]>
     let cell = |q: &Quoted| format!("{:>14}", q.to_string());
     let computed: String = set.quoted.iter().map(cell).collect();
     wln!(o, "  computed {computed}");
-    if let Some(p) = pref {
+    if let Some(p) = row.reference {
         let paper_row: String = p.iter().map(cell).collect();
         wln!(o, "  paper    {paper_row}");
-        let errs: String = set
-            .quoted
-            .iter()
-            .zip(p.iter())
-            .map(|(c, p)| {
-                let mark = if c.kind() == p.kind() { "" } else { " type≠" };
-                format!(
-                    "{:>14}",
-                    format!("{:+.1} %{mark}", 100.0 * rel(c.modulus(), p.modulus()))
-                )
+        let errs: String = row
+            .errors()
+            .into_iter()
+            .map(|(e, same)| {
+                let mark = if same { "" } else { " type≠" };
+                format!("{:>14}", format!("{:+.1} %{mark}", 100.0 * e))
             })
             .collect();
         wln!(o, "  error    {errs}");
@@ -172,13 +207,32 @@ pub fn sheet(s: &Sheet, source: &str, reference: Option<&Reference>) -> String {
             .map_or(String::new(), |a| format!(" ({a})"))
     };
     wln!(o);
-    wln!(o, "Transfers: inputs {}; outputs {}", c.inputs.join(", "), c.outputs.join(", "));
+    wln!(
+        o,
+        "Transfers: inputs {}; outputs {}",
+        c.inputs.join(", "),
+        c.outputs.join(", ")
+    );
     for t in &c.transfers {
-        push_set(&mut o, &format!("{} → {}{}", t.input, t.output, alias(None, t)), &t.zeros, None);
+        push_set(
+            &mut o,
+            &format!("{} → {}{}", t.input, t.output, alias(None, t)),
+            &SheetRow {
+                computed: &t.zeros,
+                reference: None,
+            },
+        );
     }
     for l in &c.locked {
         let title = format!("{} locked: free modes", l.joint);
-        push_set(&mut o, &title, &l.free_modes, None);
+        push_set(
+            &mut o,
+            &title,
+            &SheetRow {
+                computed: &l.free_modes,
+                reference: None,
+            },
+        );
         for t in &l.transfers {
             let title = format!(
                 "{} locked: {} → {}{}",
@@ -187,7 +241,14 @@ pub fn sheet(s: &Sheet, source: &str, reference: Option<&Reference>) -> String {
                 t.output,
                 alias(Some(l.joint.as_str()), t)
             );
-            push_set(&mut o, &title, &t.zeros, None);
+            push_set(
+                &mut o,
+                &title,
+                &SheetRow {
+                    computed: &t.zeros,
+                    reference: None,
+                },
+            );
         }
     }
     o
@@ -231,6 +292,13 @@ fn sheet_header(s: &Sheet, source: &str) -> String {
         .map(|(j, m)| format!("{j} {m:.4} kg m²"))
         .collect();
     wln!(o, "Rigid inertia: {}", inertia.join(", "));
-    push_set(&mut o, "Free modes (non-zero roots of Δ)", &s.chain.free_modes, None);
+    push_set(
+        &mut o,
+        "Free modes (non-zero roots of Δ)",
+        &SheetRow {
+            computed: &s.chain.free_modes,
+            reference: None,
+        },
+    );
     o
 }
