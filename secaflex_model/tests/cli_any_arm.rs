@@ -16,15 +16,15 @@ use support::{json, secaflex};
 const ONE: &str = "specs/one-link.toml";
 const THREE: &str = "specs/three-link.toml";
 
-/// The technique flags tried on each spec.
-const TECHNIQUES: [&[&str]; 7] = [
+/// The technique flags tried on each spec. Not here: the assumed modes, which provide no tip
+/// position (refused, see `assumed_modes_refuse_the_tip_sensor`), and the exact model, which
+/// reads no tip position yet (its sets are checked on SECAFLEX in `lock_gives_the_locked_entry`).
+const TECHNIQUES: [&[&str]; 5] = [
     &[],
     &["--springs", "4"],
-    &["--technique", "assumed-modes"],
     &["--technique", "polynomial"],
     &["--technique", "polynomial", "--reduce", "project"],
     &["--joints", "flexible"],
-    &["--technique", "exact"],
 ];
 
 fn sheet(spec: &str, extra: &[&str]) -> Value {
@@ -63,8 +63,14 @@ fn check_pairs(v: &Value, joints: &[&str], outputs: &[&str], reads: &[Option<&st
             .unwrap()
             .iter()
             .map(|t| {
-                assert!(t["zeros"].is_array() && t["zeros_at_infinity"].is_u64(), "{what}");
-                (t["input"].as_str().unwrap().into(), t["output"].as_str().unwrap().into())
+                assert!(
+                    t["zeros"].is_array() && t["zeros_at_infinity"].is_u64(),
+                    "{what}"
+                );
+                (
+                    t["input"].as_str().unwrap().into(),
+                    t["output"].as_str().unwrap().into(),
+                )
             })
             .collect()
     };
@@ -83,7 +89,11 @@ fn check_pairs(v: &Value, joints: &[&str], outputs: &[&str], reads: &[Option<&st
     for j in joints {
         let l = &v["locked"][j];
         assert!(l["free_modes"].is_array(), "{what}: locked.{j}");
-        assert_eq!(pairs(&l["transfers"]), expect(Some(j)), "{what}: locked.{j}");
+        assert_eq!(
+            pairs(&l["transfers"]),
+            expect(Some(j)),
+            "{what}: locked.{j}"
+        );
     }
 }
 
@@ -100,17 +110,27 @@ fn check_colocated(v: &Value, joints: &[&str], encoders: &[&str], what: &str) {
         assert!(!z.is_empty(), "{what}: {j} → {e} has no zeros");
         assert_eq!(z.len(), f.len(), "{what}: {j}");
         for (a, b) in z.iter().zip(&f) {
-            assert!((a - b).abs() <= 1e-6 * b, "{what}: {j} → {e} zero {a} vs locked mode {b}");
+            assert!(
+                (a - b).abs() <= 1e-6 * b,
+                "{what}: {j} → {e} zero {a} vs locked mode {b}"
+            );
         }
     }
 }
 
 #[test]
 fn one_link_datasheet_lists_every_pair_with_every_technique() {
-    for t in TECHNIQUES {
+    // The hub has no gear or torquemeter stiffness: flexible joints are refused for it.
+    for t in TECHNIQUES.iter().filter(|t| !t.contains(&"flexible")) {
         let v = sheet(ONE, t);
         let what = format!("one-link {t:?}");
-        check_pairs(&v, &["hub"], &["hub_angle", "tip"], &[Some("hub"), None], &what);
+        check_pairs(
+            &v,
+            &["hub"],
+            &["hub_angle", "tip"],
+            &[Some("hub"), None],
+            &what,
+        );
         assert!(v.get("theta2_deg").is_none(), "{what}: no joint 2");
         assert!(v["rigid_inertia"]["hub"].as_f64().unwrap() > 0.05, "{what}");
         if !t.contains(&"flexible") {
@@ -144,15 +164,28 @@ fn three_link_datasheet_lists_every_pair_with_every_technique() {
 
 #[test]
 fn lock_gives_the_locked_entry() {
-    for (spec, joint) in [(ONE, "hub"), (THREE, "elbow"), ("specs/secaflex.toml", "joint1")] {
-        for t in [&[][..], &["--technique", "exact"][..]] {
+    let exact = &["--technique", "exact"][..];
+    for (spec, joint, t) in [
+        (ONE, "hub", &[][..]),
+        (THREE, "elbow", &[][..]),
+        (THREE, "wrist", &["--technique", "polynomial"][..]),
+        ("specs/secaflex.toml", "joint1", &[][..]),
+        ("specs/secaflex.toml", "joint2", exact),
+    ] {
+        {
             let full = sheet(spec, t);
             let mut args = t.to_vec();
             args.extend(["--lock", joint]);
             let locked = sheet(spec, &args);
             let what = format!("{spec} {t:?} --lock {joint}");
-            assert_eq!(locked["free_modes"], full["locked"][joint]["free_modes"], "{what}");
-            assert_eq!(locked["transfers"], full["locked"][joint]["transfers"], "{what}");
+            assert_eq!(
+                locked["free_modes"], full["locked"][joint]["free_modes"],
+                "{what}"
+            );
+            assert_eq!(
+                locked["transfers"], full["locked"][joint]["transfers"],
+                "{what}"
+            );
             assert_eq!(locked["locks"][0], joint, "{what}");
         }
     }
@@ -169,7 +202,10 @@ fn fails(args: &[&str], code: i32) -> String {
 #[test]
 fn bad_lock_is_refused_listing_the_joints() {
     let err = fails(&["datasheet", "--spec", THREE, "--lock", "knee"], 2);
-    assert!(err.contains("--lock knee") && err.contains("shoulder, elbow, wrist"), "{err}");
+    assert!(
+        err.contains("--lock knee") && err.contains("shoulder, elbow, wrist"),
+        "{err}"
+    );
     let err = fails(&["datasheet", "--lock", "hub"], 2);
     assert!(err.contains("joint1, joint2"), "{err}");
 }
@@ -192,7 +228,10 @@ fn more_than_six_links_is_refused_naming_the_spec() {
         let mut args = vec!["datasheet", "--spec", p];
         args.extend_from_slice(t);
         let err = fails(&args, 1);
-        assert!(err.contains("seven-links.toml") && err.contains("1 to 6 links") && err.contains("7"), "{err}");
+        assert!(
+            err.contains("seven-links.toml") && err.contains("1 to 6 links") && err.contains("7"),
+            "{err}"
+        );
     }
 }
 
@@ -204,21 +243,49 @@ fn params_lists_a_specs_runtime_parameters() {
     assert!((p["theta2"].as_f64().unwrap() - 30f64.to_radians()).abs() < 1e-15);
     assert!((p["theta3"].as_f64().unwrap() + 45f64.to_radians()).abs() < 1e-15);
     assert_eq!(p["payload.mass"], 0.5);
-    let names: Vec<&str> = v["models"].as_array().unwrap().iter().map(|m| m["name"].as_str().unwrap()).collect();
+    let names: Vec<&str> = v["models"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|m| m["name"].as_str().unwrap())
+        .collect();
     assert!(names.contains(&"fictitious2"), "{names:?}");
     let text = support::ok(&["params", "--spec", ONE]);
-    assert!(text.contains("hub.rotor_inertia") || text.contains("hub."), "{text}");
+    assert!(
+        text.contains("hub.rotor_inertia") || text.contains("hub."),
+        "{text}"
+    );
 }
 
 #[test]
 fn text_sheet_has_a_section_per_transfer() {
     let text = support::ok(&["datasheet", "--spec", ONE]);
-    for title in ["hub.torque → hub_angle", "hub.torque → tip", "hub locked: free modes"] {
+    for title in [
+        "hub.torque → hub_angle",
+        "hub.torque → tip",
+        "hub locked: free modes",
+    ] {
         assert!(text.contains(title), "{title}: {text}");
     }
     // SECAFLEX: the paper's sections stay, the transfers carry the paper's names.
     let text = support::ok(&["datasheet"]);
-    for title in ["Joint 1 zeros (nj11)", "joint1.torque → theta1 (nj11)", "joint2.torque → omega (ne2)", "joint1 locked: joint2.torque → omega (ne^l)"] {
+    for title in [
+        "Joint 1 zeros (nj11)",
+        "joint1.torque → theta1 (nj11)",
+        "joint2.torque → omega (ne2)",
+        "joint1 locked: joint2.torque → omega (ne^l)",
+    ] {
         assert!(text.contains(title), "{title}: {text}");
+    }
+}
+
+#[test]
+fn assumed_modes_refuse_the_tip_sensor() {
+    for spec in [ONE, THREE] {
+        let err = fails(
+            &["datasheet", "--spec", spec, "--technique", "assumed-modes"],
+            1,
+        );
+        assert!(err.contains("sensor tip") && err.contains(spec), "{err}");
     }
 }

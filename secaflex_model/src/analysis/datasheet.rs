@@ -465,7 +465,12 @@ impl Sheet {
 
     /// The paper's name of the transfer `input → output` (with joint `locked` locked), on the
     /// paper's arms: nj11 … ne2, and nj^l, ne^l with a joint locked.
-    pub fn paper_alias(&self, locked: Option<&str>, input: &str, output: &str) -> Option<&'static str> {
+    pub fn paper_alias(
+        &self,
+        locked: Option<&str>,
+        input: &str,
+        output: &str,
+    ) -> Option<&'static str> {
         let outs = self.paper_outputs.as_ref()?;
         let j = self.chain.inputs.iter().position(|i| i == input)?;
         let y = outs.iter().position(|o| o == output)?;
@@ -504,7 +509,11 @@ impl Sheet {
         if !self.configuration_deg.is_empty() {
             o.insert(
                 "configuration_deg".into(),
-                name_map(self.configuration_deg.iter().map(|(n, d)| (n, serde_json::json!(d)))),
+                name_map(
+                    self.configuration_deg
+                        .iter()
+                        .map(|(n, d)| (n, serde_json::json!(d))),
+                ),
             );
         }
         if !self.locks.is_empty() {

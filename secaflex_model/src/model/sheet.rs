@@ -92,7 +92,11 @@ struct ChainParts {
 }
 
 /// The names of the outputs the paper's sets read, if the arm has them.
-fn paper_outputs(sensors: &[(&str, usize)], n_joints: usize, names: &[String]) -> Option<[String; 3]> {
+fn paper_outputs(
+    sensors: &[(&str, usize)],
+    n_joints: usize,
+    names: &[String],
+) -> Option<[String; 3]> {
     let rows = datasheet_rows(sensors, n_joints).ok()?;
     Some(rows.map(|r| names[r].clone()))
 }
@@ -112,7 +116,11 @@ impl Served<'_> {
                     paper: paper_outputs(
                         layout.sensors,
                         layout.joints.len(),
-                        &system.outputs.iter().map(|o| o.name.clone()).collect::<Vec<_>>(),
+                        &system
+                            .outputs
+                            .iter()
+                            .map(|o| o.name.clone())
+                            .collect::<Vec<_>>(),
                     ),
                     system,
                 })
@@ -123,13 +131,15 @@ impl Served<'_> {
                 let system = model.chain_with(&model.params);
                 let n = model.model.joint_coordinates.len();
                 Ok(ChainParts {
-                    configuration_deg: configuration(&system.joint_names, |n| {
-                        model.params.get(n)
-                    }),
+                    configuration_deg: configuration(&system.joint_names, |n| model.params.get(n)),
                     paper: paper_outputs(
                         &model.sensors(),
                         n,
-                        &system.outputs.iter().map(|o| o.name.clone()).collect::<Vec<_>>(),
+                        &system
+                            .outputs
+                            .iter()
+                            .map(|o| o.name.clone())
+                            .collect::<Vec<_>>(),
                     ),
                     system,
                 })
@@ -159,7 +169,12 @@ impl Served<'_> {
         let chain = parts.system.locked(locks).sheet(tol)?;
         if let (Some(outputs), true) = (parts.paper, locks.is_empty()) {
             let r = self.report(req, tol)?;
-            return Ok(Sheet::with_report(r, chain, parts.configuration_deg, outputs));
+            return Ok(Sheet::with_report(
+                r,
+                chain,
+                parts.configuration_deg,
+                outputs,
+            ));
         }
         Ok(header(
             Some(req.technique),

@@ -172,9 +172,19 @@ pub fn sheet(s: &Sheet, source: &str, reference: Option<&Reference>) -> String {
             .map_or(String::new(), |a| format!(" ({a})"))
     };
     wln!(o);
-    wln!(o, "Transfers: inputs {}; outputs {}", c.inputs.join(", "), c.outputs.join(", "));
+    wln!(
+        o,
+        "Transfers: inputs {}; outputs {}",
+        c.inputs.join(", "),
+        c.outputs.join(", ")
+    );
     for t in &c.transfers {
-        push_set(&mut o, &format!("{} → {}{}", t.input, t.output, alias(None, t)), &t.zeros, None);
+        push_set(
+            &mut o,
+            &format!("{} → {}{}", t.input, t.output, alias(None, t)),
+            &t.zeros,
+            None,
+        );
     }
     for l in &c.locked {
         let title = format!("{} locked: free modes", l.joint);
@@ -231,6 +241,11 @@ fn sheet_header(s: &Sheet, source: &str) -> String {
         .map(|(j, m)| format!("{j} {m:.4} kg m²"))
         .collect();
     wln!(o, "Rigid inertia: {}", inertia.join(", "));
-    push_set(&mut o, "Free modes (non-zero roots of Δ)", &s.chain.free_modes, None);
+    push_set(
+        &mut o,
+        "Free modes (non-zero roots of Δ)",
+        &s.chain.free_modes,
+        None,
+    );
     o
 }

@@ -62,9 +62,19 @@ fn spec_json(arm: &modelgen::Arm) -> serde_json::Value {
 
 fn spec_text(arm: &modelgen::Arm) -> String {
     let mut o = String::new();
-    wln!(o, "models of {} (evaluated at runtime with --spec):", arm.file.display());
+    wln!(
+        o,
+        "models of {} (evaluated at runtime with --spec):",
+        arm.file.display()
+    );
     for m in &arm.models {
-        wln!(o, "  {:<14} {}, {} joints", m.name, m.technique.option_label(), m.joints);
+        wln!(
+            o,
+            "  {:<14} {}, {} joints",
+            m.name,
+            m.technique.option_label(),
+            m.joints
+        );
     }
     wln!(o, "runtime parameters (SI; --set NAME=VALUE):");
     for p in &arm.params {
