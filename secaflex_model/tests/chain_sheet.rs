@@ -73,10 +73,13 @@ fn check(req: ModelRequest) {
         rel,
         &format!("{what} nj12"),
     );
+    // θ2/Γ1 is not among the paper's sets: it equals nj12 = θ1/Γ2 by reciprocity (M, K
+    // symmetric, colocated inputs and encoders), through another (non-symmetric) pencil,
+    // whose complex roots are conditioned to ~1e-10 only.
     same(
         transfer(t, "joint1.torque", "theta2"),
         &r.zeros[1],
-        rel,
+        1e-8,
         &format!("{what} nj21"),
     );
     same(

@@ -16,15 +16,15 @@ use support::{json, secaflex};
 const ONE: &str = "specs/one-link.toml";
 const THREE: &str = "specs/three-link.toml";
 
-/// The technique flags tried on each spec.
-const TECHNIQUES: [&[&str]; 7] = [
+/// The technique flags tried on each spec. Not here: the assumed modes, which provide no tip
+/// position (refused, see `assumed_modes_refuse_the_tip_sensor`), and the exact model, which
+/// reads no tip position yet (its sets are checked on SECAFLEX in `lock_gives_the_locked_entry`).
+const TECHNIQUES: [&[&str]; 5] = [
     &[],
     &["--springs", "4"],
-    &["--technique", "assumed-modes"],
     &["--technique", "polynomial"],
     &["--technique", "polynomial", "--reduce", "project"],
     &["--joints", "flexible"],
-    &["--technique", "exact"],
 ];
 
 fn sheet(spec: &str, extra: &[&str]) -> Value {
@@ -120,7 +120,8 @@ fn check_colocated(v: &Value, joints: &[&str], encoders: &[&str], what: &str) {
 
 #[test]
 fn one_link_datasheet_lists_every_pair_with_every_technique() {
-    for t in TECHNIQUES {
+    // The hub has no gear or torquemeter stiffness: flexible joints are refused for it.
+    for t in TECHNIQUES.iter().filter(|t| !t.contains(&"flexible")) {
         let v = sheet(ONE, t);
         let what = format!("one-link {t:?}");
         check_pairs(
@@ -163,12 +164,15 @@ fn three_link_datasheet_lists_every_pair_with_every_technique() {
 
 #[test]
 fn lock_gives_the_locked_entry() {
-    for (spec, joint) in [
-        (ONE, "hub"),
-        (THREE, "elbow"),
-        ("specs/secaflex.toml", "joint1"),
+    let exact = &["--technique", "exact"][..];
+    for (spec, joint, t) in [
+        (ONE, "hub", &[][..]),
+        (THREE, "elbow", &[][..]),
+        (THREE, "wrist", &["--technique", "polynomial"][..]),
+        ("specs/secaflex.toml", "joint1", &[][..]),
+        ("specs/secaflex.toml", "joint2", exact),
     ] {
-        for t in [&[][..], &["--technique", "exact"][..]] {
+        {
             let full = sheet(spec, t);
             let mut args = t.to_vec();
             args.extend(["--lock", joint]);
@@ -272,5 +276,16 @@ fn text_sheet_has_a_section_per_transfer() {
         "joint1 locked: joint2.torque → omega (ne^l)",
     ] {
         assert!(text.contains(title), "{title}: {text}");
+    }
+}
+
+#[test]
+fn assumed_modes_refuse_the_tip_sensor() {
+    for spec in [ONE, THREE] {
+        let err = fails(
+            &["datasheet", "--spec", spec, "--technique", "assumed-modes"],
+            1,
+        );
+        assert!(err.contains("sensor tip") && err.contains(spec), "{err}");
     }
 }
