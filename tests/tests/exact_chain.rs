@@ -5,8 +5,9 @@
 //!   per link (modelgen's evaluator, an independent discretisation whose error is O(1/n²)):
 //!   the first free modes, a colocated transfer (shoulder torque → shoulder encoder) and two
 //!   non-colocated ones (shoulder torque → tip position, elbow torque → tip gyrometer), with
-//!   n = 16, 32, 64 springs per link. The error falls by ≈ 4 per doubling (observed ratios
-//!   3.6–4.4 on the modes and colocated zeros); at 64 springs it is below 1e-4 relative.
+//!   n = 16, 32, 64 springs per link. Asserted: the error falls by 3 to 5.5 per doubling
+//!   (second order, ≈ 4) and is below 1e-4 relative at 64 springs (the measured errors are
+//!   printed with `--nocapture`).
 //! - Locking a joint equals fusing it: two links of equal section, straight (θ2 = 0), joint 2
 //!   locked and its rotor without inertia, against one link of the summed length (exact model
 //!   on both, 1e-9): free modes and the zeros to the encoder, the tip gyrometer and the tip
