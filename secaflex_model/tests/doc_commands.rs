@@ -11,7 +11,8 @@
 //! - The slow commands of [`SLOW`] and [`SLOW_ARGS`] (tens of seconds each: the whole study,
 //!   the comparison on 64-spring models, the timing loops, the calibration fits, a 64-spring
 //!   data sheet) are checked as a synopsis is; the paths they use are run by the other
-//!   commands here and by `tests/cli*.rs`.
+//!   commands here and by `tests/cli*.rs`. [`FAST_ARGS`] make one of them fast enough to
+//!   run (a one-link calibration).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use std::collections::HashMap;
@@ -37,6 +38,10 @@ const SLOW: &[(&str, &str)] = &[
 
 /// A count per link that makes any command slow (a 130-DOF evaluated model).
 const SLOW_ARGS: &[&str] = &["--springs 64"];
+
+/// Arguments that make a [`SLOW`] command fast enough to run: a fit of the one-link arm
+/// (3 degrees of freedom, two parameters, a second or less).
+const FAST_ARGS: &[&str] = &["--spec specs/one-link.toml"];
 
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -123,6 +128,10 @@ fn is_synopsis(args: &[String]) -> bool {
 
 fn is_slow(args: &[String]) -> bool {
     let joined = args.join(" ");
+    if FAST_ARGS.iter().any(|s| joined.contains(s)) && !SLOW_ARGS.iter().any(|s| joined.contains(s))
+    {
+        return false;
+    }
     SLOW.iter().any(|(c, _)| args[0] == *c) || SLOW_ARGS.iter().any(|s| joined.contains(s))
 }
 

@@ -33,9 +33,10 @@ use nalgebra::{Complex, DMatrix, DVector, Dyn, Owned};
 use modelgen::ir::{Arm, ParamKind};
 use modelgen::ParamValues;
 
+use crate::analysis::chain::ChainSystem;
 use crate::analysis::datasheet::{Report, RootList};
 use crate::analysis::roots::{Quoted, Tolerances};
-use crate::calibrate::targets::{PairType, Target, Targets};
+use crate::calibrate::targets::{Entry, PairType, SetRef, Target, TargetFile, Vocabulary};
 use crate::model::dynamic::DynamicModel;
 use crate::Error;
 
@@ -89,7 +90,7 @@ impl Default for Options {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Row {
     /// The target.
-    pub target: Target,
+    pub target: Entry,
     /// The matched computed pair (`None`: the set has no root of that rank).
     pub computed: Option<Quoted>,
     /// `|s| / value − 1`.
@@ -181,12 +182,19 @@ fn pairs_s2(list: &RootList) -> Vec<(Quoted, Complex<f64>)> {
     out
 }
 
-/// Rows and residuals of every target for a report.
+/// Rows and residuals of every target (named by the paper's sets) for a report.
 pub fn compare(report: &Report, targets: &[Target]) -> (Vec<Row>, Vec<f64>) {
+    let entries: Vec<Entry> = targets.iter().map(Entry::from).collect();
+    let lists: Vec<&RootList> = targets.iter().map(|t| t.set.of(report)).collect();
+    compare_lists(&lists, &entries)
+}
+
+/// Rows and residuals of every target, `lists[i]` the computed set of `targets[i]`.
+pub fn compare_lists(lists: &[&RootList], targets: &[Entry]) -> (Vec<Row>, Vec<f64>) {
     let mut rows = Vec::with_capacity(targets.len());
     let mut res = Vec::with_capacity(2 * targets.len());
-    for t in targets {
-        let pairs = pairs_s2(t.set.of(report));
+    for (t, list) in targets.iter().zip(lists) {
+        let pairs = pairs_s2(list);
         match pairs.get(t.rank) {
             Some(&(q, s2)) => {
                 let modulus = s2.norm().sqrt();
@@ -385,21 +393,93 @@ fn piece_of(arm: &Arm, springs: usize, name: &str) -> Option<(f64, f64)> {
     Some((lo, hi * (1.0 - 1e-9)))
 }
 
+/// True when two poses are the same (angles compared bit for bit).
+fn same_pose(a: &[(String, f64)], b: &[(String, f64)]) -> bool {
+    a.len() == b.len()
+        && a.iter()
+            .zip(b)
+            .all(|(x, y)| x.0 == y.0 && x.1.to_bits() == y.1.to_bits())
+}
+
+/// A set named by its joints and sensor, computed on the chain (any number of joints).
+fn chain_set(chain: &ChainSystem, set: &SetRef, tol: &Tolerances) -> Result<RootList, Error> {
+    let joint = |sys: &ChainSystem, name: &str| {
+        sys.joint(name)
+            .ok_or_else(|| Error::Request(format!("the model has no free joint {name:?}")))
+    };
+    let lock = |locked: &[String]| -> Result<ChainSystem, Error> {
+        let idx = locked
+            .iter()
+            .map(|n| joint(chain, n))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(chain.locked(&idx))
+    };
+    match set {
+        SetRef::Paper(s) => Err(Error::Request(format!(
+            "set {:?} needs the 2-joint data sheet",
+            s.name()
+        ))),
+        SetRef::FreeModes { locked } => Ok(lock(locked)?.free_modes(tol)?),
+        SetRef::Transfer {
+            input,
+            output,
+            locked,
+        } => {
+            let sys = lock(locked)?;
+            let i = joint(&sys, input)?;
+            let o = sys.output(output).ok_or_else(|| {
+                Error::Request(format!(
+                    "the model has no sensor {output:?} with these joints locked"
+                ))
+            })?;
+            Ok(sys.transfer_zeros(i, o, tol)?)
+        }
+    }
+}
+
+/// The names a targets file may use for `model` of `arm`: its joints, its sensors and the
+/// joint each reads, its configuration angles, and whether it has the paper's data sheet.
+pub fn vocabulary(arm: &Arm, model: &DynamicModel) -> Vocabulary {
+    let chain = model.chain_with(&model.params);
+    Vocabulary {
+        outputs: chain
+            .outputs
+            .iter()
+            .map(|o| (o.name.clone(), o.joint))
+            .collect(),
+        paper: chain.joint_names.len() == 2 && model.system().is_ok(),
+        joints: chain.joint_names,
+        angles: arm
+            .params
+            .iter()
+            .filter(|p| p.kind == ParamKind::Angle)
+            .map(|p| p.name.clone())
+            .collect(),
+    }
+}
+
 /// The model, targets and free groups of a fit, and how to evaluate them.
 #[derive(Debug, Clone)]
 pub struct Problem<'a> {
     model: &'a DynamicModel,
-    targets: &'a Targets,
+    targets: TargetFile,
     groups: &'a [FreeGroup],
     tol: Tolerances,
 }
 
 impl<'a> Problem<'a> {
-    /// A fit of `groups` of `model` to `targets`.
-    pub fn new(model: &'a DynamicModel, targets: &'a Targets, groups: &'a [FreeGroup]) -> Self {
+    /// A fit of `groups` of `model` to `targets` (a [`TargetFile`], or [`Targets`] named by
+    /// the paper's sets).
+    ///
+    /// [`Targets`]: crate::calibrate::targets::Targets
+    pub fn new(
+        model: &'a DynamicModel,
+        targets: impl Into<TargetFile>,
+        groups: &'a [FreeGroup],
+    ) -> Self {
         Problem {
             model,
-            targets,
+            targets: targets.into(),
             groups,
             tol: Tolerances::default(),
         }
@@ -407,9 +487,17 @@ impl<'a> Problem<'a> {
 
     /// The parameter values with the groups set to `values` (and θ2 from the targets).
     pub fn params(&self, values: &[f64]) -> Result<ParamValues, Error> {
+        self.params_at(values, &[])
+    }
+
+    /// [`Problem::params`] in the configuration `pose` (angles in degrees, by name).
+    pub fn params_at(&self, values: &[f64], pose: &[(String, f64)]) -> Result<ParamValues, Error> {
         let mut p = self.model.params.clone();
         if let Some(deg) = self.targets.theta2_deg {
             p.set("theta2", deg.to_radians())?;
+        }
+        for (name, deg) in pose {
+            p.set(name, deg.to_radians())?;
         }
         for (g, &v) in self.groups.iter().zip(values) {
             for n in &g.names {
@@ -424,9 +512,56 @@ impl<'a> Problem<'a> {
         self.model.report_with(&self.params(values)?, &self.tol)
     }
 
+    /// The computed set of every target at `values`: per configuration, the data sheet when
+    /// a target names a paper set, the chain's free modes and transfer zeros otherwise (each
+    /// set computed once).
+    pub fn sets(&self, values: &[f64]) -> Result<Vec<RootList>, Error> {
+        let entries = &self.targets.targets;
+        let mut out: Vec<Option<RootList>> = vec![None; entries.len()];
+        for first in 0..entries.len() {
+            if out[first].is_some() {
+                continue;
+            }
+            let pose = &entries[first].pose;
+            let here: Vec<usize> = (first..entries.len())
+                .filter(|&i| same_pose(&entries[i].pose, pose))
+                .collect();
+            let p = self.params_at(values, pose)?;
+            let paper = here
+                .iter()
+                .any(|&i| matches!(entries[i].set, SetRef::Paper(_)));
+            let report = if paper {
+                Some(self.model.report_with(&p, &self.tol)?)
+            } else {
+                None
+            };
+            let chain = self.model.chain_with(&p);
+            for (k, &i) in here.iter().enumerate() {
+                let set = &entries[i].set;
+                // The same set at an earlier target of this pose: computed there.
+                let done = here[..k].iter().find(|&&j| entries[j].set == *set);
+                let list = match done.and_then(|&j| out[j].clone()) {
+                    Some(list) => list,
+                    None => match (set, &report) {
+                        (SetRef::Paper(s), Some(r)) => s.of(r).clone(),
+                        _ => chain_set(&chain, set, &self.tol)?,
+                    },
+                };
+                out[i] = Some(list);
+            }
+        }
+        out.into_iter()
+            .map(|l| {
+                l.ok_or_else(|| Error::Request("calibrate: a target's set was not computed".into()))
+            })
+            .collect()
+    }
+
     /// Rows and residuals at `values`.
     pub fn evaluate(&self, values: &[f64]) -> Result<(Vec<Row>, Vec<f64>), Error> {
-        Ok(compare(&self.report(values)?, &self.targets.targets))
+        let sets = self.sets(values)?;
+        let lists: Vec<&RootList> = sets.iter().collect();
+        Ok(compare_lists(&lists, &self.targets.targets))
     }
 
     fn residuals_z(&self, z: &[f64]) -> DVector<f64> {
@@ -709,7 +844,7 @@ fn quoted_cell(q: Option<Quoted>) -> String {
     }
 }
 
-fn target_cell(t: &Target) -> String {
+fn target_cell(t: &Entry) -> String {
     match t.kind {
         PairType::Imaginary => format!("±{:.2}j", t.value),
         PairType::Real => format!("±{:.2}", t.value),
@@ -728,7 +863,7 @@ pub fn rows_table(rows: &[Row]) -> String {
         let _ = writeln!(
             o,
             "  {:<26} {:>4} {:>10} {:>14} {:>9}  {}",
-            r.target.set.name(),
+            r.target.label(),
             r.target.rank + 1,
             target_cell(&r.target),
             quoted_cell(r.computed),
@@ -751,7 +886,7 @@ pub fn rows_table(rows: &[Row]) -> String {
         "  rms error {:.3} %, max {:.3} % ({} rank {}), type mismatches: {mismatches}",
         100.0 * rms(rows),
         100.0 * mx,
-        rows.get(i).map_or("", |r| r.target.set.name()),
+        rows.get(i).map_or(String::new(), |r| r.target.label()),
         rows.get(i).map_or(0, |r| r.target.rank + 1)
     );
     o
@@ -1003,8 +1138,9 @@ pub fn run_with(
         })
     })?;
     let arm = modelgen::parse_str(&a.spec, &text).map_err(Error::from)?;
-    let targets = crate::calibrate::targets::parse_file(&a.targets).map_err(Error::from)?;
-    let springs = match targets.technique {
+    // The model the file asks for, then the file again with its names checked against it.
+    let choice = crate::calibrate::targets::parse_file(&a.targets).map_err(Error::from)?;
+    let springs = match choice.technique {
         modelgen::Technique::Fictitious { springs } => springs,
         _ => 0,
     };
@@ -1024,7 +1160,10 @@ pub fn run_with(
             }
         }
     }
-    let model = DynamicModel::new_with(&arm, targets.technique, targets.joints)?;
+    let model = DynamicModel::new_with(&arm, choice.technique, choice.joints)?;
+    let vocabulary = vocabulary(&arm, &model);
+    let targets =
+        crate::calibrate::targets::parse_file_for(&a.targets, &vocabulary).map_err(Error::from)?;
     let problem = Problem::new(&model, &targets, &groups);
     let opts = Options {
         starts: a.starts,
@@ -1037,9 +1176,14 @@ pub fn run_with(
     let cal = problem.fit_with(&opts, progress)?;
 
     let mut o = String::new();
-    let theta2 = targets
-        .theta2_deg
-        .map_or("the spec's θ2".to_string(), |d| format!("θ2 = {d}°"));
+    let mut theta2 = match targets.theta2_deg {
+        Some(d) => format!("θ2 = {d}°"),
+        None if vocabulary.angles.iter().any(|n| n == "theta2") => "the spec's θ2".to_string(),
+        None => "the spec's configuration".to_string(),
+    };
+    if targets.targets.iter().any(|t| !t.pose.is_empty()) {
+        theta2.push_str(" unless a target gives its own");
+    }
     let _ = writeln!(
         o,
         "Calibration of {} against {} ({} targets; {}, {springs} springs per link, {} joints, {theta2})",
@@ -1099,7 +1243,7 @@ pub fn run_with(
 struct Written<'a> {
     text: &'a str,
     arm: &'a Arm,
-    targets: &'a Targets,
+    targets: &'a TargetFile,
     springs: usize,
     theta2: &'a str,
     near: usize,
@@ -1143,7 +1287,7 @@ fn write_calibrated(
         "# Result: rms error {:.3} %, max {:.3} % ({} rank {}), type mismatches {}.",
         100.0 * cal.rms(),
         100.0 * mx,
-        worst.set.name(),
+        worst.label(),
         worst.rank + 1,
         cal.mismatches()
     );
