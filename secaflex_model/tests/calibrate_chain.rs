@@ -74,7 +74,7 @@ fn synthetic(model: &DynamicModel, truth: &[(&str, f64)], sets: &[Set]) -> Strin
                 Quoted::Real(_) => "real",
                 Quoted::Complex(..) => continue,
             };
-            let _ = write!(t, "[[target]]\n");
+            t.push_str("[[target]]\n");
             match s.input {
                 None => t.push_str("set = \"free_modes\"\n"),
                 Some(i) => {
