@@ -336,13 +336,15 @@ impl BasisReport {
             names.inputs[0]
         );
         let _ = writeln!(o);
+        let width = |v: &[String]| v.iter().map(|n| n.chars().count() + 2).fold(11, usize::max);
+        let (wb, wc) = (width(&names.inputs), width(&names.outputs));
         let mut head = format!("  {:<8} {:>10}", "mode", "ω rad/s");
         for i in &names.inputs {
-            let _ = write!(head, " {:>14}", format!("B {i}"));
+            let _ = write!(head, " {:>wb$}", format!("B {i}"));
         }
         let _ = write!(head, "  ");
         for y in &names.outputs {
-            let _ = write!(head, " {:>12}", format!("C {y}"));
+            let _ = write!(head, " {:>wc$}", format!("C {y}"));
         }
         let _ = writeln!(o, "{}", head.trim_end());
         for k in 0..n {
@@ -353,11 +355,11 @@ impl BasisReport {
             };
             let _ = write!(o, "  {:<8} {:>10.3}", name, b.omega[k]);
             for i in 0..b.b.ncols() {
-                let _ = write!(o, " {:>14.5}", b.b[(k, i)]);
+                let _ = write!(o, " {:>wb$.5}", b.b[(k, i)]);
             }
             let _ = write!(o, "  ");
             for j in 0..b.c.nrows() {
-                let _ = write!(o, " {:>12.5}", b.c[(j, k)]);
+                let _ = write!(o, " {:>wc$.5}", b.c[(j, k)]);
             }
             let _ = writeln!(o);
         }

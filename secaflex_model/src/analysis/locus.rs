@@ -35,6 +35,8 @@ pub struct Sweep {
     pub unit: String,
     /// The values, in order.
     pub values: Vec<f64>,
+    /// True for geometric steps (plots colour the values on a log scale).
+    pub log: bool,
 }
 
 impl Sweep {
@@ -64,6 +66,7 @@ impl Sweep {
             degrees,
             unit: if degrees { "deg".into() } else { unit.into() },
             values,
+            log,
         })
     }
 
@@ -77,6 +80,7 @@ impl Sweep {
             values: (0..steps)
                 .map(|i| from + (to - from) * i as f64 / (steps - 1) as f64)
                 .collect(),
+            log: false,
         }
     }
 
@@ -117,6 +121,28 @@ impl Sweep {
             fmt_value(v)
         } else {
             format!("{} {}", fmt_value(v), self.unit)
+        }
+    }
+
+    /// Where `v` lies in the range from `lo` of width `span`, 0 to 1 (on a log scale for a
+    /// geometric sweep).
+    pub fn fraction(&self, v: f64, (lo, span): (f64, f64)) -> f64 {
+        let hi = lo + span;
+        if self.log && lo * hi > 0.0 && v * lo > 0.0 && span != 0.0 {
+            (v / lo).ln() / (hi / lo).ln()
+        } else {
+            (v - lo) / span
+        }
+    }
+
+    /// The value at fraction `t` of the range from `lo` of width `span` (the inverse of
+    /// [`Sweep::fraction`]).
+    pub fn at_fraction(&self, t: f64, (lo, span): (f64, f64)) -> f64 {
+        let hi = lo + span;
+        if self.log && lo * hi > 0.0 {
+            lo * (hi / lo).powf(t)
+        } else {
+            lo + t * span
         }
     }
 

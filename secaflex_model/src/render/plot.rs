@@ -325,13 +325,13 @@ pub fn locus_svg_over(
         // so that a pole sitting on stacked zeros stays visible.
         chart
             .draw_series(visible.iter().filter(|p| !p.pole).map(|p| {
-                let col = ramp((p.value - t0) / span);
+                let col = ramp(sweep.fraction(p.value, (t0, span)));
                 Circle::new((p.s.re, p.s.im), 5, col.stroke_width(1))
             }))
             .map_err(perr)?;
         chart
             .draw_series(visible.iter().filter(|p| p.pole).map(|p| {
-                let col = ramp((p.value - t0) / span);
+                let col = ramp(sweep.fraction(p.value, (t0, span)));
                 Cross::new((p.s.re, p.s.im), 7, col.stroke_width(3))
             }))
             .map_err(perr)?;
@@ -339,7 +339,7 @@ pub fn locus_svg_over(
         let steps: Vec<(String, f64)> = (0..=4)
             .map(|k| {
                 let t = f64::from(k) / 4.0;
-                (sweep.label(t0 + t * span), t)
+                (sweep.label(sweep.at_fraction(t, (t0, span))), t)
             })
             .collect();
         for (text, t) in steps {
@@ -406,13 +406,13 @@ pub fn locus_svg_over(
             .map_err(perr)?;
         chart
             .draw_series(pairs.iter().filter(|p| !p.pole).map(|p| {
-                let col = ramp((p.value - t0) / span);
+                let col = ramp(sweep.fraction(p.value, (t0, span)));
                 Circle::new((p.value, signed(p)), 4, col.stroke_width(1))
             }))
             .map_err(perr)?;
         chart
             .draw_series(pairs.iter().filter(|p| p.pole).map(|p| {
-                let col = ramp((p.value - t0) / span);
+                let col = ramp(sweep.fraction(p.value, (t0, span)));
                 Cross::new((p.value, signed(p)), 5, col.stroke_width(3))
             }))
             .map_err(perr)?;
