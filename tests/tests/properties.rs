@@ -97,7 +97,12 @@ impl ArmCase {
         if reverse_bodies {
             bodies.reverse();
         }
-        for (i, (link, x, y, m, inertia)) in bodies {
+        for (i, (link, frac, y, m, inertia)) in bodies {
+            // `frac` is the body's abscissa as a fraction of its link's reach (root yoke, beam,
+            // tip yoke): 0..2, on the link or overhanging its end by at most that reach, as
+            // the checker allows.
+            let reach = self.yoke[2 * link].0 + self.len[*link] + self.yoke[2 * link + 1].0;
+            let x = frac * reach;
             s += &format!(
                 "[[body]]\nname = \"b{i}\"\nlink = \"link{}\"\nposition = [{:e}, {:e}]\nmass = {:e}\ninertia = {:e}\n",
                 link + 1,

@@ -18,9 +18,6 @@
 //! modes of the system with that coordinate locked. Otherwise `s² = eig(−(SMT)⁻¹ SKT)` by a
 //! capped real Schur iteration; when `SMT` is singular (relative degree above 2) a shift
 //! `σ` moves the infinite zeros to the origin of `(SKT + σ SMT)⁻¹ SMT` and they are counted.
-//! The number of zeros at the origin is known from the structure (`origin_zeros`: `r − 1` for
-//! `r` rigid modes when the rigid-body residue `cᵀΦᵣΦᵣᵀb` is non-zero, `r` otherwise), never
-//! from a threshold; an error says so when round-off does not leave them apart.
 
 pub mod basis;
 pub mod bode;
@@ -104,19 +101,6 @@ pub enum AnalysisError {
         /// The smallest |ω²| of the flexible modes.
         lowest: f64,
     },
-    /// The zeros at the origin of a transfer (their number known from the rigid modes and the
-    /// rigid-body residue) do not come out near zero relative to the others.
-    #[error(
-        "the {count} zero(s) at the origin (their number known from the rigid modes) cannot be told from the other zeros in double precision: they come out at up to |s²| = {largest:.3e} (rad/s)² against {lowest:.3e} for the lowest other one (the stiffness or inertia ratios of the model are too extreme)"
-    )]
-    OriginNotSeparable {
-        /// The number of zeros at the origin.
-        count: usize,
-        /// The largest |s²| computed for them.
-        largest: f64,
-        /// The smallest |s²| of the others.
-        lowest: f64,
-    },
     /// The lowest flexible `ω²` is within the round-off of the eigenvalue computation.
     #[error(
         "the lowest of the {count} flexible roots cannot be resolved in double precision: |s²| = {lowest:.3e} (rad/s)² is within the round-off {roundoff:.3e} of a problem whose largest is {largest:.3e} (the stiffness or inertia ratios of the model are too extreme)"
@@ -187,32 +171,13 @@ where
     D: SquareDim,
     DefaultAllocator: EigAlloc<D>,
 {
-    Ok(rigid_basis(k, tol)?.0)
-}
-
-/// [`rigid_count`] and a basis `Z` of the rigid-body motions (`K Z = 0`): its first `r`
-/// columns, the others zero.
-fn rigid_basis<D>(
-    k: &OMatrix<f64, D, D>,
-    tol: &Tolerances,
-) -> Result<(usize, OMatrix<f64, D, D>), AnalysisError>
-where
-    D: SquareDim,
-    DefaultAllocator: EigAlloc<D>,
-{
     finite(k)?;
     let n = k.nrows();
-    let (dim, _) = k.shape_generic();
-    let mut z = OMatrix::<f64, D, D>::zeros_generic(dim, dim);
     let diagonal = (0..n).all(|i| (0..n).all(|j| i == j || k[(i, j)] == 0.0));
     if diagonal {
-        let mut r = 0;
-        for i in (0..n).filter(|&i| k[(i, i)] == 0.0) {
-            z[(i, r)] = 1.0;
-            r += 1;
-        }
-        return Ok((r, z));
+        return Ok((0..n).filter(|&i| k[(i, i)] == 0.0).count());
     }
+    let (dim, _) = k.shape_generic();
     let s = OVector::<f64, D>::from_fn_generic(dim, U1, |i, _| {
         let d = k[(i, i)].abs();
         if d > 0.0 {
@@ -226,83 +191,11 @@ where
     });
     let eig = SymmetricEigen::try_new(a, tol.eps, tol.max_iter)
         .ok_or(AnalysisError::NoConvergence("symmetric"))?;
-    // A null vector w of the scaled matrix S K S is z = S w on the stiff coordinates (K z =
-    // S⁻¹ (S K S) w = 0 there, K's zero rows and columns contributing nothing) and w itself on
-    // the coordinates without stiffness (S = 0 there).
-    let mut r = 0;
-    for (l, _) in eig
+    Ok(eig
         .eigenvalues
         .iter()
-        .enumerate()
-        .filter(|(_, v)| v.abs() <= NULL_STIFFNESS)
-    {
-        for i in 0..n {
-            let w = eig.eigenvectors[(i, l)];
-            z[(i, r)] = if s[i] > 0.0 { s[i] * w } else { w };
-        }
-        r += 1;
-    }
-    Ok((r, z))
-}
-
-/// The rigid-body residue `cᵀ Φᵣ Φᵣᵀ b` of `cᵀ (M s² + K)⁻¹ b` is taken for zero when it is at
-/// most this fraction of its Cauchy–Schwarz bound (a cosine between the rigid-body parts of
-/// `b` and `c`, independent of units; a structural zero comes out at round-off, ~1e-16).
-pub const NULL_RESIDUE: f64 = 1e-8;
-
-/// The number of zeros `s² = 0` of `cᵀ (M s² + K)⁻¹ b`, from the structure.
-///
-/// With `r` rigid modes (`Φᵣ`, mass-normalised) and the flexible ones `φᵢ`, `ωᵢ² > 0`, the
-/// modal expansion is `G(s) = R / s² + Σᵢ ρᵢ / (s² + ωᵢ²)`, `R = cᵀ Φᵣ Φᵣᵀ b` (the rigid-body
-/// residue), `ρᵢ = (cᵀφᵢ)(φᵢᵀb)`. The numerator of `G` over `det(M s² + K) = det M · (s²)^r
-/// · P(s²)`, `P(s²) = Πᵢ (s² + ωᵢ²)`, is
-/// `det M · (s²)^(r−1) · [R P(s²) + s² Σᵢ ρᵢ P(s²) / (s² + ωᵢ²)]`
-/// (every rigid term lacks one factor `s²`, every flexible one has all `r`). The bracket is
-/// `R P(0) ≠ 0` at `s² = 0` when `R ≠ 0`: exactly `r − 1` zeros at the origin. When `R = 0`
-/// it is `s² P(0) Σᵢ ρᵢ / ωᵢ²`: `r` zeros at the origin, unless the flexible static
-/// compliance `Σᵢ ρᵢ / ωᵢ²` vanishes too (then more, and the caller's separation check finds
-/// the next one at round-off level and says so). The reduced pencil's determinant is this
-/// numerator up to a constant factor, so these are its eigenvalues at `s² = 0`.
-///
-/// `R` is computed without the modes: with `Z` a basis of the rigid motions, `Φᵣ Φᵣᵀ =
-/// Z (ZᵀMZ)⁻¹ Zᵀ`, so `R = uᵀ W⁻¹ v`, `u = Zᵀc`, `v = Zᵀb`, `W = ZᵀMZ`, and it is zero when
-/// at most [`NULL_RESIDUE`] of `√(uᵀW⁻¹u) √(vᵀW⁻¹v)`.
-fn origin_zeros<D>(
-    m: &OMatrix<f64, D, D>,
-    k: &OMatrix<f64, D, D>,
-    b: &OVector<f64, D>,
-    c: &OVector<f64, D>,
-    tol: &Tolerances,
-) -> Result<usize, AnalysisError>
-where
-    D: SquareDim,
-    DefaultAllocator: EigAlloc<D>,
-{
-    let (r, z) = rigid_basis(k, tol)?;
-    if r == 0 {
-        return Ok(0);
-    }
-    // W padded to D × D with a unit block beyond the r rigid columns (no heap on Const).
-    let mut w = z.transpose() * m * &z;
-    for i in r..w.nrows() {
-        w[(i, i)] = 1.0;
-    }
-    let chol = w.cholesky().ok_or_else(|| mass_error(m))?;
-    let (u, v) = (
-        chol.l().solve_lower_triangular(&(z.transpose() * c)),
-        chol.l().solve_lower_triangular(&(z.transpose() * b)),
-    );
-    let (u, v) = match (u, v) {
-        (Some(u), Some(v)) => (u, v),
-        _ => return Err(mass_error(m)),
-    };
-    let bound = u.norm() * v.norm();
-    let residue = u.dot(&v);
-    Ok(if bound > 0.0 && residue.abs() > NULL_RESIDUE * bound {
-        r - 1
-    } else {
-        r
-    })
+        .filter(|l| l.abs() <= NULL_STIFFNESS)
+        .count())
 }
 
 /// The spectrum of the `ω²` of a symmetric pencil whose stiffness has `rigid` rigid motions:
@@ -498,12 +391,10 @@ where
         let (w2, _) = symmetric_pencil(&mr, &kr, tol)?;
         return counted(d1, &w2, rigid_count(&kr, tol)?, tol);
     }
-    let origin = origin_zeros(m, k, b, c, tol)?;
     // Shift and invert: with ν = eig((K' + σM')⁻¹ M'), s² = σ − 1/ν. The low zeros (large
     // |ν|) come out to relative accuracy even when M' is nearly singular (a nearly infinite
     // zero), zeros at infinity (relative degree above 2) are exactly ν = 0, and the zeros at
-    // the origin are s² ≈ 0 to ~eps·|σ|: their number is known (`origin_zeros`), so they are
-    // the `origin` smallest. σ is real, negative, of the order of ‖K'‖/‖M'‖.
+    // the origin are s² ≈ 0 to ~eps·|σ|. σ is real, negative, of the order of ‖K'‖/‖M'‖.
     let scale = kr.norm() / mr.norm().max(f64::MIN_POSITIVE);
     let mut sigma = -0.618_034 * if scale > 0.0 { scale } else { 1.0 };
     for _ in 0..8 {
@@ -524,13 +415,13 @@ where
                 .iter()
                 .filter(move |v| !infinite(v))
                 .map(move |v| Complex::new(s, 0.0) - Complex::new(1.0, 0.0) / v);
-            // The zeros at the origin by their number, never by a threshold on |s²|.
-            return Spectrum::from_raw_counted(d1, finite_s2, origin, inf, RIGID_SEPARATION, tol)
-                .map_err(|(largest, lowest)| AnalysisError::OriginNotSeparable {
-                    count: origin,
-                    largest,
-                    lowest,
-                });
+            return Ok(Spectrum::from_raw_with_origin(
+                d1,
+                finite_s2,
+                inf,
+                tol.origin_shifted * sigma.abs(),
+                tol,
+            ));
         }
         sigma *= 1.7;
     }

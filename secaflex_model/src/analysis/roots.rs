@@ -15,6 +15,9 @@ pub struct Tolerances {
     /// A reduced mass matrix whose smallest LU pivot is below `singular ×` its largest is
     /// singular (used by the condensed fixed-size zero solver).
     pub singular: f64,
+    /// In the shift-and-invert zero solver, an `s²` below `origin_shifted × |σ|` is at the
+    /// origin (its round-off is ~eps·|σ| there, whatever the spread of the other zeros).
+    pub origin_shifted: f64,
     /// In the shift-and-invert zero solver, a `ν = 1/(s² − σ)` below `infinite ×` the largest
     /// |ν| is a zero at infinity (relative degree above 2).
     pub infinite: f64,
@@ -30,6 +33,7 @@ impl Default for Tolerances {
             origin: 1e-12,
             real: 1e-9,
             singular: 1e-11,
+            origin_shifted: 1e-9,
             infinite: 1e-12,
             eps: f64::EPSILON,
             max_iter: 10_000,

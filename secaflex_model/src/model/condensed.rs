@@ -39,7 +39,7 @@ use modelgen_rt::small::{hessenberg_qr, inverse};
 
 use crate::analysis::datasheet::{DataSheet, Locked, TwoJointSystem, ZeroSets};
 use crate::analysis::roots::{Spectrum, Tolerances};
-use crate::analysis::{FreeModes, RIGID_SEPARATION};
+use crate::analysis::FreeModes;
 
 /// Smallest pivot of `A` (non-colocated problems), relative to the largest, that the condensed
 /// path accepts; below it some zeros are near infinity and the generic algorithm (which
@@ -176,11 +176,13 @@ impl<const N: usize, const NF: usize> Problems<'_, N, NF> {
         // eigenvalues and keep their relative accuracy, as in the generic `−(SMT)⁻¹ SKT`).
         let ainv = inverse(a, NEAR_INFINITE)?;
         let nu = hessenberg_qr(ainv, self.tol.max_iter.min(100 * NF.max(1)))?;
-        // Exactly `p = r.len` zeros at the origin (the condensation's λ^p factor); every
-        // λ = −1/μ is non-zero, however small next to the others: no threshold.
         let zeros = core::iter::repeat_n(Complex::new(0.0, 0.0), r.len);
-        let raw = zeros.chain(nu.iter().map(|&z| -z));
-        Spectrum::from_raw_counted(d, raw, r.len, 0, RIGID_SEPARATION, self.tol).ok()
+        Some(Spectrum::from_raw(
+            d,
+            zeros.chain(nu.iter().map(|&z| -z)),
+            0,
+            self.tol,
+        ))
     }
 }
 
