@@ -23,7 +23,12 @@ fn sets(v: &serde_json::Value) -> Vec<(String, Vec<f64>)> {
     }
     for (j, z) in v["locked"].as_object().unwrap() {
         // `transfers` (the general sets by name) repeat these sets in another shape.
-        for (k, x) in z.as_object().unwrap().iter().filter(|(k, _)| *k != "transfers") {
+        for (k, x) in z
+            .as_object()
+            .unwrap()
+            .iter()
+            .filter(|(k, _)| *k != "transfers")
+        {
             out.push((format!("{j} {k}"), m(x)));
         }
     }

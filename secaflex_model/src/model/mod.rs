@@ -29,7 +29,6 @@ use crate::analysis::datasheet::Report;
 use crate::analysis::roots::Tolerances;
 use nalgebra::{DMatrix, DVector, Dyn};
 
-use crate::analysis::chain::{ChainOutput, ChainSystem};
 use crate::analysis::datasheet::TwoJointSystem;
 use crate::analysis::transfer::{ArmModel, ChainModel};
 use crate::model::dynamic::DynamicModel;
@@ -319,7 +318,11 @@ impl Served<'_> {
                 let layout = crate::generated::layout(m.name).ok_or_else(missing)?;
                 let angles = config_angles(|n| p.get(n), layout.joints.len());
                 let coords = layout.coordinates.iter().map(|s| s.to_string()).collect();
-                (generated_chain(mm, k, &b, &c, &layout), coords, angles)
+                (
+                    sheet::chain_from_layout(mm, k, &b, &c, &layout),
+                    coords,
+                    angles,
+                )
             }
             Path::Evaluated(arm) => {
                 let model = Self::dynamic(arm, req)?;
@@ -401,43 +404,6 @@ fn config_angles(get: impl Fn(&str) -> Option<f64>, n: usize) -> Vec<(String, f6
             get(&name).map(|v| (name, crate::degrees(v)))
         })
         .collect()
-}
-
-/// The chain system of a generated model from its matrices and layout.
-fn generated_chain(
-    mass: DMatrix<f64>,
-    stiffness: DMatrix<f64>,
-    input: &DMatrix<f64>,
-    output: &DMatrix<f64>,
-    layout: &ModelLayout,
-) -> ChainSystem {
-    let outputs = layout
-        .sensors
-        .iter()
-        .zip(layout.outputs)
-        .enumerate()
-        .map(|(r, (&(kind, index), name))| ChainOutput {
-            name: name.to_string(),
-            row: output.row(r).transpose(),
-            rate: matches!(kind, "tachometer" | "gyrometer"),
-            joint: matches!(kind, "encoder" | "tachometer" | "torquemeter").then_some(index),
-        })
-        .collect();
-    ChainSystem {
-        joint_names: layout
-            .inputs
-            .iter()
-            .map(|i| i.strip_suffix(".torque").unwrap_or(i).to_string())
-            .collect(),
-        inputs: (0..input.ncols())
-            .map(|j| input.column(j).into_owned())
-            .collect(),
-        joints: layout.joints.to_vec(),
-        angles: layout.angles.to_vec(),
-        outputs,
-        mass,
-        stiffness,
-    }
 }
 
 /// The two-joint system of a generated model from its matrices and layout.

@@ -706,16 +706,13 @@ pub fn run(
 
     progress("claims");
     let claims = claims(&results, &loc, &converged)?;
-    let report = report_md(
-        &src.spec_name(),
+    let spec = src.spec_name();
+    let run = RunInfo {
+        spec: &spec,
         sets,
-        &results,
-        &missing,
-        &claims,
-        &loc,
-        &figures,
-        t0.elapsed().as_secs_f64(),
-    );
+        seconds: t0.elapsed().as_secs_f64(),
+    };
+    let report = report_md(&run, &results, &missing, &claims, &loc, &figures);
     progress(&format!("done in {:.2} s", t0.elapsed().as_secs_f64()));
     Ok(StudyOutput {
         report,
@@ -1799,19 +1796,24 @@ fn md_escape(s: &str) -> String {
     s.replace('|', "\\|")
 }
 
+/// What the report's introduction says of the run: the spec, the overrides, the time taken.
+struct RunInfo<'a> {
+    spec: &'a str,
+    sets: &'a [(String, f64)],
+    seconds: f64,
+}
+
 fn report_md(
-    spec: &str,
-    sets: &[(String, f64)],
+    run: &RunInfo,
     results: &[CaseResult],
     missing: &[(CaseDef, String)],
     claims: &[Claim],
     loc: &Locus,
     figures: &[(String, String)],
-    seconds: f64,
 ) -> String {
     let mut o = String::new();
     let w = &mut o;
-    report_intro(w, spec, sets, seconds);
+    report_intro(w, run.spec, run.sets, run.seconds);
     report_reference_sheet(w, &results[0]);
     report_basis(w, results);
     report_cases(w, results, missing);
