@@ -281,11 +281,11 @@ impl Served<'_> {
     pub fn arm_model(&self, req: &ModelRequest) -> Result<ArmModel, Error> {
         let (system, coordinates, theta2) = match &self.path {
             Path::Generated(m) => {
-                let p = generated_params(req)?;
-                let missing = || Error::Request(format!("model {} is not registered", m.name));
-                let [mm, k, b, c] =
-                    crate::generated::matrices_dyn(m.name, &p).ok_or_else(missing)?;
-                let layout = crate::generated::layout(m.name).ok_or_else(missing)?;
+                let Generated {
+                    p,
+                    matrices: [mm, k, b, c],
+                    layout,
+                } = generated_model(m, req)?;
                 let sys = two_joint(mm, k, &b, &c, &layout)?;
                 let coords = layout.coordinates.iter().map(|s| s.to_string()).collect();
                 (sys, coords, crate::degrees(p.theta2))
@@ -311,11 +311,11 @@ impl Served<'_> {
     pub fn chain_model(&self, req: &ModelRequest) -> Result<ChainModel, Error> {
         let (chain, coordinates, angles) = match &self.path {
             Path::Generated(m) => {
-                let p = generated_params(req)?;
-                let missing = || Error::Request(format!("model {} is not registered", m.name));
-                let [mm, k, b, c] =
-                    crate::generated::matrices_dyn(m.name, &p).ok_or_else(missing)?;
-                let layout = crate::generated::layout(m.name).ok_or_else(missing)?;
+                let Generated {
+                    p,
+                    matrices: [mm, k, b, c],
+                    layout,
+                } = generated_model(m, req)?;
                 let angles = config_angles(|n| p.get(n), layout.joints.len());
                 let coords = layout.coordinates.iter().map(|s| s.to_string()).collect();
                 (
@@ -358,6 +358,26 @@ impl Served<'_> {
             Path::Evaluated(arm) => Self::dynamic(arm, req)?.report(tol),
         }
     }
+}
+
+/// A generated model at a request's parameters: the parameters, M, K, B, C and the layout.
+pub(crate) struct Generated {
+    pub(crate) p: crate::generated::Params,
+    pub(crate) matrices: [DMatrix<f64>; 4],
+    pub(crate) layout: ModelLayout,
+}
+
+/// The generated model `m` evaluated at the request's parameters.
+pub(crate) fn generated_model(m: &GeneratedModel, req: &ModelRequest) -> Result<Generated, Error> {
+    let p = generated_params(req)?;
+    let missing = || Error::Request(format!("model {} is not registered", m.name));
+    let matrices = crate::generated::matrices_dyn(m.name, &p).ok_or_else(missing)?;
+    let layout = crate::generated::layout(m.name).ok_or_else(missing)?;
+    Ok(Generated {
+        p,
+        matrices,
+        layout,
+    })
 }
 
 /// The generated models' parameters with the request's overrides and θ2.

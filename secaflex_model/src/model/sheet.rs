@@ -16,7 +16,9 @@ use crate::analysis::datasheet::Sheet;
 use crate::analysis::roots::Tolerances;
 use crate::model::dynamic::{sensor_index, sensor_joint};
 use crate::model::exact::{ExactModel, RootSet, Search};
-use crate::model::{datasheet_rows, generated_params, ModelLayout, ModelRequest, Path, Served};
+use crate::model::{
+    datasheet_rows, generated_model, Generated, ModelLayout, ModelRequest, Path, Served,
+};
 use crate::Error;
 
 /// The longest chain the analysis covers.
@@ -105,11 +107,11 @@ impl Served<'_> {
     fn chain_parts(&self, req: &ModelRequest) -> Result<ChainParts, Error> {
         match &self.path {
             Path::Generated(m) => {
-                let p = generated_params(req)?;
-                let missing = || Error::Request(format!("model {} is not registered", m.name));
-                let [mm, k, b, c] =
-                    crate::generated::matrices_dyn(m.name, &p).ok_or_else(missing)?;
-                let layout = crate::generated::layout(m.name).ok_or_else(missing)?;
+                let Generated {
+                    p,
+                    matrices: [mm, k, b, c],
+                    layout,
+                } = generated_model(m, req)?;
                 let system = chain_from_layout(mm, k, &b, &c, &layout);
                 Ok(ChainParts {
                     configuration_deg: configuration(&system.joint_names, |n| p.get(n)),
