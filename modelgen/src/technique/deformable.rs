@@ -487,13 +487,7 @@ pub fn derive(
     stiffness.prune(PRUNE);
 
     layout.add_stiffness(arm, &mut stiffness);
-    let inputs: Vec<String> = arm
-        .joints
-        .iter()
-        .map(|j| format!("{}.torque", j.name))
-        .collect();
-    let mut input = PolyMatrix::zeros(n_dof, arm.joints.len());
-    layout.add_inputs(&mut input);
+    let (inputs, input) = layout.inputs(arm, n_dof);
     let (output, outputs) = layout.outputs(arm, n_dof, |link| tip_rates[link].clone());
 
     Ok(SymbolicModel {

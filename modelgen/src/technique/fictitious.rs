@@ -77,13 +77,7 @@ pub fn derive(
     mass.prune(PRUNE);
 
     layout.add_stiffness(arm, &mut stiffness);
-    let inputs: Vec<String> = arm
-        .joints
-        .iter()
-        .map(|j| format!("{}.torque", j.name))
-        .collect();
-    let mut input = PolyMatrix::zeros(n_dof, arm.joints.len());
-    layout.add_inputs(&mut input);
+    let (inputs, input) = layout.inputs(arm, n_dof);
     // The absolute angle of link l's distal end: the sum of every angle up to it.
     // Its displacement normal to the link: a rotation q̇ about axis a moves the end point P by
     // q̇ ẑ × (P − p_a), whose component on n = ẑ × e is (P − p_a)·e.

@@ -92,11 +92,19 @@ impl JointLayout {
         }
     }
 
-    /// Puts torque k on its drive coordinate in B.
-    pub fn add_inputs(&self, b: &mut PolyMatrix) {
+    /// The inputs: their names (`<joint>.torque`) and B (`n_dof × joints`), torque k on its
+    /// drive coordinate.
+    pub fn inputs(&self, arm: &Arm, n_dof: usize) -> (Vec<String>, PolyMatrix) {
+        let names = arm
+            .joints
+            .iter()
+            .map(|j| format!("{}.torque", j.name))
+            .collect();
+        let mut b = PolyMatrix::zeros(n_dof, self.n);
         for k in 0..self.n {
             b.add_to(self.drive(k), k, &Poly::constant(1.0));
         }
+        (names, b)
     }
 
     /// The output matrix C and its outputs for the arm's sensors: encoders and tachometers on
