@@ -8,6 +8,7 @@
 
 use nalgebra::{DMatrix, DVector, Dyn};
 
+use crate::analysis::conditioning::{parallel, unsettled, Unsettled};
 use crate::analysis::datasheet::{joint_inertia, RootList};
 use crate::analysis::roots::Tolerances;
 use crate::analysis::{free_modes, zeros, AnalysisError};
@@ -151,19 +152,53 @@ impl ChainSystem {
         joint_inertia(&self.mass, self.angles[j], self.joints[j])
     }
 
-    /// The zeros of every input → output transfer, inputs outer, both in spec order.
+    /// The zeros of every input → output transfer, inputs outer, both in spec order, each
+    /// checked against the transposed solve ([`crate::analysis::conditioning`]).
     pub fn transfers(&self, tol: &Tolerances) -> Result<Vec<TransferZeros>, AnalysisError> {
         let mut out = Vec::new();
         for j in 0..self.inputs.len() {
             for (o, y) in self.outputs.iter().enumerate() {
+                let zeros = self.transfer_zeros(j, o, tol)?;
                 out.push(TransferZeros {
                     input: self.input_name(j),
                     output: y.name.clone(),
-                    zeros: self.transfer_zeros(j, o, tol)?,
+                    unsettled: Some(self.unsettled(j, o, &zeros, tol)),
+                    zeros,
                 });
             }
         }
         Ok(out)
+    }
+
+    /// The zeros of transfer `input → output` that the transposed solve (`bᵀ (M s² + K)⁻¹ c`,
+    /// the same transfer) does not confirm. A transposed solve that fails confirms nothing:
+    /// every zero is listed.
+    fn unsettled(
+        &self,
+        input: usize,
+        output: usize,
+        zeros: &RootList,
+        tol: &Tolerances,
+    ) -> Vec<Unsettled> {
+        let (b, c) = (&self.inputs[input], &self.outputs[output].row);
+        if parallel(b, c) {
+            return Vec::new();
+        }
+        let none = RootList {
+            roots: Vec::new(),
+            quoted: Vec::new(),
+            at_infinity: 0,
+        };
+        let other = crate::analysis::zeros(
+            &self.mass,
+            &self.stiffness,
+            c,
+            b,
+            Dyn(self.n_dof() - 1),
+            tol,
+        )
+        .map_or(none, |z| RootList::from(&z));
+        unsettled(zeros, &other)
     }
 
     /// The data sheet of the chain: its free modes, every transfer's zeros, and each joint
@@ -202,6 +237,10 @@ pub struct TransferZeros {
     pub output: String,
     /// Its zeros.
     pub zeros: RootList,
+    /// The zeros the transposed solve does not confirm (ill-conditioned: printed as
+    /// computed, not to be trusted to their digits); `None` where no such check applies (the
+    /// exact model).
+    pub unsettled: Option<Vec<Unsettled>>,
 }
 
 /// One joint locked: the free modes and transfers of the rest of the chain.

@@ -575,15 +575,33 @@ fn name_map<'a>(
     serde_json::Value::Object(entries.map(|(n, v)| (n.clone(), v)).collect())
 }
 
+/// Each transfer's JSON; `ill_conditioned` (where the check applies) lists the zeros the
+/// transposed solve does not confirm: `{"root": [re, im], "kind", "spread"}`, the root in the
+/// first quadrant, `spread` `null` when one solve puts it at infinity.
 fn transfers_json(t: &[TransferZeros]) -> serde_json::Value {
     t.iter()
         .map(|t| {
-            serde_json::json!({
+            let mut v = serde_json::json!({
                 "input": t.input,
                 "output": t.output,
                 "zeros": pairs(&t.zeros),
                 "zeros_at_infinity": t.zeros.at_infinity,
-            })
+            });
+            if let (Some(u), Some(o)) = (&t.unsettled, v.as_object_mut()) {
+                let flagged: Vec<serde_json::Value> = u
+                    .iter()
+                    .map(|u| {
+                        let z = crate::analysis::conditioning::representative(u.root);
+                        serde_json::json!({
+                            "root": [z.re, z.im],
+                            "kind": u.root.kind(),
+                            "spread": u.spread,
+                        })
+                    })
+                    .collect();
+                o.insert("ill_conditioned".into(), flagged.into());
+            }
+            v
         })
         .collect()
 }

@@ -22,6 +22,7 @@
 pub mod basis;
 pub mod bode;
 pub mod chain;
+pub mod conditioning;
 pub mod datasheet;
 pub mod locus;
 pub mod roots;

@@ -275,6 +275,7 @@ pub fn exact_sheet(
                     input: input(j),
                     output: arm.sensors[o].name.clone(),
                     zeros: next()?,
+                    unsettled: None,
                 })
             })
             .collect::<Result<Vec<_>, Error>>()?;

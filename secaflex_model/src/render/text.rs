@@ -1,6 +1,7 @@
 //! Text tables: the data sheet, beside reference values when given.
 
 use crate::analysis::chain::TransferZeros;
+use crate::analysis::conditioning::Unsettled;
 use crate::analysis::datasheet::{Report, RootList, Sheet, ZERO_NAMES};
 use crate::analysis::roots::Quoted;
 use modelgen_rt::meta::{Shapes, Technique};
@@ -222,6 +223,7 @@ pub fn sheet(s: &Sheet, source: &str, reference: Option<&Reference>) -> String {
                 reference: None,
             },
         );
+        push_unsettled(&mut o, t);
     }
     for l in &c.locked {
         let title = format!("{} locked: free modes", l.joint);
@@ -249,9 +251,39 @@ pub fn sheet(s: &Sheet, source: &str, reference: Option<&Reference>) -> String {
                     reference: None,
                 },
             );
+            push_unsettled(&mut o, t);
         }
     }
     o
+}
+
+/// The zeros of a transfer that the transposed solve does not confirm
+/// ([`crate::analysis::conditioning`]), one line after the transfer's roots: each of them when
+/// there are at most three, else their count, the lowest and the largest spread.
+fn push_unsettled(o: &mut String, t: &TransferZeros) {
+    let Some(u) = t.unsettled.as_ref().filter(|u| !u.is_empty()) else {
+        return;
+    };
+    let cell = |u: &Unsettled| match u.spread {
+        Some(s) => format!("{} (moves {s:.1e})", u.root),
+        None => format!("{} (at infinity in the other solve)", u.root),
+    };
+    if u.len() <= 3 {
+        let cells: Vec<String> = u.iter().map(cell).collect();
+        wln!(o, "  ill-conditioned: {}", cells.join(", "));
+        return;
+    }
+    let worst = u
+        .iter()
+        .filter_map(|u| u.spread)
+        .fold(0.0f64, f64::max);
+    wln!(
+        o,
+        "  ill-conditioned: {} of {} zeros, the lowest {}, spreads up to {worst:.1e} between two equivalent solves",
+        u.len(),
+        t.zeros.quoted.len(),
+        cell(&u[0]),
+    );
 }
 
 /// The first lines of a data sheet without the paper's sets: technique, configuration, size,
