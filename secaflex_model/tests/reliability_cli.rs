@@ -215,9 +215,8 @@ fn exact_model_with_a_very_stiff_link_tends_to_the_rigid_link() {
 /// Every zero set of the free arm with rigid joints has `n − 2` values of s² besides the
 /// origin, finite or at infinity: the reduced pencil is (n − 1)-square, and the rigid-body
 /// residue `cᵀΦᵣΦᵣᵀb` of every transfer from a joint torque is non-zero (the torque turns the
-/// arm, every sensor sees it), so exactly `r − 1 = 1` of its values is at the origin (the
-/// count derived in `analysis::origin_zeros`, closed-form from the modal expansion; for the
-/// colocated sets the joint's own rigid mode is locked away and the other one is at the
+/// arm, every sensor sees it), so exactly `r − 1 = 1` of its values is at the origin (from the
+/// modal expansion, `G(s) ≈ cᵀΦᵣΦᵣᵀb / s²` near the origin; for the colocated sets the joint's own rigid mode is locked away and the other one is at the
 /// origin). With link 1 stiffened to EI = 1e8 the lowest non-colocated zeros were once
 /// taken for zeros at the origin (a threshold relative to the shift); they must all be there.
 fn assert_every_zero(v: &serde_json::Value, what: &str) {
@@ -294,4 +293,93 @@ fn a_body_off_its_link_is_refused_everywhere() {
         e.contains("payload.position_x") && e.contains("off link2"),
         "{e}"
     );
+}
+
+/// The transfers of a `datasheet --json`, free and with each joint locked: (locked joint,
+/// input, output) → the transfer's JSON.
+fn all_transfers(v: &serde_json::Value) -> Vec<(String, serde_json::Value)> {
+    let name = |l: &str, t: &serde_json::Value| format!("{l}{} → {}", t["input"], t["output"]);
+    let mut out: Vec<(String, serde_json::Value)> = v["transfers"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|t| (name("", t), t.clone()))
+        .collect();
+    for (joint, l) in v["locked"].as_object().unwrap() {
+        for t in l["transfers"].as_array().unwrap() {
+            out.push((name(&format!("{joint} locked: "), t), t.clone()));
+        }
+    }
+    out
+}
+
+/// The first-quadrant roots of a transfer's `zeros` (one per ± pair or quadruple).
+fn first_quadrant(t: &serde_json::Value) -> Vec<(f64, f64)> {
+    let mut r: Vec<(f64, f64)> = t["zeros"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|z| (z[0].as_f64().unwrap(), z[1].as_f64().unwrap()))
+        .filter(|&(re, im)| re >= 0.0 && im >= 0.0)
+        .collect();
+    r.dedup();
+    r
+}
+
+/// Once printed as if exact: the far zeros of a flexible-joint model that the generated and
+/// the runtime paths (matrices equal to round-off) put in different places — here nj12's
+/// ±5.21e6j, finite on one path and at infinity on the other. The independent reference is
+/// the other path: every zero that moves by more than 1e-4 between the two paths (whose
+/// matrices differ by ~1e-12, about 1e4 times the round-off between the check's two solves
+/// flagged from 1e-8), or exists on one only, must be listed in `ill_conditioned` on the path
+/// that prints it; and the shipped 2-spring model, whose zeros both paths agree on to ~1e-12,
+/// lists none.
+#[test]
+fn zeros_that_move_between_the_two_paths_are_flagged_ill_conditioned() {
+    let run = |extra: &[&str]| -> serde_json::Value {
+        let mut args = vec!["datasheet", "--json"];
+        args.extend_from_slice(extra);
+        let (code, out, e) = bounded(&args, Duration::from_secs(10));
+        assert_eq!(code, 0, "{args:?}: {e}");
+        serde_json::from_str(&out).unwrap()
+    };
+    let set = ["--joints", "flexible", "--set", "joint2.motor_inertia=1e-6"];
+    let generated = run(&set);
+    let runtime = run(&[&set[..], &["--spec", "specs/secaflex.toml"]].concat());
+    let close =
+        |a: (f64, f64), b: (f64, f64)| (a.0 - b.0).hypot(a.1 - b.1) <= 1e-4 * a.0.hypot(a.1);
+    let mut moved = 0;
+    for ((name, a), (_, b)) in all_transfers(&generated)
+        .iter()
+        .zip(all_transfers(&runtime))
+    {
+        let (za, zb) = (first_quadrant(a), first_quadrant(&b));
+        for (t, z, other) in [(a, &za, &zb), (&b, &zb, &za)] {
+            let flagged = first_quadrant(&serde_json::json!({
+                "zeros": t["ill_conditioned"]
+                    .as_array()
+                    .unwrap()
+                    .iter()
+                    .map(|u| u["root"].clone())
+                    .collect::<Vec<_>>()
+            }));
+            for &r in z {
+                if !other.iter().any(|&o| close(r, o)) {
+                    moved += 1;
+                    assert!(
+                        flagged.iter().any(|&f| close(r, f)),
+                        "{name}: {r:?} moves between the paths but is not flagged: {}",
+                        t["ill_conditioned"]
+                    );
+                }
+            }
+        }
+    }
+    assert!(
+        moved >= 1,
+        "the case no longer shows moving zeros ({moved})"
+    );
+    for (name, t) in all_transfers(&run(&[])) {
+        assert_eq!(t["ill_conditioned"], serde_json::json!([]), "{name}");
+    }
 }

@@ -15,11 +15,12 @@ use nalgebra::{Complex, DVector};
 use crate::analysis::datasheet::RootList;
 use crate::analysis::roots::Quoted;
 
-/// The relative spread between the two solves above which a zero is listed. The
-/// well-conditioned zeros of the shipped models agree to about 1e-12 between the solves (and
-/// the generated and runtime paths to about 1e-12); a zero that moves by 1e-6 under a
-/// perturbation of the order of round-off is not worth printing to more than a few digits.
-pub const SPREAD: f64 = 1e-6;
+/// The relative spread between the two solves above which a zero is listed. The two solves
+/// differ by backward errors of a few ε; the generated and runtime paths' matrices differ by
+/// ~1e-12 relative, about 1e4 ε: a zero listed nowhere moves by at most ~1e-4 between the
+/// paths, and well-conditioned zeros (the shipped models' agree to ~1e-12 between the solves)
+/// are never listed.
+pub const SPREAD: f64 = 1e-8;
 
 /// A zero the two equivalent solves do not agree on.
 #[derive(Debug, Clone, Copy, PartialEq)]

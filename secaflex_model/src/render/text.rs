@@ -273,10 +273,7 @@ fn push_unsettled(o: &mut String, t: &TransferZeros) {
         wln!(o, "  ill-conditioned: {}", cells.join(", "));
         return;
     }
-    let worst = u
-        .iter()
-        .filter_map(|u| u.spread)
-        .fold(0.0f64, f64::max);
+    let worst = u.iter().filter_map(|u| u.spread).fold(0.0f64, f64::max);
     wln!(
         o,
         "  ill-conditioned: {} of {} zeros, the lowest {}, spreads up to {worst:.1e} between two equivalent solves",
