@@ -5,7 +5,7 @@ use nalgebra::DMatrix;
 
 use crate::error::Error;
 use crate::ir::{Bound, Param, ParamKind};
-use crate::symbolic::PolyMatrix;
+use crate::symbolic::{PolyMatrix, Trig};
 use crate::technique::SymbolicModel;
 
 /// Values of the runtime parameters of a model, by name.
@@ -81,18 +81,24 @@ pub struct Matrices {
 
 /// Evaluates a polynomial matrix.
 pub fn eval_matrix(m: &PolyMatrix, x: &[f64]) -> DMatrix<f64> {
-    DMatrix::from_fn(m.rows, m.cols, |i, j| m.get(i, j).eval(x))
+    eval_matrix_with(m, x, &Trig::new(x))
+}
+
+/// [`eval_matrix`] with the trigonometric values of `x` computed once (the same numbers).
+fn eval_matrix_with(m: &PolyMatrix, x: &[f64], trig: &Trig) -> DMatrix<f64> {
+    DMatrix::from_fn(m.rows, m.cols, |i, j| m.get(i, j).eval_with(x, Some(trig)))
 }
 
 impl SymbolicModel {
     /// Evaluates M, K, B, C.
     pub fn evaluate(&self, p: &ParamValues) -> Matrices {
         let x = p.as_slice();
+        let trig = Trig::new(x);
         Matrices {
-            mass: eval_matrix(&self.mass, x),
-            stiffness: eval_matrix(&self.stiffness, x),
-            input: eval_matrix(&self.input, x),
-            output: eval_matrix(&self.output, x),
+            mass: eval_matrix_with(&self.mass, x, &trig),
+            stiffness: eval_matrix_with(&self.stiffness, x, &trig),
+            input: eval_matrix_with(&self.input, x, &trig),
+            output: eval_matrix_with(&self.output, x, &trig),
         }
     }
 

@@ -16,6 +16,7 @@
 #![cfg_attr(test, allow(clippy::unwrap_used, clippy::expect_used))]
 
 pub mod check;
+pub mod compiled;
 pub mod config;
 pub mod emit;
 pub mod error;
@@ -28,6 +29,7 @@ pub mod symbolic;
 pub mod technique;
 
 pub use check::{parse_file, parse_str};
+pub use compiled::CompiledModel;
 pub use config::Config;
 pub use config::{generate_arm, generate_arm_with, geometry_params};
 pub use error::Error;

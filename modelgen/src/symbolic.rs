@@ -5,6 +5,8 @@
 //! so every entry of M, K, B, C is a short sum `coefficient × monomial`; the trigonometric
 //! factors are kept reduced with `sin² = 1 − cos²`.
 
+use std::cmp::Ordering;
+use std::collections::btree_map::Entry;
 use std::collections::BTreeMap;
 
 use crate::ir::ParamId;
@@ -62,50 +64,90 @@ impl Monomial {
     }
 
     fn mul(&self, other: &Monomial) -> Monomial {
-        let mut out: BTreeMap<Var, u32> = self.0.iter().copied().collect();
-        for &(v, p) in &other.0 {
-            *out.entry(v).or_insert(0) += p;
-        }
-        // A length times its inverse is 1.
-        let lengths: Vec<LinkLength> = out
-            .keys()
-            .filter_map(|v| match v {
-                Var::Length(l) => Some(*l),
-                _ => None,
-            })
-            .collect();
-        for l in lengths {
-            if let Some(&inv) = out.get(&Var::PerLength(l)) {
-                let common = inv.min(out[&Var::Length(l)]);
-                for v in [Var::Length(l), Var::PerLength(l)] {
-                    let left = out[&v] - common;
-                    if left == 0 {
-                        out.remove(&v);
-                    } else {
-                        out.insert(v, left);
-                    }
+        // Both factors are sorted by variable with positive powers: merge them.
+        let (a, b) = (&self.0, &other.0);
+        let mut out: Vec<(Var, u32)> = Vec::with_capacity(a.len() + b.len());
+        let (mut i, mut j) = (0, 0);
+        while i < a.len() && j < b.len() {
+            match a[i].0.cmp(&b[j].0) {
+                Ordering::Less => {
+                    out.push(a[i]);
+                    i += 1;
+                }
+                Ordering::Greater => {
+                    out.push(b[j]);
+                    j += 1;
+                }
+                Ordering::Equal => {
+                    out.push((a[i].0, a[i].1 + b[j].1));
+                    i += 1;
+                    j += 1;
                 }
             }
         }
-        Monomial(out.into_iter().collect())
+        out.extend_from_slice(&a[i..]);
+        out.extend_from_slice(&b[j..]);
+        // A length times its inverse is 1.
+        let mut cancelled = false;
+        for k in 0..out.len() {
+            if let Var::Length(l) = out[k].0 {
+                if let Some(q) = out.iter().position(|&(v, _)| v == Var::PerLength(l)) {
+                    let common = out[k].1.min(out[q].1);
+                    out[k].1 -= common;
+                    out[q].1 -= common;
+                    cancelled = true;
+                }
+            }
+        }
+        if cancelled {
+            out.retain(|&(_, p)| p > 0);
+        }
+        Monomial(out)
+    }
+
+    /// Value of the variable `v` for parameter values `x`, with `cos` and `sin` (of each
+    /// parameter, or computed here when `None`).
+    pub fn var_value(v: Var, x: &[f64], trig: Option<&Trig>) -> f64 {
+        match v {
+            Var::Param(id) => x[id.0],
+            Var::Cos(id) => trig.map_or_else(|| x[id.0].cos(), |t| t.cos[id.0]),
+            Var::Sin(id) => trig.map_or_else(|| x[id.0].sin(), |t| t.sin[id.0]),
+            Var::Series(a, b) => x[a.0] * x[b.0] / (x[a.0] + x[b.0]),
+            Var::Length(l) => l.value(),
+            Var::PerLength(l) => 1.0 / l.value(),
+        }
     }
 
     /// Value of the monomial for parameter values `x` (angles in rad).
     pub fn eval(&self, x: &[f64]) -> f64 {
+        self.eval_with(x, None)
+    }
+
+    /// [`Monomial::eval`] with the trigonometric values of `trig` (the same numbers).
+    pub fn eval_with(&self, x: &[f64], trig: Option<&Trig>) -> f64 {
         self.0
             .iter()
-            .map(|&(v, p)| {
-                let base = match v {
-                    Var::Param(id) => x[id.0],
-                    Var::Cos(id) => x[id.0].cos(),
-                    Var::Sin(id) => x[id.0].sin(),
-                    Var::Series(a, b) => x[a.0] * x[b.0] / (x[a.0] + x[b.0]),
-                    Var::Length(l) => l.value(),
-                    Var::PerLength(l) => 1.0 / l.value(),
-                };
-                base.powi(p as i32)
-            })
+            .map(|&(v, p)| Self::var_value(v, x, trig).powi(p as i32))
             .product()
+    }
+}
+
+/// The cosine and sine of every parameter value, computed once for many evaluations.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Trig {
+    /// `cos x[i]`.
+    pub cos: Vec<f64>,
+    /// `sin x[i]`.
+    pub sin: Vec<f64>,
+}
+
+impl Trig {
+    /// `cos` and `sin` of each of `x`.
+    pub fn new(x: &[f64]) -> Self {
+        Trig {
+            cos: x.iter().map(|v| v.cos()).collect(),
+            sin: x.iter().map(|v| v.sin()).collect(),
+        }
     }
 }
 
@@ -234,7 +276,20 @@ impl Poly {
             self.add_term(lower.mul(&cos2), -c);
             return;
         }
-        self.add_plain(&m, c);
+        // As `add_plain`, the monomial moved in rather than cloned.
+        match self.0.entry(m) {
+            Entry::Occupied(mut e) => {
+                *e.get_mut() += c;
+                if *e.get() == 0.0 {
+                    e.remove();
+                }
+            }
+            Entry::Vacant(e) => {
+                if c != 0.0 {
+                    e.insert(c);
+                }
+            }
+        }
     }
 
     /// Drops the terms whose coefficient is below `rel` times the largest one: the round-off
@@ -246,7 +301,14 @@ impl Poly {
 
     /// Value for parameter values `x`.
     pub fn eval(&self, x: &[f64]) -> f64 {
-        self.0.iter().fold(0.0, |acc, (m, c)| acc + c * m.eval(x))
+        self.eval_with(x, None)
+    }
+
+    /// [`Poly::eval`] with the trigonometric values of `trig` (the same numbers).
+    pub fn eval_with(&self, x: &[f64], trig: Option<&Trig>) -> f64 {
+        self.0
+            .iter()
+            .fold(0.0, |acc, (m, c)| acc + c * m.eval_with(x, trig))
     }
 
     /// The polynomial with the parameters for which `value` returns a number replaced by it
