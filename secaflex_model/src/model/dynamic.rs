@@ -46,7 +46,12 @@ impl DynamicModel {
 
     /// The two-joint system at parameter values `params` (of this model).
     pub fn system_with(&self, params: &ParamValues) -> Result<TwoJointSystem<Dyn>, Error> {
-        let mats = self.model.evaluate(params);
+        self.system_of(self.model.evaluate(params))
+    }
+
+    /// The two-joint system of this model's matrices `mats` (evaluated at some parameters, e.g.
+    /// by a [`modelgen::CompiledModel`] of it).
+    pub fn system_of(&self, mats: Matrices) -> Result<TwoJointSystem<Dyn>, Error> {
         let rows = datasheet_rows(&self.sensors(), self.model.joint_coordinates.len())?;
         let col = |j: usize| -> DVector<f64> { mats.input.column(j).into_owned() };
         let row = |r: usize| -> DVector<f64> { mats.output.row(r).transpose() };
@@ -74,7 +79,11 @@ impl DynamicModel {
     /// The chain system (any number of joints, every sensor an output) at parameter values
     /// `params` (of this model).
     pub fn chain_with(&self, params: &ParamValues) -> ChainSystem {
-        let mats = self.model.evaluate(params);
+        self.chain_of(self.model.evaluate(params))
+    }
+
+    /// The chain system of this model's matrices `mats` (see [`DynamicModel::system_of`]).
+    pub fn chain_of(&self, mats: Matrices) -> ChainSystem {
         let outputs = self
             .model
             .outputs
@@ -113,7 +122,18 @@ impl DynamicModel {
     /// The data sheet at parameter values `params` (of this model), e.g. for a fit that
     /// evaluates many points without copying the derivation.
     pub fn report_with(&self, params: &ParamValues, tol: &Tolerances) -> Result<Report, Error> {
-        let sys = self.system_with(params)?;
+        self.report_of(self.model.evaluate(params), params, tol)
+    }
+
+    /// The data sheet of this model's matrices `mats`, evaluated at `params` (see
+    /// [`DynamicModel::system_of`]).
+    pub fn report_of(
+        &self,
+        mats: Matrices,
+        params: &ParamValues,
+        tol: &Tolerances,
+    ) -> Result<Report, Error> {
+        let sys = self.system_of(mats)?;
         let n = sys.mass.nrows();
         if n < 3 {
             return Err(Error::Request(format!(

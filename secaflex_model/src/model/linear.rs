@@ -113,10 +113,9 @@ impl LinearModel {
             Path::Generated(entry) => {
                 Self::from_generated(entry, &generated_params(req)?, zeta, tol)?
             }
-            Path::Evaluated(arm) => {
-                let model = Served::dynamic(arm, req)?;
-                Self::from_dynamic(&model, &arm.file.display().to_string(), zeta, tol)?
-            }
+            Path::Evaluated(arm) => Served::with_dynamic(arm, req, |model| {
+                Self::from_dynamic(model, &arm.file.display().to_string(), zeta, tol)
+            })?,
         };
         m.header.theta2_deg = req.theta2_deg.or(m.header.theta2_deg);
         Ok(m)

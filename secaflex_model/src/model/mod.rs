@@ -20,6 +20,7 @@ pub mod sheet;
 pub mod sweep;
 
 use std::borrow::Cow;
+use std::cell::RefCell;
 
 pub use generated::{datasheet_rows, GeneratedModel, ModelLayout, ModelVisitor};
 
@@ -186,6 +187,12 @@ pub struct Served<'a> {
     pub why: Option<String>,
 }
 
+thread_local! {
+    /// The evaluator's last derivation on this thread (see [`Served::with_dynamic`]).
+    static DERIVED: RefCell<Option<(Arm, Technique, JointModel, DynamicModel)>> =
+        const { RefCell::new(None) };
+}
+
 /// The arm a request's overrides are applied to: each value checked against its parameter's
 /// bound (the rule its spec value passed, with the spec's wording), and the geometry ones
 /// (yoke lengths, body positions) written into the arm, which is then what the spec edited to
@@ -265,16 +272,37 @@ impl Served<'_> {
         }
     }
 
-    /// The evaluator's model of the request, its parameters set.
-    fn dynamic(arm: &Arm, req: &ModelRequest) -> Result<DynamicModel, Error> {
-        let mut model = DynamicModel::new_with(arm, req.technique, req.joints)?;
-        for (name, v) in &req.sets {
-            model.params.set(name, *v)?;
-        }
-        if let Some(deg) = req.theta2_deg {
-            model.params.set("theta2", deg.to_radians())?;
-        }
-        Ok(model)
+    /// Calls `f` with the evaluator's model of the request, its parameters set. The
+    /// derivation is kept (one per thread, the last one) so that the requests one command
+    /// serves on one arm — the values of a locus, a data sheet's chain and its report — derive
+    /// it once: only the parameter values change from one request to the next.
+    pub(crate) fn with_dynamic<R>(
+        arm: &Arm,
+        req: &ModelRequest,
+        f: impl FnOnce(&DynamicModel) -> Result<R, Error>,
+    ) -> Result<R, Error> {
+        DERIVED.with(|cell| {
+            let mut slot = cell.borrow_mut();
+            let hit = matches!(&*slot, Some((a, t, j, _))
+                if a == arm && *t == req.technique && *j == req.joints);
+            if !hit {
+                // The previous derivation goes before the next one is made.
+                *slot = None;
+                let model = DynamicModel::new_with(arm, req.technique, req.joints)?;
+                *slot = Some((arm.clone(), req.technique, req.joints, model));
+            }
+            let Some((.., model)) = slot.as_mut() else {
+                return Err(Error::Request("internal: no derived model".into()));
+            };
+            model.params = model.model.default_params();
+            for (name, v) in &req.sets {
+                model.params.set(name, *v)?;
+            }
+            if let Some(deg) = req.theta2_deg {
+                model.params.set("theta2", deg.to_radians())?;
+            }
+            f(model)
+        })
     }
 
     /// The two-joint system of the request, with names.
@@ -290,11 +318,10 @@ impl Served<'_> {
                 let coords = layout.coordinates.iter().map(|s| s.to_string()).collect();
                 (sys, coords, crate::degrees(p.theta2))
             }
-            Path::Evaluated(arm) => {
-                let model = Self::dynamic(arm, req)?;
+            Path::Evaluated(arm) => Self::with_dynamic(arm, req, |model| {
                 let theta2 = crate::degrees(model.params.get("theta2").unwrap_or(0.0));
-                (model.system()?, model.model.coordinates.clone(), theta2)
-            }
+                Ok((model.system()?, model.model.coordinates.clone(), theta2))
+            })?,
         };
         Ok(ArmModel {
             technique: req.technique.name().to_string(),
@@ -324,12 +351,11 @@ impl Served<'_> {
                     angles,
                 )
             }
-            Path::Evaluated(arm) => {
-                let model = Self::dynamic(arm, req)?;
+            Path::Evaluated(arm) => Self::with_dynamic(arm, req, |model| {
                 let chain = model.chain_with(&model.params);
                 let angles = config_angles(|n| model.params.get(n), chain.joint_names.len());
-                (chain, model.model.coordinates.clone(), angles)
-            }
+                Ok((chain, model.model.coordinates.clone(), angles))
+            })?,
         };
         Ok(ChainModel {
             technique: req.technique.name().to_string(),
@@ -355,7 +381,7 @@ impl Served<'_> {
                 }
                 Ok(r)
             }
-            Path::Evaluated(arm) => Self::dynamic(arm, req)?.report(tol),
+            Path::Evaluated(arm) => Self::with_dynamic(arm, req, |model| model.report(tol)),
         }
     }
 }

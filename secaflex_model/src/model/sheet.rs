@@ -129,21 +129,24 @@ impl Served<'_> {
             }
             Path::Evaluated(arm) => {
                 check_chain(arm)?;
-                let model = Self::dynamic(arm, req)?;
-                let system = model.chain_with(&model.params);
-                let n = model.model.joint_coordinates.len();
-                Ok(ChainParts {
-                    configuration_deg: configuration(&system.joint_names, |n| model.params.get(n)),
-                    paper: paper_outputs(
-                        &model.sensors(),
-                        n,
-                        &system
-                            .outputs
-                            .iter()
-                            .map(|o| o.name.clone())
-                            .collect::<Vec<_>>(),
-                    ),
-                    system,
+                Self::with_dynamic(arm, req, |model| {
+                    let system = model.chain_with(&model.params);
+                    let n = model.model.joint_coordinates.len();
+                    Ok(ChainParts {
+                        configuration_deg: configuration(&system.joint_names, |n| {
+                            model.params.get(n)
+                        }),
+                        paper: paper_outputs(
+                            &model.sensors(),
+                            n,
+                            &system
+                                .outputs
+                                .iter()
+                                .map(|o| o.name.clone())
+                                .collect::<Vec<_>>(),
+                        ),
+                        system,
+                    })
                 })
             }
         }
