@@ -130,3 +130,58 @@ impl CompiledModel {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::ir::{JointModel, Shapes, Skeleton, Technique};
+
+    #[test]
+    fn compiled_matrices_equal_the_polynomials_bit_for_bit() {
+        // The reference is the term-by-term evaluation of each polynomial
+        // (`SymbolicModel::evaluate`), away from the defaults and at θ2 = 40°.
+        let arm = crate::parse_file(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../specs/secaflex.toml"
+        ))
+        .unwrap();
+        let techniques = [
+            (Technique::Fictitious { springs: 3 }, JointModel::Rigid),
+            (Technique::Fictitious { springs: 2 }, JointModel::Flexible),
+            (
+                Technique::AssumedModes {
+                    modes: 2,
+                    skeleton: Skeleton::Yokes,
+                    shapes: Shapes::Loaded,
+                },
+                JointModel::Rigid,
+            ),
+        ];
+        for (t, joints) in techniques {
+            let model = crate::derive_with(&arm, "m", t, joints).unwrap();
+            let compiled = CompiledModel::new(&model);
+            assert!(compiled.monomial_count() > 0);
+            let mut p = model.default_params();
+            p.set("theta2", 40f64.to_radians()).unwrap();
+            let x: Vec<f64> = p.as_slice().iter().map(|v| v * 1.1).collect();
+            for values in [p.as_slice().to_vec(), x] {
+                let got = compiled.evaluate_slice(&values);
+                let reference = |m: &PolyMatrix| {
+                    DMatrix::from_fn(m.rows, m.cols, |i, j| m.get(i, j).eval(&values))
+                };
+                for (a, b) in [
+                    (&got.mass, &model.mass),
+                    (&got.stiffness, &model.stiffness),
+                    (&got.input, &model.input),
+                    (&got.output, &model.output),
+                ] {
+                    let r = reference(b);
+                    assert!(a
+                        .iter()
+                        .zip(r.iter())
+                        .all(|(x, y)| x.to_bits() == y.to_bits()));
+                }
+            }
+        }
+    }
+}
