@@ -26,12 +26,15 @@
 
 pub mod targets;
 
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
+use std::sync::atomic::{AtomicUsize, Ordering as AtomicOrdering};
+use std::sync::mpsc;
 
 use nalgebra::{Complex, DMatrix, DVector, Dyn, Owned};
 
 use modelgen::ir::{Arm, ParamKind};
-use modelgen::ParamValues;
+use modelgen::{CompiledModel, ParamValues};
 
 use crate::analysis::chain::ChainSystem;
 use crate::analysis::datasheet::{Report, RootList};
@@ -462,6 +465,8 @@ pub fn vocabulary(arm: &Arm, model: &DynamicModel) -> Vocabulary {
 #[derive(Debug, Clone)]
 pub struct Problem<'a> {
     model: &'a DynamicModel,
+    /// The model's matrices compiled once for the many evaluations of a fit.
+    compiled: CompiledModel,
     targets: TargetFile,
     groups: &'a [FreeGroup],
     tol: Tolerances,
@@ -479,6 +484,7 @@ impl<'a> Problem<'a> {
     ) -> Self {
         Problem {
             model,
+            compiled: CompiledModel::new(&model.model),
             targets: targets.into(),
             groups,
             tol: Tolerances::default(),
@@ -509,7 +515,9 @@ impl<'a> Problem<'a> {
 
     /// The data sheet at `values`.
     pub fn report(&self, values: &[f64]) -> Result<Report, Error> {
-        self.model.report_with(&self.params(values)?, &self.tol)
+        let p = self.params(values)?;
+        self.model
+            .report_of(self.compiled.evaluate(&p), &p, &self.tol)
     }
 
     /// The computed set of every target at `values`: per configuration, the data sheet when
@@ -527,15 +535,17 @@ impl<'a> Problem<'a> {
                 .filter(|&i| same_pose(&entries[i].pose, pose))
                 .collect();
             let p = self.params_at(values, pose)?;
+            let mats = self.compiled.evaluate(&p);
             let paper = here
                 .iter()
                 .any(|&i| matches!(entries[i].set, SetRef::Paper(_)));
             let report = if paper {
-                Some(self.model.report_with(&p, &self.tol)?)
+                Some(self.model.report_of(mats.clone(), &p, &self.tol)?)
             } else {
                 None
             };
-            let chain = self.model.chain_with(&p);
+            // The chain only when a set of this pose needs it.
+            let mut chain: Option<ChainSystem> = None;
             for (k, &i) in here.iter().enumerate() {
                 let set = &entries[i].set;
                 // The same set at an earlier target of this pose: computed there.
@@ -544,7 +554,10 @@ impl<'a> Problem<'a> {
                     Some(list) => list,
                     None => match (set, &report) {
                         (SetRef::Paper(s), Some(r)) => s.of(r).clone(),
-                        _ => chain_set(&chain, set, &self.tol)?,
+                        _ => {
+                            let c = chain.get_or_insert_with(|| self.model.chain_of(mats.clone()));
+                            chain_set(c, set, &self.tol)?
+                        }
                     },
                 };
                 out[i] = Some(list);
@@ -629,33 +642,31 @@ impl<'a> Problem<'a> {
         }
         let bz = self.bounds_z();
         let mut rng = Lcg(opts.seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ 0x5EC4_F1E7);
+        let total = opts.starts.max(1);
+        // Every start's point first, in start order: the generator's sequence is that of one
+        // start after the other, whichever core runs which start.
+        let z0s: Vec<Vec<f64>> = (0..total)
+            .map(|s| {
+                if s == 0 {
+                    self.groups
+                        .iter()
+                        .zip(&bz)
+                        .map(|(g, &(a, b))| {
+                            if g.spec_value > 0.0 {
+                                g.spec_value.ln().clamp(a, b)
+                            } else {
+                                0.5 * (a + b)
+                            }
+                        })
+                        .collect()
+                } else {
+                    bz.iter().map(|&(a, b)| a + (b - a) * rng.next()).collect()
+                }
+            })
+            .collect();
         let mut best: Option<(f64, Vec<f64>, usize)> = None;
         let mut start_costs = Vec::new();
-        for s in 0..opts.starts.max(1) {
-            let z0: Vec<f64> = if s == 0 {
-                self.groups
-                    .iter()
-                    .zip(&bz)
-                    .map(|(g, &(a, b))| {
-                        if g.spec_value > 0.0 {
-                            g.spec_value.ln().clamp(a, b)
-                        } else {
-                            0.5 * (a + b)
-                        }
-                    })
-                    .collect()
-            } else {
-                bz.iter().map(|&(a, b)| a + (b - a) * rng.next()).collect()
-            };
-            let lm = LmProblem {
-                problem: self,
-                u: DVector::from_vec(self.u_of_z(&z0)),
-            };
-            let (done, _report) = levenberg_marquardt::LevenbergMarquardt::new()
-                .with_patience(opts.patience)
-                .minimize(lm);
-            let z = self.z_of_u(done.u.as_slice());
-            let r = self.residuals_z(&z);
+        self.run_starts(&z0s, opts.patience, &mut |s, z, r| {
             let cost = r.norm_squared();
             if r.iter().all(|&x| x == FAILED) || !cost.is_finite() {
                 start_costs.push(None);
@@ -667,12 +678,12 @@ impl<'a> Problem<'a> {
             }
             progress(&crate::Progress {
                 done: s + 1,
-                total: opts.starts.max(1),
+                total,
                 note: best
                     .as_ref()
                     .map_or(String::new(), |(c, ..)| format!("best cost {c:.3e}")),
             });
-        }
+        });
         let (_, z, best_start) = best.ok_or_else(|| {
             Error::Request("calibrate: the analysis failed at every start".into())
         })?;
@@ -695,6 +706,57 @@ impl<'a> Problem<'a> {
             start_costs,
             best_start,
         })
+    }
+
+    /// Levenberg–Marquardt from `z0`: the end point and its residuals.
+    fn run_start(&self, z0: &[f64], patience: usize) -> (Vec<f64>, DVector<f64>) {
+        let lm = LmProblem {
+            problem: self,
+            u: DVector::from_vec(self.u_of_z(z0)),
+        };
+        let (done, _report) = levenberg_marquardt::LevenbergMarquardt::new()
+            .with_patience(patience)
+            .minimize(lm);
+        let z = self.z_of_u(done.u.as_slice());
+        let r = self.residuals_z(&z);
+        (z, r)
+    }
+
+    /// Runs [`Problem::run_start`] from each of `z0s`, the starts spread over the available
+    /// cores; `done` is called on this thread with each start's index, end point and
+    /// residuals, in start order (so that the result does not depend on the threads).
+    fn run_starts(
+        &self,
+        z0s: &[Vec<f64>],
+        patience: usize,
+        done: &mut dyn FnMut(usize, Vec<f64>, DVector<f64>),
+    ) {
+        let threads = std::thread::available_parallelism()
+            .map_or(1, |n| n.get())
+            .clamp(1, z0s.len().max(1));
+        let next = AtomicUsize::new(0);
+        let (tx, rx) = mpsc::channel();
+        std::thread::scope(|scope| {
+            for _ in 0..threads {
+                let (tx, next) = (tx.clone(), &next);
+                scope.spawn(move || loop {
+                    let s = next.fetch_add(1, AtomicOrdering::Relaxed);
+                    if s >= z0s.len() || tx.send((s, self.run_start(&z0s[s], patience))).is_err() {
+                        break;
+                    }
+                });
+            }
+            drop(tx);
+            let mut pending = BTreeMap::new();
+            let mut in_order = 0;
+            for (s, out) in rx {
+                pending.insert(s, out);
+                while let Some((z, r)) = pending.remove(&in_order) {
+                    done(in_order, z, r);
+                    in_order += 1;
+                }
+            }
+        });
     }
 
     /// 1-σ of each `z = ln p` and the strongest correlation of each group.
