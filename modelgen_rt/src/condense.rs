@@ -1,16 +1,18 @@
 //! Exact condensation of the rigid coordinates.
 //!
-//! When `K = diag(0_r, K_f)` with `K_f > 0` diagonal (the fictitious-joints model: the real
-//! joints carry no stiffness, each spring one), a pencil `det(E λ + K') = 0` whose stiffness
-//! `K'` is `K` restricted to the same rows and columns has, with `R`, `C` the rigid rows and
-//! columns (`|R| = |C| = p ≤ 2`) and `f` the flexible ones,
+//! When `K = diag(0_r, K_f)` with `K_f` symmetric positive definite (the fictitious-joints
+//! model and the assumed modes: `K_f` diagonal; the polynomial superelements: a full block per
+//! link; in every case the real joints carry no stiffness), a pencil `det(E λ + K') = 0` whose
+//! stiffness `K'` is `K` restricted to the same rows and columns has, with `R`, `C` the rigid
+//! rows and columns (`|R| = |C| = p ≤ 2`) and `f` the flexible ones,
 //!
 //! `det(E λ + K') = λ^p det(E_RC) det(λ G + K_f)`, `G = E_ff − E_fC E_RC⁻¹ E_Rf`,
 //!
 //! so its roots are `p` at `λ = 0` and `λ = −1/μ` for the eigenvalues `μ` of the `NF × NF`
-//! matrix `A = K_f^{-1/2} G K_f^{-1/2}`, symmetric when `E` is. For the free modes (`E = M`)
+//! matrix `A = W G Wᵀ`, `W K_f Wᵀ = I` ([`Scaling`]: `K_f^{-1/2}` for a diagonal `K_f`, the
+//! inverse Cholesky factor otherwise), symmetric when `E` is. For the free modes (`E = M`)
 //! `μ = 1/ω²` and the orthonormal eigenvectors `ψ` of `A` give the mass-normalised shapes
-//! `φ_f = K_f^{-1/2} ψ / √μ`, `φ_r = −M_rr⁻¹ M_rf φ_f` (`φᵀ M φ = φ_fᵀ G φ_f = 1`); the rigid
+//! `φ_f = Wᵀ ψ / √μ`, `φ_r = −M_rr⁻¹ M_rf φ_f` (`φᵀ M φ = φ_fᵀ G φ_f = 1`); the rigid
 //! modes are `(L⁻ᵀ, 0)` with `M_rr = L Lᵀ` (M-orthogonal to the others since `(Mφ)_r = 0`).
 //! No Cholesky factorisation of M, no `N × N` eigenproblem.
 
@@ -19,46 +21,147 @@ use nalgebra::{SMatrix, SVector};
 use crate::small::jacobi;
 
 /// Which coordinates carry stiffness, as the generator knows it: `K` is zero on the rows and
-/// columns of `rigid` and diagonal on `flexible`.
+/// columns of `rigid`; on `flexible` it is diagonal (the fictitious joints, the assumed modes)
+/// or any symmetric positive definite block (the polynomial superelements), see [`Scaling`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Structure<'a, const NF: usize> {
     /// Coordinates without stiffness (the real joints of the fictitious-joints model).
     pub rigid: &'a [usize],
-    /// Coordinates with a diagonal stiffness, in order.
+    /// Coordinates with stiffness, in order.
     pub flexible: &'a [usize; NF],
 }
 
-/// `K_f^{-1/2}` (one entry per flexible coordinate) if `k` has the structure `s` — every entry
-/// but the flexible diagonal exactly zero, that diagonal positive and finite — and every
+/// `W` with `W K_f Wᵀ = I` on the flexible coordinates: `K_f^{-1/2}` when `K_f` is diagonal,
+/// else `L⁻¹` for the Cholesky factor `K_f = L Lᵀ` (lower triangular). The condensed
+/// problems are `A = W G Wᵀ` and the free-mode shapes `φ_f = Wᵀ ψ / √μ`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Scaling<const NF: usize> {
+    /// `K_f^{-1/2}`, one entry per flexible coordinate.
+    Diagonal([f64; NF]),
+    /// `L⁻¹`, row-major, zero above the diagonal.
+    Lower([[f64; NF]; NF]),
+}
+
+impl<const NF: usize> Scaling<NF> {
+    /// `W G Wᵀ`.
+    #[inline]
+    pub fn apply(&self, g: &[[f64; NF]; NF]) -> [[f64; NF]; NF] {
+        let mut out = [[0.0; NF]; NF];
+        match self {
+            Scaling::Diagonal(d) => {
+                for (i, row) in out.iter_mut().enumerate() {
+                    for (l, v) in row.iter_mut().enumerate() {
+                        *v = d[i] * g[i][l] * d[l];
+                    }
+                }
+            }
+            Scaling::Lower(w) => {
+                // T = W G, then W G Wᵀ = T Wᵀ (W lower triangular: the sums stop at the diagonal).
+                let mut t = [[0.0; NF]; NF];
+                for (i, row) in t.iter_mut().enumerate() {
+                    for (l, v) in row.iter_mut().enumerate() {
+                        *v = (0..=i).map(|k| w[i][k] * g[k][l]).sum();
+                    }
+                }
+                for (i, row) in out.iter_mut().enumerate() {
+                    for (l, v) in row.iter_mut().enumerate() {
+                        *v = (0..=l).map(|k| t[i][k] * w[l][k]).sum();
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// `(Wᵀ ψ)_k` for the column `o` of `v` (`ψ`).
+    #[inline]
+    pub fn back(&self, v: &[[f64; NF]; NF], o: usize, k: usize) -> f64 {
+        match self {
+            Scaling::Diagonal(d) => d[k] * v[k][o],
+            Scaling::Lower(w) => (k..NF).map(|i| w[i][k] * v[i][o]).sum(),
+        }
+    }
+}
+
+/// Smallest Cholesky pivot of a non-diagonal `K_f`, relative to its diagonal entry, that
+/// [`scaling`] accepts.
+pub const STIFFNESS_PIVOT: f64 = 1e-12;
+
+/// `W` of [`Scaling`] if `k` has the structure `s` — every entry on a rigid row or column
+/// exactly zero, the flexible block exactly symmetric and positive definite (diagonal, or with
+/// Cholesky pivots above [`STIFFNESS_PIVOT`] of their diagonal entries), finite — and every
 /// entry of `m` is finite; at most 2 rigid coordinates.
 pub fn scaling<const N: usize, const NF: usize>(
     m: &SMatrix<f64, N, N>,
     k: &SMatrix<f64, N, N>,
     s: &Structure<'_, NF>,
-) -> Option<[f64; NF]> {
+) -> Option<Scaling<NF>> {
     // (A sum is finite only if every term is: one pass, no branch per entry.)
     if s.rigid.len() + NF != N || s.rigid.len() > 2 || !m.iter().sum::<f64>().is_finite() {
         return None;
     }
     let mut flexible = [false; N];
-    let mut dinv = [0.0; NF];
-    for (d, &f) in dinv.iter_mut().zip(s.flexible) {
-        let kf = *k.get((f, f))?;
-        if !(kf > 0.0 && kf.is_finite()) || flexible[f] {
+    for &f in s.flexible {
+        if f >= N || flexible[f] {
             return None;
         }
         flexible[f] = true;
-        *d = 1.0 / libm::sqrt(kf);
     }
-    // Every entry but the flexible diagonal is zero: the sum of their absolute values is.
-    let mut off = 0.0;
+    // Every entry on a rigid row or column is zero: the sum of their absolute values is; and
+    // the flexible block's off-diagonal part.
+    let (mut rigid_part, mut off) = (0.0, 0.0);
     for j in 0..N {
         for i in 0..N {
-            let diagonal = i == j && flexible[i];
-            off += if diagonal { 0.0 } else { k[(i, j)].abs() };
+            let x = k[(i, j)].abs();
+            if !(flexible[i] && flexible[j]) {
+                rigid_part += x;
+            } else if i != j {
+                off += x;
+            }
         }
     }
-    (off == 0.0).then_some(dinv)
+    if rigid_part != 0.0 {
+        return None;
+    }
+    let kf = |a: usize, b: usize| k[(s.flexible[a], s.flexible[b])];
+    if off == 0.0 {
+        let mut dinv = [0.0; NF];
+        for (i, d) in dinv.iter_mut().enumerate() {
+            let x = kf(i, i);
+            if !(x > 0.0 && x.is_finite()) {
+                return None;
+            }
+            *d = 1.0 / libm::sqrt(x);
+        }
+        return Some(Scaling::Diagonal(dinv));
+    }
+    // Cholesky K_f = L Lᵀ, then W = L⁻¹ (forward substitution on the identity).
+    let mut l = [[0.0; NF]; NF];
+    for i in 0..NF {
+        for j in 0..=i {
+            if kf(i, j) != kf(j, i) {
+                return None;
+            }
+            let sum = kf(i, j) - (0..j).map(|q| l[i][q] * l[j][q]).sum::<f64>();
+            if i == j {
+                if !(sum > STIFFNESS_PIVOT * kf(i, i) && sum.is_finite()) {
+                    return None;
+                }
+                l[i][i] = libm::sqrt(sum);
+            } else {
+                l[i][j] = sum / l[j][j];
+            }
+        }
+    }
+    let mut w = [[0.0; NF]; NF];
+    for i in 0..NF {
+        w[i][i] = 1.0 / l[i][i];
+        for j in 0..i {
+            let sum: f64 = (j..i).map(|q| l[i][q] * w[q][j]).sum();
+            w[i][j] = -sum * w[i][i];
+        }
+    }
+    Some(Scaling::Lower(w))
 }
 
 /// Up to two rigid coordinates left in a problem.
@@ -125,14 +228,15 @@ pub fn block_inverse(
     }
 }
 
-/// `A = K_f^{-1/2} (E_ff − E_fC E_RC⁻¹ E_Rf) K_f^{-1/2}` for the entries `e(row, column)` of
-/// the reduced pencil (`dinv` = `K_f^{-1/2}`); `None` if `E_RC` is singular.
+/// `A = W (E_ff − E_fC E_RC⁻¹ E_Rf) Wᵀ` for the entries `e(row, column)` of the reduced
+/// pencil (`W` of [`Scaling`], `K_f^{-1/2}` for a diagonal `K_f`); `None` if `E_RC` is
+/// singular.
 pub fn condensed_matrix<const NF: usize>(
     e: &impl Fn(usize, usize) -> f64,
     r: &Rigid,
     c: &Rigid,
     flex: &[usize; NF],
-    dinv: &[f64; NF],
+    w: &Scaling<NF>,
     singular: f64,
 ) -> Option<[[f64; NF]; NF]> {
     let x = block_inverse(e, r, c, flex, singular)?;
@@ -162,10 +266,10 @@ pub fn condensed_matrix<const NF: usize>(
             for a in 0..p {
                 g -= efc[a] * y[a][l];
             }
-            *v = dinv[i] * g * dinv[l];
+            *v = g;
         }
     }
-    Some(out)
+    Some(w.apply(&out))
 }
 
 /// Makes `a` exactly symmetric (the condensation of a symmetric `E` is, up to round-off).
@@ -213,11 +317,11 @@ pub fn modes<const N: usize, const NF: usize>(
     s: &Structure<'_, NF>,
     eps: f64,
 ) -> Option<Modes<N>> {
-    let dinv = scaling(m, k, s)?;
+    let w = scaling(m, k, s)?;
     let r = Rigid::without(s.rigid, [None, None]);
     let e = |i: usize, l: usize| m[(i, l)];
     let x = block_inverse(&e, &r, &r, s.flexible, 1e-11)?;
-    let mut a = condensed_matrix(&e, &r, &r, s.flexible, &dinv, 1e-11)?;
+    let mut a = condensed_matrix(&e, &r, &r, s.flexible, &w, 1e-11)?;
     symmetrise(&mut a);
     let (mu, v) = jacobi(a, true, eps, SWEEPS)?;
     if !mu.iter().all(|&x| x > 0.0) {
@@ -267,10 +371,10 @@ pub fn modes<const N: usize, const NF: usize>(
     }
     for (col, &o) in order.iter().enumerate() {
         let c = p + col;
-        let w = 1.0 / libm::sqrt(mu[o]);
+        let wo = 1.0 / libm::sqrt(mu[o]);
         omega2[c] = 1.0 / mu[o];
         for (i, &f) in s.flexible.iter().enumerate() {
-            shapes[(f, c)] = dinv[i] * v[i][o] * w;
+            shapes[(f, c)] = w.back(&v, o, i) * wo;
         }
         // φ_r = −M_rr⁻¹ M_rf φ_f.
         let mut mrf = [0.0; 2];
@@ -425,5 +529,62 @@ mod tests {
         k2 = k;
         k2[(3, 3)] = 0.0;
         assert!(modes(&m, &k2, &s, f64::EPSILON).is_none());
+    }
+
+    #[test]
+    fn a_full_flexible_block_condenses_with_its_cholesky_factor() {
+        // Two rigid coordinates (0, 2) and a full 3 × 3 stiffness on (1, 3, 4), as a
+        // polynomial superelement has. Independent reference: `symmetric_modes` (Cholesky of
+        // M and Jacobi on the whole 5 × 5 problem).
+        let m = SMatrix::<f64, 5, 5>::from_fn(|i, j| {
+            if i == j {
+                6.0 - i as f64
+            } else {
+                0.3 / (1.0 + (i + j) as f64)
+            }
+        });
+        let mut k = SMatrix::<f64, 5, 5>::zeros();
+        let f = [1usize, 3, 4];
+        let kf = [[40.0, -12.0, 3.0], [-12.0, 25.0, -6.0], [3.0, -6.0, 9.0]];
+        for a in 0..3 {
+            for b in 0..3 {
+                k[(f[a], f[b])] = kf[a][b];
+            }
+        }
+        let s = Structure {
+            rigid: &[0, 2],
+            flexible: &f,
+        };
+        assert!(matches!(scaling(&m, &k, &s), Some(Scaling::Lower(_))));
+        let md = modes(&m, &k, &s, f64::EPSILON).unwrap();
+        let reference = symmetric_modes(&m, &k, f64::EPSILON).unwrap();
+        assert_eq!((md.rigid, reference.rigid), (2, 2));
+        for i in 2..5 {
+            let (a, b) = (md.omega2[i], reference.omega2[i]);
+            assert!((a - b).abs() < 1e-12 * b, "ω² {a} vs {b}");
+        }
+        let phi = md.shapes;
+        let gram = phi.transpose() * m * phi;
+        let kk = phi.transpose() * k * phi;
+        for i in 0..5 {
+            for j in 0..5 {
+                let want = if i == j { 1.0 } else { 0.0 };
+                assert!((gram[(i, j)] - want).abs() < 1e-13, "{gram}");
+                let want = if i == j { md.omega2[i] } else { 0.0 };
+                assert!((kk[(i, j)] - want).abs() < 1e-12 * md.omega2[4], "{kk}");
+            }
+        }
+        // Not the structure: an asymmetric block, an indefinite one, a stiffness on a rigid
+        // coordinate.
+        let mut k2 = k;
+        k2[(1, 3)] += 1e-9;
+        assert!(scaling(&m, &k2, &s).is_none());
+        k2 = k;
+        k2[(4, 4)] = -9.0;
+        assert!(scaling(&m, &k2, &s).is_none());
+        k2 = k;
+        k2[(0, 1)] = 1.0;
+        k2[(1, 0)] = 1.0;
+        assert!(scaling(&m, &k2, &s).is_none());
     }
 }

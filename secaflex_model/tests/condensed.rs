@@ -95,9 +95,15 @@ fn condensed_data_sheet_equals_the_generic_one() {
             // Non-colocated zeros come from non-symmetric pencils whose roots are less well
             // conditioned: assumed2_rough measured 6.1e-10 on the quadruple ±91.7 ± 3.26j of
             // the joint-2-locked ne1 at θ2 = −135° (perturbed parameters), the fictitious
-            // models below 2e-10; 1e-9 for all.
+            // models below 2e-10; 1e-9 for all but polynomial18 (9 DOF, a full 7 × 7
+            // stiffness block), whose joint-2-locked ne1 at θ2 = 180° (perturbed parameters)
+            // differs by 1.46e-9 where the generic result is the less accurate one: against
+            // the zeros in 40-digit arithmetic (mpmath, the zero dynamics of the exported
+            // M, K, b, c), 106.196854420314 rad/s, the condensed 106.19685444040861 is off
+            // by 1.9e-10 and the generic 106.19685459597432 by 1.6e-9; 2e-9 there.
+            let nonsym_bound = if m.n_dof <= 8 { 1e-9 } else { 2e-9 };
             assert!(
-                nonsym <= 1e-9,
+                nonsym <= nonsym_bound,
                 "{} θ2 = {th}: non-colocated sets {nonsym:e}",
                 m.name
             );

@@ -1,7 +1,8 @@
 //! The specialised fixed-size analysis: exact condensation of the rigid coordinates.
 //!
-//! In the fictitious-joints model (and in any model whose stiffness is diagonal on the
-//! flexible coordinates and zero on the others) `K = diag(0_r, K_f)`, `K_f > 0` diagonal. The
+//! In every generated model with rigid joints `K = diag(0_r, K_f)`, `K_f` symmetric positive
+//! definite: diagonal for the fictitious joints and the assumed modes, a full block per link for
+//! the polynomial superelements. The
 //! generator knows which coordinates are which ([`Structure`]), so every eigenproblem of the
 //! data sheet can be brought to one small `NF × NF` problem, `NF` = number of flexible
 //! coordinates, with no Cholesky of M:
@@ -16,7 +17,8 @@
 //! **Condensation.** With `R`, `C` the rigid rows and columns left (`|R| = |C| = p ≤ 2`) and `f`
 //! the flexible ones, `det(E λ + K') = λ^p det(E_RC) det(λ G + K_f)` with the Schur complement
 //! `G = E_ff − E_fC E_RC⁻¹ E_Rf`. So `λ = s²` has `p` roots at the origin and the others are
-//! `λ = −1/μ`, `μ` the eigenvalues of `A = K_f^{-1/2} G K_f^{-1/2}` (for the non-colocated
+//! `λ = −1/μ`, `μ` the eigenvalues of `A = W G Wᵀ`, `W K_f Wᵀ = I` (`K_f^{-1/2}`, or the inverse
+//! Cholesky factor of a non-diagonal `K_f`: [`modelgen_rt::condense::Scaling`]; for the non-colocated
 //! problems computed as the eigenvalues of `−A⁻¹`, which keeps the relative accuracy of the
 //! high zeros).
 //!
@@ -28,13 +30,13 @@
 //! non-positive spring, a non-finite entry, an input or output without rigid support).
 //!
 //! **Free modes** with shapes: `ψ` the orthonormal eigenvectors of `A` give
-//! `φ_f = K_f^{-1/2} ψ / √μ`, `φ_r = −M_rr⁻¹ M_rf φ_f` (mass-normalised, since
+//! `φ_f = Wᵀ ψ / √μ`, `φ_r = −M_rr⁻¹ M_rf φ_f` (mass-normalised, since
 //! `φᵀ M φ = φ_fᵀ G φ_f`), and the rigid modes are `(L_rr^{-T}, 0)` with `M_rr = L_rr L_rrᵀ`.
 
 use nalgebra::{Complex, Const, DefaultAllocator, Dim, SMatrix, SVector};
 
 pub use modelgen_rt::condense::Structure;
-use modelgen_rt::condense::{condensed_matrix, modes, scaling, symmetric_mu, Rigid};
+use modelgen_rt::condense::{condensed_matrix, modes, scaling, symmetric_mu, Rigid, Scaling};
 use modelgen_rt::small::{hessenberg_qr, inverse};
 
 use crate::analysis::datasheet::{DataSheet, Locked, TwoJointSystem, ZeroSets};
@@ -100,7 +102,7 @@ where
 struct Problems<'a, const N: usize, const NF: usize> {
     m: &'a SMatrix<f64, N, N>,
     s: &'a Structure<'a, NF>,
-    dinv: [f64; NF],
+    w: Scaling<NF>,
     tol: &'a Tolerances,
 }
 
@@ -113,7 +115,7 @@ impl<const N: usize, const NF: usize> Problems<'_, N, NF> {
         let r = Rigid::without(self.s.rigid, locked);
         let m = self.m;
         let e = |i: usize, l: usize| m[(i, l)];
-        let a = condensed_matrix(&e, &r, &r, self.s.flexible, &self.dinv, self.tol.singular)?;
+        let a = condensed_matrix(&e, &r, &r, self.s.flexible, &self.w, self.tol.singular)?;
         colocated_spectrum(d, a, r.len, self.tol)
     }
 
@@ -168,7 +170,7 @@ impl<const N: usize, const NF: usize> Problems<'_, N, NF> {
         let e = |i: usize, l: usize| big_e[i][l];
         let r = Rigid::without(self.s.rigid, [locked, Some(j)]);
         let cc = Rigid::without(self.s.rigid, [locked, Some(kx)]);
-        let a = condensed_matrix(&e, &r, &cc, self.s.flexible, &self.dinv, self.tol.singular)?;
+        let a = condensed_matrix(&e, &r, &cc, self.s.flexible, &self.w, self.tol.singular)?;
         if colocated {
             return colocated_spectrum(d, a, r.len, self.tol);
         }
@@ -205,7 +207,7 @@ pub fn zero_sets<const N: usize, const N1: usize, const N2: usize, const NF: usi
     let pb = Problems {
         m: &sys.mass,
         s,
-        dinv: scaling(&sys.mass, &sys.stiffness, s)?,
+        w: scaling(&sys.mass, &sys.stiffness, s)?,
         tol,
     };
     zero_sets_with(sys, &pb)
@@ -273,7 +275,7 @@ pub fn datasheet<const N: usize, const N1: usize, const N2: usize, const NF: usi
     let pb = Problems {
         m: &sys.mass,
         s,
-        dinv: scaling(&sys.mass, &sys.stiffness, s)?,
+        w: scaling(&sys.mass, &sys.stiffness, s)?,
         tol,
     };
     let free_modes = pb.free([None, None], Const::<N>)?;

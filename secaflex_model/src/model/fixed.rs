@@ -1,6 +1,6 @@
 //! The fixed-size path: data sheets of the generated models on `SMatrix`, no heap until the
-//! owned [`Report`] is built. When the generator says that K is diagonal on the flexible
-//! coordinates and zero on the others ([`FixedDef::structure`]) the analysis runs on the
+//! owned [`Report`] is built. When the generator says that K is zero on one or two rigid
+//! coordinates (the real joints, [`FixedDef::structure`]) the analysis runs on the
 //! condensed problems of [`crate::model::condensed`]; otherwise (or when the values at run time break
 //! the structure, e.g. a zero spring) it runs the generic algorithm of [`crate::analysis`].
 
@@ -86,9 +86,12 @@ impl<const N: usize, const NU: usize, const NY: usize, const NF: usize> FixedDef
         }
     }
 
-    /// The structure that lets the rigid coordinates condense out, if the model has it.
+    /// The structure that lets the rigid coordinates condense out, if the model has it: one or
+    /// two coordinates without stiffness (the real joints; K's flexible block diagonal or not,
+    /// see [`modelgen_rt::condense::Scaling`]). Flexible joints have none (their rigid mode
+    /// turns motor and link together): they take the generic algorithm.
     pub fn structure(&self) -> Option<Structure<'static, NF>> {
-        (self.stiffness_diagonal && self.rigid.len() <= 2).then_some(Structure {
+        (!self.rigid.is_empty() && self.rigid.len() <= 2).then_some(Structure {
             rigid: self.rigid,
             flexible: self.flexible,
         })
