@@ -53,7 +53,17 @@ fn check(req: ModelRequest) {
     let what = format!("{} ({})", served.describe(), req.joints);
     let c = &sheet.chain;
     assert_eq!(c.inputs, ["joint1.torque", "joint2.torque"], "{what}");
-    let rel = 1e-12;
+    // The polynomial superelements' two-joint sets come from the condensed problems (a full
+    // 7 × 7 stiffness block) and the general path's from the generic pencil: polynomial18's
+    // ne1 zeros 153.006 and 131.958 differ by 3.8e-9 and 1.9e-9 (1.3e-11 and 6.5e-12 of the
+    // set), the general path being the less accurate (against the 40-digit zeros of the
+    // exported matrices, mpmath, 153.005957700823 and 131.957725373487, it is off by 3.4e-9
+    // and 1.5e-9, the condensed by 4.6e-10 and 3.8e-10): 3e-11 for them.
+    let rel = if matches!(req.technique, Technique::Polynomial { .. }) {
+        3e-11
+    } else {
+        1e-12
+    };
     same(
         &c.free_modes,
         &r.free_modes,
