@@ -13,6 +13,7 @@
 pub mod generated;
 pub mod condensed;
 pub mod dynamic;
+pub mod error_bars;
 pub mod exact;
 pub mod fixed;
 pub mod linear;

@@ -80,6 +80,94 @@ pub fn sheet_rows<'a>(r: &'a Report, reference: Option<&Reference>) -> [SheetRow
     })
 }
 
+/// An extra row under each set of a data sheet: `values` mirrors the sheet's JSON (the same
+/// keys, one value per root in the same order, `null` for none), e.g. the error bars.
+#[derive(Debug, Clone, Copy)]
+pub struct Annotation<'a> {
+    /// The row's label (at most 8 characters).
+    pub label: &'a str,
+    /// The mirror of the sheet's JSON.
+    pub values: &'a serde_json::Value,
+    /// Printed as a signed percentage (a relative error) rather than `±x` (rad/s).
+    pub percent: bool,
+}
+
+impl Annotation<'_> {
+    /// One cell per quoted root of `set` (found at the JSON pointer `path`): the value of
+    /// the first root of each pair or quadruple, `—` where there is none.
+    fn cells(&self, set: &RootList, path: &str) -> String {
+        let values = self.values.pointer(path).and_then(|v| v.as_array());
+        let mut i = 0;
+        set.quoted
+            .iter()
+            .map(|q| {
+                let v = values.and_then(|v| v.get(i)).and_then(|v| v.as_f64());
+                i += match q {
+                    Quoted::Complex(..) => 4,
+                    _ => 2,
+                };
+                let cell = match v {
+                    Some(x) if self.percent => format!("{:+.2} %", 100.0 * x),
+                    Some(x) => format!("±{}", sig3(x)),
+                    None => "—".to_string(),
+                };
+                format!("{cell:>14}")
+            })
+            .collect()
+    }
+}
+
+/// The closing lines of a data sheet with error rows: what they are (`caption`) and the
+/// largest errors (set, root, relative error).
+pub fn largest_errors(caption: &str, largest: &[(&str, nalgebra::Complex<f64>, f64)]) -> String {
+    let mut o = String::new();
+    wln!(o);
+    wln!(o, "{caption}");
+    wln!(o, "Largest:");
+    for (set, z, e) in largest {
+        let q = if z.re == 0.0 {
+            Quoted::Imaginary(z.im)
+        } else if z.im == 0.0 {
+            Quoted::Real(z.re)
+        } else {
+            Quoted::Complex(z.re, z.im)
+        };
+        wln!(o, "  {:>+8.2} %  {:<12} {set}", 100.0 * e, q.to_string());
+    }
+    o
+}
+
+/// `x` with three significant digits (fixed notation).
+fn sig3(x: f64) -> String {
+    let digits = if x > 0.0 && x.is_finite() {
+        (2 - x.log10().floor() as i32).clamp(0, 12) as usize
+    } else {
+        0
+    };
+    format!("{x:.digits$}")
+}
+
+/// JSON-pointer escaping of one key.
+fn key(k: &str) -> String {
+    k.replace('~', "~0").replace('/', "~1")
+}
+
+/// The JSON pointers of the twelve sets of [`sheet_rows`] in a data sheet's JSON.
+const PAPER_PATHS: [&str; 12] = [
+    "/free_modes",
+    "/zeros/nj11",
+    "/zeros/nj12",
+    "/zeros/nj22",
+    "/zeros/ne1",
+    "/zeros/ne2",
+    "/locked/joint1/free_modes",
+    "/locked/joint1/nj22",
+    "/locked/joint1/ne2",
+    "/locked/joint2/free_modes",
+    "/locked/joint2/nj11",
+    "/locked/joint2/ne1",
+];
+
 /// The relative difference `(x − r) / r` of a value from its reference.
 pub fn rel(x: f64, r: f64) -> f64 {
     (x - r) / r
@@ -87,6 +175,16 @@ pub fn rel(x: f64, r: f64) -> f64 {
 
 /// The text data sheet of `r` (served by `source`, in words), beside `reference` if given.
 pub fn datasheet(r: &Report, source: &str, reference: Option<&Reference>) -> String {
+    datasheet_annotated(r, source, reference, &[])
+}
+
+/// [`datasheet`] with the rows `rows` under each set.
+pub fn datasheet_annotated(
+    r: &Report,
+    source: &str,
+    reference: Option<&Reference>,
+    rows: &[Annotation],
+) -> String {
     let mut o = String::new();
     let exact = r.technique == "exact";
     let size = if exact {
@@ -159,14 +257,19 @@ pub fn datasheet(r: &Report, source: &str, reference: Option<&Reference>) -> Str
         "Joint 2 locked: joint 1 zeros (nj^l)".into(),
         "Joint 2 locked: joint 1 to tip zeros (ne^l)".into(),
     ];
-    for (row, title) in sheet_rows(r, reference).iter().zip(&titles) {
-        push_set(&mut o, title, row);
+    for ((row, title), path) in sheet_rows(r, reference)
+        .iter()
+        .zip(&titles)
+        .zip(PAPER_PATHS)
+    {
+        push_set(&mut o, title, row, path, rows);
     }
     o
 }
 
 /// One root set of a data sheet: its title, the computed roots and the reference's if given.
-fn push_set(o: &mut String, title: &str, row: &SheetRow) {
+/// `rows` are printed under it, each read at the JSON pointer `path`.
+fn push_set(o: &mut String, title: &str, row: &SheetRow, path: &str, rows: &[Annotation]) {
     let set = row.computed;
     wln!(o);
     let inf = if set.at_infinity > 0 {
@@ -191,16 +294,29 @@ fn push_set(o: &mut String, title: &str, row: &SheetRow) {
             .collect();
         wln!(o, "  error    {errs}");
     }
+    for a in rows {
+        wln!(o, "  {:<8} {}", a.label, a.cells(set, path));
+    }
 }
 
 /// The text data sheet of any arm: on the paper's arms [`datasheet`] (beside `reference`),
 /// then for every arm one section per transfer titled `input → output` (with the paper's
 /// name as an alias where it has one) and each joint locked in turn.
 pub fn sheet(s: &Sheet, source: &str, reference: Option<&Reference>) -> String {
+    sheet_annotated(s, source, reference, &[])
+}
+
+/// [`sheet`] with the rows `rows` under each set.
+pub fn sheet_annotated(
+    s: &Sheet,
+    source: &str,
+    reference: Option<&Reference>,
+    rows: &[Annotation],
+) -> String {
     let c = &s.chain;
     let mut o = match &s.paper {
-        Some(r) => datasheet(r, source, reference),
-        None => sheet_header(s, source),
+        Some(r) => datasheet_annotated(r, source, reference, rows),
+        None => sheet_header(s, source, rows),
     };
     let alias = |locked: Option<&str>, t: &TransferZeros| {
         s.paper_alias(locked, &t.input, &t.output)
@@ -213,7 +329,7 @@ pub fn sheet(s: &Sheet, source: &str, reference: Option<&Reference>) -> String {
         c.inputs.join(", "),
         c.outputs.join(", ")
     );
-    for t in &c.transfers {
+    for (i, t) in c.transfers.iter().enumerate() {
         push_set(
             &mut o,
             &format!("{} → {}{}", t.input, t.output, alias(None, t)),
@@ -221,10 +337,13 @@ pub fn sheet(s: &Sheet, source: &str, reference: Option<&Reference>) -> String {
                 computed: &t.zeros,
                 reference: None,
             },
+            &format!("/transfers/{i}/zeros"),
+            rows,
         );
     }
     for l in &c.locked {
         let title = format!("{} locked: free modes", l.joint);
+        let at = format!("/locked/{}", key(&l.joint));
         push_set(
             &mut o,
             &title,
@@ -232,8 +351,10 @@ pub fn sheet(s: &Sheet, source: &str, reference: Option<&Reference>) -> String {
                 computed: &l.free_modes,
                 reference: None,
             },
+            &format!("{at}/free_modes"),
+            rows,
         );
-        for t in &l.transfers {
+        for (i, t) in l.transfers.iter().enumerate() {
             let title = format!(
                 "{} locked: {} → {}{}",
                 l.joint,
@@ -248,6 +369,8 @@ pub fn sheet(s: &Sheet, source: &str, reference: Option<&Reference>) -> String {
                     computed: &t.zeros,
                     reference: None,
                 },
+                &format!("{at}/transfers/{i}/zeros"),
+                rows,
             );
         }
     }
@@ -256,7 +379,7 @@ pub fn sheet(s: &Sheet, source: &str, reference: Option<&Reference>) -> String {
 
 /// The first lines of a data sheet without the paper's sets: technique, configuration, size,
 /// rigid inertias and the free modes.
-fn sheet_header(s: &Sheet, source: &str) -> String {
+fn sheet_header(s: &Sheet, source: &str, rows: &[Annotation]) -> String {
     let mut o = String::new();
     let size = match (s.technique.as_str(), s.skeleton) {
         ("exact", _) => "distributed parameters".to_string(),
@@ -299,6 +422,8 @@ fn sheet_header(s: &Sheet, source: &str) -> String {
             computed: &s.chain.free_modes,
             reference: None,
         },
+        "/free_modes",
+        rows,
     );
     o
 }

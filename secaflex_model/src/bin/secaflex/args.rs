@@ -237,6 +237,11 @@ pub struct DatasheetArgs {
     /// Print the JSON contract instead of the text data sheet.
     #[arg(long)]
     pub json: bool,
+    /// Each root's relative distance (|computed| − |exact|)/|exact| to the matching root of
+    /// the exact model (rigid joints), or its Richardson estimate over n, 2n, 4n per link
+    /// (flexible joints): an error row per set, `error` in the JSON.
+    #[arg(long)]
+    pub error_bars: bool,
 }
 
 /// `secaflex basis`.

@@ -2,7 +2,7 @@
 
 use secaflex_model::analysis::datasheet::Sheet;
 use secaflex_model::model::sheet::exact_sheet;
-use secaflex_model::model::{self, exact, select, Source};
+use secaflex_model::model::{self, error_bars, exact, select, Source};
 use secaflex_model::render::text;
 use secaflex_model::{paper, Tolerances};
 
@@ -21,20 +21,75 @@ pub fn run(a: &DatasheetArgs) -> Res<String> {
         ));
     }
     if t == TechniqueArg::Exact {
+        if a.error_bars {
+            return usage(
+                "--error-bars applies to the discretising techniques, not to --technique exact \
+                 (the exact model is the reference)"
+                    .to_string(),
+            );
+        }
         return exact_datasheet(a);
     }
     let req = m.request("datasheet")?;
+    if a.error_bars {
+        if let Err(why) = error_bars::applicable(&req) {
+            return usage(format!("--error-bars: {why}"));
+        }
+    }
     let src = m.source()?;
     let locks = locks(&src, &a.lock)?;
     let tol = Tolerances::default();
     let served = select(&src, &req)?;
     let sheet = served.sheet(&req, &locks, &tol)?;
+    let mut json = sheet.to_json();
+    let bars = if a.error_bars {
+        Some(error_bars::error_bars(&src, &req, &locks, &json, &tol)?)
+    } else {
+        None
+    };
     Ok(if a.json {
         note(&served);
-        format!("{}\n", sheet.to_json())
+        if let Some(b) = &bars {
+            b.insert_into(&mut json);
+        }
+        format!("{json}\n")
     } else {
-        text::sheet(&sheet, &served.describe(), paper_at(&sheet).as_ref())
+        let rows: Vec<text::Annotation> = bars
+            .iter()
+            .map(|b| text::Annotation {
+                label: match b.kind {
+                    error_bars::ErrorKind::Exact => "vs exact",
+                    error_bars::ErrorKind::Richardson => "est. err",
+                },
+                values: &b.error,
+                percent: true,
+            })
+            .collect();
+        let mut o =
+            text::sheet_annotated(&sheet, &served.describe(), paper_at(&sheet).as_ref(), &rows);
+        if let Some(b) = &bars {
+            let largest: Vec<(&str, nalgebra::Complex<f64>, f64)> = b
+                .largest
+                .iter()
+                .map(|l| (l.name.as_str(), l.root, l.error))
+                .collect();
+            o.push_str(&text::largest_errors(&error_caption(b), &largest));
+        }
+        o
     })
+}
+
+/// What the error rows are, in words.
+fn error_caption(b: &error_bars::ErrorBars) -> String {
+    match (b.kind, b.counts) {
+        (error_bars::ErrorKind::Richardson, Some([n, n2, n4])) => format!(
+            "est. err: (|computed| − |limit|)/|limit|, the limit by Richardson extrapolation over \
+             {n}, {n2}, {n4} per link with each root's observed order (— where it does not converge monotonically)"
+        ),
+        _ => "vs exact: (|computed| − |exact|)/|exact|, the matching root (type and rank) of the \
+              exact model of the same arm and configuration (— where it has none)"
+            .to_string(),
+    }
 }
 
 /// The joints `--lock` names, as indices (a usage error listing the joints for an unknown or
