@@ -24,6 +24,7 @@
 //! values are rounded to 0.01 rad/s, a few 0.01 % to 0.5 %): a statement about how well the
 //! targets pin the parameters, not about the physical arm.
 
+pub mod covariance;
 pub mod targets;
 
 use std::fmt::Write as _;
@@ -110,6 +111,8 @@ pub struct Calibration {
     pub sigma: Vec<Option<f64>>,
     /// For each group, the other group it is most correlated with and the correlation.
     pub correlation: Vec<Option<(usize, f64)>>,
+    /// Covariance of `ln p` of the groups (`None`: a group is undetermined).
+    pub covariance: Option<DMatrix<f64>>,
     /// Per target, at the fitted values.
     pub rows: Vec<Row>,
     /// Cost `Σ r²` of every start (`None`: the start failed), in start order.
@@ -680,7 +683,7 @@ impl<'a> Problem<'a> {
         let values: Vec<f64> = z.iter().map(|x| round_sig(x.exp(), SIGNIFICANT)).collect();
         let zr: Vec<f64> = values.iter().map(|v| v.ln()).collect();
         let (rows, res) = self.evaluate(&values)?;
-        let (sigma_z, correlation) = self.uncertainty(&zr, &res);
+        let (sigma_z, correlation, covariance) = self.uncertainty(&zr, &res);
         let sigma = sigma_z
             .iter()
             .zip(&values)
@@ -691,39 +694,35 @@ impl<'a> Problem<'a> {
             values,
             sigma,
             correlation,
+            covariance,
             rows,
             start_costs,
             best_start,
         })
     }
 
-    /// 1-σ of each `z = ln p` and the strongest correlation of each group.
+    /// 1-σ of each `z = ln p`, the strongest correlation of each group and the covariance of
+    /// `z` (`None` when a group is undetermined).
     #[allow(clippy::type_complexity)]
-    fn uncertainty(&self, z: &[f64], res: &[f64]) -> (Vec<Option<f64>>, Vec<Option<(usize, f64)>>) {
+    fn uncertainty(
+        &self,
+        z: &[f64],
+        res: &[f64],
+    ) -> (
+        Vec<Option<f64>>,
+        Vec<Option<(usize, f64)>>,
+        Option<DMatrix<f64>>,
+    ) {
         let n = z.len();
         let m = self.targets.targets.len();
         if m <= n {
-            return (vec![None; n], vec![None; n]);
+            return (vec![None; n], vec![None; n], None);
         }
         let j = self.jacobian_z(z, 1e-5);
         let s2 = res.iter().map(|r| r * r).sum::<f64>() / (m - n) as f64;
-        let svd = j.svd(false, true);
-        let Some(vt) = svd.v_t else {
-            return (vec![None; n], vec![None; n]);
+        let Some((cov, undetermined)) = covariance::of_jacobian(&j, s2) else {
+            return (vec![None; n], vec![None; n], None);
         };
-        let smax = svd.singular_values.max();
-        let mut cov = DMatrix::<f64>::zeros(n, n);
-        let mut undetermined = vec![false; n];
-        for (k, &s) in svd.singular_values.iter().enumerate() {
-            let v = vt.row(k).transpose();
-            if s <= 1e-10 * smax {
-                for i in 0..n {
-                    undetermined[i] |= v[i].abs() > 1e-6;
-                }
-                continue;
-            }
-            cov += &v * v.transpose() * (s2 / (s * s));
-        }
         let sigma: Vec<Option<f64>> = (0..n)
             .map(|i| (!undetermined[i]).then(|| cov[(i, i)].max(0.0).sqrt()))
             .collect();
@@ -740,7 +739,8 @@ impl<'a> Problem<'a> {
                     .max_by(|a, b| a.1.abs().total_cmp(&b.1.abs()))
             })
             .collect();
-        (sigma, corr)
+        let full = (!undetermined.contains(&true)).then_some(cov);
+        (sigma, corr, full)
     }
 }
 
@@ -1235,6 +1235,13 @@ pub fn run_with(
         };
         write_calibrated(a, out, &cal, &what)?;
         let _ = writeln!(o, "\nWrote {}.", out.display());
+        if let Some(c) = covariance::write_sidecar(out, &cal)? {
+            let _ = writeln!(
+                o,
+                "Wrote {} (the fitted parameters' covariance).",
+                c.display()
+            );
+        }
     }
     Ok(o)
 }

@@ -19,6 +19,7 @@ pub mod fixed;
 pub mod linear;
 pub mod sheet;
 pub mod sweep;
+pub mod uncertainty;
 
 use std::borrow::Cow;
 

@@ -242,6 +242,16 @@ pub struct DatasheetArgs {
     /// (flexible joints): an error row per set, `error` in the JSON.
     #[arg(long)]
     pub error_bars: bool,
+    /// A calibration's covariance (the `*.covariance.toml` that `calibrate --out` writes):
+    /// ±1-σ of every root to first order (finite differences, step checked), `sigma` in the
+    /// JSON.
+    #[arg(long, value_name = "FILE")]
+    pub uncertainty: Option<PathBuf>,
+    /// With --uncertainty: also a seeded Monte-Carlo run of N draws of the fitted parameters,
+    /// its sample σ beside (`sigma_samples` in the JSON).
+    #[arg(long, value_name = "N", requires = "uncertainty",
+          value_parser = clap::value_parser!(u32).range(2..=100_000))]
+    pub samples: Option<u32>,
 }
 
 /// `secaflex basis`.

@@ -2,7 +2,7 @@
 
 use secaflex_model::analysis::datasheet::Sheet;
 use secaflex_model::model::sheet::exact_sheet;
-use secaflex_model::model::{self, error_bars, exact, select, Source};
+use secaflex_model::model::{self, error_bars, exact, select, uncertainty, Source};
 use secaflex_model::render::text;
 use secaflex_model::{paper, Tolerances};
 
@@ -21,6 +21,12 @@ pub fn run(a: &DatasheetArgs) -> Res<String> {
         ));
     }
     if t == TechniqueArg::Exact {
+        if a.uncertainty.is_some() {
+            return usage(
+                "--uncertainty applies to the discretising techniques, not to --technique exact"
+                    .to_string(),
+            );
+        }
         if a.error_bars {
             return usage(
                 "--error-bars applies to the discretising techniques, not to --technique exact \
@@ -47,14 +53,34 @@ pub fn run(a: &DatasheetArgs) -> Res<String> {
     } else {
         None
     };
+    let spread = match &a.uncertainty {
+        Some(file) => {
+            let c = uncertainty::Covariance::read(file)?;
+            let name = file.display().to_string();
+            let samples = a.samples.map(|n| (n as usize, MC_SEED));
+            Some(uncertainty::propagate(
+                &src,
+                &req,
+                &locks,
+                &json,
+                (&c, &name),
+                samples,
+                &tol,
+            )?)
+        }
+        None => None,
+    };
     Ok(if a.json {
         note(&served);
         if let Some(b) = &bars {
             b.insert_into(&mut json);
         }
+        if let Some(s) = &spread {
+            s.insert_into(&mut json);
+        }
         format!("{json}\n")
     } else {
-        let rows: Vec<text::Annotation> = bars
+        let mut rows: Vec<text::Annotation> = bars
             .iter()
             .map(|b| text::Annotation {
                 label: match b.kind {
@@ -65,8 +91,25 @@ pub fn run(a: &DatasheetArgs) -> Res<String> {
                 percent: true,
             })
             .collect();
+        if let Some(s) = &spread {
+            rows.push(text::Annotation {
+                label: "1σ lin",
+                values: &s.sigma,
+                percent: false,
+            });
+            if let Some((mc, _)) = &s.samples {
+                rows.push(text::Annotation {
+                    label: "1σ MC",
+                    values: mc,
+                    percent: false,
+                });
+            }
+        }
         let mut o =
             text::sheet_annotated(&sheet, &served.describe(), paper_at(&sheet).as_ref(), &rows);
+        if let Some(s) = &spread {
+            o.push_str(&uncertainty_caption(s));
+        }
         if let Some(b) = &bars {
             let largest: Vec<(&str, nalgebra::Complex<f64>, f64)> = b
                 .largest
@@ -77,6 +120,25 @@ pub fn run(a: &DatasheetArgs) -> Res<String> {
         }
         o
     })
+}
+
+/// The seed of `--samples`' Monte-Carlo run.
+const MC_SEED: u64 = 1;
+
+/// What the σ rows are, in words.
+fn uncertainty_caption(s: &uncertainty::Propagation) -> String {
+    let mut o = format!(
+        "\n1σ lin: ±1-σ of each root's modulus (rad/s) from the calibration's covariance, to \
+         first order (central differences in ln p, step {} checked against {}; — where they disagree)\n",
+        uncertainty::STEP,
+        uncertainty::STEP / 2.0
+    );
+    if let Some((_, n)) = &s.samples {
+        o.push_str(&format!(
+            "1σ MC: the sample σ of {n} seeded draws of the fitted parameters (seed {MC_SEED})\n"
+        ));
+    }
+    o
 }
 
 /// What the error rows are, in words.
