@@ -70,6 +70,10 @@ pub struct ErrorBars {
     pub counts: Option<[usize; 3]>,
 }
 
+/// A function of the root lists found at one place of each sheet (`None`: that sheet has
+/// none there), giving one value per root of the first.
+pub type ListFn<'a> = dyn FnMut(&[Option<Vec<C64>>]) -> Vec<Value> + 'a;
+
 /// How many of the largest errors [`ErrorBars::largest`] keeps.
 pub const LARGEST: usize = 5;
 
@@ -191,19 +195,12 @@ pub fn roots_of(v: &Value) -> Option<Vec<C64>> {
 /// `f(lists)` (`lists[i]` the list at the same place in `sheets[i]`, `None` where it has
 /// none), transfers matched by input and output (their names kept), everything else left
 /// out. `None` where nothing remains.
-pub fn mirror(
-    sheets: &[&Value],
-    f: &mut dyn FnMut(&[Option<Vec<C64>>]) -> Vec<Value>,
-) -> Option<Value> {
+pub fn mirror(sheets: &[&Value], f: &mut ListFn) -> Option<Value> {
     let others: Vec<Option<&Value>> = sheets[1..].iter().map(|s| Some(*s)).collect();
     mirror_at(sheets[0], &others, f)
 }
 
-fn mirror_at(
-    v: &Value,
-    others: &[Option<&Value>],
-    f: &mut dyn FnMut(&[Option<Vec<C64>>]) -> Vec<Value>,
-) -> Option<Value> {
+fn mirror_at(v: &Value, others: &[Option<&Value>], f: &mut ListFn) -> Option<Value> {
     if let Some(roots) = roots_of(v) {
         let mut lists = vec![Some(roots)];
         lists.extend(others.iter().map(|o| o.and_then(roots_of)));

@@ -70,7 +70,7 @@ impl Covariance {
         }
         let m = c.matrix();
         for i in 0..n {
-            if !(m[(i, i)] >= 0.0) {
+            if m[(i, i)].is_nan() || m[(i, i)] < 0.0 {
                 return Err(bad(format!(
                     "covariance_log[{i}][{i}] must be a variance ≥ 0, got {}",
                     m[(i, i)]
