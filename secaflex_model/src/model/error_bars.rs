@@ -7,7 +7,8 @@
 //!
 //! Roots are matched by type and rank: the `k`-th imaginary (real, complex) root of a computed
 //! set against the `k`-th of the same type of the reference set; a root without such a
-//! counterpart has no error (`null`). The result mirrors the data sheet's JSON
+//! counterpart has no error (`null`). A Richardson estimate matches each root to the nearest
+//! root of its type of the finer models instead ([`nearest`]): they have more roots. The result mirrors the data sheet's JSON
 //! ([`crate::analysis::datasheet::Sheet::to_json`]): the same keys, one value per root in the
 //! same order ([`mirror`], also used by [`crate::model::uncertainty`]).
 
@@ -272,6 +273,25 @@ pub fn matched(roots: &[C64], other: &[C64]) -> Vec<Option<C64>> {
         .collect()
 }
 
+/// For each root of `roots`, the root of `other` of the same type nearest to it in log
+/// modulus (a finer model of the same technique has more roots, interleaved with these: the
+/// rank does not match them).
+pub fn nearest(roots: &[C64], other: &[C64]) -> Vec<Option<C64>> {
+    roots
+        .iter()
+        .map(|&z| {
+            other
+                .iter()
+                .filter(|&&w| kind(w) == kind(z))
+                .min_by(|a, b| {
+                    let d = |w: &C64| (w.norm().ln() - z.norm().ln()).abs();
+                    d(a).total_cmp(&d(b))
+                })
+                .copied()
+        })
+        .collect()
+}
+
 fn number(x: Option<f64>) -> Value {
     x.filter(|v| v.is_finite()).map_or(Value::Null, Value::from)
 }
@@ -288,13 +308,13 @@ fn relative_to(roots: &Option<Vec<C64>>, reference: Option<&[C64]>) -> Vec<Value
 }
 
 /// The Richardson estimate of `(|z| − |z∞|) / |z∞|` for each root `z` of the count-`n` list,
-/// from its matches at `2n` and `4n`: with `d1 = |z_n| − |z_2n|`, `d2 = |z_2n| − |z_4n|` of one
+/// from its matches at `2n` and `4n` (the nearest of its type, [`nearest`]): with `d1 = |z_n| − |z_2n|`, `d2 = |z_2n| − |z_4n|` of one
 /// sign and `|d2| < |d1|` (the order `p = log2(d1/d2)` observed), `|z∞| = |z_4n| − d2 /
 /// (d1/d2 − 1)`; `null` where the three do not converge monotonically.
 fn richardson(roots: &Option<Vec<C64>>, r2: Option<&[C64]>, r4: Option<&[C64]>) -> Vec<Value> {
     let roots = roots.as_deref().unwrap_or(&[]);
-    let m2 = matched(roots, r2.unwrap_or(&[]));
-    let m4 = matched(roots, r4.unwrap_or(&[]));
+    let m2 = nearest(roots, r2.unwrap_or(&[]));
+    let m4 = nearest(roots, r4.unwrap_or(&[]));
     roots
         .iter()
         .zip(m2.into_iter().zip(m4))
@@ -445,6 +465,12 @@ mod tests {
         assert_eq!(m[1], Some(c(0.0, 2.5)));
         assert_eq!(m[2], Some(c(2.2, 0.0)));
         assert_eq!(m[4], None, "a third imaginary root has no counterpart");
+        // A finer model's extra roots do not shift the nearest match.
+        let finer = [c(0.0, 0.9), c(0.0, 1.6), c(0.0, 2.95), c(2.1, 0.0)];
+        let n = nearest(&computed, &finer);
+        assert_eq!(n[1], Some(c(0.0, 0.9)));
+        assert_eq!(n[3], Some(c(2.1, 0.0)));
+        assert_eq!(n[4], Some(c(0.0, 2.95)));
     }
 
     #[test]
