@@ -16,14 +16,16 @@ use support::{json, secaflex};
 const ONE: &str = "specs/one-link.toml";
 const THREE: &str = "specs/three-link.toml";
 
-/// The technique flags tried on each spec. Not here: the assumed modes, which provide no tip
-/// position (refused, see `assumed_modes_refuse_the_tip_sensor`), and the exact model, which
-/// reads no tip position yet (its sets are checked on SECAFLEX in `lock_gives_the_locked_entry`).
-const TECHNIQUES: [&[&str]; 5] = [
+/// The technique flags tried on each spec (the assumed modes with both shape families: their
+/// tip-position rows). The exact model's sets are checked in `lock_gives_the_locked_entry` and
+/// against independent references in tests/tests/exact_one_link.rs and exact_chain.rs.
+const TECHNIQUES: [&[&str]; 7] = [
     &[],
     &["--springs", "4"],
     &["--technique", "polynomial"],
     &["--technique", "polynomial", "--reduce", "project"],
+    &["--technique", "assumed-modes"],
+    &["--technique", "assumed-modes", "--shapes", "loaded", "--modes", "3"],
     &["--joints", "flexible"],
 ];
 
@@ -276,16 +278,5 @@ fn text_sheet_has_a_section_per_transfer() {
         "joint1 locked: joint2.torque → omega (ne^l)",
     ] {
         assert!(text.contains(title), "{title}: {text}");
-    }
-}
-
-#[test]
-fn assumed_modes_refuse_the_tip_sensor() {
-    for spec in [ONE, THREE] {
-        let err = fails(
-            &["datasheet", "--spec", spec, "--technique", "assumed-modes"],
-            1,
-        );
-        assert!(err.contains("sensor tip") && err.contains(spec), "{err}");
     }
 }

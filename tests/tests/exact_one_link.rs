@@ -25,8 +25,9 @@
 //! `βL = 3.92660231, 7.06858275` (the first flexible ones).
 
 use modelgen::numeric::bisect;
-use modelgen::ParamValues;
+use modelgen::{ParamValues, Shapes, Skeleton, Technique};
 use secaflex_model::analysis::roots::{Quoted, Tolerances};
+use secaflex_model::model::dynamic::DynamicModel;
 use secaflex_model::model::exact::{ExactModel, RootSet, Search};
 
 const SPEC: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../specs/one-link.toml");
@@ -291,5 +292,50 @@ fn one_link_textbook_limits() {
                 );
             }
         }
+    }
+}
+
+/// The assumed modes with the tip-position sensor (free and loaded shapes): the tip row of C
+/// is the linear combination `y = L θ + Σ φ_j(L) q_j` (closed form for the free shapes:
+/// `φ_j(L) = 2 (−1)^{j+1}` in their normalisation, the tip mass at the beam's end), and the
+/// hub → tip zeros converge to the roots of the hand-written determinant (`w(L) = 0` row) as
+/// modes are added. Reference: the determinant above, independent of the technique.
+#[test]
+fn assumed_modes_tip_position_converges_to_the_boundary_value_determinant() {
+    let (arm, p, b) = arm_and_params(&[]);
+    let reference = reference_roots(&b, Hub::TipZero, 2);
+    let tol = Tolerances::default();
+    for (shapes, limit) in [(Shapes::Free, 2e-4), (Shapes::Loaded, 1e-6)] {
+        let mut errors = Vec::new();
+        for modes in [2, 4, 8] {
+            let technique = Technique::AssumedModes {
+                modes,
+                skeleton: Skeleton::Yokes,
+                shapes,
+            };
+            let chain = DynamicModel::new(&arm, technique).unwrap().chain_with(&p);
+            let tip = chain.output("tip").unwrap();
+            let row = &chain.outputs[tip].row;
+            assert_eq!(row.len(), modes + 1);
+            assert!((row[0] - b.l).abs() < 1e-12, "{shapes:?}: ∂y/∂θ = {}", row[0]);
+            if shapes == Shapes::Free {
+                for j in 1..=modes {
+                    let phi_l = if j % 2 == 1 { 2.0 } else { -2.0 };
+                    assert!((row[j] - phi_l).abs() < 1e-9, "φ{j}(L) = {}", row[j]);
+                }
+            }
+            let zeros = chain.transfer_zeros(0, tip, &tol).unwrap().quoted;
+            let mut worst = 0.0f64;
+            for (z, r) in zeros.iter().zip(&reference) {
+                assert_eq!(z.kind(), r.kind(), "{shapes:?} {modes}: {z:?} vs {r:?}");
+                worst = worst.max((z.modulus() - r.modulus()).abs() / r.modulus());
+            }
+            eprintln!("{shapes:?} {modes} modes: hub → tip zeros {zeros:?}, error {worst:.2e}");
+            errors.push(worst);
+        }
+        assert!(
+            errors.windows(2).all(|w| w[1] < w[0]) && errors[2] < limit,
+            "{shapes:?}: errors {errors:?} (limit {limit:e})"
+        );
     }
 }

@@ -59,7 +59,9 @@
 //! As the fictitious technique ([`JointLayout`]): torque k on the drive coordinate (θk, or ψk
 //! with flexible joints); encoders and tachometers on the drive coordinate; torquemeters the
 //! joint spring torque; a gyrometer on link k reads the absolute rate of its distal part:
-//! `Σ θ̇ + Σ φ_j'(L) q̇_j` over every coordinate up to there.
+//! `Σ θ̇ + Σ φ_j'(L) q̇_j` over every coordinate up to there; a tip position on link m the
+//! displacement of its distal end normal to the link, a linear combination of the joint angles
+//! and the shape coordinates up to link m (`tip_positions`), for every shape family.
 //!
 //! # API
 //!
@@ -78,7 +80,8 @@ use super::SymbolicModel;
 use crate::error::Error;
 use crate::ir::{Arm, JointModel, Link, Technique};
 use crate::symbolic::{
-    rot_angle, rot_apply, rot_identity, rot_mul, vadd, vdot, vec2, Poly, PolyMatrix, Rot2, Vec2,
+    rot_angle, rot_apply, rot_identity, rot_mul, vadd, vdot, vec2, vsub, Poly, PolyMatrix, Rot2,
+    Vec2,
 };
 
 /// φ_j and φ_j' of every shape at one abscissa of the segment (a body riding on the beam).
@@ -488,7 +491,13 @@ pub fn derive(
 
     layout.add_stiffness(arm, &mut stiffness);
     let (inputs, input) = layout.inputs(arm, n_dof);
-    let (output, outputs) = layout.outputs(arm, n_dof, |link| tip_rates[link].clone());
+    let positions = tip_positions(arm, &layout, links);
+    let (output, outputs) = layout.outputs_with_position(
+        arm,
+        n_dof,
+        |link| tip_rates[link].clone(),
+        |link| positions[link].clone(),
+    );
 
     Ok(SymbolicModel {
         name: name.to_string(),
@@ -508,6 +517,63 @@ pub fn derive(
         input,
         output,
     })
+}
+
+/// The tip position of every link, as `(coordinate, coefficient)` terms: the displacement of
+/// link m's distal end P normal to the link, `Σ_{k ≤ m} (P − J_k)·e_m θ_k + Σ_{k < m} Σ_j
+/// (φ_j(L_k) e_k·e_m + φ_j'(L_k) (P − T_k)·e_m) q_kj + Σ_j (φ_j(L_m) + φ_j'(L_m) (P − T_m)·e_m)
+/// q_mj` (J_k joint k, T_k the beam tip of link k, e_k its undeformed direction): a linear
+/// combination of the coordinates, for any shape family. The geometry is the one [`derive`]
+/// builds for each link's skeleton (yokes: the beam after the root yoke, the next joint after
+/// the tip yoke, runtime lengths; rough: the beam joint to joint).
+fn tip_positions(arm: &Arm, layout: &JointLayout, links: &[BeamLink]) -> Vec<Vec<(usize, Poly)>> {
+    // Geometry as polynomials (yoke lengths and the configuration angles are runtime parameters).
+    let mut origin: Vec2 = vec2(0.0, 0.0);
+    let mut rot: Rot2 = rot_identity();
+    let (mut joint_pos, mut beam_tip, mut dirs, mut ends) = (vec![], vec![], vec![], vec![]);
+    for (l, (link, bl)) in arm.links.iter().zip(links).enumerate() {
+        if let Some(a) = arm.joints[l].angle {
+            rot = rot_mul(&rot, &rot_angle(a));
+        }
+        let root = match (&link.root_yoke, bl.yokes) {
+            (Some(y), true) => Poly::param(y.length_param),
+            _ => Poly::zero(),
+        };
+        let tip_x = root.add(&Poly::constant(bl.shapes.length));
+        let end_x = match (&link.tip_yoke, bl.yokes) {
+            (Some(y), true) => tip_x.add(&Poly::param(y.length_param)),
+            _ => tip_x.clone(),
+        };
+        let at = |x: &Poly| vadd(&origin, &rot_apply(&rot, &[x.clone(), Poly::zero()]));
+        joint_pos.push(origin.clone());
+        beam_tip.push(at(&tip_x));
+        let end = at(&end_x);
+        dirs.push(rot_apply(&rot, &[Poly::constant(1.0), Poly::zero()]));
+        ends.push(end.clone());
+        origin = end;
+    }
+    (0..arm.links.len())
+        .map(|m| {
+            let (p, em) = (&ends[m], &dirs[m]);
+            let mut terms = Vec::new();
+            for k in 0..=m {
+                let mut c = vdot(&vsub(p, &joint_pos[k]), em);
+                c.prune(PRUNE);
+                terms.push((layout.theta(k), c));
+                let lever = vdot(&vsub(p, &beam_tip[k]), em);
+                let cos = vdot(&dirs[k], em);
+                let sh = &links[k].shapes;
+                for j in 0..sh.len() {
+                    let mut c = cos
+                        .scale(sh.tip_value[j])
+                        .add(&lever.scale(sh.tip_slope[j]));
+                    c.prune(PRUNE);
+                    terms.push((shape_coordinate(layout, links, k, j), c));
+                }
+            }
+            terms
+        })
+        .collect()
 }
 
 /// `Err` unless there is one shape set per link, each valid and as long as its segment.

@@ -112,9 +112,9 @@ impl JointLayout {
     /// absolute angle of the link's distal end, as `(coordinate, coefficient)` terms),
     /// torquemeters `k_eq (ψk − θk)` (left out of rigid-joint models, which have no spring).
     ///
-    /// A [`SensorKind::TipPosition`] row is left zero here: a technique that supports it fills
-    /// it with [`JointLayout::outputs_with_position`]; [`super::derive_with`] refuses a model
-    /// that leaves such a row zero.
+    /// A [`SensorKind::TipPosition`] row is left zero here: every technique fills it with
+    /// [`JointLayout::outputs_with_position`] (the fictitious joints from their chain of
+    /// rigid pieces, the shape-function techniques from `deformable`'s tip positions).
     pub fn outputs(
         &self,
         arm: &Arm,

@@ -95,7 +95,7 @@ pub fn derive_with(
             )));
         }
     }
-    let model = match technique {
+    match technique {
         Technique::Fictitious { springs } => fictitious::derive(arm, name, springs, joints),
         Technique::AssumedModes {
             modes,
@@ -106,19 +106,5 @@ pub fn derive_with(
             reduce,
             tip_curvature,
         } => polynomial::derive(arm, name, reduce, tip_curvature, joints),
-    }?;
-    // A technique that does not express a tip position leaves its row zero: refuse it.
-    for (r, o) in model.outputs.iter().enumerate() {
-        if matches!(o.kind, SensorKind::TipPosition { .. })
-            && (0..model.output.cols).all(|i| model.output.get(r, i).is_zero())
-        {
-            return Err(Error::Request(format!(
-                "{}: sensor {}: the {} technique does not provide tip positions",
-                arm.file.display(),
-                o.name,
-                technique.name()
-            )));
-        }
     }
-    Ok(model)
 }

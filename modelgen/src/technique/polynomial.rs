@@ -113,11 +113,8 @@ use super::deformable::{self, BeamLink, BeamPoint, ShapeSet};
 use super::joints::JointLayout;
 use super::SymbolicModel;
 use crate::error::Error;
-use crate::ir::{Arm, JointModel, Reduction, SensorKind, Technique};
+use crate::ir::{Arm, JointModel, Reduction, Technique};
 use crate::rational::{q, solve, to_f64, QPoly, Q};
-use crate::symbolic::{
-    rot_angle, rot_apply, rot_identity, rot_mul, vadd, vdot, vec2, vsub, Poly, Rot2, Vec2,
-};
 
 /// Names of the four kinematic parameters of a link, in coordinate order.
 pub const NAMES: [&str; 4] = [
@@ -429,77 +426,7 @@ fn derive_full(
         reduce: None,
         tip_curvature,
     };
-    let mut model = deformable::derive(arm, name, technique, joints, &links)?;
-    fill_tip_positions(arm, joints, &links, &mut model);
-    Ok(model)
-}
-
-/// Writes the tip-position rows of C: the displacement of link m's distal end P normal to the
-/// link, `Σ_{k ≤ m} (P − J_k)·e_m θ_k + Σ_{k < m} Σ_j (φ_j(L_k) e_k·e_m + φ_j'(L_k)
-/// (P − T_k)·e_m) q_kj + Σ_j (φ_j(L_m) + φ_j'(L_m) (P − T_m)·e_m) q_mj` (J_k joint k, T_k the
-/// beam tip of link k, e_k its undeformed direction).
-fn fill_tip_positions(
-    arm: &Arm,
-    joints: JointModel,
-    links: &[BeamLink],
-    model: &mut SymbolicModel,
-) {
-    let layout = JointLayout::new(arm, joints);
-    // Geometry as polynomials (yoke lengths and θ2 are runtime parameters).
-    let mut origin: Vec2 = vec2(0.0, 0.0);
-    let mut rot: Rot2 = rot_identity();
-    let mut joint_pos = Vec::new();
-    let mut beam_tip = Vec::new();
-    let mut dirs = Vec::new();
-    let mut ends = Vec::new();
-    for (l, link) in arm.links.iter().enumerate() {
-        if let Some(a) = arm.joints[l].angle {
-            rot = rot_mul(&rot, &rot_angle(a));
-        }
-        let e = rot_apply(&rot, &[Poly::constant(1.0), Poly::zero()]);
-        let root = link
-            .root_yoke
-            .as_ref()
-            .map_or(Poly::zero(), |y| Poly::param(y.length_param));
-        let tip_x = root.add(&Poly::constant(link.length));
-        let end_x = link
-            .tip_yoke
-            .as_ref()
-            .map_or(tip_x.clone(), |y| tip_x.add(&Poly::param(y.length_param)));
-        let at = |x: &Poly| vadd(&origin, &rot_apply(&rot, &[x.clone(), Poly::zero()]));
-        joint_pos.push(origin.clone());
-        beam_tip.push(at(&tip_x));
-        let end = at(&end_x);
-        dirs.push(e);
-        ends.push(end.clone());
-        origin = end;
-    }
-    for (r, out) in model.outputs.iter().enumerate() {
-        let SensorKind::TipPosition { link: m } = out.kind else {
-            continue;
-        };
-        for i in 0..model.output.cols {
-            *model.output.get_mut(r, i) = Poly::zero();
-        }
-        let p = &ends[m];
-        let em = &dirs[m];
-        for k in 0..=m {
-            let mut c = vdot(&vsub(p, &joint_pos[k]), em);
-            c.prune(super::fictitious::PRUNE);
-            model.output.add_to(r, layout.theta(k), &c);
-            let lever = vdot(&vsub(p, &beam_tip[k]), em);
-            let cos = vdot(&dirs[k], em);
-            let sh = &links[k].shapes;
-            for j in 0..sh.names.len() {
-                let mut c = cos
-                    .scale(sh.tip_value[j])
-                    .add(&lever.scale(sh.tip_slope[j]));
-                c.prune(super::fictitious::PRUNE);
-                let i = deformable::shape_coordinate(&layout, links, k, j);
-                model.output.add_to(r, i, &c);
-            }
-        }
-    }
+    deformable::derive(arm, name, technique, joints, &links)
 }
 
 #[cfg(test)]
