@@ -10,10 +10,12 @@ mod support;
 mod clients;
 
 use std::collections::HashMap;
+use std::path::Path;
 use std::process::Command;
 
 use clients::{
-    check_all, doc_block, missing, run_doc_command, work_dir, ClientRoots, Root, THETAS,
+    check_all, check_spec, doc_block, missing, run_doc_command, run_doc_command_with, work_dir,
+    ClientRoots, Root, ANY_ARMS, THETAS,
 };
 
 const INSTALL: &str =
@@ -32,11 +34,12 @@ fn has_octave() -> bool {
         .is_ok_and(|o| o.status.success())
 }
 
-/// What the test appends to the snippet: one line per root, `P|Z output/input re im`.
-fn harness() -> String {
-    let cells: Vec<String> = clients::CHANNELS
+/// What the test appends to the snippet: one line per root, `P|Z output/input re im`, for
+/// each `(output, input)` channel.
+fn harness(channels: &[(&str, &str)]) -> String {
+    let cells: Vec<String> = channels
         .iter()
-        .map(|(_, y, u)| format!("'{y}', '{u}'"))
+        .map(|(y, u)| format!("'{y}', '{u}'"))
         .collect();
     format!(
         "
@@ -58,48 +61,78 @@ end
     )
 }
 
+/// (poles, zeros) of each "output/input".
+type Found = HashMap<String, (Vec<Root>, Vec<Root>)>;
+
+/// Runs the doc's snippet with the harness for `channels` in `dir` (where the export is).
+fn run_client(dir: &Path, channels: &[(&str, &str)]) -> Found {
+    let snippet = doc_block("matlab");
+    let script = dir.join("check_export.m");
+    std::fs::write(&script, format!("{snippet}{}", harness(channels))).unwrap();
+    let out = Command::new("octave-cli")
+        .args(["--no-gui", "--quiet", "--norc", "check_export.m"])
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    assert!(
+        out.status.success(),
+        "{}: {}\n{stdout}",
+        script.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let mut found = Found::new();
+    for line in stdout.lines() {
+        let f: Vec<&str> = line.split_whitespace().collect();
+        if let [kind @ ("P" | "Z"), channel, re, im] = f[..] {
+            let z = [re.parse().unwrap(), im.parse().unwrap()];
+            let e = found.entry(channel.to_string()).or_default();
+            if kind == "P" {
+                e.0.push(z)
+            } else {
+                e.1.push(z)
+            }
+        }
+    }
+    found
+}
+
+fn client_roots(found: &mut Found, y: &str, u: &str) -> ClientRoots {
+    let (poles, zeros) = found.remove(&format!("{y}/{u}")).unwrap_or_default();
+    ClientRoots { poles, zeros }
+}
+
 #[test]
 fn octave_reproduces_the_data_sheet() {
     if !has_octave() {
         missing("octave-cli with the control package", INSTALL);
         return;
     }
-    let snippet = doc_block("matlab");
+    let channels: Vec<(&str, &str)> = clients::CHANNELS.iter().map(|(_, y, u)| (*y, *u)).collect();
     for theta in THETAS {
         let dir = work_dir(&format!("octave-{theta}"));
         // The command line the doc shows, then its snippet, as written.
         run_doc_command("matlab", &dir, theta);
-        let script = dir.join("check_export.m");
-        std::fs::write(&script, format!("{snippet}{}", harness())).unwrap();
-        let out = Command::new("octave-cli")
-            .args(["--no-gui", "--quiet", "--norc", "check_export.m"])
-            .current_dir(&dir)
-            .output()
-            .unwrap();
-        let stdout = String::from_utf8(out.stdout).unwrap();
-        assert!(
-            out.status.success(),
-            "{}: {}\n{stdout}",
-            script.display(),
-            String::from_utf8_lossy(&out.stderr)
-        );
-        // (poles, zeros) of each "output/input".
-        let mut found: HashMap<String, (Vec<Root>, Vec<Root>)> = HashMap::new();
-        for line in stdout.lines() {
-            let f: Vec<&str> = line.split_whitespace().collect();
-            if let [kind @ ("P" | "Z"), channel, re, im] = f[..] {
-                let z = [re.parse().unwrap(), im.parse().unwrap()];
-                let e = found.entry(channel.to_string()).or_default();
-                if kind == "P" {
-                    e.0.push(z)
-                } else {
-                    e.1.push(z)
-                }
-            }
-        }
-        check_all("Octave", theta, |y, u| {
-            let (poles, zeros) = found.remove(&format!("{y}/{u}")).unwrap_or_default();
-            ClientRoots { poles, zeros }
+        let mut found = run_client(&dir, &channels);
+        check_all("Octave", theta, |y, u| client_roots(&mut found, y, u));
+    }
+}
+
+/// The same snippet on the one-link and the three-link arms (`--spec`): poles and zeros of
+/// colocated and non-colocated channels against `datasheet --spec … --json`.
+#[test]
+fn octave_reproduces_the_data_sheet_of_any_arm() {
+    if !has_octave() {
+        missing("octave-cli with the control package", INSTALL);
+        return;
+    }
+    for (spec, channels) in ANY_ARMS {
+        let name = spec.trim_start_matches("specs/").trim_end_matches(".toml");
+        let dir = work_dir(&format!("octave-{name}"));
+        run_doc_command_with("matlab", &dir, &["--spec", spec]);
+        let mut found = run_client(&dir, channels);
+        check_spec("Octave", spec, channels, |y, u| {
+            client_roots(&mut found, y, u)
         });
     }
 }

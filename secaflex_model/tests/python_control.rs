@@ -9,11 +9,12 @@ mod support;
 #[path = "support/clients.rs"]
 mod clients;
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use clients::{
-    check_all, doc_block, missing, run_doc_command, work_dir, ClientRoots, Root, THETAS,
+    check_all, check_spec, doc_block, missing, run_doc_command, run_doc_command_with, work_dir,
+    ClientRoots, Root, ANY_ARMS, THETAS,
 };
 use support::ROOT;
 
@@ -33,12 +34,12 @@ fn has_control(py: &PathBuf) -> bool {
         .is_ok_and(|o| o.status.success())
 }
 
-/// What the test appends to the snippet: the poles and zeros of each channel, as one JSON
-/// line (the snippet's `sys` and `signal` are in scope).
-fn harness() -> String {
-    let pairs: Vec<String> = clients::CHANNELS
+/// What the test appends to the snippet: the poles and zeros of each `(output, input)`
+/// channel, as one JSON line (the snippet's `sys` and `signal` are in scope).
+fn harness(channels: &[(&str, &str)]) -> String {
+    let pairs: Vec<String> = channels
         .iter()
-        .map(|(_, y, u)| format!("({y:?}, {u:?})"))
+        .map(|(y, u)| format!("({y:?}, {u:?})"))
         .collect();
     format!(
         r#"
@@ -64,43 +65,77 @@ fn roots(v: &serde_json::Value) -> Vec<Root> {
         .collect()
 }
 
+/// Runs the doc's snippet with the harness for `channels` in `dir` (where the export is);
+/// returns each channel's roots by `output/input`.
+fn run_client(py: &PathBuf, dir: &Path, channels: &[(&str, &str)]) -> serde_json::Value {
+    let script = dir.join("check.py");
+    let snippet = doc_block("python");
+    std::fs::write(&script, format!("{snippet}{}", harness(channels))).unwrap();
+    let out = Command::new(py)
+        .arg(&script)
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}: {}",
+        script.display(),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    serde_json::from_str(stdout.lines().last().unwrap()).unwrap()
+}
+
+fn client_roots(all: &serde_json::Value, y: &str, u: &str) -> ClientRoots {
+    let r = &all[format!("{y}/{u}")];
+    ClientRoots {
+        poles: roots(&r["poles"]),
+        zeros: roots(&r["zeros"]),
+    }
+}
+
+/// `None` (after saying so, or failing under CI) when python-control is missing.
+fn python_with_control() -> Option<PathBuf> {
+    let py = python();
+    if has_control(&py) {
+        return Some(py);
+    }
+    missing(
+        &format!("python-control with slycot (at {})", py.display()),
+        INSTALL,
+    );
+    None
+}
+
 #[test]
 fn python_control_reproduces_the_data_sheet() {
-    let py = python();
-    if !has_control(&py) {
-        missing(
-            &format!("python-control with slycot (at {})", py.display()),
-            INSTALL,
-        );
+    let Some(py) = python_with_control() else {
         return;
-    }
-    let snippet = doc_block("python");
+    };
+    let channels: Vec<(&str, &str)> = clients::CHANNELS.iter().map(|(_, y, u)| (*y, *u)).collect();
     for theta in THETAS {
         let dir = work_dir(&format!("python-control-{theta}"));
         // The command line the doc shows, then its snippet, as written.
         run_doc_command("python", &dir, theta);
-        let script = dir.join("check.py");
-        std::fs::write(&script, format!("{snippet}{}", harness())).unwrap();
-        let out = Command::new(&py)
-            .arg(&script)
-            .current_dir(&dir)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}: {}",
-            script.display(),
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let stdout = String::from_utf8(out.stdout).unwrap();
-        let last = stdout.lines().last().unwrap();
-        let all: serde_json::Value = serde_json::from_str(last).unwrap();
-        check_all("python-control", theta, |y, u| {
-            let r = &all[format!("{y}/{u}")];
-            ClientRoots {
-                poles: roots(&r["poles"]),
-                zeros: roots(&r["zeros"]),
-            }
+        let all = run_client(&py, &dir, &channels);
+        check_all("python-control", theta, |y, u| client_roots(&all, y, u));
+    }
+}
+
+/// The same snippet on the one-link and the three-link arms (`--spec`): poles and zeros of
+/// colocated and non-colocated channels against `datasheet --spec … --json`.
+#[test]
+fn python_control_reproduces_the_data_sheet_of_any_arm() {
+    let Some(py) = python_with_control() else {
+        return;
+    };
+    for (spec, channels) in ANY_ARMS {
+        let name = spec.trim_start_matches("specs/").trim_end_matches(".toml");
+        let dir = work_dir(&format!("python-control-{name}"));
+        run_doc_command_with("python", &dir, &["--spec", spec]);
+        let all = run_client(&py, &dir, channels);
+        check_spec("python-control", spec, channels, |y, u| {
+            client_roots(&all, y, u)
         });
     }
 }

@@ -16,6 +16,26 @@ pub const CHANNELS: [(&str, &str, &str); 5] = [
     ("ne2", "omega", "joint2.torque"),
 ];
 
+/// The other arms checked: each spec and its channels `(output, input)`, colocated and not
+/// (the tip positions with their non-minimum-phase zeros, a rate output).
+pub const ANY_ARMS: [(&str, &[(&str, &str)]); 2] = [
+    (
+        "specs/one-link.toml",
+        &[("hub_angle", "hub.torque"), ("tip", "hub.torque")],
+    ),
+    (
+        "specs/three-link.toml",
+        &[
+            ("q1", "shoulder.torque"),
+            ("q3", "wrist.torque"),
+            ("q2", "shoulder.torque"),
+            ("tip", "shoulder.torque"),
+            ("tip", "elbow.torque"),
+            ("tip_rate", "wrist.torque"),
+        ],
+    ),
+];
+
 /// The configurations checked, θ2 in degrees.
 pub const THETAS: [&str; 2] = ["0", "90"];
 
@@ -54,11 +74,16 @@ pub fn doc_command(lang: &str) -> Vec<String> {
 /// Runs the doc's `secaflex export …` line before the `lang` block in `dir`, at θ2 = `theta`
 /// degrees (its `--out FILE` in `dir`); returns the file written.
 pub fn run_doc_command(lang: &str, dir: &std::path::Path, theta: &str) -> PathBuf {
+    run_doc_command_with(lang, dir, &["--theta2", theta])
+}
+
+/// [`run_doc_command`] with `extra` arguments appended (e.g. `--spec FILE`).
+pub fn run_doc_command_with(lang: &str, dir: &std::path::Path, extra: &[&str]) -> PathBuf {
     let mut args = doc_command(lang);
     let at = args.iter().position(|a| a == "--out").unwrap() + 1;
     let file = dir.join(&args[at]);
     args[at] = file.to_str().unwrap().to_string();
-    args.extend(["--theta2".to_string(), theta.to_string()]);
+    args.extend(extra.iter().map(|a| a.to_string()));
     let refs: Vec<&str> = args.iter().map(String::as_str).collect();
     crate::support::ok(&refs);
     file
@@ -174,20 +199,57 @@ pub struct ClientRoots {
 pub fn check_all(
     tool: &str,
     theta: &str,
-    mut client: impl FnMut(&str, &str) -> ClientRoots,
+    client: impl FnMut(&str, &str) -> ClientRoots,
 ) -> (f64, f64) {
     let exp = expected(theta);
+    let channels: Vec<(String, &str, &str, Vec<Root>)> = CHANNELS
+        .iter()
+        .zip(exp.zeros)
+        .map(|((tf, y, u), (_, zeros))| (tf.to_string(), *y, *u, zeros))
+        .collect();
+    let at = format!("θ2 = {theta}°");
+    check_channels(tool, &at, &exp.free_modes, &channels, client)
+}
+
+/// Checks the `(output, input)` channels of `spec` against `secaflex datasheet --spec SPEC
+/// --json` (its free modes, and the zeros of each channel's entry in `transfers`).
+pub fn check_spec(
+    tool: &str,
+    spec: &str,
+    channels: &[(&str, &str)],
+    client: impl FnMut(&str, &str) -> ClientRoots,
+) -> (f64, f64) {
+    let ds = json(&["datasheet", "--spec", spec, "--json"]);
+    let transfers = ds["transfers"].as_array().unwrap();
+    let channels: Vec<(String, &str, &str, Vec<Root>)> = channels
+        .iter()
+        .map(|&(y, u)| {
+            let t = transfers
+                .iter()
+                .find(|t| t["input"] == u && t["output"] == y)
+                .unwrap_or_else(|| panic!("{spec}: no transfer {u} → {y} in the data sheet"));
+            (format!("{u} → {y}"), y, u, roots(&t["zeros"]))
+        })
+        .collect();
+    check_channels(tool, spec, &roots(&ds["free_modes"]), &channels, client)
+}
+
+/// Compares each channel `(name, output, input, expected zeros)`: its poles with `free_modes`,
+/// its zeros with the expected ones.
+fn check_channels(
+    tool: &str,
+    at: &str,
+    free_modes: &[Root],
+    channels: &[(String, &str, &str, Vec<Root>)],
+    mut client: impl FnMut(&str, &str) -> ClientRoots,
+) -> (f64, f64) {
     let (mut dp, mut dz) = (0.0_f64, 0.0_f64);
-    for ((tf, y, u), (_, zeros)) in CHANNELS.iter().zip(&exp.zeros) {
+    for (tf, y, u, zeros) in channels {
         let r = client(y, u);
-        let label = format!("{tool}, θ2 = {theta}°, {tf} ({y}/{u})");
-        dp = dp.max(compare(
-            &format!("{label} poles"),
-            &r.poles,
-            &exp.free_modes,
-        ));
+        let label = format!("{tool}, {at}, {tf} ({y}/{u})");
+        dp = dp.max(compare(&format!("{label} poles"), &r.poles, free_modes));
         dz = dz.max(compare(&format!("{label} zeros"), &r.zeros, zeros));
     }
-    eprintln!("{tool}, θ2 = {theta}°: largest relative deviation from the data sheet: poles {dp:.2e}, zeros {dz:.2e}");
+    eprintln!("{tool}, {at}: largest relative deviation from the data sheet: poles {dp:.2e}, zeros {dz:.2e}");
     (dp, dz)
 }
