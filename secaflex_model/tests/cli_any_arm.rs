@@ -280,3 +280,118 @@ fn text_sheet_has_a_section_per_transfer() {
         assert!(text.contains(title), "{title}: {text}");
     }
 }
+
+/// One modulus per ± pair (the root lists hold both members).
+fn pair_moduli(v: &Value) -> Vec<f64> {
+    let mut m = moduli(v);
+    m.dedup_by(|a, b| (*a - *b).abs() <= 1e-9 * b.abs());
+    m
+}
+
+fn floats(v: &Value) -> Vec<f64> {
+    v.as_array()
+        .unwrap()
+        .iter()
+        .map(|x| x.as_f64().unwrap())
+        .collect()
+}
+
+fn close(a: &[f64], b: &[f64], rel: f64, what: &str) {
+    let n = a.len().min(b.len());
+    assert!(n > 0, "{what}: {a:?} vs {b:?}");
+    for (x, y) in a[..n].iter().zip(&b[..n]) {
+        assert!((x - y).abs() <= rel * y, "{what}: {a:?} vs {b:?}");
+    }
+}
+
+/// The zeros of `input → output` in a data sheet's `transfers`.
+fn transfer<'a>(v: &'a Value, input: &str, output: &str) -> &'a Value {
+    let t = v["transfers"].as_array().unwrap();
+    &t.iter()
+        .find(|t| t["input"] == input && t["output"] == output)
+        .unwrap()["zeros"]
+}
+
+/// `convergence` on the one-link arm. References: the exact values equal the exact data
+/// sheet's (`datasheet --technique exact`, the exact model's root sets: another entry point,
+/// which counts roots by Wittrick–Williams); each count's fictitious values equal `datasheet
+/// --springs N` (free modes; the hub locked = the zeros of hub → hub_angle, the colocated
+/// transfer, computed there by another pencil); the error falls as the springs are added.
+#[test]
+fn convergence_runs_on_any_chain() {
+    let c = json(&["convergence", "--spec", ONE, "--json"]);
+    assert_eq!(strings(&c["sets"]), ["free modes", "hub locked"]);
+    assert!(c.get("theta2_deg").is_none(), "one joint: no θ2");
+    let exact = sheet(ONE, &["--technique", "exact"]);
+    close(
+        &floats(&c["exact"]["free_modes"]),
+        &pair_moduli(&exact["free_modes"]),
+        1e-9,
+        "exact free modes",
+    );
+    close(
+        &floats(&c["exact"]["hub_locked"]),
+        &pair_moduli(&exact["locked"]["hub"]["free_modes"]),
+        1e-9,
+        "exact, hub locked",
+    );
+    let runs = c["techniques"][0]["runs"].as_array().unwrap();
+    for n in [2, 4] {
+        let run = runs.iter().find(|r| r["count"] == n).unwrap();
+        let ds = sheet(ONE, &["--springs", &n.to_string()]);
+        let what = format!("{n} springs");
+        close(
+            &floats(&run["free_modes"]),
+            &pair_moduli(&ds["free_modes"]),
+            1e-9,
+            &what,
+        );
+        close(
+            &floats(&run["hub_locked"]),
+            &pair_moduli(transfer(&ds, "hub.torque", "hub_angle")),
+            1e-8,
+            &what,
+        );
+    }
+    let first = |r: &Value| floats(&r["free_modes"])[0];
+    let e0 = floats(&c["exact"]["free_modes"])[0];
+    let err: Vec<f64> = runs.iter().map(|r| (first(r) - e0).abs() / e0).collect();
+    assert!(err.windows(2).all(|w| w[1] < w[0]), "{err:?}");
+}
+
+/// `compare` on the three-link arm at its own pose: the four sets, the pose, the paper's
+/// reference row equal to `datasheet --spec` (fictitious 2: free modes, and each joint
+/// locked = that joint's colocated zeros, 1e-8), the converged row nearer the exact one.
+/// `--theta2` on a one-joint arm and `study` on any arm but a 2-joint one are refused.
+#[test]
+fn compare_runs_on_any_chain_and_study_refuses_it() {
+    let c = json(&["compare", "--spec", THREE, "--springs", "8", "--json"]);
+    let t = &c["tables"][0];
+    assert_eq!(c["tables"].as_array().unwrap().len(), 1);
+    assert_eq!(t["configuration_deg"]["theta3"], -45.0);
+    let ds = sheet(THREE, &[]);
+    let reference = &t["reference"]["moduli_rad_s"];
+    close(
+        &floats(&reference["free modes"]),
+        &pair_moduli(&ds["free_modes"]),
+        1e-9,
+        "free modes",
+    );
+    for (joint, encoder) in [("shoulder", "q1"), ("elbow", "q2"), ("wrist", "q3")] {
+        close(
+            &floats(&reference[format!("{joint} locked")]),
+            &pair_moduli(transfer(&ds, &format!("{joint}.torque"), encoder)),
+            1e-8,
+            joint,
+        );
+    }
+    let first = |row: &str| floats(&t[row]["moduli_rad_s"]["free modes"])[0];
+    let e = first("exact");
+    assert!((first("converged") - e).abs() < (first("reference") - e).abs());
+    let err = fails(&["compare", "--spec", ONE, "--theta2", "10"], 2);
+    assert!(err.contains("--theta2") && err.contains(ONE), "{err}");
+    let out = format!("{}/study-one-link", env!("CARGO_TARGET_TMPDIR"));
+    let err = fails(&["study", "--spec", ONE, "--out", &out], 1);
+    assert!(err.contains(ONE) && err.contains("2-joint"), "{err}");
+    assert!(!std::path::Path::new(&out).exists(), "refused before writing");
+}

@@ -2,14 +2,14 @@
 //! reference model (fictitious joints, 2 springs per link) and the converged beam solution of
 //! the same skeleton (fictitious joints with many springs, which converge to it at O(1/n²),
 //! and the exact dynamic-stiffness model where it applies), at several configurations, with
-//! the relative differences.
+//! the relative differences. Any chain: the sets are those of [`crate::model::colocated`]
+//! (free modes and each joint's colocated zeros: nj11, nj22 on a 2-joint arm).
 
 use std::fmt::Write as _;
 
 use modelgen::{Arm, ParamValues, Skeleton, Technique};
 
-use crate::analysis::datasheet::{Report, RootList};
-use crate::model::dynamic::DynamicModel;
+use crate::model::colocated;
 use crate::model::exact::{ExactModel, Search};
 use crate::{Error, Tolerances};
 
@@ -19,33 +19,24 @@ pub use crate::paper::study::NAKED;
 /// How many roots of each set are compared.
 pub const ROOTS: usize = 4;
 
-/// The sets compared: free modes and the colocated zeros (as in the convergence study).
-pub use crate::paper::convergence::SETS;
-
-/// One model's moduli (rad/s), the `ROOTS` lowest of each of [`SETS`].
+/// One model's moduli (rad/s), the `ROOTS` lowest of each of [`Table::sets`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct Row {
     /// What the model is.
     pub label: String,
     /// Moduli per set.
-    pub sets: [Vec<f64>; 3],
-}
-
-impl Row {
-    fn of(label: String, r: &Report) -> Row {
-        let m = |l: &RootList| l.quoted.iter().take(ROOTS).map(|q| q.modulus()).collect();
-        Row {
-            label,
-            sets: [m(&r.free_modes), m(&r.zeros[0]), m(&r.zeros[2])],
-        }
-    }
+    pub sets: Vec<Vec<f64>>,
 }
 
 /// The comparison at one configuration.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Table {
-    /// θ2, degrees.
-    pub theta2_deg: f64,
+    /// θ2, degrees (`None`: the spec's configuration, when compared without `theta2_deg`).
+    pub theta2_deg: Option<f64>,
+    /// Every configuration angle `thetaK`, degrees.
+    pub configuration_deg: Vec<(String, f64)>,
+    /// The compared sets ([`colocated::names`]).
+    pub sets: Vec<String>,
     /// Paper's reference model (fictitious, 2 springs per link).
     pub reference: Row,
     /// Converged beam solution (fictitious, many springs per link).
@@ -65,18 +56,12 @@ pub struct Options {
     pub modes: usize,
     /// Springs per link of the converged solution.
     pub springs: usize,
-    /// Configurations, degrees.
+    /// Configurations θ2, degrees (empty: one table at the spec's configuration).
     pub theta2_deg: Vec<f64>,
 }
 
-fn report(arm: &Arm, t: Technique, p: &ParamValues, tol: &Tolerances) -> Result<Report, Error> {
-    let mut m = DynamicModel::new(arm, t)?;
-    m.params = p.clone();
-    m.report(tol)
-}
-
 /// Runs the comparison on `arm` at the parameter values `base` (θ2 replaced by each
-/// configuration of `o`).
+/// configuration of `o`, if any).
 pub fn compare(arm: &Arm, base: &ParamValues, o: &Options) -> Result<Vec<Table>, Error> {
     compare_with(arm, base, o, &mut crate::no_progress)
 }
@@ -89,44 +74,68 @@ pub fn compare_with(
     progress: &mut dyn FnMut(&crate::Progress),
 ) -> Result<Vec<Table>, Error> {
     let tol = Tolerances::default();
-    let total = o.theta2_deg.len();
+    let poses: Vec<Option<f64>> = if o.theta2_deg.is_empty() {
+        vec![None]
+    } else {
+        o.theta2_deg.iter().copied().map(Some).collect()
+    };
+    let total = poses.len();
     let am = |skeleton| Technique::AssumedModes {
         modes: o.modes,
         skeleton,
         shapes: modelgen::Shapes::Free,
     };
-    o.theta2_deg
+    poses
         .iter()
         .enumerate()
         .map(|(i, &deg)| {
             progress(&crate::Progress {
                 done: i,
                 total,
-                note: format!("θ2 = {deg}°"),
+                note: deg.map_or("the spec's configuration".into(), |d| format!("θ2 = {d}°")),
             });
             let mut p = base.clone();
-            p.set("theta2", deg.to_radians())?;
-            let f = |n| report(arm, Technique::Fictitious { springs: n }, &p, &tol);
+            if let Some(deg) = deg {
+                p.set("theta2", deg.to_radians())?;
+            }
+            let row = |label: String, t: Technique| -> Result<Row, Error> {
+                Ok(Row {
+                    label,
+                    sets: colocated::of_technique(arm, t, &p, ROOTS, &tol)?,
+                })
+            };
+            let fictitious = |n| Technique::Fictitious { springs: n };
             let exact = ExactModel::new(arm, &p)
-                .and_then(|m| m.report(ROOTS, &Search::default(), &tol))
-                .map(|r| Row::of("exact (dynamic stiffness)".into(), &r))
+                .and_then(|m| colocated::of_exact(&m, arm, ROOTS, &Search::default(), &tol))
+                .map(|sets| Row {
+                    label: "exact (dynamic stiffness)".into(),
+                    sets,
+                })
                 .map_err(|e| e.to_string());
+            let configuration_deg = (2..=arm.joints.len())
+                .filter_map(|k| {
+                    let name = format!("theta{k}");
+                    p.get(&name).map(|r| (name, crate::degrees(r)))
+                })
+                .collect();
             Ok(Table {
                 theta2_deg: deg,
-                reference: Row::of("fictitious 2 (paper's reference)".into(), &f(2)?),
-                converged: Row::of(
+                configuration_deg,
+                sets: colocated::names(arm),
+                reference: row("fictitious 2 (paper's reference)".into(), fictitious(2))?,
+                converged: row(
                     format!("fictitious {} (converged)", o.springs),
-                    &f(o.springs)?,
-                ),
+                    fictitious(o.springs),
+                )?,
                 exact,
-                yokes: Row::of(
+                yokes: row(
                     format!("assumed {}, yokes skeleton", o.modes),
-                    &report(arm, am(Skeleton::Yokes), &p, &tol)?,
-                ),
-                rough: Row::of(
+                    am(Skeleton::Yokes),
+                )?,
+                rough: row(
                     format!("assumed {}, rough skeleton", o.modes),
-                    &report(arm, am(Skeleton::Rough), &p, &tol)?,
-                ),
+                    am(Skeleton::Rough),
+                )?,
             })
         })
         .collect()
@@ -148,7 +157,7 @@ pub fn yoke_bar(t: &Table) -> (f64, f64) {
 const LABEL: usize = 34;
 const CELL: usize = 30;
 
-fn cells(sets: &[Vec<f64>; 3], f: impl Fn(f64) -> String) -> String {
+fn cells(sets: &[Vec<f64>], f: impl Fn(f64) -> String) -> String {
     sets.iter()
         .map(|s| {
             let c: Vec<String> = s.iter().map(|&x| f(x)).collect();
@@ -167,7 +176,12 @@ fn values(o: &mut String, r: &Row) {
 }
 
 fn diffs(o: &mut String, what: &str, r: &Row, against: &Row) {
-    let d: [Vec<f64>; 3] = std::array::from_fn(|i| rel(&r.sets[i], &against.sets[i]));
+    let d: Vec<Vec<f64>> = r
+        .sets
+        .iter()
+        .zip(&against.sets)
+        .map(|(a, b)| rel(a, b))
+        .collect();
     let _ = writeln!(
         o,
         "{:<LABEL$}{}",
@@ -189,8 +203,8 @@ pub fn text(tables: &[Table], source: &str) -> String {
     );
     for t in tables {
         let _ = writeln!(o);
-        let _ = writeln!(o, "θ2 = {}°", t.theta2_deg);
-        let head: String = SETS.iter().map(|s| format!("{s:<CELL$}")).collect();
+        let _ = writeln!(o, "{}", pose(t));
+        let head: String = t.sets.iter().map(|s| format!("{s:<CELL$}")).collect();
         let _ = writeln!(o, "{:<LABEL$}{head}", "model");
         values(&mut o, &t.reference);
         diffs(&mut o, "converged", &t.reference, &t.converged);
@@ -225,4 +239,18 @@ pub fn text(tables: &[Table], source: &str) -> String {
         );
     }
     o
+}
+
+/// A table's configuration: `θ2 = 45°` as compared on a 2-joint arm, every angle otherwise.
+fn pose(t: &Table) -> String {
+    match (t.theta2_deg, t.configuration_deg.len()) {
+        (Some(d), 1) => format!("θ2 = {d}°"),
+        (_, 0) => "one joint: no configuration angle".to_string(),
+        _ => t
+            .configuration_deg
+            .iter()
+            .map(|(n, d)| format!("θ{} = {d}°", n.trim_start_matches("theta")))
+            .collect::<Vec<_>>()
+            .join(", "),
+    }
 }

@@ -1,35 +1,36 @@
 //! Convergence of the discretising techniques to the exact model ([`crate::model::exact`]): the first
-//! four free modes and the first four zeros of the colocated transfers nj11, nj22 of each
-//! technique, against the exact values, as the count per link (springs, modes, elements)
-//! goes from 1 to 8 — a table and an SVG plot (`secaflex convergence`).
+//! four free modes and the first four zeros of each joint's colocated transfer (nj11, nj22 on
+//! a 2-joint arm; the sets of [`crate::model::colocated`], any chain) of each technique,
+//! against the exact values, as the count per link (springs, modes, elements) goes from 1 to
+//! 8 — a table and an SVG plot (`secaflex convergence`).
 //!
 //! Techniques are entries of [`TECHNIQUES`]: a name, what their count counts, and a function
 //! giving the data sheet for a count. A technique added to the workspace adds one entry.
 
 use modelgen::{Arm, ParamValues};
 
-use crate::analysis::datasheet::Report;
 use crate::analysis::roots::Tolerances;
-use crate::model::dynamic::DynamicModel;
+use crate::model::colocated;
 use crate::model::exact::{ExactModel, Search};
 use crate::paper::TechniqueEntry;
 use crate::Error;
 
-/// The data sheet of technique `t` with `count` per link at the parameters `p`.
-fn report(t: &TechniqueEntry, arm: &Arm, p: &ParamValues, count: usize) -> Result<Report, Error> {
+/// The first [`MODES`] moduli of each set of [`colocated::names`], technique `t` with `count`
+/// per link at the parameters `p`.
+fn sets_of(
+    t: &TechniqueEntry,
+    arm: &Arm,
+    p: &ParamValues,
+    count: usize,
+) -> Result<Vec<Vec<f64>>, Error> {
     let build = t
         .build
         .ok_or_else(|| Error::Request(format!("the {} technique is not available", t.name)))?;
-    let mut m = DynamicModel::new(arm, build(count))?;
-    m.params = p.clone();
-    m.report(&Tolerances::default())
+    colocated::of_technique(arm, build(count), p, MODES, &Tolerances::default())
 }
 
 /// The techniques compared with the exact model.
 pub const TECHNIQUES: &[TechniqueEntry] = &[crate::paper::FICTITIOUS];
-
-/// The compared sets, in order.
-pub const SETS: [&str; 3] = ["free modes", "nj11", "nj22"];
 
 /// Modes compared per set.
 pub const MODES: usize = 4;
@@ -45,8 +46,8 @@ pub struct TechniqueRun {
     /// What the count counts.
     pub count_label: &'static str,
     /// For each count of [`Convergence::counts`]: the first (up to) four roots (rad/s) of
-    /// each set of [`SETS`].
-    pub values: Vec<[Vec<f64>; 3]>,
+    /// each set of [`Convergence::sets`].
+    pub values: Vec<Vec<Vec<f64>>>,
     /// The smallest count whose first four free modes are all within 1 % of the exact ones
     /// (`None`: not reached by [`MAX_COUNT_FOR_1PCT`]).
     pub count_for_1pct: Option<usize>,
@@ -55,25 +56,21 @@ pub struct TechniqueRun {
 /// The comparison.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Convergence {
-    /// Configuration angle θ2, degrees.
+    /// Configuration angle θ2, degrees (0 on a one-joint arm, which has none).
     pub theta2_deg: f64,
+    /// The configuration angles `thetaK` of the joints after the first, degrees.
+    pub configuration_deg: Vec<(String, f64)>,
+    /// The compared sets ([`colocated::names`]).
+    pub sets: Vec<String>,
     /// The exact values (rad/s) of each set.
-    pub exact: [Vec<f64>; 3],
+    pub exact: Vec<Vec<f64>>,
     /// The counts per link compared.
     pub counts: Vec<usize>,
     /// One entry per technique.
     pub runs: Vec<TechniqueRun>,
 }
 
-/// The first `MODES` moduli of the free modes, nj11 and nj22 of a report.
-fn sets_of(r: &Report) -> [Vec<f64>; 3] {
-    let first = |l: &crate::analysis::datasheet::RootList| -> Vec<f64> {
-        l.quoted.iter().take(MODES).map(|q| q.modulus()).collect()
-    };
-    [first(&r.free_modes), first(&r.zeros[0]), first(&r.zeros[2])]
-}
-
-fn worst_free_error(values: &[Vec<f64>; 3], exact: &[Vec<f64>; 3]) -> Option<f64> {
+fn worst_free_error(values: &[Vec<f64>], exact: &[Vec<f64>]) -> Option<f64> {
     if values[0].len() < MODES {
         return None;
     }
@@ -105,37 +102,17 @@ impl Convergence {
             done += 1;
             progress(&crate::Progress { done, total, note });
         };
-        if arm.joints.len() != 2 {
-            return Err(Error::Request(format!(
-                "the convergence study is defined for 2-joint arms; this arm has {}",
-                arm.joints.len()
-            )));
-        }
+        crate::model::sheet::check_chain(arm)?;
         let exact_model = ExactModel::new(arm, p)?;
-        let s = Search::default();
         let tol = Tolerances::default();
-        let mut exact: [Vec<f64>; 3] = Default::default();
-        let problems = [
-            exact_model.modes("free modes", &[]),
-            exact_model.modes("nj11", &[0]),
-            exact_model.modes("nj22", &[1]),
-        ];
-        for (e, prob) in exact.iter_mut().zip(&problems) {
-            let r = exact_model.lowest_roots(prob, MODES, &s)?;
-            *e = r
-                .root_list(&tol)
-                .quoted
-                .iter()
-                .map(|q| q.modulus())
-                .collect();
-        }
+        let exact = colocated::of_exact(&exact_model, arm, MODES, &Search::default(), &tol)?;
         step("exact model".into());
         let mut runs = Vec::new();
         for t in TECHNIQUES {
             let mut values = Vec::new();
             let mut count_for_1pct = None;
             for &n in counts {
-                let v = sets_of(&report(t, arm, p, n)?);
+                let v = sets_of(t, arm, p, n)?;
                 if count_for_1pct.is_none()
                     && worst_free_error(&v, &exact).is_some_and(|e| e < 0.01)
                 {
@@ -146,7 +123,7 @@ impl Convergence {
             }
             let mut n = counts.iter().max().copied().unwrap_or(0) + 1;
             while count_for_1pct.is_none() && n <= MAX_COUNT_FOR_1PCT {
-                let v = sets_of(&report(t, arm, p, n)?);
+                let v = sets_of(t, arm, p, n)?;
                 if worst_free_error(&v, &exact).is_some_and(|e| e < 0.01) {
                     count_for_1pct = Some(n);
                 }
@@ -159,12 +136,56 @@ impl Convergence {
                 count_for_1pct,
             });
         }
+        let configuration_deg = (2..=arm.joints.len())
+            .filter_map(|k| {
+                let name = format!("theta{k}");
+                p.get(&name).map(|r| (name, crate::degrees(r)))
+            })
+            .collect();
         Ok(Convergence {
             theta2_deg: crate::degrees(exact_model.theta2),
+            configuration_deg,
+            sets: colocated::names(arm),
             exact,
             counts: counts.to_vec(),
             runs,
         })
+    }
+
+    /// The configuration, `θ2 = 0°` (`θ2 = 30°, θ3 = -45°` on a 3-joint arm), after `lead`;
+    /// empty on a one-joint arm.
+    fn pose(&self, lead: &str) -> String {
+        let angles: Vec<String> = if self.sets.len() == 3 {
+            vec![format!("θ2 = {}°", self.theta2_deg)]
+        } else {
+            self.configuration_deg
+                .iter()
+                .map(|(n, d)| format!("θ{} = {d}°", n.trim_start_matches("theta")))
+                .collect()
+        };
+        if angles.is_empty() {
+            String::new()
+        } else {
+            format!("{lead}{}", angles.join(", "))
+        }
+    }
+
+    fn pose_in_parentheses(&self) -> String {
+        let p = self.pose("");
+        if p.is_empty() {
+            p
+        } else {
+            format!(" ({p})")
+        }
+    }
+
+    /// Each set's values under its JSON key ([`colocated::json_key`]).
+    fn by_set(&self, values: &[Vec<f64>]) -> serde_json::Map<String, serde_json::Value> {
+        self.sets
+            .iter()
+            .zip(values)
+            .map(|(n, v)| (colocated::json_key(n), serde_json::json!(v)))
+            .collect()
     }
 
     /// Relative error `(technique − exact)/exact` of mode `mode` of set `set` at the `i`-th
@@ -181,10 +202,10 @@ impl Convergence {
         let mut o = String::new();
         let _ = writeln!(
             o,
-            "Convergence to the exact Euler–Bernoulli model, θ2 = {}°: relative error (technique − exact)/exact, %",
-            self.theta2_deg
+            "Convergence to the exact Euler–Bernoulli model{}: relative error (technique − exact)/exact, %",
+            self.pose(", ")
         );
-        for (set, e) in SETS.iter().zip(&self.exact) {
+        for (set, e) in self.sets.iter().zip(&self.exact) {
             let vals: Vec<String> = e.iter().map(|w| format!("±{w:.4}j")).collect();
             let _ = writeln!(o, "  exact {:<11} {}", set, vals.join(" "));
         }
@@ -192,7 +213,7 @@ impl Convergence {
             let _ = writeln!(o);
             let _ = writeln!(o, "{} ({})", run.technique, run.count_label);
             let mut head = format!("{:>4}", "n");
-            for set in SETS {
+            for set in &self.sets {
                 for m in 1..=MODES {
                     head.push_str(&format!(" {:>9}", format!("{}:{m}", short(set))));
                 }
@@ -200,7 +221,7 @@ impl Convergence {
             let _ = writeln!(o, "{head}");
             for (i, n) in self.counts.iter().enumerate() {
                 let mut line = format!("{n:>4}");
-                for set in 0..SETS.len() {
+                for set in 0..self.sets.len() {
                     for m in 0..MODES {
                         match self.error(ri, i, set, m) {
                             Some(e) => line.push_str(&format!(" {:>9.3}", 100.0 * e)),
@@ -239,10 +260,10 @@ impl Convergence {
                     .iter()
                     .zip(&r.values)
                     .map(|(n, v)| {
-                        serde_json::json!({
-                            "count": n,
-                            "free_modes": v[0], "nj11": v[1], "nj22": v[2],
-                        })
+                        let mut o = serde_json::Map::new();
+                        o.insert("count".into(), serde_json::json!(n));
+                        o.extend(self.by_set(v));
+                        serde_json::Value::Object(o)
                     })
                     .collect();
                 serde_json::json!({
@@ -253,11 +274,22 @@ impl Convergence {
                 })
             })
             .collect();
-        serde_json::json!({
-            "theta2_deg": self.theta2_deg,
-            "exact": {"free_modes": self.exact[0], "nj11": self.exact[1], "nj22": self.exact[2]},
-            "techniques": runs,
-        })
+        let mut o = serde_json::Map::new();
+        if self.configuration_deg.iter().any(|(n, _)| n == "theta2") {
+            o.insert("theta2_deg".into(), serde_json::json!(self.theta2_deg));
+        }
+        if self.sets.len() != 3 {
+            let c: serde_json::Map<String, serde_json::Value> = self
+                .configuration_deg
+                .iter()
+                .map(|(n, d)| (n.clone(), serde_json::json!(d)))
+                .collect();
+            o.insert("configuration_deg".into(), c.into());
+            o.insert("sets".into(), serde_json::json!(self.sets));
+        }
+        o.insert("exact".into(), self.by_set(&self.exact).into());
+        o.insert("techniques".into(), runs.into());
+        serde_json::Value::Object(o)
     }
 
     /// The SVG plot: one panel per set, |relative error| (log scale) against the count, one
@@ -268,7 +300,7 @@ impl Convergence {
         let mut errs = Vec::new();
         for ri in 0..self.runs.len() {
             for i in 0..self.counts.len() {
-                for set in 0..SETS.len() {
+                for set in 0..self.sets.len() {
                     for m in 0..MODES {
                         if let Some(e) = self.error(ri, i, set, m) {
                             if e != 0.0 {
@@ -302,15 +334,15 @@ impl Convergence {
             let rest = crate::render::plot::titled(
                 &root,
                 &format!(
-                    "Convergence to the exact Euler–Bernoulli model, θ2 = {}°: |relative error| (technique − exact)/exact, %",
-                    self.theta2_deg
+                    "Convergence to the exact Euler–Bernoulli model{}: |relative error| (technique − exact)/exact, %",
+                    self.pose(", ")
                 ),
             )?;
-            let panels = rest.split_evenly((1, SETS.len()));
+            let panels = rest.split_evenly((1, self.sets.len()));
             for (set, area) in panels.iter().enumerate() {
                 let mut chart = ChartBuilder::on(area)
                     .caption(
-                        format!("{} vs exact (θ2 = {}°)", SETS[set], self.theta2_deg),
+                        format!("{} vs exact{}", self.sets[set], self.pose_in_parentheses()),
                         ("sans-serif", 18),
                     )
                     .margin(12)
@@ -381,7 +413,7 @@ fn percent_label(y: &f64) -> String {
 fn short(set: &str) -> &str {
     match set {
         "free modes" => "free",
-        s => s,
+        s => s.trim_end_matches(" locked"),
     }
 }
 

@@ -646,6 +646,19 @@ pub fn run_with(
     })
 }
 
+/// `Err` naming the spec unless the arm has two joints: the study is the SECAFLEX paper's
+/// (its cases set θ2, the elbow and the payload).
+pub fn check_arm(src: &Source) -> Result<(), Error> {
+    let joints = src.arm()?.joints.len();
+    if joints == 2 {
+        return Ok(());
+    }
+    Err(Error::Request(format!(
+        "{}: the study is the SECAFLEX paper's, defined for 2-joint arms; this arm has {joints} (datasheet, bode, locus, convergence and compare take any arm)",
+        src.spec_name()
+    )))
+}
+
 /// Runs the study on `src` with the parameter overrides `sets` (SI) applied to every case
 /// (a case's own overrides take precedence; the configuration angle is the cases' own);
 /// `progress` gets one line per case.
@@ -659,6 +672,7 @@ pub fn run(
             "parameter theta2: the study sets the configuration angle of each case itself".into(),
         ));
     }
+    check_arm(src)?;
     let t0 = std::time::Instant::now();
     let mut results: Vec<CaseResult> = Vec::new();
     let mut missing: Vec<(CaseDef, String)> = Vec::new();

@@ -21,6 +21,7 @@ pub fn run(a: &StudyArgs) -> Res<String> {
         );
     }
     let src = a.model.source()?;
+    study::check_arm(&src)?;
     // Fail on an unwritable --out before the minutes of computing, not after.
     create_dir(&a.out)?;
     writable(&a.out)?;
