@@ -527,16 +527,22 @@ fn parse_model(
         |span: Range<usize>, key: &str, message: String| src.invalid(span, key, message, None);
     let mut out = ModelChoice::default();
     if let Some(t) = &m.technique {
-        if meta::Technique::from_name(t.get_ref()) != Some(meta::Technique::Fictitious) {
-            return Err(bad(
-                t.span(),
-                "model.technique",
-                format!(
-                    "unknown technique {:?} (available: \"{}\")",
-                    t.get_ref(),
-                    meta::Technique::Fictitious
-                ),
-            ));
+        let message = match meta::Technique::from_name(t.get_ref()) {
+            Some(meta::Technique::Fictitious) => None,
+            // Known, but the fit moves body positions and lengths on the rigid pieces of the
+            // fictitious joints (`--free` bounds): calibration stays on that technique.
+            Some(other) => Some(format!(
+                "calibration fits the fictitious-joints model only (technique = \"{}\", its count with `springs`); \"{other}\" is a data-sheet technique: compare its sets with `secaflex datasheet --technique {other}` after the fit",
+                meta::Technique::Fictitious
+            )),
+            None => Some(format!(
+                "unknown technique {:?} (available: \"{}\")",
+                t.get_ref(),
+                meta::Technique::Fictitious
+            )),
+        };
+        if let Some(message) = message {
+            return Err(bad(t.span(), "model.technique", message));
         }
     }
     if let Some(s) = &m.springs {
@@ -913,6 +919,24 @@ fn rank_targets(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_technique_other_than_the_fictitious_joints_is_refused_at_its_key() {
+        let file = |t: &str| {
+            format!("[model]\ntechnique = \"{t}\"\n[[target]]\nset = \"nj11\"\nvalue = 9.0\ntype = \"imaginary\"\n")
+        };
+        for t in ["assumed-modes", "polynomial"] {
+            let e = parse_str("t.toml", &file(t)).unwrap_err().to_string();
+            assert!(
+                e.starts_with("t.toml:2:13: model.technique: calibration fits the fictitious-joints model only")
+                    && e.contains(&format!("--technique {t}")),
+                "{e}"
+            );
+        }
+        let e = parse_str("t.toml", &file("exact")).unwrap_err().to_string();
+        assert!(e.contains("unknown technique \"exact\""), "{e}");
+        assert!(parse_str("t.toml", &file("fictitious")).is_ok());
+    }
 
     #[test]
     fn ranks_follow_values_and_errors_name_line_and_key() {
