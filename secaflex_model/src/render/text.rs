@@ -165,6 +165,9 @@ pub fn datasheet(r: &Report, source: &str, reference: Option<&Reference>) -> Str
     o
 }
 
+/// The narrowest column of a data-sheet row, characters.
+const CELL: usize = 14;
+
 /// One root set of a data sheet: its title, the computed roots and the reference's if given.
 fn push_set(o: &mut String, title: &str, row: &SheetRow) {
     let set = row.computed;
@@ -175,7 +178,17 @@ fn push_set(o: &mut String, title: &str, row: &SheetRow) {
         String::new()
     };
     wln!(o, "{title}{inf}");
-    let cell = |q: &Quoted| format!("{:>14}", q.to_string());
+    // Columns of 14 characters, wider when a root needs it (a complex quadruple
+    // `±76.70±446.61j`), so that two spaces always separate the cells and the rows align.
+    let longest = set
+        .quoted
+        .iter()
+        .chain(row.reference.into_iter().flatten())
+        .map(|q| q.to_string().chars().count())
+        .max()
+        .unwrap_or(0);
+    let width = CELL.max(longest + 2);
+    let cell = |q: &Quoted| format!("{:>width$}", q.to_string());
     let computed: String = set.quoted.iter().map(cell).collect();
     wln!(o, "  computed {computed}");
     if let Some(p) = row.reference {
@@ -186,7 +199,7 @@ fn push_set(o: &mut String, title: &str, row: &SheetRow) {
             .into_iter()
             .map(|(e, same)| {
                 let mark = if same { "" } else { " type≠" };
-                format!("{:>14}", format!("{:+.1} %{mark}", 100.0 * e))
+                format!("{:>width$}", format!("{:+.1} %{mark}", 100.0 * e))
             })
             .collect();
         wln!(o, "  error    {errs}");
