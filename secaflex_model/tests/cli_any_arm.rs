@@ -25,7 +25,14 @@ const TECHNIQUES: [&[&str]; 7] = [
     &["--technique", "polynomial"],
     &["--technique", "polynomial", "--reduce", "project"],
     &["--technique", "assumed-modes"],
-    &["--technique", "assumed-modes", "--shapes", "loaded", "--modes", "3"],
+    &[
+        "--technique",
+        "assumed-modes",
+        "--shapes",
+        "loaded",
+        "--modes",
+        "3",
+    ],
     &["--joints", "flexible"],
 ];
 
@@ -393,5 +400,8 @@ fn compare_runs_on_any_chain_and_study_refuses_it() {
     let out = format!("{}/study-one-link", env!("CARGO_TARGET_TMPDIR"));
     let err = fails(&["study", "--spec", ONE, "--out", &out], 1);
     assert!(err.contains(ONE) && err.contains("2-joint"), "{err}");
-    assert!(!std::path::Path::new(&out).exists(), "refused before writing");
+    assert!(
+        !std::path::Path::new(&out).exists(),
+        "refused before writing"
+    );
 }

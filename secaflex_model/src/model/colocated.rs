@@ -80,7 +80,13 @@ pub fn of_exact(
     for (i, name) in names.iter().enumerate() {
         let locked: Vec<usize> = (i > 0).then_some(i - 1).into_iter().collect();
         let r = model.lowest_roots(&model.modes(name, &locked), k, s)?;
-        sets.push(r.root_list(tol).quoted.iter().map(|q| q.modulus()).collect());
+        sets.push(
+            r.root_list(tol)
+                .quoted
+                .iter()
+                .map(|q| q.modulus())
+                .collect(),
+        );
     }
     Ok(sets)
 }
