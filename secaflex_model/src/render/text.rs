@@ -268,6 +268,9 @@ pub fn datasheet_annotated(
     o
 }
 
+/// The narrowest column of a data-sheet row, characters.
+const CELL: usize = 14;
+
 /// One root set of a data sheet: its title, the computed roots and the reference's if given.
 /// `rows` are printed under it, each read at the JSON pointer `path`.
 fn push_set(o: &mut String, title: &str, row: &SheetRow, path: &str, rows: &[Annotation]) {
@@ -279,7 +282,17 @@ fn push_set(o: &mut String, title: &str, row: &SheetRow, path: &str, rows: &[Ann
         String::new()
     };
     wln!(o, "{title}{inf}");
-    let cell = |q: &Quoted| format!("{:>14}", q.to_string());
+    // Columns of 14 characters, wider when a root needs it (a complex quadruple
+    // `±76.70±446.61j`), so that two spaces always separate the cells and the rows align.
+    let longest = set
+        .quoted
+        .iter()
+        .chain(row.reference.into_iter().flatten())
+        .map(|q| q.to_string().chars().count())
+        .max()
+        .unwrap_or(0);
+    let width = CELL.max(longest + 2);
+    let cell = |q: &Quoted| format!("{:>width$}", q.to_string());
     let computed: String = set.quoted.iter().map(cell).collect();
     wln!(o, "  computed {computed}");
     if let Some(p) = row.reference {
@@ -290,7 +303,7 @@ fn push_set(o: &mut String, title: &str, row: &SheetRow, path: &str, rows: &[Ann
             .into_iter()
             .map(|(e, same)| {
                 let mark = if same { "" } else { " type≠" };
-                format!("{:>14}", format!("{:+.1} %{mark}", 100.0 * e))
+                format!("{:>width$}", format!("{:+.1} %{mark}", 100.0 * e))
             })
             .collect();
         wln!(o, "  error    {errs}");
