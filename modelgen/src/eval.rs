@@ -1,6 +1,8 @@
 //! The dynamic back-end: the same matrices as the generated code, as `DMatrix`, for any spec
 //! file at runtime.
 
+use std::sync::Arc;
+
 use nalgebra::DMatrix;
 
 use crate::error::Error;
@@ -11,10 +13,11 @@ use crate::technique::SymbolicModel;
 /// Values of the runtime parameters of a model, by name.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParamValues {
-    names: Vec<String>,
+    /// Shared between copies: a fit copies the values once per residual.
+    names: Arc<[String]>,
     values: Vec<f64>,
     /// The rule and kind of each parameter, as the checker recorded them.
-    rules: Vec<(Bound, ParamKind)>,
+    rules: Arc<[(Bound, ParamKind)]>,
 }
 
 impl ParamValues {
