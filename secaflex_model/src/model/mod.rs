@@ -11,13 +11,16 @@
 
 #[macro_use]
 pub mod generated;
+pub mod colocated;
 pub mod condensed;
 pub mod dynamic;
+pub mod error_bars;
 pub mod exact;
 pub mod fixed;
 pub mod linear;
 pub mod sheet;
 pub mod sweep;
+pub mod uncertainty;
 
 use std::borrow::Cow;
 use std::cell::RefCell;
