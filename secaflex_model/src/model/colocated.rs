@@ -78,7 +78,7 @@ pub fn of_exact(
     let names = names(arm);
     let mut sets = Vec::new();
     for (i, name) in names.iter().enumerate() {
-        let locked: Vec<usize> = (i > 0).then_some(i - 1).into_iter().collect();
+        let locked: Vec<usize> = i.checked_sub(1).into_iter().collect();
         let r = model.lowest_roots(&model.modes(name, &locked), k, s)?;
         sets.push(
             r.root_list(tol)
