@@ -64,8 +64,42 @@ fn arm_and_params(set: &[(&str, f64)]) -> (modelgen::Arm, ParamValues, Beam) {
     (arm, p, beam)
 }
 
-/// The Krylov functions `K₁ … K₄` at `x` for `z = β⁴` (power series: entire, real).
+/// The Krylov functions `K₁ … K₄` at `x` for `z = β⁴`, in closed form (the power series
+/// `Σ zⁿ x^{4n+i−1}/(4n+i−1)!` summed): for `z > 0`, `u = z^{1/4} x`,
+/// `K = ((cosh u + cos u)/2, (sinh u + sin u)/2β, (cosh u − cos u)/2β², (sinh u − sin u)/2β³)`;
+/// for `z = −4a⁴ < 0`, `u = a x`, `K = (cosh u cos u, (cosh u sin u + sinh u cos u)/2a,
+/// sinh u sin u/2a², (cosh u sin u − sinh u cos u)/4a³)`. (The series itself alternates for
+/// `z < 0` and loses digits there: summed in f64 it moved the 4th real hub → tip zero by
+/// 3.1e-6 relative against the same determinant evaluated at 60 digits.)
 fn krylov(z: f64, x: f64) -> [f64; 4] {
+    if z > 0.0 {
+        let b = z.powf(0.25);
+        let u = b * x;
+        let (ch, sh, (s, c)) = (u.cosh(), u.sinh(), u.sin_cos());
+        [
+            (ch + c) / 2.0,
+            (sh + s) / (2.0 * b),
+            (ch - c) / (2.0 * b * b),
+            (sh - s) / (2.0 * b.powi(3)),
+        ]
+    } else if z < 0.0 {
+        let a = (-z / 4.0).powf(0.25);
+        let u = a * x;
+        let (ch, sh, (s, c)) = (u.cosh(), u.sinh(), u.sin_cos());
+        [
+            ch * c,
+            (ch * s + sh * c) / (2.0 * a),
+            sh * s / (2.0 * a * a),
+            (ch * s - sh * c) / (4.0 * a.powi(3)),
+        ]
+    } else {
+        [1.0, x, x * x / 2.0, x.powi(3) / 6.0]
+    }
+}
+
+/// The power series of [`krylov`], term by term (accurate where it does not cancel: small
+/// `|z| x⁴`).
+fn krylov_series(z: f64, x: f64) -> [f64; 4] {
     let mut k = [0.0; 4];
     for (i, ki) in k.iter_mut().enumerate() {
         // Term n: zⁿ x^{4n+i} / (4n+i)!.
@@ -77,6 +111,24 @@ fn krylov(z: f64, x: f64) -> [f64; 4] {
         }
     }
     k
+}
+
+#[test]
+fn krylov_closed_forms_sum_the_series() {
+    for z in [-50.0, -3.0, 0.0, 3.0, 50.0] {
+        for x in [0.3, 1.0] {
+            let (c, s) = (krylov(z, x), krylov_series(z, x));
+            for i in 0..4 {
+                assert!(
+                    (c[i] - s[i]).abs() <= 1e-12 * s[i].abs(),
+                    "z = {z}, x = {x}, K{}: {} vs {}",
+                    i + 1,
+                    c[i],
+                    s[i]
+                );
+            }
+        }
+    }
 }
 
 /// Which determinant: the hub row as written, replaced by `w'(0) = 0`, or by `w(L) = 0`.
@@ -211,9 +263,29 @@ fn one_link_free_modes_and_zeros_match_the_boundary_value_determinant() {
         "hub → hub_angle",
     );
     let tip_zeros = reference_roots(&b, Hub::TipZero, k);
-    // Open: the 4th hub → tip root differs by 1.6e-6 relative (1025.554 vs 1025.553 rad/s);
-    // the first three agree to 1e-9. Not yet known which side loses the digits.
-    same(&exact[2], &tip_zeros, 2e-6, "hub → tip");
+    // The f64 determinant cancels at high frequency (entries ~ e^{βL}, the determinant
+    // ~ e^{βL} times less): 1.2e-8 on the 4th real root (1025.55 rad/s), 5e-10 on the 3rd.
+    same(&exact[2], &tip_zeros, 2e-8, "hub → tip");
+    // The same determinant at 60 significant digits (mpmath 1.3: Krylov series of 200 terms,
+    // bisection to 1e-33; spec values L = 1 m, EI = 2.73 N m², 0.2 kg, tip mass 0.1 kg): the
+    // exact model agrees to round-off.
+    let digits60 = [
+        41.330_065_505_503_693,
+        223.344_269_732_749_12,
+        551.520_243_173_473_96,
+        1_025.554_163_762_874_2,
+    ];
+    assert_eq!(
+        (b.l, b.ei, b.mu, b.tip_mass, b.tip_inertia),
+        (1.0, 2.73, 0.2, 0.1, 0.0)
+    );
+    for (e, r) in exact[2].iter().zip(digits60) {
+        assert!(matches!(e, Quoted::Real(_)), "{e:?}");
+        assert!(
+            (e.modulus() - r).abs() <= 1e-12 * r,
+            "{e:?} vs {r} (60 digits)"
+        );
+    }
     // The tip position is non-colocated: its zeros include real, non-minimum-phase pairs.
     assert!(tip_zeros.iter().any(|z| matches!(z, Quoted::Real(_))));
 }
@@ -245,7 +317,7 @@ fn one_link_with_a_tip_inertia_and_another_hub() {
     same(
         &exact[1],
         &reference_roots(&b, Hub::TipZero, 4),
-        2e-6, // see the open note above
+        2e-8, // the f64 determinant's cancellation, see above
         "hub → tip",
     );
 }
@@ -317,7 +389,11 @@ fn assumed_modes_tip_position_converges_to_the_boundary_value_determinant() {
             let tip = chain.output("tip").unwrap();
             let row = &chain.outputs[tip].row;
             assert_eq!(row.len(), modes + 1);
-            assert!((row[0] - b.l).abs() < 1e-12, "{shapes:?}: ∂y/∂θ = {}", row[0]);
+            assert!(
+                (row[0] - b.l).abs() < 1e-12,
+                "{shapes:?}: ∂y/∂θ = {}",
+                row[0]
+            );
             if shapes == Shapes::Free {
                 for j in 1..=modes {
                     let phi_l = if j % 2 == 1 { 2.0 } else { -2.0 };
