@@ -269,7 +269,8 @@ fn one_link_free_modes_and_zeros_match_the_boundary_value_determinant() {
     same(&exact[2], &tip_zeros, 2e-7, "hub → tip");
     // The same determinant at 60 significant digits (mpmath 1.3: Krylov series of 200 terms,
     // bisection to 1e-33; spec values L = 1 m, EI = 2.73 N m², 0.2 kg, tip mass 0.1 kg): the
-    // exact model agrees to round-off.
+    // exact model agrees to round-off. The 17 digits quoted round to the nearest f64.
+    #[allow(clippy::excessive_precision)]
     let digits60 = [
         41.330_065_505_503_693,
         223.344_269_732_749_12,

@@ -170,7 +170,11 @@ impl ModelArgs {
             }
         }
         if !self.theta2.is_empty() && src.check_param("theta2").is_err() {
-            return usage("--theta2: this arm has no joint 2");
+            let spec = self
+                .spec
+                .as_deref()
+                .map_or_else(|| "this arm".to_string(), |p| p.display().to_string());
+            return usage(format!("--theta2: {spec} has no joint 2 (no θ2)"));
         }
         if !self.theta2.is_empty() && self.set.iter().any(|(n, _)| n == "theta2") {
             return usage(
