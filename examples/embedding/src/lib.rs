@@ -32,9 +32,10 @@ pub mod three_link {
 }
 
 /// The free modes of `M q̈ + K q = 0`, mass-normalised, rigid modes first: `modelgen_rt`'s
-/// symmetric eigensolver, which serves every technique (the stiffness of the assumed-modes and
-/// polynomial models is not diagonal, so `condense::modes` does not apply to them). `None` if
-/// `M` is not positive definite or the eigensolver does not converge.
+/// symmetric eigensolver, which serves every technique and joint model (the condensed solver
+/// of `modelgen_rt::condense` needs coordinates without stiffness, which flexible-joint
+/// models do not have). `None` if `M` is not positive definite or the eigensolver does not
+/// converge.
 pub fn free_modes<const N: usize>(
     mass: &SMatrix<f64, N, N>,
     stiffness: &SMatrix<f64, N, N>,
