@@ -29,7 +29,7 @@ pub struct Unsettled {
     /// one when only that one finds it finite).
     pub root: Quoted,
     /// `|z − z'| / |z|` between the two solves' values (first-quadrant representatives);
-    /// `None` when one of the solves puts the zero at infinity.
+    /// `None` when only one of the solves finds the zero finite (or the other one failed).
     pub spread: Option<f64>,
 }
 

@@ -402,7 +402,7 @@ fn push_unsettled(o: &mut String, t: &TransferZeros) {
     };
     let cell = |u: &Unsettled| match u.spread {
         Some(s) => format!("{} (moves {s:.1e})", u.root),
-        None => format!("{} (at infinity in the other solve)", u.root),
+        None => format!("{} (not found finite by the other solve)", u.root),
     };
     if u.len() <= 3 {
         let cells: Vec<String> = u.iter().map(cell).collect();
