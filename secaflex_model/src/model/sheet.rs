@@ -103,6 +103,24 @@ fn paper_outputs(
     Some(rows.map(|r| names[r].clone()))
 }
 
+impl ChainParts {
+    /// The parts of `system`, whose arm has the sensors `sensors` and `n_joints` joints, at
+    /// the parameters `param` gives.
+    fn new(
+        system: ChainSystem,
+        sensors: &[(&str, usize)],
+        n_joints: usize,
+        param: impl Fn(&str) -> Option<f64>,
+    ) -> Self {
+        let names: Vec<String> = system.outputs.iter().map(|o| o.name.clone()).collect();
+        ChainParts {
+            configuration_deg: configuration(&system.joint_names, param),
+            paper: paper_outputs(sensors, n_joints, &names),
+            system,
+        }
+    }
+}
+
 impl Served<'_> {
     fn chain_parts(&self, req: &ModelRequest) -> Result<ChainParts, Error> {
         match &self.path {
@@ -113,40 +131,21 @@ impl Served<'_> {
                     layout,
                 } = generated_model(m, req)?;
                 let system = chain_from_layout(mm, k, &b, &c, &layout);
-                Ok(ChainParts {
-                    configuration_deg: configuration(&system.joint_names, |n| p.get(n)),
-                    paper: paper_outputs(
-                        layout.sensors,
-                        layout.joints.len(),
-                        &system
-                            .outputs
-                            .iter()
-                            .map(|o| o.name.clone())
-                            .collect::<Vec<_>>(),
-                    ),
+                Ok(ChainParts::new(
                     system,
-                })
+                    layout.sensors,
+                    layout.joints.len(),
+                    |n| p.get(n),
+                ))
             }
             Path::Evaluated(arm) => {
                 check_chain(arm)?;
                 Self::with_dynamic(arm, req, |model| {
                     let system = model.chain_with(&model.params);
                     let n = model.model.joint_coordinates.len();
-                    Ok(ChainParts {
-                        configuration_deg: configuration(&system.joint_names, |n| {
-                            model.params.get(n)
-                        }),
-                        paper: paper_outputs(
-                            &model.sensors(),
-                            n,
-                            &system
-                                .outputs
-                                .iter()
-                                .map(|o| o.name.clone())
-                                .collect::<Vec<_>>(),
-                        ),
-                        system,
-                    })
+                    Ok(ChainParts::new(system, &model.sensors(), n, |n| {
+                        model.params.get(n)
+                    }))
                 })
             }
         }
