@@ -249,19 +249,23 @@ fn a_stiff_link_keeps_every_non_colocated_zero() {
     }
 }
 
-/// Open: with link1.ei = 1e12 and link2.ei = 2 (a stiffness spread of 1e12), ne1 keeps 3 of
-/// its 4 zeros: the shift-invert threshold at the origin takes the lowest one for a zero at
-/// the origin. A structural count of the origin zeros fixed it but refused flexible-joint
-/// transfers with a double zero at the origin, so it was not kept.
+/// With link1.ei = 1e12 and link2.ei = 2 (a stiffness spread of 1e12) the shift-invert
+/// threshold at the origin once took ne1's lowest zero for one at the origin. The number at
+/// the origin now comes from the structure (`r − 1` when the rigid residue is not zero, see
+/// `assert_every_zero`): every zero is kept (the generated path), or the command says that the
+/// zero at the origin cannot be told from the lowest finite one (the evaluator: |s²| = 2.2e-3
+/// against 7.9 — the lowest zero would carry that round-off).
 #[test]
-#[ignore = "open: the zero count at the origin still comes from a threshold"]
 fn an_extreme_stiffness_spread_keeps_every_non_colocated_zero() {
-    // The generated path (no --spec) and the evaluator agree on the extreme spread.
     for spec in [&["--spec", "specs/secaflex.toml"][..], &[]] {
         let mut args = vec!["datasheet", "--json"];
         args.extend_from_slice(spec);
         args.extend_from_slice(&["--set", "link1.ei=1e12", "--set", "link2.ei=2"]);
         let (code, out, e) = bounded(&args, Duration::from_secs(10));
+        // The condensed fixed-size path factors the zeros at the origin out exactly.
+        if spec.is_empty() {
+            assert_eq!(code, 0, "{args:?}: {e}");
+        }
         if code == 0 {
             let v: serde_json::Value = serde_json::from_str(&out).unwrap();
             assert_every_zero(&v, &format!("{args:?}"));

@@ -102,6 +102,19 @@ pub enum AnalysisError {
         /// The smallest |ω²| of the flexible modes.
         lowest: f64,
     },
+    /// The zeros at the origin (their number known from the structure) do not come out near
+    /// zero relative to the finite ones.
+    #[error(
+        "the {count} zero(s) at the origin cannot be told from the finite zeros in double precision: they come out at up to |s²| = {largest:.3e} (rad/s)² against {lowest:.3e} for the lowest finite one (the stiffness or inertia ratios of the model are too extreme)"
+    )]
+    OriginNotSeparable {
+        /// The number of zeros at the origin.
+        count: usize,
+        /// The largest |s²| computed for them.
+        largest: f64,
+        /// The smallest |s²| of the finite zeros.
+        lowest: f64,
+    },
     /// The lowest flexible `ω²` is within the round-off of the eigenvalue computation.
     #[error(
         "the lowest of the {count} flexible roots cannot be resolved in double precision: |s²| = {lowest:.3e} (rad/s)² is within the round-off {roundoff:.3e} of a problem whose largest is {largest:.3e} (the stiffness or inertia ratios of the model are too extreme)"
@@ -163,28 +176,50 @@ where
 }
 
 /// The number of rigid-body motions of a structure whose stiffness matrix is `k`: the
-/// dimension of its null space, from `k` alone. A coordinate without stiffness (a row and
-/// column of zeros: a rigid joint's angle) is one exactly; a null combination (a gear spring
-/// between motor and link angle) is found on `k` scaled to a unit diagonal, whose eigenvalues
-/// do not depend on the magnitudes of the stiffnesses, below [`NULL_STIFFNESS`].
+/// dimension of its null space, from `k` alone (see [`rigid_motions`]).
 pub fn rigid_count<D>(k: &OMatrix<f64, D, D>, tol: &Tolerances) -> Result<usize, AnalysisError>
+where
+    D: SquareDim,
+    DefaultAllocator: EigAlloc<D>,
+{
+    Ok(rigid_motions(k, tol)?.0)
+}
+
+/// The rigid-body motions of a structure whose stiffness matrix is `k`: their number and, in
+/// the first that many columns of the matrix, a basis of the null space of `k`. A coordinate
+/// without stiffness (a row and column of zeros: a rigid joint's angle) is one exactly, its
+/// unit vector; a null combination (a gear spring between motor and link angle) is found on
+/// `k` scaled to a unit diagonal, whose eigenvalues do not depend on the magnitudes of the
+/// stiffnesses, below [`NULL_STIFFNESS`].
+pub fn rigid_motions<D>(
+    k: &OMatrix<f64, D, D>,
+    tol: &Tolerances,
+) -> Result<(usize, OMatrix<f64, D, D>), AnalysisError>
 where
     D: SquareDim,
     DefaultAllocator: EigAlloc<D>,
 {
     finite(k)?;
     let n = k.nrows();
+    let (dim, _) = k.shape_generic();
+    let mut basis = OMatrix::<f64, D, D>::zeros_generic(dim, dim);
     let diagonal = (0..n).all(|i| (0..n).all(|j| i == j || k[(i, j)] == 0.0));
     if diagonal {
-        return Ok((0..n).filter(|&i| k[(i, i)] == 0.0).count());
+        let mut r = 0;
+        for i in (0..n).filter(|&i| k[(i, i)] == 0.0) {
+            basis[(i, r)] = 1.0;
+            r += 1;
+        }
+        return Ok((r, basis));
     }
-    let (dim, _) = k.shape_generic();
+    // A zero diagonal entry of a positive semi-definite k has its row and column zero: scale
+    // it by 1, so that its unit vector stays a null vector of the scaled matrix.
     let s = OVector::<f64, D>::from_fn_generic(dim, U1, |i, _| {
         let d = k[(i, i)].abs();
         if d > 0.0 {
             1.0 / d.sqrt()
         } else {
-            0.0
+            1.0
         }
     });
     let a = OMatrix::<f64, D, D>::from_fn_generic(dim, dim, |i, j| {
@@ -192,11 +227,88 @@ where
     });
     let eig = SymmetricEigen::try_new(a, tol.eps, tol.max_iter)
         .ok_or(AnalysisError::NoConvergence("symmetric"))?;
-    Ok(eig
-        .eigenvalues
-        .iter()
-        .filter(|l| l.abs() <= NULL_STIFFNESS)
-        .count())
+    let mut r = 0;
+    for (col, l) in eig.eigenvalues.iter().enumerate() {
+        if l.abs() <= NULL_STIFFNESS {
+            for i in 0..n {
+                basis[(i, r)] = s[i] * eig.eigenvectors[(i, col)];
+            }
+            r += 1;
+        }
+    }
+    Ok((r, basis))
+}
+
+/// The most rigid motions [`origin_zeros`] handles on the stack (one per unlocked joint of a
+/// chain of up to 6 links, and room for more); beyond, the origin zeros are found by threshold.
+const MAX_RIGID: usize = 8;
+
+/// A rigid residue `|cᵀ P b|` (P the rigid part of the compliance, see [`origin_zeros`]) at
+/// most this fraction of its bound `‖P‖ |c| |b|` vanishes: the transfer has no `1/s²` term.
+/// Structural zeros (a torquemeter, which reads no rigid motion) come out at ~1e-16.
+pub const RIGID_RESIDUE: f64 = 1e-9;
+
+/// How many zeros a transfer has at the origin (in `s²`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum AtOrigin {
+    /// Exactly this many, from the structure.
+    Exactly(usize),
+    /// At least this many; more only where the solver puts them within its round-off.
+    AtLeast(usize),
+}
+
+/// The zeros at the origin of `cᵀ (M s² + K)⁻¹ b`, from the structure. With `r` rigid
+/// motions `Φ` of `K` (the null space) and `P = Φ (Φᵀ M Φ)⁻¹ Φᵀ`, the transfer is
+/// `cᵀ P b / s² + G₁(s²)` with `G₁` finite at the origin, and its denominator has `r`
+/// factors `s²`: the numerator keeps exactly `r − 1` of them when the rigid residue
+/// `cᵀ P b` is not zero (the torque turns the arm and the sensor sees it), and at least `r`
+/// when it is (the sensor reads no rigid motion, or the input excites none it reads).
+fn origin_zeros<D>(
+    m: &OMatrix<f64, D, D>,
+    k: &OMatrix<f64, D, D>,
+    b: &OVector<f64, D>,
+    c: &OVector<f64, D>,
+    tol: &Tolerances,
+) -> Result<AtOrigin, AnalysisError>
+where
+    D: SquareDim,
+    DefaultAllocator: EigAlloc<D>,
+{
+    let (r, phi) = rigid_motions(k, tol)?;
+    if r == 0 || r > MAX_RIGID {
+        return Ok(AtOrigin::AtLeast(0));
+    }
+    let n = k.nrows();
+    // G = Φᵀ M Φ and H = Φᵀ Φ, padded with the identity to MAX_RIGID (on the stack).
+    let mut g = nalgebra::SMatrix::<f64, MAX_RIGID, MAX_RIGID>::identity();
+    let mut h = nalgebra::SMatrix::<f64, MAX_RIGID, MAX_RIGID>::zeros();
+    let mut u = nalgebra::SVector::<f64, MAX_RIGID>::zeros();
+    let mut w = nalgebra::SVector::<f64, MAX_RIGID>::zeros();
+    for a in 0..r {
+        u[a] = phi.column(a).dot(c);
+        w[a] = phi.column(a).dot(b);
+        for bb in 0..r {
+            let mut gab = 0.0;
+            for i in 0..n {
+                for j in 0..n {
+                    gab += phi[(i, a)] * m[(i, j)] * phi[(j, bb)];
+                }
+            }
+            g[(a, bb)] = gab;
+            h[(a, bb)] = phi.column(a).dot(&phi.column(bb));
+        }
+    }
+    let Some(chol) = g.cholesky() else {
+        return Err(AnalysisError::MassNotPositiveDefinite);
+    };
+    let residue = u.dot(&chol.solve(&w));
+    // ‖P‖₂ ≤ trace P = trace(G⁻¹ H).
+    let bound = chol.solve(&h).trace() * c.norm() * b.norm();
+    Ok(if residue.abs() > RIGID_RESIDUE * bound {
+        AtOrigin::Exactly(r - 1)
+    } else {
+        AtOrigin::AtLeast(r)
+    })
 }
 
 /// The spectrum of the `ω²` of a symmetric pencil whose stiffness has `rigid` rigid motions:
@@ -392,6 +504,7 @@ where
         let (w2, _) = symmetric_pencil(&mr, &kr, tol)?;
         return counted(d1, &w2, rigid_count(&kr, tol)?, tol);
     }
+    let origin = origin_zeros(m, k, b, c, tol)?;
     // Shift and invert: with ν = eig((K' + σM')⁻¹ M'), s² = σ − 1/ν. The low zeros (large
     // |ν|) come out to relative accuracy even when M' is nearly singular (a nearly infinite
     // zero), zeros at infinity (relative degree above 2) are exactly ν = 0, and the zeros at
@@ -416,13 +529,32 @@ where
                 .iter()
                 .filter(move |v| !infinite(v))
                 .map(move |v| Complex::new(s, 0.0) - Complex::new(1.0, 0.0) / v);
-            return Ok(Spectrum::from_raw_with_origin(
-                d1,
-                finite_s2,
-                inf,
-                tol.origin_shifted * sigma.abs(),
-                tol,
-            ));
+            let by_threshold = |least: usize| {
+                let sp = Spectrum::from_raw_with_origin(
+                    d1,
+                    finite_s2.clone(),
+                    inf,
+                    tol.origin_shifted * sigma.abs(),
+                    tol,
+                );
+                if sp.at_origin >= least {
+                    return Ok(sp);
+                }
+                Spectrum::from_raw_counted(d1, finite_s2.clone(), least, inf, RIGID_SEPARATION, tol)
+            };
+            let sp = match origin {
+                AtOrigin::Exactly(count) => {
+                    Spectrum::from_raw_counted(d1, finite_s2, count, inf, RIGID_SEPARATION, tol)
+                }
+                AtOrigin::AtLeast(least) => by_threshold(least),
+            };
+            return sp.map_err(|(largest, lowest)| AnalysisError::OriginNotSeparable {
+                count: match origin {
+                    AtOrigin::Exactly(c) | AtOrigin::AtLeast(c) => c,
+                },
+                largest,
+                lowest,
+            });
         }
         sigma *= 1.7;
     }

@@ -178,13 +178,18 @@ impl<const N: usize, const NF: usize> Problems<'_, N, NF> {
         // eigenvalues and keep their relative accuracy, as in the generic `−(SMT)⁻¹ SKT`).
         let ainv = inverse(a, NEAR_INFINITE)?;
         let nu = hessenberg_qr(ainv, self.tol.max_iter.min(100 * NF.max(1)))?;
+        // The r.len zeros at the origin are exact (the condensation factors them out): none
+        // of the others is taken for one by a threshold, whatever their spread.
         let zeros = core::iter::repeat_n(Complex::new(0.0, 0.0), r.len);
-        Some(Spectrum::from_raw(
+        Spectrum::from_raw_counted(
             d,
             zeros.chain(nu.iter().map(|&z| -z)),
+            r.len,
             0,
+            1.0,
             self.tol,
-        ))
+        )
+        .ok()
     }
 }
 
