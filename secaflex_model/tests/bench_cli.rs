@@ -2,7 +2,7 @@
 //! asserted: figures belong in the benchmark output, not in tests).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod support;
+use crate::support;
 use support::secaflex;
 
 #[test]

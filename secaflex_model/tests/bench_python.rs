@@ -3,36 +3,20 @@
 //! the bench's own (the figures themselves are not checked: timings belong to benchmarks).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod support;
+use crate::support;
 
-#[path = "support/clients.rs"]
-mod clients;
+use crate::support::clients;
 
 use std::path::PathBuf;
 use std::process::Command;
 
 use support::ROOT;
 
-fn python() -> PathBuf {
-    std::env::var_os("SECAFLEX_PYTHON")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(format!("{ROOT}/target/pyenv/bin/python")))
-}
-
 #[test]
 fn the_side_by_side_script_times_every_operation() {
-    let py = python();
-    let has = Command::new(&py)
-        .args(["-c", "import control, slycot, numpy, scipy"])
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !has {
-        clients::missing(
-            &format!("python-control, slycot, numpy and scipy (at {})", py.display()),
-            "python3 -m venv target/pyenv && target/pyenv/bin/pip install control slycot numpy scipy",
-        );
+    let Some(py) = clients::python_with("control, slycot, numpy, scipy") else {
         return;
-    }
+    };
     let out = Command::new(&py)
         .args([
             "bench/python_control.py",

@@ -9,7 +9,7 @@
 //! to, so a converged fit returns them to 1e-6 relative.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod support;
+use crate::support;
 use support::{ok, secaflex, ROOT};
 
 use std::fmt::Write as _;

@@ -3,7 +3,7 @@
 //! and bad command lines and targets files.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod support;
+use crate::support;
 use support::{secaflex, ROOT};
 
 use std::fmt::Write as _;

@@ -2,7 +2,7 @@
 //! calibrating in place replaces the header instead of stacking a second one.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod support;
+use crate::support;
 use support::{secaflex, ROOT};
 
 use std::path::PathBuf;

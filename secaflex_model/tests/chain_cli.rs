@@ -4,7 +4,7 @@
 //! one- and three-link arms against the residues of an eigen-decomposition done here.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod support;
+use crate::support;
 
 use nalgebra::{Complex, DMatrix, DVector};
 use support::{json, secaflex};

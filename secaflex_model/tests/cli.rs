@@ -2,7 +2,7 @@
 //! bad specs and bad flags.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod support;
+use crate::support;
 use support::{json, secaflex};
 
 /// Every `[re, im]` array of the contract, with its path.

@@ -8,7 +8,7 @@
 //! locked"), an identity the code computes by two different pencils.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod support;
+use crate::support;
 
 use serde_json::Value;
 use support::{json, secaflex};

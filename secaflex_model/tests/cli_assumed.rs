@@ -2,7 +2,7 @@
 //! the JSON contract with its new `skeleton` field, generated against dynamic, bad flags.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod support;
+use crate::support;
 use support::{json, secaflex};
 
 fn free_modes(v: &serde_json::Value) -> Vec<f64> {

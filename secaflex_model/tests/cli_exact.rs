@@ -1,7 +1,7 @@
 //! `secaflex datasheet --technique exact` and `secaflex convergence` as a user runs them.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod support;
+use crate::support;
 use support::{json, secaflex};
 
 fn roots(v: &serde_json::Value) -> Vec<[f64; 2]> {

@@ -3,7 +3,7 @@
 //! errors on one line that keeps the missing argument names and the valid values.
 #![allow(clippy::unwrap_used)]
 
-mod support;
+use crate::support;
 
 use std::path::PathBuf;
 

@@ -3,7 +3,7 @@
 //! evaluation of the same spec, and the refusals.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod support;
+use crate::support;
 use support::{json, secaflex};
 
 fn roots(v: &serde_json::Value) -> Vec<f64> {

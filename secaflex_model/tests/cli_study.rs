@@ -1,7 +1,7 @@
 //! `secaflex basis | bode | locus | study` as a user runs them: outputs, files, bad values.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod support;
+use crate::support;
 use support::{ok, secaflex};
 
 use std::path::PathBuf;

@@ -3,7 +3,7 @@
 //! path (the evaluator's data sheet and `ExactModel::lowest_roots`, not the error-bar code).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod support;
+use crate::support;
 
 use secaflex_model::paper::convergence::Convergence;
 use support::{json, secaflex};

@@ -3,7 +3,7 @@
 //! (the fictitious joints with 32 springs per link, evaluated through the runtime path).
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod support;
+use crate::support;
 
 use support::json;
 

@@ -4,7 +4,7 @@
 //! form of modal damping); the CSV and Octave files against the JSON; the errors.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod support;
+use crate::support;
 
 use nalgebra::{Complex, DMatrix};
 use serde_json::Value;

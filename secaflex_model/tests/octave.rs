@@ -4,10 +4,9 @@
 //! θ2 = 0° and 90°.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod support;
+use crate::support;
 
-#[path = "support/clients.rs"]
-mod clients;
+use crate::support::clients;
 
 use std::collections::HashMap;
 use std::path::Path;

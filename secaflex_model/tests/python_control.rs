@@ -4,10 +4,9 @@
 //! eigenproblems on M and K, against slycot's on the exported A, B, C, D) at θ2 = 0° and 90°.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod support;
+use crate::support;
 
-#[path = "support/clients.rs"]
-mod clients;
+use crate::support::clients;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -17,22 +16,6 @@ use clients::{
     ClientRoots, Root, ANY_ARMS, THETAS,
 };
 use support::ROOT;
-
-const INSTALL: &str = "python3 -m venv target/pyenv && target/pyenv/bin/pip install control slycot numpy scipy, or set SECAFLEX_PYTHON to a python that has them";
-
-/// `$SECAFLEX_PYTHON`, or the workspace's `target/pyenv/bin/python`.
-fn python() -> PathBuf {
-    std::env::var_os("SECAFLEX_PYTHON")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from(format!("{ROOT}/target/pyenv/bin/python")))
-}
-
-fn has_control(py: &PathBuf) -> bool {
-    Command::new(py)
-        .args(["-c", "import control, slycot"])
-        .output()
-        .is_ok_and(|o| o.status.success())
-}
 
 /// What the test appends to the snippet: the poles and zeros of each `(output, input)`
 /// channel, as one JSON line (the snippet's `sys` and `signal` are in scope).
@@ -96,15 +79,7 @@ fn client_roots(all: &serde_json::Value, y: &str, u: &str) -> ClientRoots {
 
 /// `None` (after saying so, or failing under CI) when python-control is missing.
 fn python_with_control() -> Option<PathBuf> {
-    let py = python();
-    if has_control(&py) {
-        return Some(py);
-    }
-    missing(
-        &format!("python-control with slycot (at {})", py.display()),
-        INSTALL,
-    );
-    None
+    clients::python_with("control, slycot")
 }
 
 #[test]

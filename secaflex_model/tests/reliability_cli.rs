@@ -2,7 +2,7 @@
 //! one-line error that says why, never a panic, a hang or a silently short answer.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod support;
+use crate::support;
 
 use std::time::{Duration, Instant};
 

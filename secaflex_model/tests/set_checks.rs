@@ -2,7 +2,7 @@
 //! geometry value given with `--set` gives the model of the spec edited to hold it.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod support;
+use crate::support;
 
 use std::path::PathBuf;
 

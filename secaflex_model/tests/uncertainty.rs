@@ -5,7 +5,7 @@
 //! values); the file against the 1-σ the calibrated spec's header prints.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-mod support;
+use crate::support;
 
 use support::{json, secaflex, ROOT};
 

@@ -111,6 +111,31 @@ pub fn missing(what: &str, install: &str) {
     );
 }
 
+/// How to install the Python clients (what `.ci/run` does).
+pub const PYTHON_INSTALL: &str = "python3 -m venv target/pyenv && target/pyenv/bin/pip install control slycot numpy scipy, or set SECAFLEX_PYTHON to a python that has them";
+
+/// `$SECAFLEX_PYTHON`, or the workspace's `target/pyenv/bin/python`.
+pub fn python() -> PathBuf {
+    std::env::var_os("SECAFLEX_PYTHON")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(format!("{ROOT}/target/pyenv/bin/python")))
+}
+
+/// The Python of [`python`] if it imports `modules` (comma-separated, as in `import a, b`);
+/// `None` after [`missing`] otherwise (a failure under CI).
+pub fn python_with(modules: &str) -> Option<PathBuf> {
+    let py = python();
+    let has = std::process::Command::new(&py)
+        .args(["-c", &format!("import {modules}")])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if has {
+        return Some(py);
+    }
+    missing(&format!("{modules} (at {})", py.display()), PYTHON_INSTALL);
+    None
+}
+
 /// A root `re + j im`.
 pub type Root = [f64; 2];
 

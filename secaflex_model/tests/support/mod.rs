@@ -1,6 +1,8 @@
 //! Running the `secaflex` binary from the CLI tests, as a user does: from the workspace root.
 #![allow(dead_code, clippy::unwrap_used, clippy::expect_used)]
 
+pub mod clients;
+
 use std::process::{Command, Output};
 
 /// The workspace root (where the README's commands run).

@@ -1,8 +1,9 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 //! An independent second algorithm for the transmission zeros: the Rosenbrock system pencil of
-//! the first-order realisation, solved by faer's QZ, against `secaflex_model::analysis::zeros`
-//! (reduced second-order pencil, nalgebra Schur / symmetric eigen) as reported by the data
-//! sheet.
+//! the first-order realisation, solved by LAPACK's QZ (`dggev`, through SciPy's
+//! `scipy.linalg.eig(a, b)`, the Python client `.ci/run` installs), against
+//! `secaflex_model::analysis::zeros` (reduced second-order pencil, nalgebra Schur / symmetric
+//! eigen) as reported by the data sheet.
 //!
 //! For `M q̈ + K q = b u`, `y = cᵀ q` the state is `x = [q; q̇]`,
 //! `A = [[0, I], [−M⁻¹K, 0]]`, `B = [0; M⁻¹b]`, `C = [cᵀ, 0]`, and the zeros are the finite
@@ -11,20 +12,26 @@
 //! infinite ones, each extra pair of zeros at infinity moves two more to infinity.
 //!
 //! Agreement achieved (max relative difference, nearest-root matching; all well inside the
-//! required 1e-9): five transfers 4.3e-11, locked-joint cases 5.2e-11, free modes 2.9e-14,
+//! required 1e-9; measured with faer's QZ, which this test used before, and the same order
+//! with LAPACK's): five transfers 4.3e-11, locked-joint cases 5.2e-11, free modes 2.9e-14,
 //! locked free modes vs colocated zeros 1.9e-13. The worst figures are always the highest,
 //! real (non-minimum-phase) zeros ±294, ±353 rad/s of ne1 with 3 springs (fictitious3,
 //! θ2 = 0°), against ~1e-13 for the low zeros: the first-order pencil carries `M⁻¹K` (entries
 //! up to ω_max²) and works on s rather than s², which costs a few digits at the top of the
 //! spectrum. Physically sound, not a defect of either algorithm.
 
-use faer::Mat;
+use std::io::{BufRead, BufReader, Write};
+use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
+use std::sync::{Mutex, OnceLock};
+
 use nalgebra::{Complex, DMatrix, DVector, Dyn};
 
 use modelgen::Technique;
 use secaflex_model::analysis::zeros;
 use secaflex_model::model::dynamic::DynamicModel;
 use secaflex_model::{Report, Tolerances};
+
+use crate::support::clients;
 
 /// Relative agreement required between the two algorithms.
 const AGREE: f64 = 1e-9;
@@ -38,8 +45,73 @@ fn spec() -> modelgen::Arm {
     .unwrap()
 }
 
-fn to_faer(m: &DMatrix<f64>) -> Mat<f64> {
-    Mat::from_fn(m.nrows(), m.ncols(), |i, j| m[(i, j)])
+/// One Python process answering QZ requests, a JSON line each way: `{"p", "e"}` (row-major
+/// rows) in, `{"alpha", "beta"}` (`[re, im]` pairs: the eigenvalues `α/β`) out.
+struct Qz {
+    _child: Child,
+    input: ChildStdin,
+    output: BufReader<ChildStdout>,
+}
+
+const QZ_SERVER: &str = r#"
+import json, sys
+import numpy as np
+from scipy.linalg import eig
+for line in sys.stdin:
+    r = json.loads(line)
+    a, b = np.array(r["p"], dtype=float), np.array(r["e"], dtype=float)
+    alpha, beta = eig(a, b, right=False, homogeneous_eigvals=True)
+    pairs = lambda z: [[float(x.real), float(x.imag)] for x in z]
+    print(json.dumps({"alpha": pairs(alpha), "beta": pairs(beta)}), flush=True)
+"#;
+
+/// The shared QZ process, or `None` (after saying so; a failure under CI) without SciPy.
+fn qz_server() -> Option<&'static Mutex<Qz>> {
+    static SERVER: OnceLock<Option<Mutex<Qz>>> = OnceLock::new();
+    SERVER
+        .get_or_init(|| {
+            let py = clients::python_with("numpy, scipy")?;
+            let mut child = Command::new(py)
+                .args(["-c", QZ_SERVER])
+                .stdin(Stdio::piped())
+                .stdout(Stdio::piped())
+                .spawn()
+                .unwrap();
+            let input = child.stdin.take().unwrap();
+            let output = BufReader::new(child.stdout.take().unwrap());
+            Some(Mutex::new(Qz {
+                _child: child,
+                input,
+                output,
+            }))
+        })
+        .as_ref()
+}
+
+fn rows(m: &DMatrix<f64>) -> Vec<Vec<f64>> {
+    (0..m.nrows())
+        .map(|i| m.row(i).iter().copied().collect())
+        .collect()
+}
+
+/// The generalised eigenvalues of `(p, e)` as `(α, β)` pairs, by LAPACK's QZ.
+fn qz(p: &DMatrix<f64>, e: &DMatrix<f64>) -> Vec<(Complex<f64>, Complex<f64>)> {
+    let server = qz_server().expect("the tests return early without SciPy");
+    let mut qz = server.lock().unwrap_or_else(|e| e.into_inner());
+    let request = serde_json::json!({"p": rows(p), "e": rows(e)});
+    writeln!(qz.input, "{request}").unwrap();
+    let mut line = String::new();
+    qz.output.read_line(&mut line).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&line).expect("QZ did not answer");
+    let complex = |key: &str| -> Vec<Complex<f64>> {
+        v[key]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|z| Complex::new(z[0].as_f64().unwrap(), z[1].as_f64().unwrap()))
+            .collect()
+    };
+    complex("alpha").into_iter().zip(complex("beta")).collect()
 }
 
 /// The finite generalised eigenvalues of a pencil and how many were set aside.
@@ -56,22 +128,11 @@ struct Roots {
     split: (f64, f64),
 }
 
-/// Generalised eigenvalues of `(P, E)` by faer's QZ, classified; finite roots above `cutoff`
-/// in modulus count as infinite (see `zeros_at_infinity_are_counted`).
-fn pencil_roots(p: &Mat<f64>, e: &Mat<f64>, cutoff: f64) -> Roots {
-    let gev = p.generalized_eigen(e).expect("QZ did not converge");
-    let alpha = gev
-        .S_a()
-        .column_vector()
-        .iter()
-        .map(|a| Complex::new(a.re, a.im))
-        .collect::<Vec<_>>();
-    let beta = gev
-        .S_b()
-        .column_vector()
-        .iter()
-        .map(|b| Complex::new(b.re, b.im))
-        .collect::<Vec<_>>();
+/// Generalised eigenvalues of `(P, E)` by LAPACK's QZ, classified; finite roots above
+/// `cutoff` in modulus count as infinite (see `zeros_at_infinity_are_counted`).
+fn pencil_roots(p: &DMatrix<f64>, e: &DMatrix<f64>, cutoff: f64) -> Roots {
+    let pairs = qz(p, e);
+    let (alpha, beta): (Vec<_>, Vec<_>) = pairs.into_iter().unzip();
     let mut finite = Vec::new();
     let mut infinite = 0;
     let mut split = (f64::INFINITY, 0.0f64);
@@ -100,13 +161,12 @@ fn pencil_roots(p: &Mat<f64>, e: &Mat<f64>, cutoff: f64) -> Roots {
     }
 }
 
-/// `M⁻¹ X` by faer's Cholesky.
+/// `M⁻¹ X` by Cholesky.
 fn minv(m: &DMatrix<f64>, x: &DMatrix<f64>) -> DMatrix<f64> {
-    let llt = to_faer(m)
-        .llt(faer::Side::Lower)
-        .expect("M not positive definite");
-    let y = faer::linalg::solvers::Solve::solve(&llt, to_faer(x));
-    DMatrix::from_fn(y.nrows(), y.ncols(), |i, j| y[(i, j)])
+    m.clone()
+        .cholesky()
+        .expect("M not positive definite")
+        .solve(x)
 }
 
 /// Transmission zeros of `cᵀ (M s² + K)⁻¹ b` from the Rosenbrock pencil.
@@ -126,20 +186,20 @@ fn qz_zeros_below(
     let mk = minv(m, k);
     let mb = minv(m, &DMatrix::from_column_slice(n, 1, b.as_slice()));
     let size = 2 * n + 1;
-    let p = Mat::from_fn(size, size, |i, j| match (i, j) {
+    let p = DMatrix::from_fn(size, size, |i, j| match (i, j) {
         (i, j) if i < n && j >= n && j < 2 * n => f64::from(u8::from(j - n == i)),
         (i, j) if i >= n && i < 2 * n && j < n => -mk[(i - n, j)],
         (i, j) if i >= n && i < 2 * n && j == 2 * n => mb[(i - n, 0)],
         (i, j) if i == 2 * n && j < n => c[j],
         _ => 0.0,
     });
-    let e = Mat::from_fn(size, size, |i, j| f64::from(u8::from(i == j && i < 2 * n)));
+    let e = DMatrix::from_fn(size, size, |i, j| f64::from(u8::from(i == j && i < 2 * n)));
     pencil_roots(&p, &e, cutoff)
 }
 
-/// Free modes `s = ±jω` of `(M, K)` from faer's QZ on `(K, M)` (`ω²` = eigenvalue).
+/// Free modes `s = ±jω` of `(M, K)` from QZ on `(K, M)` (`ω²` = eigenvalue).
 fn qz_free_modes(m: &DMatrix<f64>, k: &DMatrix<f64>) -> Vec<Complex<f64>> {
-    let r = pencil_roots(&to_faer(k), &to_faer(m), f64::INFINITY);
+    let r = pencil_roots(k, m, f64::INFINITY);
     assert_eq!(r.infinite, 0);
     let mut out = Vec::new();
     for w2 in r.finite {
@@ -252,6 +312,9 @@ fn del_v(v: &DVector<f64>, i: usize) -> DVector<f64> {
 /// ≥ 2.8e-3 for the finite ones.
 #[test]
 fn data_sheet_zeros_match_the_rosenbrock_pencil() {
+    if qz_server().is_none() {
+        return;
+    }
     let mut worst = 0.0f64;
     for case in cases() {
         for (t, &(name, bi, ci)) in TRANSFERS.iter().enumerate() {
@@ -283,6 +346,9 @@ fn data_sheet_zeros_match_the_rosenbrock_pencil() {
 /// worst 5.2e-11 (fictitious3 θ2 = 0°, joint 2 locked, tip zeros Γ1 → ω).
 #[test]
 fn locked_joint_zeros_match_the_rosenbrock_pencil() {
+    if qz_server().is_none() {
+        return;
+    }
     let mut worst = 0.0f64;
     for case in cases() {
         // locked1: joint 1 locked, [free modes, nj22, ne2]; locked2: joint 2 locked,
@@ -328,9 +394,12 @@ fn locked_joint_zeros_match_the_rosenbrock_pencil() {
     eprintln!("locked-joint cases, worst relative difference {worst:.2e}");
 }
 
-/// Free modes of the data sheet against faer's QZ on `(K, M)`. Measured: worst 2.9e-14.
+/// Free modes of the data sheet against QZ on `(K, M)`. Measured: worst 2.9e-14.
 #[test]
 fn free_modes_match_qz() {
+    if qz_server().is_none() {
+        return;
+    }
     let mut worst = 0.0f64;
     for case in cases() {
         let d = max_rel_diff(
@@ -349,10 +418,13 @@ fn free_modes_match_qz() {
 }
 
 /// The paper's identity: the free modes with a joint locked are the zeros of that joint's
-/// colocated transfer in the free system (both from faer here, neither from the library).
+/// colocated transfer in the free system (both from LAPACK here, neither from the library).
 /// Measured: worst 1.9e-13.
 #[test]
 fn locked_free_modes_are_the_colocated_zeros() {
+    if qz_server().is_none() {
+        return;
+    }
     let mut worst = 0.0f64;
     for case in cases() {
         for (locked, t) in [(1usize, 1usize), (0, 0)] {
@@ -377,6 +449,9 @@ fn locked_free_modes_are_the_colocated_zeros() {
 /// finite zeros: exact (0) for the diagonal mass matrix, 4.6e-17 for the full one.
 #[test]
 fn zeros_at_infinity_are_counted() {
+    if qz_server().is_none() {
+        return;
+    }
     // Modulus above which a QZ root of these scale-1 problems counts as infinite (see the
     // full-mass case below).
     const BIG: f64 = 1e6;
