@@ -7,7 +7,6 @@ use crate::support;
 
 use crate::support::clients;
 
-use std::path::PathBuf;
 use std::process::Command;
 
 use support::ROOT;

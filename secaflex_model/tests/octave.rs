@@ -4,8 +4,6 @@
 //! θ2 = 0° and 90°.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use crate::support;
-
 use crate::support::clients;
 
 use std::collections::HashMap;

@@ -4,18 +4,15 @@
 //! eigenproblems on M and K, against slycot's on the exported A, B, C, D) at θ2 = 0° and 90°.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
-use crate::support;
-
 use crate::support::clients;
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use clients::{
-    check_all, check_spec, doc_block, missing, run_doc_command, run_doc_command_with, work_dir,
+    check_all, check_spec, doc_block, run_doc_command, run_doc_command_with, work_dir,
     ClientRoots, Root, ANY_ARMS, THETAS,
 };
-use support::ROOT;
 
 /// What the test appends to the snippet: the poles and zeros of each `(output, input)`
 /// channel, as one JSON line (the snippet's `sys` and `signal` are in scope).
