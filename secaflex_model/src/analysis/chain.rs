@@ -5,13 +5,19 @@
 //! A locked joint has its drive coordinate held fixed: the locked system is again a
 //! [`ChainSystem`], of the remaining joints, with the outputs that do not read the locked
 //! joint. The rigid modes are known from the structure: one per unlocked joint.
+//!
+//! Written once over the dimension, as the rest of the analysis: `ChainSystem` (`Dyn`, the
+//! default) for the evaluator and any arm, `ChainSystem<Const<N>>` for a generated model's
+//! fixed-size matrices, whose data sheet is [`ChainSystem::sheet_in`] with the dimensions
+//! `N − 1` and `N − 2` of the transfers and of the locked systems' transfers.
 
-use nalgebra::{DMatrix, DVector, Dyn};
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, Dyn, OMatrix, OVector, U1};
 
 use crate::analysis::conditioning::{parallel, unsettled, Unsettled};
 use crate::analysis::datasheet::{joint_inertia, RootList};
 use crate::analysis::roots::Tolerances;
-use crate::analysis::{free_modes, zeros, AnalysisError};
+use crate::analysis::{free_modes, zeros, AnalysisError, EigAlloc, SquareDim};
 
 /// The joint of an input name `<joint>.torque`.
 pub fn joint_of(input: &str) -> &str {
@@ -20,11 +26,14 @@ pub fn joint_of(input: &str) -> &str {
 
 /// One output of a chain: a sensor of the spec.
 #[derive(Debug, Clone, PartialEq)]
-pub struct ChainOutput {
+pub struct ChainOutput<D: Dim = Dyn>
+where
+    DefaultAllocator: Allocator<D>,
+{
     /// The sensor's name in the spec.
     pub name: String,
     /// Its row of C (applied to q̇ for a rate sensor).
-    pub row: DVector<f64>,
+    pub row: OVector<f64, D>,
     /// A rate sensor (tachometer, gyrometer): `y = row · q̇`.
     pub rate: bool,
     /// The joint whose coordinates it reads (encoders, tachometers, torquemeters): with that
@@ -34,24 +43,30 @@ pub struct ChainOutput {
 
 /// The second-order system of a chain: `M q̈ + K q = Σ inputs[j] Γj`, `y = row · q` (or `q̇`).
 #[derive(Debug, Clone, PartialEq)]
-pub struct ChainSystem {
+pub struct ChainSystem<D: Dim = Dyn>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D>,
+{
     /// Mass matrix.
-    pub mass: DMatrix<f64>,
+    pub mass: OMatrix<f64, D, D>,
     /// Stiffness matrix.
-    pub stiffness: DMatrix<f64>,
+    pub stiffness: OMatrix<f64, D, D>,
     /// The joints' names, from the base outwards.
     pub joint_names: Vec<String>,
     /// Input column of each joint's torque.
-    pub inputs: Vec<DVector<f64>>,
+    pub inputs: Vec<OVector<f64, D>>,
     /// Drive coordinate of each joint (the one a locked joint holds fixed).
     pub joints: Vec<usize>,
     /// Link-side angle of each joint (the drive coordinate for rigid joints).
     pub angles: Vec<usize>,
     /// The outputs, in the spec's sensor order.
-    pub outputs: Vec<ChainOutput>,
+    pub outputs: Vec<ChainOutput<D>>,
 }
 
-impl ChainSystem {
+impl<D: SquareDim> ChainSystem<D>
+where
+    DefaultAllocator: EigAlloc<D>,
+{
     /// Degrees of freedom.
     pub fn n_dof(&self) -> usize {
         self.mass.nrows()
@@ -72,22 +87,27 @@ impl ChainSystem {
         self.outputs.iter().position(|o| o.name == name)
     }
 
-    /// The system with the joints `locked` (indices) held fixed: their drive coordinates
-    /// removed, their inputs and the outputs that read them left out.
-    pub fn locked(&self, locked: &[usize]) -> ChainSystem {
+    /// The system with the joints `locked` (indices, distinct) held fixed, of dimension `dl`
+    /// (`n` less the number locked): their drive coordinates removed, their inputs and the
+    /// outputs that read them left out.
+    pub fn locked_in<L: Dim>(&self, locked: &[usize], dl: L) -> ChainSystem<L>
+    where
+        DefaultAllocator: Allocator<L, L> + Allocator<L>,
+    {
         let gone: Vec<usize> = locked.iter().map(|&j| self.joints[j]).collect();
         let keep: Vec<usize> = (0..self.n_dof()).filter(|i| !gone.contains(i)).collect();
         let new_index = |i: usize| keep.iter().position(|&k| k == i);
-        let sub = |m: &DMatrix<f64>| {
-            DMatrix::from_fn(keep.len(), keep.len(), |a, b| m[(keep[a], keep[b])])
+        let sub = |m: &OMatrix<f64, D, D>| {
+            OMatrix::<f64, L, L>::from_fn_generic(dl, dl, |a, b| m[(keep[a], keep[b])])
         };
-        let vec = |v: &DVector<f64>| DVector::from_fn(keep.len(), |a, _| v[keep[a]]);
+        let vec =
+            |v: &OVector<f64, D>| OVector::<f64, L>::from_fn_generic(dl, U1, |a, _| v[keep[a]]);
         let free: Vec<usize> = (0..self.joints.len())
             .filter(|j| !locked.contains(j))
             .collect();
         // A joint index of the original system → its index among the free joints.
         let renumber = |j: usize| free.iter().position(|&f| f == j);
-        ChainSystem {
+        ChainSystem::<L> {
             mass: sub(&self.mass),
             stiffness: sub(&self.stiffness),
             joint_names: free.iter().map(|&j| self.joint_names[j].clone()).collect(),
@@ -124,15 +144,18 @@ impl ChainSystem {
 
     /// The zeros of the transfer from joint `input`'s torque to output `output` (a rate
     /// sensor has the zeros of the position it differentiates, the extra `s` left out as the
-    /// paper's ne sets do).
-    pub fn transfer_zeros(
+    /// paper's ne sets do); `d1` is the dimension `n − 1`.
+    pub fn transfer_zeros_in<D1: SquareDim>(
         &self,
         input: usize,
         output: usize,
+        d1: D1,
         tol: &Tolerances,
-    ) -> Result<RootList, AnalysisError> {
-        let n = self.n_dof();
-        if n < 2 {
+    ) -> Result<RootList, AnalysisError>
+    where
+        DefaultAllocator: EigAlloc<D1>,
+    {
+        if self.n_dof() < 2 {
             return Err(AnalysisError::DimensionMismatch);
         }
         let z = zeros(
@@ -140,7 +163,7 @@ impl ChainSystem {
             &self.stiffness,
             &self.inputs[input],
             &self.outputs[output].row,
-            Dyn(n - 1),
+            d1,
             tol,
         )?;
         Ok(RootList::from(&z))
@@ -153,16 +176,24 @@ impl ChainSystem {
     }
 
     /// The zeros of every input → output transfer, inputs outer, both in spec order, each
-    /// checked against the transposed solve ([`crate::analysis::conditioning`]).
-    pub fn transfers(&self, tol: &Tolerances) -> Result<Vec<TransferZeros>, AnalysisError> {
+    /// checked against the transposed solve ([`crate::analysis::conditioning`]); `d1` is the
+    /// dimension `n − 1`.
+    pub fn transfers_in<D1: SquareDim>(
+        &self,
+        d1: D1,
+        tol: &Tolerances,
+    ) -> Result<Vec<TransferZeros>, AnalysisError>
+    where
+        DefaultAllocator: EigAlloc<D1>,
+    {
         let mut out = Vec::new();
         for j in 0..self.inputs.len() {
             for (o, y) in self.outputs.iter().enumerate() {
-                let zeros = self.transfer_zeros(j, o, tol)?;
+                let zeros = self.transfer_zeros_in(j, o, d1, tol)?;
                 out.push(TransferZeros {
                     input: self.input_name(j),
                     output: y.name.clone(),
-                    unsettled: Some(self.unsettled(j, o, &zeros, tol)),
+                    unsettled: Some(self.unsettled(j, o, &zeros, d1, tol)),
                     zeros,
                 });
             }
@@ -173,13 +204,17 @@ impl ChainSystem {
     /// The zeros of transfer `input → output` that the transposed solve (`bᵀ (M s² + K)⁻¹ c`,
     /// the same transfer) does not confirm. A transposed solve that fails confirms nothing:
     /// every zero is listed.
-    fn unsettled(
+    fn unsettled<D1: SquareDim>(
         &self,
         input: usize,
         output: usize,
         zeros: &RootList,
+        d1: D1,
         tol: &Tolerances,
-    ) -> Vec<Unsettled> {
+    ) -> Vec<Unsettled>
+    where
+        DefaultAllocator: EigAlloc<D1>,
+    {
         let (b, c) = (&self.inputs[input], &self.outputs[output].row);
         if parallel(b, c) {
             return Vec::new();
@@ -189,42 +224,133 @@ impl ChainSystem {
             quoted: Vec::new(),
             at_infinity: 0,
         };
-        let other = crate::analysis::zeros(
-            &self.mass,
-            &self.stiffness,
-            c,
-            b,
-            Dyn(self.n_dof() - 1),
-            tol,
-        )
-        .map_or(none, |z| RootList::from(&z));
+        let other = crate::analysis::zeros(&self.mass, &self.stiffness, c, b, d1, tol)
+            .map_or(none, |z| RootList::from(&z));
         unsettled(zeros, &other)
     }
 
-    /// The data sheet of the chain: its free modes, every transfer's zeros, and each joint
-    /// locked in turn (free modes and the transfers of what remains).
-    pub fn sheet(&self, tol: &Tolerances) -> Result<ChainSheet, AnalysisError> {
+    /// Everything of the data sheet but the free modes: every transfer's zeros, and each joint
+    /// locked in turn (free modes and the transfers of what remains); `d1` and `d2` are the
+    /// dimensions `n − 1` (the transfers, a locked system) and `n − 2` (a locked system's
+    /// transfers).
+    pub fn zero_sets_in<D1: SquareDim, D2: SquareDim>(
+        &self,
+        d1: D1,
+        d2: D2,
+        tol: &Tolerances,
+    ) -> Result<(Vec<TransferZeros>, Vec<LockedSheet>), AnalysisError>
+    where
+        DefaultAllocator: EigAlloc<D1> + EigAlloc<D2>,
+    {
+        // (A chain of fewer than 2 coordinates has no transfer to solve: both dimensions 0.)
+        let n = self.n_dof();
+        if d1.value() + 1 != n.max(1) || d2.value() + 2 != n.max(2) {
+            return Err(AnalysisError::DimensionMismatch);
+        }
         let locked = (0..self.joints.len())
             .map(|j| {
-                let l = self.locked(&[j]);
+                let l = self.locked_in(&[j], d1);
                 Ok(LockedSheet {
                     joint: self.joint_names[j].clone(),
                     free_modes: l.free_modes(tol)?,
-                    transfers: l.transfers(tol)?,
+                    transfers: l.transfers_in(d2, tol)?,
                 })
             })
             .collect::<Result<_, AnalysisError>>()?;
+        Ok((self.transfers_in(d1, tol)?, locked))
+    }
+
+    /// The number of eigenproblems [`ChainSystem::sheet_in`] solves: the free modes, each
+    /// transfer twice (its zeros and the transposed check, once if colocated), and for each
+    /// joint locked its free modes and transfers likewise.
+    pub fn problem_count(&self) -> usize {
+        let transfers = |outputs: &mut dyn Iterator<Item = &ChainOutput<D>>, inputs: &[usize]| {
+            let mut count = 0;
+            for o in outputs {
+                for &j in inputs {
+                    count += if parallel(&self.inputs[j], &o.row) {
+                        1
+                    } else {
+                        2
+                    };
+                }
+            }
+            count
+        };
+        let all: Vec<usize> = (0..self.inputs.len()).collect();
+        let locked: usize = (0..self.joints.len())
+            .map(|j| {
+                let rest: Vec<usize> = all.iter().copied().filter(|&i| i != j).collect();
+                let mut outs = self.outputs.iter().filter(|o| o.joint != Some(j));
+                1 + transfers(&mut outs, &rest)
+            })
+            .sum();
+        1 + transfers(&mut self.outputs.iter(), &all) + locked
+    }
+
+    /// The data sheet of the chain: its free modes, every transfer's zeros, and each joint
+    /// locked in turn (free modes and the transfers of what remains); `d1` and `d2` are the
+    /// dimensions `n − 1` and `n − 2` (see [`ChainSystem::zero_sets_in`]).
+    pub fn sheet_in<D1: SquareDim, D2: SquareDim>(
+        &self,
+        d1: D1,
+        d2: D2,
+        tol: &Tolerances,
+    ) -> Result<ChainSheet, AnalysisError>
+    where
+        DefaultAllocator: EigAlloc<D1> + EigAlloc<D2>,
+    {
+        let (transfers, locked) = self.zero_sets_in(d1, d2, tol)?;
         Ok(ChainSheet {
             inputs: (0..self.inputs.len()).map(|j| self.input_name(j)).collect(),
             outputs: self.outputs.iter().map(|o| o.name.clone()).collect(),
             n_dof: self.n_dof(),
             free_modes: self.free_modes(tol)?,
-            transfers: self.transfers(tol)?,
+            transfers,
             locked,
             rigid_inertia: (0..self.joints.len())
                 .map(|j| (self.joint_names[j].clone(), self.rigid_inertia(j)))
                 .collect(),
         })
+    }
+}
+
+impl ChainSystem {
+    /// The system with the joints `locked` (indices, distinct) held fixed (see
+    /// [`ChainSystem::locked_in`]).
+    pub fn locked(&self, locked: &[usize]) -> ChainSystem {
+        self.locked_in(locked, Dyn(self.n_dof() - locked.len()))
+    }
+
+    /// The zeros of the transfer from joint `input`'s torque to output `output` (see
+    /// [`ChainSystem::transfer_zeros_in`]).
+    pub fn transfer_zeros(
+        &self,
+        input: usize,
+        output: usize,
+        tol: &Tolerances,
+    ) -> Result<RootList, AnalysisError> {
+        self.transfer_zeros_in(input, output, Dyn(self.n_dof().saturating_sub(1)), tol)
+    }
+
+    /// The zeros of every input → output transfer (see [`ChainSystem::transfers_in`]).
+    pub fn transfers(&self, tol: &Tolerances) -> Result<Vec<TransferZeros>, AnalysisError> {
+        self.transfers_in(Dyn(self.n_dof().saturating_sub(1)), tol)
+    }
+
+    /// Everything of the data sheet but the free modes (see [`ChainSystem::zero_sets_in`]).
+    pub fn zero_sets(
+        &self,
+        tol: &Tolerances,
+    ) -> Result<(Vec<TransferZeros>, Vec<LockedSheet>), AnalysisError> {
+        let n = self.n_dof();
+        self.zero_sets_in(Dyn(n.saturating_sub(1)), Dyn(n.saturating_sub(2)), tol)
+    }
+
+    /// The data sheet of the chain (see [`ChainSystem::sheet_in`]).
+    pub fn sheet(&self, tol: &Tolerances) -> Result<ChainSheet, AnalysisError> {
+        let n = self.n_dof();
+        self.sheet_in(Dyn(n.saturating_sub(1)), Dyn(n.saturating_sub(2)), tol)
     }
 }
 

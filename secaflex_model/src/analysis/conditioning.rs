@@ -10,7 +10,8 @@
 //! runtime paths, whose matrices differ by round-off. [`unsettled`] compares the two solves
 //! and lists every zero that moved by more than [`SPREAD`] relative.
 
-use nalgebra::{Complex, DVector};
+use nalgebra::allocator::Allocator;
+use nalgebra::{Complex, DefaultAllocator, Dim, OVector};
 
 use crate::analysis::datasheet::RootList;
 use crate::analysis::roots::Quoted;
@@ -34,7 +35,10 @@ pub struct Unsettled {
 }
 
 /// `b` and `c` parallel: the colocated problem, which both orientations solve identically.
-pub fn parallel(b: &DVector<f64>, c: &DVector<f64>) -> bool {
+pub fn parallel<D: Dim>(b: &OVector<f64, D>, c: &OVector<f64, D>) -> bool
+where
+    DefaultAllocator: Allocator<D>,
+{
     let (bn, cn) = (b.amax(), c.amax());
     if bn == 0.0 || cn == 0.0 {
         return false;
@@ -110,6 +114,7 @@ mod tests {
 
     #[test]
     fn parallel_detects_colocation_up_to_scale() {
+        use nalgebra::DVector;
         let b = DVector::from_vec(vec![0.0, 2.0, 1.0]);
         assert!(parallel(&b, &(&b * -3.0)));
         assert!(!parallel(&b, &DVector::from_vec(vec![0.0, 2.0, 1.1])));
