@@ -1,5 +1,7 @@
 //! Generates the fixed-size models from `specs/secaflex.toml` (or the spec named by
-//! `SECAFLEX_SPEC`, relative to the workspace root) into `$OUT_DIR/generated_models.rs`.
+//! `SECAFLEX_SPEC`, relative to the workspace root) into `$OUT_DIR/generated_models.rs`, and
+//! those of `specs/three-link.toml` (a 3-link arm, measured by `secaflex bench`) into
+//! `$OUT_DIR/three_link_models.rs`.
 
 use std::path::PathBuf;
 
@@ -19,6 +21,21 @@ fn main() {
         .display_name(shown)
         .callback_macro("register_models")
         .out_file_name("generated_models.rs");
+    write(&config);
+    let three = "specs/three-link.toml";
+    println!(
+        "cargo:rustc-env=SECAFLEX_THREE_LINK_SPEC_FILE={}",
+        root.join(three).display()
+    );
+    write(
+        &modelgen::Config::new(root.join(three))
+            .display_name(three)
+            .callback_macro("register_three_link")
+            .out_file_name("three_link_models.rs"),
+    );
+}
+
+fn write(config: &modelgen::Config) {
     if let Err(e) = config.write_to_out_dir() {
         // Cargo shows this when the build fails: the same message as the CLI gives.
         eprintln!("error: {e}");

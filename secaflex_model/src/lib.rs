@@ -117,6 +117,23 @@ pub mod generated {
     include!(concat!(env!("OUT_DIR"), "/generated_models.rs"));
 }
 
+/// The models generated from `specs/three-link.toml` (a 3-link arm, see [`three_link::NAMES`]):
+/// its own `Params`, one module per `[[model]]`, and the registry of
+/// `model::generated`'s `register_chain_models` (`MODELS`, `NAMES`, `defs`, `visit_models`),
+/// the names prefixed `three_link.` so that they never collide with SECAFLEX's.
+#[allow(clippy::all, clippy::pedantic, missing_docs)]
+pub mod three_link {
+    /// The spec the models come from, relative to the workspace root.
+    pub const SPEC_NAME: &str = "specs/three-link.toml";
+    /// Its text, for the same models evaluated at runtime.
+    pub const SPEC_TEXT: &str = include_str!(env!("SECAFLEX_THREE_LINK_SPEC_FILE"));
+
+    macro_rules! register_three_link {
+        ($($models:tt)*) => { register_chain_models! { "three_link."; $($models)* } };
+    }
+    include!(concat!(env!("OUT_DIR"), "/three_link_models.rs"));
+}
+
 #[cfg(test)]
 mod tests {
     use super::degrees;

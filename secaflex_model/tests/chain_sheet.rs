@@ -199,3 +199,115 @@ fn flexible_joints_general_path_equals_the_paper_sets() {
     req.technique = Technique::Fictitious { springs: 4 };
     check(req);
 }
+
+/// The general data sheet of each generated 3-link model (`secaflex_model::three_link`, on
+/// fixed-size matrices: `ChainSystem<Const<N>>`) at θ2, θ3 (radians; `None`: the spec's).
+/// Independent reference: the runtime evaluator on specs/three-link.toml (`ChainSystem<Dyn>`
+/// from the symbolic model evaluated at run time, not the generated code): the same roots to
+/// `rel` of each set's largest modulus.
+fn three_link_generated_equals_evaluated(angles: Option<(f64, f64)>, rel: f64) {
+    use secaflex_model::analysis::chain::ChainSheet;
+    use secaflex_model::model::dynamic::DynamicModel;
+    use secaflex_model::model::fixed::{chain_sheet, FixedDef};
+    use secaflex_model::model::generated::{ChainVisitor, GeneratedParams};
+    use secaflex_model::three_link::{self, Params};
+
+    struct Sheets {
+        angles: Option<(f64, f64)>,
+        out: Vec<(&'static str, ChainSheet)>,
+    }
+    impl ChainVisitor<Params> for Sheets {
+        secaflex_model::fixed_size_fn! {
+            fn visit[
+                const N: usize,
+                const N1: usize,
+                const N2: usize,
+                const NU: usize,
+                const NY: usize,
+                const NF: usize,
+            ](
+                &mut self,
+                def: &FixedDef<N, NU, NY, NF, Params>,
+            ) {
+                let mut p = Params::default();
+                if let Some((t2, t3)) = self.angles {
+                    assert!(p.set_param("theta2", t2) && p.set_param("theta3", t3));
+                }
+                let tol = Tolerances::default();
+                let s = chain_sheet::<N, N1, N2, NU, NY, NF, Params>(def, &p, &tol).unwrap();
+                self.out.push((def.meta.name, s));
+            }
+        }
+    }
+    let mut sheets = Sheets {
+        angles,
+        out: Vec::new(),
+    };
+    three_link::visit_models(&mut sheets);
+    assert_eq!(sheets.out.len(), three_link::MODELS.len());
+    assert!(
+        sheets.out.len() >= 2,
+        "the 3-link spec generates two models"
+    );
+    let arm = modelgen::parse_str(three_link::SPEC_NAME, three_link::SPEC_TEXT).unwrap();
+    let tol = Tolerances::default();
+    for (name, fixed) in &sheets.out {
+        let spec = arm.models.iter().find(|m| m.name == *name).unwrap();
+        let mut dm = DynamicModel::new(&arm, spec.technique).unwrap();
+        if let Some((t2, t3)) = angles {
+            dm.params.set("theta2", t2).unwrap();
+            dm.params.set("theta3", t3).unwrap();
+        }
+        let dynamic = dm.chain_with(&dm.params).sheet(&tol).unwrap();
+        let what = format!("three_link.{name} at {angles:?}");
+        assert_eq!(fixed.inputs, dynamic.inputs, "{what}");
+        assert_eq!(fixed.inputs.len(), 3, "{what}");
+        assert_eq!(fixed.outputs, dynamic.outputs, "{what}");
+        assert_eq!(fixed.n_dof, dynamic.n_dof, "{what}");
+        same(
+            &fixed.free_modes,
+            &dynamic.free_modes,
+            rel,
+            &format!("{what} free modes"),
+        );
+        let pairs = |a: &[TransferZeros], b: &[TransferZeros], what: &str| {
+            assert_eq!(a.len(), b.len(), "{what}: transfers");
+            for (x, y) in a.iter().zip(b) {
+                assert_eq!((&x.input, &x.output), (&y.input, &y.output), "{what}");
+                same(
+                    &x.zeros,
+                    &y.zeros,
+                    rel,
+                    &format!("{what} {} → {}", x.input, x.output),
+                );
+            }
+        };
+        assert_eq!(fixed.transfers.len(), 15, "{what}: 3 inputs × 5 outputs");
+        pairs(&fixed.transfers, &dynamic.transfers, &what);
+        assert_eq!(fixed.locked.len(), 3, "{what}");
+        for (x, y) in fixed.locked.iter().zip(&dynamic.locked) {
+            assert_eq!(x.joint, y.joint, "{what}");
+            let w = format!("{what}, {} locked", x.joint);
+            same(
+                &x.free_modes,
+                &y.free_modes,
+                rel,
+                &format!("{w} free modes"),
+            );
+            pairs(&x.transfers, &y.transfers, &w);
+        }
+        for ((j, a), (k, b)) in fixed.rigid_inertia.iter().zip(&dynamic.rigid_inertia) {
+            assert_eq!(j, k);
+            assert!(
+                (a - b).abs() <= 1e-12 * b.abs(),
+                "{what} inertia {j}: {a} vs {b}"
+            );
+        }
+    }
+}
+
+#[test]
+fn three_link_generated_sheet_equals_the_evaluated_one() {
+    three_link_generated_equals_evaluated(None, 1e-10);
+    three_link_generated_equals_evaluated(Some((75f64.to_radians(), 10f64.to_radians())), 1e-10);
+}

@@ -7,12 +7,14 @@
 use modelgen_rt::meta::ModelMeta;
 use nalgebra::{Const, DefaultAllocator, SMatrix, SVector};
 
+use crate::analysis::chain::{ChainSheet, ChainSystem};
 use crate::analysis::datasheet::{DataSheet, Report, TwoJointSystem, ZeroSets};
 use crate::analysis::roots::Tolerances;
 use crate::analysis::{free_modes, EigAlloc, FreeModes, SquareDim};
 use crate::generated::Params;
 use crate::model::condensed::{self, Structure};
-use crate::model::datasheet_rows;
+use crate::model::sheet::chain_from_layout;
+use crate::model::{datasheet_rows, ModelLayout};
 use crate::{AnalysisError, Error};
 
 /// A function generic over the fixed sizes `N`, `N1 = N − 1` and `N2 = N − 2` of the
@@ -43,19 +45,26 @@ macro_rules! fixed_size_fn {
 }
 
 /// A generated model: its functions and what the generator knows of its structure. One
-/// constant per model in [`crate::generated::defs`].
+/// constant per model in [`crate::generated::defs`] (`P`: the SECAFLEX [`Params`]), and in
+/// the `defs` of the other generated specs ([`crate::three_link::defs`], their own `P`).
 #[derive(Debug, Clone, Copy)]
-pub struct FixedDef<const N: usize, const NU: usize, const NY: usize, const NF: usize> {
+pub struct FixedDef<
+    const N: usize,
+    const NU: usize,
+    const NY: usize,
+    const NF: usize,
+    P: 'static = Params,
+> {
     /// What the model is (its module's `META`: name, technique and options, joint model).
     pub meta: ModelMeta,
     /// M.
-    pub mass: fn(&Params) -> SMatrix<f64, N, N>,
+    pub mass: fn(&P) -> SMatrix<f64, N, N>,
     /// K.
-    pub stiffness: fn(&Params) -> SMatrix<f64, N, N>,
+    pub stiffness: fn(&P) -> SMatrix<f64, N, N>,
     /// B.
-    pub input: fn(&Params) -> SMatrix<f64, N, NU>,
+    pub input: fn(&P) -> SMatrix<f64, N, NU>,
     /// C.
-    pub output: fn(&Params) -> SMatrix<f64, NY, N>,
+    pub output: fn(&P) -> SMatrix<f64, NY, N>,
     /// Sensor kind and joint/link index of each output row.
     pub sensors: &'static [(&'static str, usize); NY],
     /// Drive coordinate of each joint.
@@ -68,12 +77,16 @@ pub struct FixedDef<const N: usize, const NU: usize, const NY: usize, const NF: 
     pub flexible: &'static [usize; NF],
     /// K structurally diagonal on `flexible`.
     pub stiffness_diagonal: bool,
+    /// The names and layout (coordinates, inputs, outputs, joints).
+    pub layout: ModelLayout,
 }
 
-impl<const N: usize, const NU: usize, const NY: usize, const NF: usize> FixedDef<N, NU, NY, NF> {
+impl<const N: usize, const NU: usize, const NY: usize, const NF: usize, P: 'static>
+    FixedDef<N, NU, NY, NF, P>
+{
     /// M, K, B, C at `p`.
     #[inline]
-    pub fn model(&self, p: &Params) -> FixedModel<'static, N, NU, NY> {
+    pub fn model(&self, p: &P) -> FixedModel<'static, N, NU, NY> {
         FixedModel {
             meta: self.meta,
             mass: (self.mass)(p),
@@ -95,6 +108,36 @@ impl<const N: usize, const NU: usize, const NY: usize, const NF: usize> FixedDef
             rigid: self.rigid,
             flexible: self.flexible,
         })
+    }
+
+    /// The chain system at `p` on fixed-size matrices: every joint's torque an input, every
+    /// sensor an output (the general data sheet's system, as the evaluator's
+    /// [`crate::model::dynamic::DynamicModel::chain_with`] on the same spec).
+    pub fn chain(&self, p: &P) -> ChainSystem<Const<N>> {
+        let m = self.model(p);
+        chain_from_layout(m.mass, m.stiffness, &m.input, &m.output, &self.layout)
+    }
+}
+
+crate::fixed_size_fn! {
+    /// The general data sheet of a generated model at `p` on fixed-size matrices (`N1 = N − 1`,
+    /// `N2 = N − 2`): assembly, the chain system, its free modes, every transfer and each joint
+    /// locked in turn (the generic algorithm: the condensation covers one or two rigid
+    /// coordinates, see [`FixedDef::structure`]).
+    pub fn chain_sheet[
+        const N: usize,
+        const N1: usize,
+        const N2: usize,
+        const NU: usize,
+        const NY: usize,
+        const NF: usize,
+        P: 'static,
+    ](
+        def: &FixedDef<N, NU, NY, NF, P>,
+        p: &P,
+        tol: &Tolerances,
+    ) -> Result<ChainSheet, Error> {
+        Ok(def.chain(p).sheet_in(Const::<N1>, Const::<N2>, tol)?)
     }
 }
 

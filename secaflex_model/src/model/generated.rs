@@ -58,6 +58,108 @@ pub trait ModelVisitor {
     }
 }
 
+/// The [`crate::model::fixed::FixedDef`] constant of the generated module `$name`, named
+/// after it (in the module the generated code is included in: its `Params` is the one).
+macro_rules! fixed_def {
+    ($name:ident, $n:literal, $nu:literal, $ny:literal, $nf:literal) => {
+        #[doc = concat!("The definition of [`", stringify!($name), "`](super::", stringify!($name), ").")]
+        pub const $name: crate::model::fixed::FixedDef<$n, $nu, $ny, $nf, Params> = crate::model::fixed::FixedDef {
+            meta: $name::META,
+            mass: $name::mass,
+            stiffness: $name::stiffness,
+            input: $name::input,
+            output: $name::output,
+            sensors: &$name::OUTPUT_SENSORS,
+            joints: &$name::JOINT_COORDINATES,
+            angles: &$name::JOINT_ANGLES,
+            rigid: &$name::RIGID_COORDINATES,
+            flexible: &$name::FLEXIBLE_COORDINATES,
+            stiffness_diagonal: $name::STIFFNESS_DIAGONAL,
+            layout: crate::model::ModelLayout {
+                coordinates: &$name::COORDINATES,
+                sensors: &$name::OUTPUT_SENSORS,
+                inputs: &$name::INPUTS,
+                outputs: &$name::OUTPUTS,
+                joints: &$name::JOINT_COORDINATES,
+                angles: &$name::JOINT_ANGLES,
+                rates: &$name::OUTPUT_IS_RATE,
+            },
+        };
+    };
+}
+
+/// The runtime parameters of a generated `Params` struct by name (its `get` and `set`), for
+/// code generic over the spec the models come from.
+pub trait GeneratedParams: Copy + Default + 'static {
+    /// The value of parameter `name` (SI, angles in radians), if there is one.
+    fn param(&self, name: &str) -> Option<f64>;
+    /// Sets parameter `name`; false if there is none.
+    fn set_param(&mut self, name: &str, value: f64) -> bool;
+}
+
+/// Implements [`GeneratedParams`] for the generated `Params` in scope.
+macro_rules! generated_params {
+    () => {
+        impl crate::model::generated::GeneratedParams for Params {
+            fn param(&self, name: &str) -> Option<f64> {
+                Params::get(self, name)
+            }
+            fn set_param(&mut self, name: &str, value: f64) -> bool {
+                Params::set(self, name, value)
+            }
+        }
+    };
+}
+
+/// Something done with each generated model of another spec than SECAFLEX's (see
+/// [`register_chain_models`]), whose runtime parameters are `P`: at its sizes, as
+/// [`ModelVisitor`].
+pub trait ChainVisitor<P: GeneratedParams> {
+    crate::fixed_size_fn! {
+        /// Called once per model.
+        fn visit[
+            const N: usize,
+            const N1: usize,
+            const N2: usize,
+            const NU: usize,
+            const NY: usize,
+            const NF: usize,
+        ](
+            &mut self,
+            def: &crate::model::fixed::FixedDef<N, NU, NY, NF, P>,
+        );
+    }
+}
+
+/// The registry of the models generated from a spec other than SECAFLEX's (any chain: they
+/// have the general data sheet, not the paper's), called as the generated code's callback
+/// macro by a macro that puts the registry's `$prefix` (`"three_link."`) first: the table
+/// `MODELS`, one [`crate::model::fixed::FixedDef`] per model in `defs`, `NAMES` (the prefixed
+/// names, as `secaflex bench --model` takes them) and `visit_models`.
+macro_rules! register_chain_models {
+    ($prefix:literal; $( ($name:ident, $n:literal, $n1:literal, $n2:literal, $nu:literal, $ny:literal, $nf:literal) )*) => {
+        /// Every model generated from the spec.
+        pub const MODELS: &[crate::model::GeneratedModel] = &[$($name::META),*];
+
+        /// The models' names with the registry's prefix, in the order of `MODELS`.
+        pub const NAMES: &[&str] = &[$(concat!($prefix, stringify!($name))),*];
+
+        /// One [`crate::model::fixed::FixedDef`] per generated model, named after its module.
+        #[allow(non_upper_case_globals)]
+        pub mod defs {
+            use super::*;
+            $( fixed_def!($name, $n, $nu, $ny, $nf); )*
+        }
+
+        generated_params!();
+
+        /// Calls `v` with every generated model's [`crate::model::fixed::FixedDef`] and sizes.
+        pub fn visit_models(v: &mut impl crate::model::generated::ChainVisitor<Params>) {
+            $( v.visit::<$n, $n1, $n2, $nu, $ny, $nf>(&defs::$name); )*
+        }
+    };
+}
+
 /// Called by the generated code with every model and its sizes `(module, n, n − 1, n − 2,
 /// inputs, outputs, flexible coordinates)`: registers them for dispatch by name.
 macro_rules! register_models {
@@ -69,23 +171,10 @@ macro_rules! register_models {
         #[allow(non_upper_case_globals)]
         pub mod defs {
             use super::*;
-            $(
-                #[doc = concat!("The definition of [`", stringify!($name), "`](super::", stringify!($name), ").")]
-                pub const $name: crate::model::fixed::FixedDef<$n, $nu, $ny, $nf> = crate::model::fixed::FixedDef {
-                    meta: $name::META,
-                    mass: $name::mass,
-                    stiffness: $name::stiffness,
-                    input: $name::input,
-                    output: $name::output,
-                    sensors: &$name::OUTPUT_SENSORS,
-                    joints: &$name::JOINT_COORDINATES,
-                    angles: &$name::JOINT_ANGLES,
-                    rigid: &$name::RIGID_COORDINATES,
-                    flexible: &$name::FLEXIBLE_COORDINATES,
-                    stiffness_diagonal: $name::STIFFNESS_DIAGONAL,
-                };
-            )*
+            $( fixed_def!($name, $n, $nu, $ny, $nf); )*
         }
+
+        generated_params!();
 
         /// M, K, B, C of the generated model `name`, copied into dynamic matrices (for
         /// comparisons with the evaluator); `None` if there is no such model.

@@ -7,7 +7,8 @@
 
 use modelgen::ir::SensorKind;
 use modelgen::{Arm, ParamValues, Technique};
-use nalgebra::DMatrix;
+use nalgebra::allocator::Allocator;
+use nalgebra::{DefaultAllocator, Dim, OMatrix};
 
 use crate::analysis::chain::{
     joint_of, ChainOutput, ChainSheet, ChainSystem, LockedSheet, TransferZeros,
@@ -50,14 +51,18 @@ fn configuration(joint_names: &[String], get: impl Fn(&str) -> Option<f64>) -> V
         .collect()
 }
 
-/// The chain system of a generated model from its matrices and layout.
-pub fn chain_from_layout(
-    mass: DMatrix<f64>,
-    stiffness: DMatrix<f64>,
-    input: &DMatrix<f64>,
-    output: &DMatrix<f64>,
+/// The chain system of a generated model from its matrices and layout (dynamic or
+/// fixed-size matrices: `D` coordinates, `U` inputs, `Y` outputs).
+pub fn chain_from_layout<D: Dim, U: Dim, Y: Dim>(
+    mass: OMatrix<f64, D, D>,
+    stiffness: OMatrix<f64, D, D>,
+    input: &OMatrix<f64, D, U>,
+    output: &OMatrix<f64, Y, D>,
     l: &ModelLayout,
-) -> ChainSystem {
+) -> ChainSystem<D>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D> + Allocator<D, U> + Allocator<Y, D>,
+{
     let outputs = l
         .outputs
         .iter()
