@@ -15,18 +15,28 @@
 //! `dynamic` (modelgen's evaluator, the generic algorithm on `DMatrix`). Each figure is the
 //! median over samples of the time per call; a sample repeats the call enough times to last
 //! about `budget / 25`.
+//!
+//! The models of the 3-link arm (`three_link.fictitious2`, …: [`crate::three_link::NAMES`])
+//! are measured on the general data sheet of any chain ([`ChainSystem`]): `zeros` is every
+//! input → output transfer (with its transposed check) and each joint locked in turn (free
+//! modes and transfers), `datasheet` assembly and the owned [`ChainSheet`], `sweep` the same
+//! over θ2 (the other angles at the spec's values). Their fixed path is the generic algorithm
+//! on `SMatrix` (the condensation covers one or two rigid coordinates), so `fixed_generic`
+//! is `fixed`; the targets are the 6-DOF model's scaled to the size ([`scaled_target`]).
 
 use std::hint::black_box;
 use std::time::{Duration, Instant};
 
 use nalgebra::{Const, Dyn};
 
+use crate::analysis::chain::ChainSystem;
 use crate::analysis::free_modes;
 use crate::analysis::roots::Tolerances;
 use crate::generated::Params;
 use crate::model::condensed;
 use crate::model::dynamic::DynamicModel;
-use crate::model::fixed::{def_report, fixed_free_modes, owned, report, FixedDef};
+use crate::model::fixed::{chain_sheet, def_report, fixed_free_modes, owned, report, FixedDef};
+use crate::model::generated::{ChainVisitor, GeneratedParams};
 use crate::Error;
 
 /// What to measure and for how long.
@@ -83,6 +93,11 @@ pub struct ModelBench {
     pub theta2_deg: f64,
     /// Points of the sweep.
     pub sweep_points: usize,
+    /// The other configuration angles (runtime parameter, degrees) at the spec's values:
+    /// `theta3` … of a chain model, none for SECAFLEX's.
+    pub other_angles_deg: Vec<(String, f64)>,
+    /// True for a chain model (the general data sheet; targets scaled to its size).
+    pub chain: bool,
     /// One entry per operation.
     pub timings: Vec<Timing>,
 }
@@ -179,7 +194,12 @@ pub fn sweep_angles(n: usize) -> impl Iterator<Item = f64> {
 
 /// The dynamic model of the generated model `name`, from the spec it was generated from.
 pub fn dynamic_model(name: &str, theta2: f64) -> Result<DynamicModel, Error> {
-    let arm = modelgen::parse_str(crate::SPEC_NAME, crate::SPEC_TEXT)?;
+    dynamic_model_of((crate::SPEC_NAME, crate::SPEC_TEXT), name, theta2)
+}
+
+/// The dynamic model of the `[[model]]` `name` of the spec `(file name, text)`, at θ2.
+fn dynamic_model_of(spec: (&str, &str), name: &str, theta2: f64) -> Result<DynamicModel, Error> {
+    let arm = modelgen::parse_str(spec.0, spec.1)?;
     let req = arm
         .models
         .iter()
@@ -188,6 +208,21 @@ pub fn dynamic_model(name: &str, theta2: f64) -> Result<DynamicModel, Error> {
     let mut dm = DynamicModel::new(&arm, req.technique)?;
     dm.params.set("theta2", theta2)?;
     Ok(dm)
+}
+
+/// The 6-DOF target of `op` scaled to a chain model of `n` coordinates whose data sheet
+/// solves `problems` eigenproblems (ns): the assembly by the entries (`(n/6)²`), the free
+/// modes by the cost of one dense eigenproblem (`(n/6)³`), the zeros, the data sheet and the
+/// sweep by that and the number of problems against the 2-joint data sheet's 12 (free modes,
+/// five zero sets, two locked cases of three sets).
+pub fn scaled_target(op: &str, n: usize, problems: usize) -> f64 {
+    let r = n as f64 / 6.0;
+    target(op)
+        * match op {
+            "assembly" => r * r,
+            "free_modes" => r * r * r,
+            _ => r * r * r * problems as f64 / 12.0,
+        }
 }
 
 /// The dynamic path's time per call of each operation (ns), in the order of
@@ -373,6 +408,125 @@ crate::fixed_size_fn! {
             n_dof: N,
             theta2_deg: crate::degrees(opts.theta2),
             sweep_points: points,
+            other_angles_deg: Vec::new(),
+            chain: false,
+            timings,
+        })
+    }
+}
+
+/// The dynamic path's time per call of each operation of a chain model (ns), in the order of
+/// [`TARGETS_NS`].
+fn chain_dynamic_ns(
+    dm: &mut DynamicModel,
+    opts: &Options,
+    tol: &Tolerances,
+) -> Result<[f64; 5], Error> {
+    let budget = opts.budget;
+    let chain = dm.chain_with(&dm.params);
+    chain.sheet(tol)?;
+    let asm = median_ns(|| drop(black_box(black_box(&*dm).matrices())), budget);
+    let (m, k) = (&chain.mass, &chain.stiffness);
+    let modes = median_ns(
+        || drop(black_box(free_modes(black_box(m), black_box(k), tol))),
+        budget,
+    );
+    let zeros = median_ns(|| drop(black_box(black_box(&chain).zero_sets(tol))), budget);
+    let sheet = median_ns(
+        || {
+            let dm = black_box(&*dm);
+            drop(black_box(dm.chain_with(&dm.params).sheet(tol)));
+        },
+        budget,
+    );
+    let sweep = median_ns(
+        || {
+            for th in sweep_angles(opts.sweep_points) {
+                if dm.params.set("theta2", th).is_ok() {
+                    drop(black_box(dm.chain_with(&dm.params).sheet(tol)));
+                }
+            }
+        },
+        budget,
+    );
+    Ok([asm, modes, zeros, sheet, sweep])
+}
+
+crate::fixed_size_fn! {
+    /// Measures one generated chain model, `name` its prefixed name and `spec` the `(file
+    /// name, text)` it was generated from (see [`measure`]).
+    pub fn run_chain[
+        const N: usize,
+        const N1: usize,
+        const N2: usize,
+        const NU: usize,
+        const NY: usize,
+        const NF: usize,
+        P: GeneratedParams,
+    ](
+        def: &FixedDef<N, NU, NY, NF, P>,
+        name: &'static str,
+        spec: (&str, &str),
+        opts: &Options,
+    ) -> Result<ModelBench, Error> {
+        let tol = Tolerances::default();
+        let budget = opts.budget;
+        let mut p = P::default();
+        if !p.set_param("theta2", opts.theta2) {
+            return Err(Error::Request(format!("the model {name} has no angle theta2")));
+        }
+        let mut dm = dynamic_model_of(spec, def.meta.name, opts.theta2)?;
+        let chain: ChainSystem<Const<N>> = def.chain(&p);
+        // Check once that the path works (so the timed closures can ignore their results).
+        chain_sheet::<N, N1, N2, NU, NY, NF, P>(def, &p, &tol)?;
+        let dynamic = chain_dynamic_ns(&mut dm, opts, &tol)?;
+        let problems = chain.problem_count();
+        let (m, k) = (&chain.mass, &chain.stiffness);
+        let points = opts.sweep_points;
+        let sweep = || {
+            let mut q = p;
+            for th in sweep_angles(points) {
+                q.set_param("theta2", th);
+                drop(black_box(chain_sheet::<N, N1, N2, NU, NY, NF, P>(def, black_box(&q), &tol)));
+            }
+        };
+        let fixed = [
+            median_ns(|| drop(black_box(def.model(black_box(&p)))), budget),
+            median_ns(|| drop(black_box(free_modes(black_box(m), black_box(k), &tol))), budget),
+            median_ns(
+                || drop(black_box(black_box(&chain).zero_sets_in(Const::<N1>, Const::<N2>, &tol))),
+                budget,
+            ),
+            median_ns(
+                || drop(black_box(chain_sheet::<N, N1, N2, NU, NY, NF, P>(def, black_box(&p), &tol))),
+                budget,
+            ),
+            median_ns(sweep, budget),
+        ];
+        let timings = TARGETS_NS
+            .iter()
+            .zip(fixed.iter().zip(dynamic))
+            .map(|(&(op, _), (&f, d))| Timing {
+                op,
+                fixed_ns: f,
+                fixed_generic_ns: f,
+                dynamic_ns: d,
+                target_ns: scaled_target(op, N, problems),
+            })
+            .collect();
+        let other_angles_deg = (3..=def.joints.len())
+            .filter_map(|k| {
+                let a = format!("theta{k}");
+                p.param(&a).map(|v| (a, crate::degrees(v)))
+            })
+            .collect();
+        Ok(ModelBench {
+            model: name,
+            n_dof: N,
+            theta2_deg: crate::degrees(opts.theta2),
+            sweep_points: points,
+            other_angles_deg,
+            chain: true,
             timings,
         })
     }
@@ -420,22 +574,39 @@ impl ModelBench {
     /// The text table of `secaflex bench`.
     pub fn text(&self) -> String {
         let (cpu, threads) = machine();
+        let others: String = self
+            .other_angles_deg
+            .iter()
+            .map(|(a, v)| format!(", {a} = {v}°"))
+            .collect();
         let mut o = format!(
-            "secaflex bench: model {} ({} DOF), θ2 = {}°, sweep of {} points; {cpu}, {threads} hardware threads\n\
+            "secaflex bench: model {} ({} DOF), θ2 = {}°{others}, sweep of {} points; {cpu}, {threads} hardware threads\n\
              Median {} per call. fixed = generated code + condensed analysis; fixed-generic = generated code + generic \
-             analysis on SMatrix; dynamic = evaluator DMatrix + generic analysis.\n\n",
+             analysis on SMatrix; dynamic = evaluator DMatrix + generic analysis.\n",
             self.model,
             self.n_dof,
             self.theta2_deg,
             self.sweep_points,
             if cpu_clock() { "thread CPU time" } else { "wall time" }
         );
+        if self.chain {
+            o.push_str(
+                "The general data sheet of the chain (every transfer, each joint locked); its fixed path is the \
+                 generic analysis on SMatrix (fixed-generic = fixed); targets scaled from the 6-DOF ones.\n",
+            );
+        }
+        o.push('\n');
+        let target_head = if self.chain {
+            "target (scaled)"
+        } else {
+            "target (6 DOF)"
+        };
         o.push_str(&format!(
-            "{:<24} {:>12} {:>14} {:>12} {:>9}  {}\n",
-            "operation", "fixed", "fixed-generic", "dynamic", "dyn/fixed", "target (6 DOF)"
+            "{:<24} {:>12} {:>14} {:>12} {:>9}  {target_head}\n",
+            "operation", "fixed", "fixed-generic", "dynamic", "dyn/fixed"
         ));
         for t in &self.timings {
-            let verdict = if self.n_dof == 6 {
+            let verdict = if self.n_dof == 6 || self.chain {
                 let time_ok = t.fixed_ns <= t.target_ns;
                 let ratio_ok = t.ratio() >= TARGET_RATIO;
                 format!(
@@ -485,13 +656,33 @@ impl ModelBench {
             "machine": {"cpu": cpu, "threads": threads},
             "clock": if cpu_clock() { "thread_cpu" } else { "wall" },
             "target_ratio": TARGET_RATIO,
+            "sweep_param": "theta2",
+            "configuration_deg": self
+                .other_angles_deg
+                .iter()
+                .map(|(a, v)| (a.clone(), serde_json::json!(v)))
+                .collect::<serde_json::Map<_, _>>(),
+            "sheet": if self.chain { "chain" } else { "paper" },
             "operations": ops,
         })
     }
 }
 
+/// Every model `secaflex bench --model` takes: SECAFLEX's generated models, then the chain
+/// models (`three_link.fictitious2`, …: [`crate::three_link::NAMES`]), each with its degrees
+/// of freedom.
+pub fn model_names() -> Vec<(&'static str, usize)> {
+    let secaflex = crate::generated::MODELS.iter().map(|m| (m.name, m.n_dof));
+    let chains = crate::three_link::MODELS
+        .iter()
+        .zip(crate::three_link::NAMES)
+        .map(|(m, &n)| (n, m.n_dof));
+    secaflex.chain(chains).collect()
+}
+
 /// Measures the generated model `name` (`Err` naming the generated models if there is no
-/// such model).
+/// such model): one of SECAFLEX's, or a chain model by its prefixed name
+/// (`three_link.fictitious2`).
 pub fn measure(name: &str, opts: &Options) -> Result<ModelBench, Error> {
     struct Find<'a> {
         name: &'a str,
@@ -517,6 +708,47 @@ pub fn measure(name: &str, opts: &Options) -> Result<ModelBench, Error> {
             }
         }
     }
+    /// The chain model whose prefixed name is `name`, of the spec `spec` (file name, text).
+    struct FindChain<'a> {
+        name: &'static str,
+        spec: (&'static str, &'static str),
+        opts: &'a Options,
+        out: Option<Result<ModelBench, Error>>,
+    }
+    impl<P: GeneratedParams> ChainVisitor<P> for FindChain<'_> {
+        crate::fixed_size_fn! {
+            fn visit[
+                const N: usize,
+                const N1: usize,
+                const N2: usize,
+                const NU: usize,
+                const NY: usize,
+                const NF: usize,
+            ](
+                &mut self,
+                def: &FixedDef<N, NU, NY, NF, P>,
+            ) {
+                let mine = self.name.rsplit('.').next() == Some(def.meta.name);
+                if self.out.is_none() && mine {
+                    self.out = Some(run_chain::<N, N1, N2, NU, NY, NF, P>(
+                        def, self.name, self.spec, self.opts,
+                    ));
+                }
+            }
+        }
+    }
+    if let Some(&full) = crate::three_link::NAMES.iter().find(|&&n| n == name) {
+        let mut find = FindChain {
+            name: full,
+            spec: (crate::three_link::SPEC_NAME, crate::three_link::SPEC_TEXT),
+            opts,
+            out: None,
+        };
+        crate::three_link::visit_models(&mut find);
+        if let Some(out) = find.out {
+            return out;
+        }
+    }
     let mut find = Find {
         name,
         opts,
@@ -524,7 +756,7 @@ pub fn measure(name: &str, opts: &Options) -> Result<ModelBench, Error> {
     };
     crate::generated::visit_models(&mut find);
     find.out.unwrap_or_else(|| {
-        let have: Vec<&str> = crate::generated::MODELS.iter().map(|m| m.name).collect();
+        let have: Vec<&str> = model_names().into_iter().map(|(n, _)| n).collect();
         Err(Error::Request(format!(
             "no generated model {name:?} (generated: {})",
             have.join(", ")

@@ -55,3 +55,71 @@ fn bench_text_and_bad_model() {
     let err = String::from_utf8(out.stderr).unwrap();
     assert!(err.contains("no generated model \"nope\""), "{err}");
 }
+
+#[test]
+fn bench_lists_and_measures_a_three_link_model() {
+    let out = secaflex(&["bench", "--list"]);
+    assert!(out.status.success());
+    let text = String::from_utf8(out.stdout).unwrap();
+    // SECAFLEX's default model and the 3-link arm's, by their prefixed names (9 DOF: three
+    // joints and two fictitious springs on each of three links).
+    assert!(text.contains("fictitious2 "), "{text}");
+    assert!(text.contains("three_link.fictitious2"), "{text}");
+    assert!(text.contains("three_link.polynomial"), "{text}");
+    assert!(
+        text.lines()
+            .any(|l| l.starts_with("three_link.fictitious2 ") && l.ends_with(" 9 DOF")),
+        "{text}"
+    );
+    let out = secaflex(&["bench", "--list", "--theta2", "10"]);
+    assert_eq!(out.status.code(), Some(2), "a flag that does not apply");
+
+    let out = secaflex(&[
+        "bench",
+        "--model",
+        "three_link.fictitious2",
+        "--theta2",
+        "20",
+        "--json",
+        "--budget-ms",
+        "1",
+        "--points",
+        "2",
+    ]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["model"], "three_link.fictitious2");
+    assert_eq!(v["n_dof"], 9);
+    assert_eq!(v["theta2_deg"], 20.0);
+    assert_eq!(v["sheet"], "chain");
+    assert_eq!(v["sweep_param"], "theta2");
+    // θ3 stays at the spec's −45°.
+    assert_eq!(v["configuration_deg"]["theta3"], -45.0);
+    let ops: Vec<&str> = v["operations"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| o["op"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        ops,
+        ["assembly", "free_modes", "zeros", "datasheet", "sweep"]
+    );
+    for o in v["operations"].as_array().unwrap() {
+        for key in [
+            "fixed_ns",
+            "fixed_generic_ns",
+            "dynamic_ns",
+            "ratio",
+            "target_ns",
+        ] {
+            let x = o[key].as_f64().unwrap();
+            assert!(x.is_finite() && x > 0.0, "{key}: {x}");
+        }
+        assert!(o["bench"].as_str().unwrap().ends_with("/fixed/9dof"));
+    }
+}

@@ -399,10 +399,14 @@ pub struct CompareArgs {
 /// `secaflex bench`.
 #[derive(Args, Debug)]
 pub struct BenchArgs {
-    /// Model selection: a generated model, by --model NAME [default: fictitious2] or by
-    /// --technique and its options; --theta2 one value [default: 0].
+    /// Model selection: a generated model, by --model NAME [default: fictitious2] (--list
+    /// names them: SECAFLEX's and the 3-link arm's three_link.*) or by --technique and its
+    /// options; --theta2 one value [default: 0].
     #[command(flatten)]
     pub model: ModelArgs,
+    /// List the models bench measures (name and DOF) instead of measuring.
+    #[arg(long)]
+    pub list: bool,
     /// Time spent on each operation and path, ms (15 of them).
     #[arg(long, default_value_t = 120, value_parser = clap::value_parser!(u64).range(1..=60_000))]
     pub budget_ms: u64,

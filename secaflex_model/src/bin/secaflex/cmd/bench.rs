@@ -2,7 +2,7 @@
 
 use std::time::Duration;
 
-use secaflex_model::bench::{measure, Options};
+use secaflex_model::bench::{measure, model_names, Options};
 use secaflex_model::model::{select, Source};
 use secaflex_model::Error;
 
@@ -13,6 +13,10 @@ use crate::{Failure, Res};
 /// A generated model, by `--model NAME` or by the technique flags; one `--theta2`.
 pub fn run(a: &BenchArgs) -> Res<String> {
     let m = &a.model;
+    if a.list {
+        m.accept_only("bench --list", &[], "it lists the models bench measures")?;
+        return Ok(list(a.json));
+    }
     m.accept_only(
         "bench",
         &[
@@ -59,4 +63,20 @@ pub fn run(a: &BenchArgs) -> Res<String> {
     } else {
         b.text()
     })
+}
+
+/// `bench --list`: one model a line (`name  DOF`), or a JSON array of `{"model", "n_dof"}`.
+fn list(json: bool) -> String {
+    let names = model_names();
+    if json {
+        let v: Vec<serde_json::Value> = names
+            .iter()
+            .map(|(n, d)| serde_json::json!({"model": n, "n_dof": d}))
+            .collect();
+        return json_line(&serde_json::Value::Array(v));
+    }
+    names
+        .iter()
+        .map(|(n, d)| format!("{n:<24} {d} DOF\n"))
+        .collect()
 }
