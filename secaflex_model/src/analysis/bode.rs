@@ -20,7 +20,7 @@
 //! never drives the refinement, and grid points where any curve is not finite, or has no
 //! finite dB value (|H| = 0), are left out of the result.
 
-use nalgebra::Complex;
+use nalgebra::{Complex, DMatrix, DVector};
 
 use crate::analysis::transfer::ModalTf;
 use crate::Error;
@@ -188,6 +188,148 @@ pub struct Curve {
     pub mag_db: Vec<f64>,
     /// Unwrapped phase, degrees.
     pub phase_deg: Vec<f64>,
+    /// An uncertainty band around the curve, on the same grid ([`Band`]), when one was asked.
+    pub band: Option<Band>,
+}
+
+/// What a [`Band`] is.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum BandKind {
+    /// ±1-σ of the magnitude (dB) and the phase (degrees), to first order.
+    Sigma,
+    /// The [`BAND_QUANTILES`] of this many responses at drawn parameter values.
+    Samples(usize),
+}
+
+impl BandKind {
+    /// Its name in the JSON output: `sigma` or `samples`.
+    pub fn name(self) -> &'static str {
+        match self {
+            BandKind::Sigma => "sigma",
+            BandKind::Samples(_) => "samples",
+        }
+    }
+}
+
+/// The quantiles a sampled band spans (5 % and 95 %).
+pub const BAND_QUANTILES: (f64, f64) = (0.05, 0.95);
+
+/// The relative disagreement of the σ of steps `h` and `h/2` above which the linear band is
+/// not given at a frequency (as for the roots of a data sheet), with an absolute floor
+/// ([`BAND_FLOOR`]) below which two σ agree whatever their ratio.
+pub const BAND_AGREEMENT: f64 = 0.01;
+
+/// σ (dB or degrees) below which the two steps of the linear band agree whatever their ratio:
+/// the level of the rounding in a difference of two responses divided by the step.
+pub const BAND_FLOOR: f64 = 1e-6;
+
+/// An uncertainty band around a curve, on the curve's grid: lower and upper magnitude (dB) and
+/// unwrapped phase (degrees) at each frequency, NaN where it is not given (the linear
+/// propagation's two steps disagree, or fewer than half the draws have a finite response).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Band {
+    /// ±1-σ or sampled quantiles.
+    pub kind: BandKind,
+    /// Lower magnitude, dB.
+    pub lower_db: Vec<f64>,
+    /// Upper magnitude, dB.
+    pub upper_db: Vec<f64>,
+    /// Lower phase, degrees (on the curve's unwrapping).
+    pub lower_deg: Vec<f64>,
+    /// Upper phase, degrees.
+    pub upper_deg: Vec<f64>,
+}
+
+impl Band {
+    /// The ±1-σ band of `curve` on `omega` to first order: with the responses of `perturbed`,
+    /// four per parameter `i` at `ln p₀ + h eᵢ`, `− h eᵢ`, `+ (h/2) eᵢ`, `− (h/2) eᵢ` (`h` =
+    /// `step`), the gradient of the magnitude (dB) and of the phase (the wrapped difference,
+    /// degrees) by central differences, `σ² = gᵀ C g` with `C` = `cov` (of `ln p`), given
+    /// where the two steps agree ([`BAND_AGREEMENT`], [`BAND_FLOOR`]).
+    pub fn linear(
+        omega: &[f64],
+        curve: &Curve,
+        perturbed: &[ModalTf],
+        cov: &DMatrix<f64>,
+        step: f64,
+    ) -> Band {
+        let n = cov.nrows();
+        let mut sd = Vec::with_capacity(omega.len());
+        let mut sp = Vec::with_capacity(omega.len());
+        for &w in omega {
+            let h: Vec<Complex<f64>> = perturbed.iter().map(|t| t.at(w)).collect();
+            let sigma =
+                |offset: usize, h_step: f64, of: &dyn Fn(Complex<f64>, Complex<f64>) -> f64| {
+                    let g = DVector::from_fn(n, |i, _| {
+                        of(h[4 * i + offset], h[4 * i + offset + 1]) / (2.0 * h_step)
+                    });
+                    (g.transpose() * cov * &g)[(0, 0)].max(0.0).sqrt()
+                };
+            let checked = |of: &dyn Fn(Complex<f64>, Complex<f64>) -> f64| {
+                let (a, b) = (sigma(0, step, of), sigma(2, step / 2.0, of));
+                if (a - b).abs() <= BAND_AGREEMENT * b + BAND_FLOOR {
+                    b
+                } else {
+                    f64::NAN
+                }
+            };
+            sd.push(checked(&|p, m| db(p) - db(m)));
+            sp.push(checked(&|p, m| wrap180((p.arg() - m.arg()).to_degrees())));
+        }
+        let around = |x: &[f64], s: &[f64], sign: f64| -> Vec<f64> {
+            x.iter().zip(s).map(|(x, s)| x + sign * s).collect()
+        };
+        Band {
+            kind: BandKind::Sigma,
+            lower_db: around(&curve.mag_db, &sd, -1.0),
+            upper_db: around(&curve.mag_db, &sd, 1.0),
+            lower_deg: around(&curve.phase_deg, &sp, -1.0),
+            upper_deg: around(&curve.phase_deg, &sp, 1.0),
+        }
+    }
+
+    /// The band of `curve` on `omega` spanned by the [`BAND_QUANTILES`] of the responses of
+    /// `draws` at each frequency (linear interpolation between order statistics); a draw's
+    /// phase is taken on the curve's unwrapping (the curve's phase plus the wrapped
+    /// difference), and a draw without a finite response at a frequency is left out there.
+    pub fn sampled(omega: &[f64], curve: &Curve, draws: &[ModalTf]) -> Band {
+        let mut b = Band {
+            kind: BandKind::Samples(draws.len()),
+            lower_db: Vec::with_capacity(omega.len()),
+            upper_db: Vec::with_capacity(omega.len()),
+            lower_deg: Vec::with_capacity(omega.len()),
+            upper_deg: Vec::with_capacity(omega.len()),
+        };
+        for (i, &w) in omega.iter().enumerate() {
+            let h0 = curve.response[i];
+            let h: Vec<Complex<f64>> = draws.iter().map(|t| t.at(w)).filter(usable).collect();
+            let given = !h.is_empty() && 2 * h.len() >= draws.len();
+            let mut mag: Vec<f64> = h.iter().map(|&x| db(x)).collect();
+            let mut ph: Vec<f64> = h
+                .iter()
+                .map(|x| curve.phase_deg[i] + wrap180((x.arg() - h0.arg()).to_degrees()))
+                .collect();
+            let (lo, hi) = BAND_QUANTILES;
+            let q = |v: &mut Vec<f64>, p: f64| if given { quantile(v, p) } else { f64::NAN };
+            b.lower_db.push(q(&mut mag, lo));
+            b.upper_db.push(q(&mut mag, hi));
+            b.lower_deg.push(q(&mut ph, lo));
+            b.upper_deg.push(q(&mut ph, hi));
+        }
+        b
+    }
+}
+
+/// The `p`-quantile of `v` (sorted in place), by linear interpolation between the order
+/// statistics at `p (n − 1)`.
+fn quantile(v: &mut [f64], p: f64) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let x = p * (v.len() - 1) as f64;
+    let (i, t) = (x.floor() as usize, x - x.floor());
+    match v.get(i + 1) {
+        Some(next) => v[i] + t * (next - v[i]),
+        None => v[i],
+    }
 }
 
 /// Frequency responses of several transfer functions on one grid.
@@ -331,6 +473,7 @@ pub fn bode(tfs: Vec<(String, ModalTf)>, o: &BodeOptions) -> Bode {
                 response,
                 mag_db,
                 phase_deg: unwrap_deg(&wrapped),
+                band: None,
             }
         })
         .collect();
@@ -346,23 +489,40 @@ fn csv_field(s: &str) -> String {
 }
 
 impl Bode {
-    /// CSV: `omega_rad_s`, then `mag_db <label>` and `phase_deg <label>` for each curve.
+    /// CSV: `omega_rad_s`, then `mag_db <label>` and `phase_deg <label>` for each curve,
+    /// followed, for a curve with a [`Band`], by `mag_db_lower <label>`, `mag_db_upper
+    /// <label>`, `phase_deg_lower <label>`, `phase_deg_upper <label>` (empty where the band
+    /// is not given).
     pub fn to_csv(&self) -> String {
         use std::fmt::Write as _;
         let mut o = String::from("omega_rad_s");
         for c in &self.curves {
-            let _ = write!(
-                o,
-                ",{},{}",
-                csv_field(&format!("mag_db {}", c.label)),
-                csv_field(&format!("phase_deg {}", c.label))
-            );
+            let mut names = vec!["mag_db", "phase_deg"];
+            if c.band.is_some() {
+                names.extend([
+                    "mag_db_lower",
+                    "mag_db_upper",
+                    "phase_deg_lower",
+                    "phase_deg_upper",
+                ]);
+            }
+            for n in names {
+                let _ = write!(o, ",{}", csv_field(&format!("{n} {}", c.label)));
+            }
         }
         o.push('\n');
         for (i, w) in self.omega.iter().enumerate() {
             let _ = write!(o, "{w:.9e}");
             for c in &self.curves {
                 let _ = write!(o, ",{:.9e},{:.9e}", c.mag_db[i], c.phase_deg[i]);
+                if let Some(b) = &c.band {
+                    for v in [b.lower_db[i], b.upper_db[i], b.lower_deg[i], b.upper_deg[i]] {
+                        o.push(',');
+                        if v.is_finite() {
+                            let _ = write!(o, "{v:.9e}");
+                        }
+                    }
+                }
             }
             o.push('\n');
         }

@@ -11,6 +11,7 @@
 
 #[macro_use]
 pub mod generated;
+pub mod band;
 pub mod colocated;
 pub mod condensed;
 pub mod dynamic;

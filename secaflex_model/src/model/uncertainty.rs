@@ -88,6 +88,11 @@ impl Covariance {
         Ok(c)
     }
 
+    /// The fitted values' logarithms, `ln p₀`.
+    pub fn log_values(&self) -> Vec<f64> {
+        self.values.iter().map(|v| v.ln()).collect()
+    }
+
     /// The covariance of `ln p` as a matrix.
     pub fn matrix(&self) -> DMatrix<f64> {
         let n = self.parameters.len();
@@ -126,6 +131,17 @@ impl Propagation {
     }
 }
 
+/// `req` with the groups of `c` at `ln p = z` (every other override kept).
+pub(crate) fn request_at(req: &ModelRequest, c: &Covariance, z: &[f64]) -> ModelRequest {
+    let mut r = req.clone();
+    r.sets
+        .retain(|(n, _)| !c.parameters.iter().flatten().any(|m| m == n));
+    for (names, zi) in c.parameters.iter().zip(z) {
+        r.sets.extend(names.iter().map(|n| (n.clone(), zi.exp())));
+    }
+    r
+}
+
 /// The JSON of the data sheet of `req` with the groups of `c` at `ln p = z`.
 fn sheet_at(
     src: &Source,
@@ -135,18 +151,18 @@ fn sheet_at(
     z: &[f64],
     tol: &Tolerances,
 ) -> Result<Value, Error> {
-    let mut r = req.clone();
-    r.sets
-        .retain(|(n, _)| !c.parameters.iter().flatten().any(|m| m == n));
-    for (names, zi) in c.parameters.iter().zip(z) {
-        r.sets.extend(names.iter().map(|n| (n.clone(), zi.exp())));
-    }
+    let r = request_at(req, c, z);
     Ok(select(src, &r)?.sheet(&r, locks, tol)?.to_json())
 }
 
 /// `Err` naming the file if the request's parameter values are not the file's fitted ones
 /// (the covariance belongs to another spec or the request overrides a fitted value).
-fn check_values(src: &Source, req: &ModelRequest, c: &Covariance, file: &str) -> Result<(), Error> {
+pub(crate) fn check_values(
+    src: &Source,
+    req: &ModelRequest,
+    c: &Covariance,
+    file: &str,
+) -> Result<(), Error> {
     let arm = src.arm_for(&req.sets)?;
     let p = params(&arm, &req.sets, req.theta2_deg)?;
     for (names, &v) in c.parameters.iter().zip(&c.values) {
@@ -164,6 +180,20 @@ fn check_values(src: &Source, req: &ModelRequest, c: &Covariance, file: &str) ->
         }
     }
     Ok(())
+}
+
+/// The points `z₀ ± h eᵢ`, `z₀ ± (h/2) eᵢ` of the central differences, in that order per
+/// group (`h` = [`STEP`]).
+pub(crate) fn perturbations(z0: &[f64]) -> Vec<Vec<f64>> {
+    (0..z0.len())
+        .flat_map(|i| {
+            [STEP, -STEP, STEP / 2.0, -STEP / 2.0].map(|h| {
+                let mut z = z0.to_vec();
+                z[i] += h;
+                z
+            })
+        })
+        .collect()
 }
 
 /// The moduli of the roots of `others` matched to each root of `nominal` (`None` where one
@@ -230,7 +260,7 @@ fn sample_sigma(lists: &[Option<Vec<C64>>]) -> Vec<Value> {
 
 /// Draws of `N(z₀, C)`: `z₀ + V √Λ ξ`, `C = V Λ Vᵀ`, `ξ` standard normal (Box–Muller on a
 /// seeded generator).
-fn draws(z0: &[f64], cov: &DMatrix<f64>, count: usize, seed: u64) -> Vec<Vec<f64>> {
+pub(crate) fn draws(z0: &[f64], cov: &DMatrix<f64>, count: usize, seed: u64) -> Vec<Vec<f64>> {
     use rand::SeedableRng;
     let n = z0.len();
     let e = cov.clone().symmetric_eigen();
@@ -271,15 +301,11 @@ pub fn propagate(
 ) -> Result<Propagation, Error> {
     check_values(src, req, c, file)?;
     let cov = c.matrix();
-    let z0: Vec<f64> = c.values.iter().map(|v| v.ln()).collect();
-    let mut perturbed = Vec::new();
-    for i in 0..z0.len() {
-        for h in [STEP, -STEP, STEP / 2.0, -STEP / 2.0] {
-            let mut z = z0.clone();
-            z[i] += h;
-            perturbed.push(sheet_at(src, req, locks, c, &z, tol)?);
-        }
-    }
+    let z0 = c.log_values();
+    let perturbed = perturbations(&z0)
+        .iter()
+        .map(|z| sheet_at(src, req, locks, c, z, tol))
+        .collect::<Result<Vec<_>, Error>>()?;
     let mut all: Vec<&Value> = vec![sheet];
     all.extend(perturbed.iter());
     let empty = || Value::Object(Map::new());

@@ -6,7 +6,7 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use crate::analysis::bode::Bode;
+use crate::analysis::bode::{Band, BandKind, Bode};
 pub use crate::analysis::locus::LocusPoint;
 use crate::analysis::locus::Sweep;
 use crate::analysis::roots::Quoted;
@@ -166,6 +166,7 @@ fn draw_magnitude<DB: DrawingBackend>(
         (ymax / 10.0).ceil() * 10.0 + 5.0,
     );
     let mut chart = frequency_chart(area, (lo, hi), (y0, y1), "magnitude (dB)")?;
+    shade_bands(&mut chart, bode, (y0, y1), |b| (&b.lower_db, &b.upper_db))?;
     for (i, c) in bode.curves.iter().enumerate() {
         let col = colour(i);
         chart
@@ -240,6 +241,51 @@ fn draw_magnitude<DB: DrawingBackend>(
     Ok(())
 }
 
+/// Each curve's band (`sides` picks its lower and upper values), shaded in the curve's
+/// colour and clipped to `[y0, y1]`: one polygon per run of frequencies where it is given.
+/// The first band shaded gets a legend entry saying what it is.
+fn shade_bands<DB: DrawingBackend>(
+    chart: &mut ChartContext<'_, DB, Cartesian2d<LogCoord<f64>, RangedCoordf64>>,
+    bode: &Bode,
+    (y0, y1): (f64, f64),
+    sides: impl Fn(&Band) -> (&Vec<f64>, &Vec<f64>),
+) -> Result<(), Error> {
+    let mut legend = true;
+    for (i, c) in bode.curves.iter().enumerate() {
+        let Some(band) = &c.band else {
+            continue;
+        };
+        let (lower, upper) = sides(band);
+        let style = colour(i).mix(0.25).filled();
+        let mut runs: Vec<Vec<(f64, f64, f64)>> = vec![Vec::new()];
+        for ((&w, &l), &u) in bode.omega.iter().zip(lower).zip(upper) {
+            match runs.last_mut() {
+                Some(run) if l.is_finite() && u.is_finite() => {
+                    run.push((w, l.clamp(y0, y1), u.clamp(y0, y1)))
+                }
+                Some(run) if !run.is_empty() => runs.push(Vec::new()),
+                _ => {}
+            }
+        }
+        let polygons = runs.into_iter().filter(|r| r.len() > 1).map(|r| {
+            let mut points: Vec<(f64, f64)> = r.iter().map(|&(w, _, u)| (w, u)).collect();
+            points.extend(r.iter().rev().map(|&(w, l, _)| (w, l)));
+            Polygon::new(points, style)
+        });
+        let drawn = chart.draw_series(polygons).map_err(perr)?;
+        if std::mem::take(&mut legend) {
+            let what = match band.kind {
+                BandKind::Sigma => "±1-σ band (calibration)".to_string(),
+                BandKind::Samples(n) => format!("5–95 % band ({n} draws)"),
+            };
+            drawn
+                .label(what)
+                .legend(move |(x, y)| Rectangle::new([(x, y - 5), (x + 20, y + 5)], style));
+        }
+    }
+    Ok(())
+}
+
 fn draw_phase<DB: DrawingBackend>(bode: &Bode, area: &DrawingArea<DB, Shift>) -> Result<(), Error> {
     let (lo, hi) = x_range(bode);
     let (pmin, pmax) = bode
@@ -257,6 +303,7 @@ fn draw_phase<DB: DrawingBackend>(bode: &Bode, area: &DrawingArea<DB, Shift>) ->
         (pmax / 90.0).ceil() * 90.0 + 10.0,
     );
     let mut chart = frequency_chart(area, (lo, hi), (y0, y1), "phase (deg, unwrapped)")?;
+    shade_bands(&mut chart, bode, (y0, y1), |b| (&b.lower_deg, &b.upper_deg))?;
     for (i, c) in bode.curves.iter().enumerate() {
         chart
             .draw_series(LineSeries::new(

@@ -309,6 +309,15 @@ pub struct BodeArgs {
     /// Print the responses as JSON on stdout (with --out, the file is written too).
     #[arg(long)]
     pub json: bool,
+    /// A calibration's covariance (the `*.covariance.toml` that `calibrate --out` writes):
+    /// shade the ±1-σ band of magnitude and phase to first order (`band` in the JSON, four
+    /// more CSV columns per curve).
+    #[arg(long, value_name = "FILE")]
+    pub uncertainty: Option<PathBuf>,
+    /// With --uncertainty: the 5–95 % band of N seeded draws of the fitted parameters instead.
+    #[arg(long, value_name = "N", requires = "uncertainty",
+          value_parser = clap::value_parser!(u32).range(2..=100_000))]
+    pub samples: Option<u32>,
 }
 
 /// `secaflex locus`.

@@ -55,7 +55,7 @@ pub fn run(a: &DatasheetArgs) -> Res<String> {
     };
     let spread = match &a.uncertainty {
         Some(file) => {
-            let c = uncertainty::Covariance::read(file)?;
+            let c = super::covariance(file, &src)?;
             let name = file.display().to_string();
             let samples = a.samples.map(|n| (n as usize, MC_SEED));
             Some(uncertainty::propagate(
@@ -123,7 +123,7 @@ pub fn run(a: &DatasheetArgs) -> Res<String> {
 }
 
 /// The seed of `--samples`' Monte-Carlo run.
-const MC_SEED: u64 = 1;
+pub const MC_SEED: u64 = 1;
 
 /// What the σ rows are, in words.
 fn uncertainty_caption(s: &uncertainty::Propagation) -> String {

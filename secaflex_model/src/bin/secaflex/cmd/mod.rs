@@ -16,6 +16,8 @@ use std::path::Path;
 
 use secaflex_model::analysis::chain::ChainSystem;
 use secaflex_model::analysis::transfer::{NameError, Transfer};
+use secaflex_model::model::uncertainty::Covariance;
+use secaflex_model::model::Source;
 use secaflex_model::Error;
 
 use crate::args::TransferArgs;
@@ -37,6 +39,24 @@ pub fn named_transfer(t: &TransferArgs, chain: &ChainSystem) -> Res<Option<Trans
             };
             Failure::Usage(format!("{flag}: {e}"))
         })
+}
+
+/// The covariance file of `--uncertainty FILE` (read and checked by the library: an error
+/// names the file), with a usage error naming the flag when it fits parameters the models of
+/// `src` do not have.
+pub fn covariance(file: &Path, src: &Source) -> Res<Covariance> {
+    let c = Covariance::read(file)?;
+    let names = src.param_names();
+    if let Some(n) = c.parameters.iter().flatten().find(|n| !names.contains(n)) {
+        return usage(format!(
+            "--uncertainty {}: the covariance is of {}, whose parameter {n:?} the model of {} \
+             does not have",
+            file.display(),
+            c.spec,
+            src.spec_name()
+        ));
+    }
+    Ok(c)
 }
 
 /// What `--out FILE` writes, from its extension.
