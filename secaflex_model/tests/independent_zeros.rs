@@ -489,12 +489,10 @@ fn zeros_at_infinity_are_counted() {
     assert_eq!((qz.finite.len(), qz.infinite), (0, 7));
 
     // A full mass matrix; c = w × e3 with w = M⁻¹b, so cᵀM⁻¹b = w1 w2 − w2 w1 is exactly 0
-    // in floating point here too, and the library counts the pair at infinity. QZ does not
-    // keep it there: its backward error acts like a perturbation δ ≈ ε‖P‖ of the leading
-    // Markov parameter cᵀM⁻¹b, which turns the pair at infinity into the finite pair
-    // s² ≈ −cᵀM⁻¹KM⁻¹b / δ, i.e. |s| ~ δ^(−1/2): measured ±5.7e7 (real), against the true
-    // zeros ±0.96j (which the raw classification then puts "at the origin", below
-    // 1e-6 × 5.7e7). So in these hand-made cases (scale 1) roots above 1e6 count as infinite.
+    // in floating point here too, and the library counts the pair at infinity. So does
+    // LAPACK's QZ, without any cutoff (β = 0 exactly for the five infinite eigenvalues). (faer's
+    // QZ, which this test used before, did not: its backward error turned the pair at infinity
+    // into a finite real pair ±5.7e7, hence the cutoff `BIG` kept for the cases above.)
     let m = DMatrix::from_row_slice(3, 3, &[2.0, 0.5, 0.1, 0.5, 1.5, 0.3, 0.1, 0.3, 1.0]);
     let k = DMatrix::from_row_slice(3, 3, &[3.0, -1.0, 0.0, -1.0, 2.0, -0.5, 0.0, -0.5, 1.0]);
     let w = minv(&m, &DMatrix::from_column_slice(3, 1, b.as_slice()))
@@ -504,12 +502,9 @@ fn zeros_at_infinity_are_counted() {
     let z = zeros(&m, &k, &b, &c, Dyn(2), &tol).unwrap();
     assert_eq!(z.at_infinity, 1, "{z:?}");
     assert_eq!(c.dot(&w), 0.0);
-    let raw = qz_zeros(&m, &k, &b, &c);
-    eprintln!("full M: library zeros {:?}, raw QZ {raw:?}", z.roots());
-    assert_eq!(raw.finite.len(), 2);
-    assert!(raw.finite.iter().all(|s| s.norm() > 1e6));
-    let qz = qz_zeros_below(&m, &k, &b, &c, BIG);
-    assert_eq!(qz.infinite, 5);
+    let qz = qz_zeros(&m, &k, &b, &c);
+    eprintln!("full M: library zeros {:?}, QZ {qz:?}", z.roots());
+    assert_eq!((qz.finite.len(), qz.origin, qz.infinite), (2, 0, 5));
     let d = max_rel_diff("full M, relative degree 4", &z.roots(), &qz.finite);
     eprintln!("full M, relative degree 4: max rel diff {d:.2e}");
     assert!(d <= AGREE, "relative difference {d:e}");
