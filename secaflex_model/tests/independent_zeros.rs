@@ -12,9 +12,9 @@
 //! infinite ones, each extra pair of zeros at infinity moves two more to infinity.
 //!
 //! Agreement achieved (max relative difference, nearest-root matching; all well inside the
-//! required 1e-9; measured with faer's QZ, which this test used before, and the same order
-//! with LAPACK's): five transfers 4.3e-11, locked-joint cases 5.2e-11, free modes 2.9e-14,
-//! locked free modes vs colocated zeros 1.9e-13. The worst figures are always the highest,
+//! required 1e-9; LAPACK 3 through SciPy 1.17): five transfers 9.8e-11, locked-joint cases
+//! 3.9e-11, free modes 2.0e-14, locked free modes vs colocated zeros 4.2e-13 (faer's QZ, used
+//! before, gave 4.3e-11, 5.2e-11, 2.9e-14, 1.9e-13). The worst figures are always the highest,
 //! real (non-minimum-phase) zeros ±294, ±353 rad/s of ne1 with 3 springs (fictitious3,
 //! θ2 = 0°), against ~1e-13 for the low zeros: the first-order pencil carries `M⁻¹K` (entries
 //! up to ω_max²) and works on s rather than s², which costs a few digits at the top of the
@@ -305,8 +305,8 @@ fn del_v(v: &DVector<f64>, i: usize) -> DVector<f64> {
     v.clone().remove_row(i)
 }
 
-/// All five data-sheet transfers, 1–3 springs, θ2 = 0°, 45°, 90°. Measured: worst 4.3e-11
-/// (fictitious3 θ2 = 0° ne1); 1 spring ≤ 2.9e-13, 2 springs ≤ 4.1e-12. Every case has
+/// All five data-sheet transfers, 1–3 springs, θ2 = 0°, 45°, 90°. Measured: worst 9.8e-11
+/// (fictitious3 θ2 = 0° ne1). Every case has
 /// 2 zeros at the origin (the rigid mode of the other joint) and exactly 3 infinite
 /// eigenvalues (relative degree 2), with |β|/|α| = 0 exactly for the infinite ones and
 /// ≥ 2.8e-3 for the finite ones.
@@ -343,7 +343,7 @@ fn data_sheet_zeros_match_the_rosenbrock_pencil() {
 }
 
 /// The locked-joint cases of the data sheet (free modes, colocated zeros, tip zeros). Measured:
-/// worst 5.2e-11 (fictitious3 θ2 = 0°, joint 2 locked, tip zeros Γ1 → ω).
+/// worst 3.9e-11 (fictitious3 θ2 = 90°, joint 2 locked, tip zeros Γ1 → ω).
 #[test]
 fn locked_joint_zeros_match_the_rosenbrock_pencil() {
     if qz_server().is_none() {
@@ -394,7 +394,7 @@ fn locked_joint_zeros_match_the_rosenbrock_pencil() {
     eprintln!("locked-joint cases, worst relative difference {worst:.2e}");
 }
 
-/// Free modes of the data sheet against QZ on `(K, M)`. Measured: worst 2.9e-14.
+/// Free modes of the data sheet against QZ on `(K, M)`. Measured: worst 2.0e-14.
 #[test]
 fn free_modes_match_qz() {
     if qz_server().is_none() {
@@ -419,7 +419,7 @@ fn free_modes_match_qz() {
 
 /// The paper's identity: the free modes with a joint locked are the zeros of that joint's
 /// colocated transfer in the free system (both from LAPACK here, neither from the library).
-/// Measured: worst 1.9e-13.
+/// Measured: worst 4.2e-13.
 #[test]
 fn locked_free_modes_are_the_colocated_zeros() {
     if qz_server().is_none() {
@@ -446,7 +446,7 @@ fn locked_free_modes_are_the_colocated_zeros() {
 }
 
 /// Relative degree above 2: `cᵀ M⁻¹ b = 0` puts zeros at infinity. Measured agreement of the
-/// finite zeros: exact (0) for the diagonal mass matrix, 4.6e-17 for the full one.
+/// finite zeros: 1.7e-16 for the diagonal mass matrix, 3.5e-16 for the full one.
 #[test]
 fn zeros_at_infinity_are_counted() {
     if qz_server().is_none() {
