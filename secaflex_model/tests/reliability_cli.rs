@@ -383,3 +383,36 @@ fn zeros_that_move_between_the_two_paths_are_flagged_ill_conditioned() {
         assert_eq!(t["ill_conditioned"], serde_json::json!([]), "{name}");
     }
 }
+
+/// Once "flexible mode k … is not excited by Γ1 (joint 1 is at a node)" on very stiff links
+/// (a numerical artefact: the high modes barely move joint 1 or its motor, and do). The node
+/// test is now relative to the mode's own shape and the input, so every mode is normalised:
+/// `B[k, Γ1] = 1` for each flexible mode, and the residues `C[θ1, k] B[k, Γ1]`, which the
+/// §3.3 scaling leaves unchanged, equal the mass-normalised basis's.
+#[test]
+fn very_stiff_links_keep_every_mode_of_the_modal_basis() {
+    let stiff = ["--set", "link1.ei=1e12", "--set", "link2.ei=1e12"];
+    for extra in [&["--joints", "flexible"][..], &["--springs", "16"][..]] {
+        let mut args = vec!["basis", "--json"];
+        args.extend(extra);
+        args.extend(stiff);
+        let (code, out, err) = bounded(&args, Duration::from_secs(10));
+        assert_eq!(code, 0, "{args:?}: {err}");
+        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
+        let (n, rigid) = (
+            v["n_dof"].as_u64().unwrap() as usize,
+            v["rigid"].as_u64().unwrap() as usize,
+        );
+        assert_eq!(v["omega"].as_array().unwrap().len(), n, "{args:?}");
+        let at = |basis: &str, m: &str, i: usize, j: usize| v[basis][m][i][j].as_f64().unwrap();
+        for k in rigid..n {
+            assert_eq!(at("normalised", "b", k, 0), 1.0, "{args:?}: mode {k}");
+            let r0 = at("mass_normalised", "c", 0, k) * at("mass_normalised", "b", k, 0);
+            let r1 = at("normalised", "c", 0, k) * at("normalised", "b", k, 0);
+            assert!(
+                (r0 - r1).abs() <= 1e-9 * r0.abs(),
+                "{args:?}: mode {k}: {r0} vs {r1}"
+            );
+        }
+    }
+}

@@ -55,7 +55,15 @@ pub struct ModalBasis {
     pub b: DMatrix<f64>,
     /// C (3 × n): rows θ1, θ2, tip angle (ω = its rate).
     pub c: DMatrix<f64>,
+    /// The Euclidean norm of each input column (of the generalised forces, before the modal
+    /// transformation): with the modes' norms, the scale of the rounding in `B`.
+    pub input_norms: Vec<f64>,
 }
+
+/// How many rounding units of `‖φₖ‖ ‖b‖` per coordinate a computed `B*[k, i] = φₖᵀ b` may be
+/// off: below `NODE_ROUNDING · n · ε · ‖φₖ‖ ‖b‖` a mode cannot be told from one with a node at
+/// the input (a symmetric arm's exact node computes to a few `ε ‖φₖ‖ ‖b‖`).
+pub const NODE_ROUNDING: f64 = 16.0;
 
 /// One flexible mode's independent parameters in the normalised basis (§3.3).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -169,23 +177,38 @@ fn modal_basis_of(
         b: phi.transpose() * bmat,
         c: cmat * &phi,
         shapes: phi,
+        input_norms: inputs.iter().map(|b| b.norm()).collect(),
     })
 }
 
 impl ModalBasis {
+    /// The level below which `B*[k, Γ1]` of mode `k` is rounding: [`NODE_ROUNDING`] `· n · ε
+    /// · ‖φₖ‖ ‖b₁‖`, relative to the mode's own shape and the input (not to the other modes:
+    /// the high modes of a finely discretised arm barely move joint 1, and do move it).
+    pub fn node_level(&self, k: usize) -> f64 {
+        let n = self.omega.len() as f64;
+        let b1 = self.input_norms.first().copied().unwrap_or(0.0);
+        NODE_ROUNDING * n * f64::EPSILON * self.shapes.column(k).norm() * b1
+    }
+
     /// Step 2: the flexible coordinates scaled so that `B[k, Γ1] = 1` (§3.3). Fails when the
-    /// first actuator sits at a node of a flexible mode.
+    /// first actuator sits at a node of a flexible mode, or so close to one that rounding
+    /// cannot tell ([`ModalBasis::node_level`]).
     pub fn normalised(&self) -> Result<ModalBasis, Error> {
         let n = self.omega.len();
-        let scale = self.b.amax();
         let mut out = self.clone();
         for k in self.rigid..n {
             let alpha = self.b[(k, 0)];
-            if alpha.abs() <= 1e-9 * scale {
+            let level = self.node_level(k);
+            if alpha.abs() <= level {
                 return Err(Error::Request(format!(
-                    "flexible mode {} ({:.2} rad/s) is not excited by Γ1 (joint 1 is at a node): the §3.3 normalisation needs B*[k, Γ1] ≠ 0",
+                    "flexible mode {} ({:.2} rad/s) is not excited by Γ1 as far as rounding can tell: \
+                     |B*[k, Γ1]| = {:.2e} is within the rounding level {level:.2e} of the mode's \
+                     shape and input (joint 1 at a node of the mode, or too near one to tell); the \
+                     §3.3 normalisation needs B*[k, Γ1] ≠ 0",
                     k - self.rigid + 1,
-                    self.omega[k]
+                    self.omega[k],
+                    alpha.abs()
                 )));
             }
             for j in 0..self.b.ncols() {
@@ -582,5 +605,46 @@ fn rate_list(names: &ChainNames) -> String {
         "none".into()
     } else {
         r.join(", ")
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Three inertias in a row, `J₀ — k — J₁ — k — J₂`, joint 1 the middle one: with equal
+    /// ends the antisymmetric mode `(1, 0, −1)` (ω² = k/J₀, closed form) has an exact node at
+    /// the middle, so a torque there does not excite it; with unequal ends it does.
+    fn three_inertias(ends: (f64, f64), input: usize) -> ModalBasis {
+        let m = DMatrix::from_diagonal(&DVector::from_vec(vec![ends.0, 3.0, ends.1]));
+        let k = DMatrix::from_row_slice(3, 3, &[1.0, -1.0, 0.0, -1.0, 2.0, -1.0, 0.0, -1.0, 1.0])
+            * 250.0;
+        let e = |i: usize| DVector::from_fn(3, |j, _| if j == i { 1.0 } else { 0.0 });
+        modal_basis_of(
+            (&m, &k),
+            &[e(input)],
+            &[e(0), e(2)],
+            &[e(1)],
+            &Tolerances::default(),
+        )
+        .unwrap()
+    }
+
+    #[test]
+    fn a_joint_at_an_exact_node_is_reported() {
+        let b = three_inertias((1.0, 1.0), 1);
+        // The antisymmetric mode at ω = √(k/J₀) = √250.
+        assert!(b.omega.iter().any(|w| (w - 250f64.sqrt()).abs() < 1e-9 * w));
+        let err = b.normalised().unwrap_err().to_string();
+        assert!(
+            err.contains("not excited by Γ1") && err.contains("node"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn a_joint_off_the_nodes_normalises() {
+        assert!(three_inertias((1.0, 1.5), 1).normalised().is_ok());
+        assert!(three_inertias((1.0, 1.0), 0).normalised().is_ok());
     }
 }
