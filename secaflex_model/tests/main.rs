@@ -1,7 +1,6 @@
 //! The integration tests of this crate, one test binary (each file below is a module: one
 //! binary links and instantiates the crate once instead of once per file).
 
-mod support;
 mod bench_cli;
 mod bench_python;
 mod calibrate_chain;
@@ -20,11 +19,12 @@ mod condensed;
 mod doc_commands;
 mod error_bars;
 mod exact_extremes;
-mod independent_zeros;
 mod export_cli;
+mod independent_zeros;
 mod nested_build;
 mod octave;
 mod python_control;
 mod reliability_cli;
 mod set_checks;
+mod support;
 mod uncertainty;

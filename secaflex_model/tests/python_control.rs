@@ -10,8 +10,8 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use clients::{
-    check_all, check_spec, doc_block, run_doc_command, run_doc_command_with, work_dir,
-    ClientRoots, Root, ANY_ARMS, THETAS,
+    check_all, check_spec, doc_block, run_doc_command, run_doc_command_with, work_dir, ClientRoots,
+    Root, ANY_ARMS, THETAS,
 };
 
 /// What the test appends to the snippet: the poles and zeros of each `(output, input)`

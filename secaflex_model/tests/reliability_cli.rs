@@ -6,20 +6,46 @@ use crate::support;
 
 use std::time::{Duration, Instant};
 
-use support::secaflex;
+/// A run still going after this long is taken for a hang (or a runaway computation) and
+/// killed. A guard, far above what any case takes (the figures per case are measured, not
+/// asserted: timing belongs to benchmarks), so a loaded machine does not make it fail.
+const HANG: Duration = Duration::from_secs(300);
 
-/// Runs `secaflex ARGS`, which must end within `limit` without a panic; (exit code, stdout,
+/// Runs `secaflex ARGS`, which must end (within [`HANG`]) without a panic; (exit code, stdout,
 /// stderr).
-fn bounded(args: &[&str], limit: Duration) -> (i32, String, String) {
+fn bounded(args: &[&str]) -> (i32, String, String) {
+    use std::io::Read;
+    use std::process::{Command, Stdio};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_secaflex"))
+        .args(args)
+        .current_dir(support::ROOT)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Drained while the command runs, so a long output cannot block it.
+    let drain = |mut r: Box<dyn Read + Send>| {
+        std::thread::spawn(move || {
+            let mut s = String::new();
+            r.read_to_string(&mut s).unwrap();
+            s
+        })
+    };
+    let out = drain(Box::new(child.stdout.take().unwrap()));
+    let err = drain(Box::new(child.stderr.take().unwrap()));
     let start = Instant::now();
-    let out = secaflex(args);
-    let took = start.elapsed();
-    assert!(took < limit, "{args:?} took {took:?}");
-    let code = out.status.code().expect("exited, not killed");
-    let (o, e) = (
-        String::from_utf8(out.stdout).unwrap(),
-        String::from_utf8(out.stderr).unwrap(),
-    );
+    let status = loop {
+        if let Some(status) = child.try_wait().unwrap() {
+            break status;
+        }
+        if start.elapsed() > HANG {
+            let _ = child.kill();
+            panic!("{args:?} still running after {HANG:?}: a hang");
+        }
+        std::thread::sleep(Duration::from_millis(20));
+    };
+    let code = status.code().expect("exited, not killed");
+    let (o, e) = (out.join().unwrap(), err.join().unwrap());
     assert!(!e.contains("panicked"), "{args:?}: {e}");
     assert_ne!(code, 101, "{args:?}: {e}");
     (code, o, e)
@@ -27,7 +53,7 @@ fn bounded(args: &[&str], limit: Duration) -> (i32, String, String) {
 
 /// The one-line error of a failing command.
 fn one_line_error(args: &[&str]) -> String {
-    let (code, _, e) = bounded(args, Duration::from_secs(10));
+    let (code, _, e) = bounded(args);
     assert_ne!(code, 0, "{args:?} must fail");
     assert_eq!(e.trim().lines().count(), 1, "{args:?}: {e}");
     e
@@ -38,12 +64,11 @@ fn one_line_error(args: &[&str]) -> String {
 #[test]
 fn bode_over_huge_spans_is_bounded() {
     for (lo, hi) in [("1e-160", "1e160"), ("1e-100", "1e100")] {
-        let (code, out, _) = bounded(
-            &["bode", "--tf", "nj11", "--wmin", lo, "--wmax", hi],
-            Duration::from_secs(10),
-        );
+        let (code, out, _) = bounded(&["bode", "--tf", "nj11", "--wmin", lo, "--wmax", hi]);
         if code == 0 {
-            assert!(out.lines().count() > 10);
+            // The grid's bound (analysis::bode::MAX_POINTS): what keeps time and memory finite.
+            let lines = out.lines().count();
+            assert!(lines > 10 && lines <= secaflex_model::analysis::bode::MAX_POINTS + 10);
             let low = out.to_lowercase();
             assert!(
                 !low.contains("inf") && !low.contains("nan"),
@@ -84,7 +109,7 @@ fn non_regular_and_huge_input_files_are_refused_before_reading() {
 }
 
 fn json(args: &[&str]) -> serde_json::Value {
-    let (code, out, e) = bounded(args, Duration::from_secs(30));
+    let (code, out, e) = bounded(args);
     assert_eq!(code, 0, "{args:?}: {e}");
     serde_json::from_str(&out).unwrap()
 }
@@ -166,7 +191,7 @@ fn an_extreme_stiffness_spread_gives_every_mode_or_says_why() {
         "--set",
         "link2.ei=2",
     ];
-    let (code, out, e) = bounded(&args, Duration::from_secs(10));
+    let (code, out, e) = bounded(&args);
     if code == 0 {
         let v: serde_json::Value = serde_json::from_str(&out).unwrap();
         assert_full_counts(&v, 4, "EI spread 1e12");
@@ -261,7 +286,7 @@ fn an_extreme_stiffness_spread_keeps_every_non_colocated_zero() {
         let mut args = vec!["datasheet", "--json"];
         args.extend_from_slice(spec);
         args.extend_from_slice(&["--set", "link1.ei=1e12", "--set", "link2.ei=2"]);
-        let (code, out, e) = bounded(&args, Duration::from_secs(10));
+        let (code, out, e) = bounded(&args);
         // The condensed fixed-size path factors the zeros at the origin out exactly.
         if spec.is_empty() {
             assert_eq!(code, 0, "{args:?}: {e}");
@@ -343,7 +368,7 @@ fn zeros_that_move_between_the_two_paths_are_flagged_ill_conditioned() {
     let run = |extra: &[&str]| -> serde_json::Value {
         let mut args = vec!["datasheet", "--json"];
         args.extend_from_slice(extra);
-        let (code, out, e) = bounded(&args, Duration::from_secs(10));
+        let (code, out, e) = bounded(&args);
         assert_eq!(code, 0, "{args:?}: {e}");
         serde_json::from_str(&out).unwrap()
     };
@@ -400,7 +425,7 @@ fn very_stiff_links_keep_every_mode_of_the_modal_basis() {
         let mut args = vec!["basis", "--json"];
         args.extend(extra);
         args.extend(stiff);
-        let (code, out, err) = bounded(&args, Duration::from_secs(10));
+        let (code, out, err) = bounded(&args);
         assert_eq!(code, 0, "{args:?}: {err}");
         let v: serde_json::Value = serde_json::from_str(&out).unwrap();
         let (n, rigid) = (

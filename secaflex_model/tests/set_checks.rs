@@ -380,3 +380,14 @@ fn study_checks_its_output_before_computing() {
         "it ran the study first"
     );
 }
+
+/// A huge `--set` value is shown as the user wrote it (1e300), not as 300 digits.
+#[test]
+fn a_huge_value_is_shown_in_exponent_form() {
+    let (code, e) = run(&["datasheet", "--set", "payload.mass=1e300"]);
+    assert_eq!(code, 2, "{e}");
+    assert!(
+        e.starts_with("error: --set payload.mass=1e300: ") && e.len() < 200,
+        "{e}"
+    );
+}

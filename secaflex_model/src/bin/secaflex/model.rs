@@ -187,7 +187,7 @@ impl ModelArgs {
             for (name, v) in &self.set {
                 let one = [(name.clone(), *v)];
                 model::overridden(&arm, &one)
-                    .map_err(|e| Failure::Usage(format!("--set {name}={v}: {e}")))?;
+                    .map_err(|e| Failure::Usage(format!("--set {name}={}: {e}", shown(*v))))?;
             }
             model::overridden(&arm, &self.set)
                 .map_err(|e| Failure::Usage(format!("--set: {e}")))?;
@@ -290,5 +290,15 @@ impl ModelArgs {
 pub fn note(served: &Served) {
     if served.why.is_some() {
         eprintln!("note: {}", served.describe());
+    }
+}
+
+/// A `--set` value as a message shows it: shortest round-trip digits, in exponent form when
+/// very large or small (1e300, not three hundred digits).
+fn shown(v: f64) -> String {
+    if v != 0.0 && !(1e-4..1e16).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
     }
 }
