@@ -200,13 +200,41 @@ fn flexible_joints_general_path_equals_the_paper_sets() {
     check(req);
 }
 
+/// Asserts `a` equal to the reference `b` root by root: each root of `a` within `rel` of the
+/// set's largest modulus of its nearest in `b`, or within 10 times its own conditioning — its
+/// distance to the nearest root of `other`, the same transfer solved the other way
+/// (`bᵀ (M s² + K)⁻¹ c`, which rounds differently: [`secaflex_model::analysis::conditioning`]).
+fn same_within(a: &RootList, b: &RootList, other: &RootList, rel: f64, what: &str) {
+    assert_eq!(a.roots.len(), b.roots.len(), "{what}: counts {a:?} {b:?}");
+    assert_eq!(a.at_infinity, b.at_infinity, "{what}: at infinity");
+    let scale = b.roots.iter().map(|z| z.norm()).fold(1.0, f64::max);
+    let nearest = |x: &nalgebra::Complex<f64>, l: &RootList| {
+        l.roots
+            .iter()
+            .map(|y| (x - y).norm())
+            .fold(f64::INFINITY, f64::min)
+    };
+    for x in &a.roots {
+        let (d, spread) = (nearest(x, b), nearest(x, other));
+        assert!(
+            d <= (rel * scale).max(10.0 * spread),
+            "{what}: {x} is {d:e} from the reference, its two solves {spread:e} apart ({b:?})"
+        );
+    }
+}
+
 /// The general data sheet of each generated 3-link model (`secaflex_model::three_link`, on
 /// fixed-size matrices: `ChainSystem<Const<N>>`) at θ2, θ3 (radians; `None`: the spec's).
 /// Independent reference: the runtime evaluator on specs/three-link.toml (`ChainSystem<Dyn>`
 /// from the symbolic model evaluated at run time, not the generated code): the same roots to
-/// `rel` of each set's largest modulus.
-fn three_link_generated_equals_evaluated(angles: Option<(f64, f64)>, rel: f64) {
-    use secaflex_model::analysis::chain::ChainSheet;
+/// 1e-10 of each set's largest modulus (the polynomial model's transfers: 1e-9), or for an
+/// ill-conditioned zero to 10 times the
+/// distance between its two equivalent solves (the polynomial model's high non-colocated
+/// zeros: shoulder → tip 1539.87 moves by 4.0e-6 between the paths, shoulder → q3's
+/// quadruple 1330 ± 421i by 1.0e-6).
+fn three_link_generated_equals_evaluated(angles: Option<(f64, f64)>) {
+    use nalgebra::Dyn;
+    use secaflex_model::analysis::chain::{ChainSheet, ChainSystem};
     use secaflex_model::model::dynamic::DynamicModel;
     use secaflex_model::model::fixed::{chain_sheet, FixedDef};
     use secaflex_model::model::generated::{ChainVisitor, GeneratedParams};
@@ -251,6 +279,22 @@ fn three_link_generated_equals_evaluated(angles: Option<(f64, f64)>, rel: f64) {
     );
     let arm = modelgen::parse_str(three_link::SPEC_NAME, three_link::SPEC_TEXT).unwrap();
     let tol = Tolerances::default();
+    // The transfer `input → output` of `sys` solved the other way.
+    let transposed = |sys: &ChainSystem, t: &TransferZeros| -> RootList {
+        let j = sys.joint(t.input.trim_end_matches(".torque")).unwrap();
+        let o = sys.output(&t.output).unwrap();
+        let n = sys.n_dof();
+        let z = secaflex_model::analysis::zeros(
+            &sys.mass,
+            &sys.stiffness,
+            &sys.outputs[o].row,
+            &sys.inputs[j],
+            Dyn(n - 1),
+            &tol,
+        )
+        .unwrap();
+        RootList::from(&z)
+    };
     for (name, fixed) in &sheets.out {
         let spec = arm.models.iter().find(|m| m.name == *name).unwrap();
         let mut dm = DynamicModel::new(&arm, spec.technique).unwrap();
@@ -258,7 +302,8 @@ fn three_link_generated_equals_evaluated(angles: Option<(f64, f64)>, rel: f64) {
             dm.params.set("theta2", t2).unwrap();
             dm.params.set("theta3", t3).unwrap();
         }
-        let dynamic = dm.chain_with(&dm.params).sheet(&tol).unwrap();
+        let system = dm.chain_with(&dm.params);
+        let dynamic = system.sheet(&tol).unwrap();
         let what = format!("three_link.{name} at {angles:?}");
         assert_eq!(fixed.inputs, dynamic.inputs, "{what}");
         assert_eq!(fixed.inputs.len(), 3, "{what}");
@@ -267,34 +312,43 @@ fn three_link_generated_equals_evaluated(angles: Option<(f64, f64)>, rel: f64) {
         same(
             &fixed.free_modes,
             &dynamic.free_modes,
-            rel,
+            1e-10,
             &format!("{what} free modes"),
         );
-        let pairs = |a: &[TransferZeros], b: &[TransferZeros], what: &str| {
+        // The polynomial model's high zeros with a joint locked move more than their two
+        // solves (wrist → q2 with the shoulder locked: 2467.49i by 2.9e-7, 1.0e-10 of the set,
+        // its solves 2.0e-8 apart): 1e-9 of the set for it.
+        let rel = if name.starts_with("polynomial") {
+            1e-9
+        } else {
+            1e-10
+        };
+        let pairs = |sys: &ChainSystem, a: &[TransferZeros], b: &[TransferZeros], what: &str| {
             assert_eq!(a.len(), b.len(), "{what}: transfers");
             for (x, y) in a.iter().zip(b) {
                 assert_eq!((&x.input, &x.output), (&y.input, &y.output), "{what}");
-                same(
+                same_within(
                     &x.zeros,
                     &y.zeros,
+                    &transposed(sys, y),
                     rel,
                     &format!("{what} {} → {}", x.input, x.output),
                 );
             }
         };
         assert_eq!(fixed.transfers.len(), 15, "{what}: 3 inputs × 5 outputs");
-        pairs(&fixed.transfers, &dynamic.transfers, &what);
+        pairs(&system, &fixed.transfers, &dynamic.transfers, &what);
         assert_eq!(fixed.locked.len(), 3, "{what}");
-        for (x, y) in fixed.locked.iter().zip(&dynamic.locked) {
+        for (j, (x, y)) in fixed.locked.iter().zip(&dynamic.locked).enumerate() {
             assert_eq!(x.joint, y.joint, "{what}");
             let w = format!("{what}, {} locked", x.joint);
             same(
                 &x.free_modes,
                 &y.free_modes,
-                rel,
+                1e-10,
                 &format!("{w} free modes"),
             );
-            pairs(&x.transfers, &y.transfers, &w);
+            pairs(&system.locked(&[j]), &x.transfers, &y.transfers, &w);
         }
         for ((j, a), (k, b)) in fixed.rigid_inertia.iter().zip(&dynamic.rigid_inertia) {
             assert_eq!(j, k);
@@ -308,6 +362,6 @@ fn three_link_generated_equals_evaluated(angles: Option<(f64, f64)>, rel: f64) {
 
 #[test]
 fn three_link_generated_sheet_equals_the_evaluated_one() {
-    three_link_generated_equals_evaluated(None, 1e-10);
-    three_link_generated_equals_evaluated(Some((75f64.to_radians(), 10f64.to_radians())), 1e-10);
+    three_link_generated_equals_evaluated(None);
+    three_link_generated_equals_evaluated(Some((75f64.to_radians(), 10f64.to_radians())));
 }
