@@ -491,7 +491,12 @@ crate::fixed_size_fn! {
             }
         };
         let fixed = [
-            median_ns(|| drop(black_box(def.model(black_box(&p)))), budget),
+            median_ns(
+                || {
+                    black_box(def.model(black_box(&p)));
+                },
+                budget,
+            ),
             median_ns(|| drop(black_box(free_modes(black_box(m), black_box(k), &tol))), budget),
             median_ns(
                 || drop(black_box(black_box(&chain).zero_sets_in(Const::<N1>, Const::<N2>, &tol))),
