@@ -93,16 +93,29 @@ fn eval_matrix_with(m: &PolyMatrix, x: &[f64], trig: &Trig) -> DMatrix<f64> {
 }
 
 impl SymbolicModel {
-    /// Evaluates M, K, B, C.
+    /// Evaluates M, K, B, C. A model derived at other values ([`crate::derive_at`]) gives
+    /// matrices of NaN, which every analysis refuses, rather than the values it holds.
     pub fn evaluate(&self, p: &ParamValues) -> Matrices {
         let x = p.as_slice();
         let trig = Trig::new(x);
-        Matrices {
+        let mut m = Matrices {
             mass: eval_matrix_with(&self.mass, x, &trig),
             stiffness: eval_matrix_with(&self.stiffness, x, &trig),
             input: eval_matrix_with(&self.input, x, &trig),
             output: eval_matrix_with(&self.output, x, &trig),
+        };
+        if !self.serves(x) {
+            for a in [&mut m.mass, &mut m.stiffness, &mut m.input, &mut m.output] {
+                a.fill(f64::NAN);
+            }
         }
+        m
+    }
+
+    /// True if the model holds at the parameter values `x`: any values for the symbolic
+    /// model, only those it was derived at for one of [`crate::derive_at`].
+    pub fn serves(&self, x: &[f64]) -> bool {
+        self.at.as_ref().is_none_or(|at| at.as_slice() == x)
     }
 
     /// The spec's default parameter values.

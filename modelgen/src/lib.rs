@@ -36,4 +36,4 @@ pub use error::Error;
 pub use eval::{Matrices, ParamValues};
 pub use ir::JointModel;
 pub use ir::{Arm, Reduction, Shapes, Skeleton, Technique};
-pub use technique::{derive, derive_with, SymbolicModel};
+pub use technique::{derive, derive_at, derive_with, SymbolicModel};

@@ -5,6 +5,7 @@
 //! so every entry of M, K, B, C is a short sum `coefficient × monomial`; the trigonometric
 //! factors are kept reduced with `sin² = 1 − cos²`.
 
+use std::cell::RefCell;
 use std::cmp::Ordering;
 use std::collections::btree_map::Entry;
 use std::collections::BTreeMap;
@@ -151,6 +152,47 @@ impl Trig {
     }
 }
 
+thread_local! {
+    /// The values every variable takes while a [`NumericScope`] is alive on this thread.
+    static NUMERIC: RefCell<Option<(Vec<f64>, Trig)>> = const { RefCell::new(None) };
+}
+
+/// While alive, every variable made on this thread ([`Poly::var`], and so [`Poly::param`],
+/// [`rot_angle`], the link lengths) is the constant it takes at the parameter values given:
+/// a derivation run inside the scope produces the same matrices as the symbolic one evaluated
+/// at those values, with every entry a single constant term (no expansion into monomials), up
+/// to the rounding of the order of operations. The previous scope, if any, is restored on drop.
+#[derive(Debug)]
+pub struct NumericScope {
+    previous: Option<(Vec<f64>, Trig)>,
+}
+
+impl NumericScope {
+    /// Substitutes the parameter values `x` (angles in rad) until the scope is dropped.
+    pub fn new(x: &[f64]) -> Self {
+        let values = (x.to_vec(), Trig::new(x));
+        NumericScope {
+            previous: NUMERIC.with(|n| n.replace(Some(values))),
+        }
+    }
+
+    /// The value of `v` in the current scope, if one is alive.
+    fn value(v: Var) -> Option<f64> {
+        NUMERIC.with(|n| {
+            n.borrow()
+                .as_ref()
+                .map(|(x, trig)| Monomial::var_value(v, x, Some(trig)))
+        })
+    }
+}
+
+impl Drop for NumericScope {
+    fn drop(&mut self) {
+        let previous = self.previous.take();
+        NUMERIC.with(|n| *n.borrow_mut() = previous);
+    }
+}
+
 /// A polynomial: monomials with real coefficients.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Poly(pub BTreeMap<Monomial, f64>);
@@ -170,8 +212,11 @@ impl Poly {
         p
     }
 
-    /// A single variable.
+    /// A single variable (its value, a constant, inside a [`NumericScope`]).
     pub fn var(v: Var) -> Self {
+        if let Some(x) = NumericScope::value(v) {
+            return Poly::constant(x);
+        }
         Poly(BTreeMap::from([(Monomial(vec![(v, 1)]), 1.0)]))
     }
 

@@ -516,6 +516,7 @@ pub fn derive(
         stiffness,
         input,
         output,
+        at: None,
     })
 }
 

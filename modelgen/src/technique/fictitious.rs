@@ -118,6 +118,7 @@ pub fn derive(
         stiffness,
         input,
         output,
+        at: None,
     })
 }
 

@@ -46,8 +46,7 @@ pub fn of_technique(
     tol: &Tolerances,
 ) -> Result<Vec<Vec<f64>>, Error> {
     check_chain(arm)?;
-    let mut m = DynamicModel::new(arm, t)?;
-    m.params = p.clone();
+    let m = DynamicModel::at(arm, t, modelgen::JointModel::Rigid, p)?;
     let first = |l: &crate::analysis::datasheet::RootList| -> Vec<f64> {
         l.quoted.iter().take(k).map(|q| q.modulus()).collect()
     };

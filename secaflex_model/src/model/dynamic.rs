@@ -12,10 +12,18 @@ use crate::analysis::roots::Tolerances;
 use crate::model::datasheet_rows;
 use crate::Error;
 
+/// From this many flexible coordinates on (a count per link times the links), the evaluator
+/// derives a request's model at its parameter values ([`modelgen::derive_at`]: every entry
+/// one constant, the mass matrix O(n²) flops) instead of symbolically: the expansion of the
+/// symbolic mass matrix grows as n² entries of O(n)–O(n²) terms each and is what dominates
+/// a data sheet at 100 DOF. Below it (every golden figure, the calibrated spec), the symbolic
+/// derivation serves, whose rounding those files record.
+pub const NUMERIC_FROM: usize = 40;
+
 /// A model derived at runtime from a spec.
 #[derive(Debug, Clone)]
 pub struct DynamicModel {
-    /// The symbolic derivation.
+    /// The derivation: symbolic, or at given values (see [`DynamicModel::at`]).
     pub model: SymbolicModel,
     /// Current parameter values (spec defaults until changed).
     pub params: ParamValues,
@@ -27,16 +35,49 @@ impl DynamicModel {
         Self::new_with(arm, technique, JointModel::Rigid)
     }
 
-    /// Derives `technique` for `arm` with the joint model `joints`.
+    /// Derives `technique` for `arm` with the joint model `joints`, symbolically (any
+    /// parameter values; what [`modelgen::CompiledModel`] compiles).
     pub fn new_with(arm: &Arm, technique: Technique, joints: JointModel) -> Result<Self, Error> {
         let model = modelgen::derive_with(arm, "dynamic", technique, joints)?;
         let params = model.default_params();
         Ok(DynamicModel { model, params })
     }
 
+    /// The model of `technique` and `joints` for `arm` at the values `params`, derived the
+    /// way its size calls for: the one choice between the symbolic derivation and the
+    /// derivation at given values ([`NUMERIC_FROM`], [`modelgen::derive_at`]). A model
+    /// derived at the values serves only them ([`DynamicModel::serves`]; at other values its
+    /// matrices are NaN, which every analysis refuses).
+    pub fn at(
+        arm: &Arm,
+        technique: Technique,
+        joints: JointModel,
+        params: &ParamValues,
+    ) -> Result<Self, Error> {
+        let model = if technique.per_link() * arm.links.len() < NUMERIC_FROM {
+            modelgen::derive_with(arm, "dynamic", technique, joints)?
+        } else {
+            modelgen::derive_at(arm, "dynamic", technique, joints, params.as_slice())?
+        };
+        Ok(DynamicModel {
+            model,
+            params: params.clone(),
+        })
+    }
+
+    /// True if the model holds at the values `params` (see [`modelgen::SymbolicModel::serves`]).
+    pub fn serves(&self, params: &ParamValues) -> bool {
+        self.model.serves(params.as_slice())
+    }
+
+    /// M, K, B, C at `params`.
+    pub fn evaluate(&self, params: &ParamValues) -> Matrices {
+        self.model.evaluate(params)
+    }
+
     /// M, K, B, C at the current parameters.
     pub fn matrices(&self) -> Matrices {
-        self.model.evaluate(&self.params)
+        self.evaluate(&self.params)
     }
 
     /// The two-joint system of the data sheet.
@@ -46,7 +87,7 @@ impl DynamicModel {
 
     /// The two-joint system at parameter values `params` (of this model).
     pub fn system_with(&self, params: &ParamValues) -> Result<TwoJointSystem<Dyn>, Error> {
-        self.system_of(self.model.evaluate(params))
+        self.system_of(self.evaluate(params))
     }
 
     /// The two-joint system of this model's matrices `mats` (evaluated at some parameters, e.g.
@@ -79,7 +120,7 @@ impl DynamicModel {
     /// The chain system (any number of joints, every sensor an output) at parameter values
     /// `params` (of this model).
     pub fn chain_with(&self, params: &ParamValues) -> ChainSystem {
-        self.chain_of(self.model.evaluate(params))
+        self.chain_of(self.evaluate(params))
     }
 
     /// The chain system of this model's matrices `mats` (see [`DynamicModel::system_of`]).
@@ -122,7 +163,7 @@ impl DynamicModel {
     /// The data sheet at parameter values `params` (of this model), e.g. for a fit that
     /// evaluates many points without copying the derivation.
     pub fn report_with(&self, params: &ParamValues, tol: &Tolerances) -> Result<Report, Error> {
-        self.report_of(self.model.evaluate(params), params, tol)
+        self.report_of(self.evaluate(params), params, tol)
     }
 
     /// The data sheet of this model's matrices `mats`, evaluated at `params` (see

@@ -278,32 +278,28 @@ impl Served<'_> {
     /// Calls `f` with the evaluator's model of the request, its parameters set. The
     /// derivation is kept (one per thread, the last one) so that the requests one command
     /// serves on one arm — the values of a locus, a data sheet's chain and its report — derive
-    /// it once: only the parameter values change from one request to the next.
+    /// it once: only the parameter values change from one request to the next (a model
+    /// derived at given values, [`DynamicModel::at`], is derived again for other values).
     pub(crate) fn with_dynamic<R>(
         arm: &Arm,
         req: &ModelRequest,
         f: impl FnOnce(&DynamicModel) -> Result<R, Error>,
     ) -> Result<R, Error> {
+        let values = params(arm, &req.sets, req.theta2_deg)?;
         DERIVED.with(|cell| {
             let mut slot = cell.borrow_mut();
-            let hit = matches!(&*slot, Some((a, t, j, _))
-                if a == arm && *t == req.technique && *j == req.joints);
+            let hit = matches!(&*slot, Some((a, t, j, m))
+                if a == arm && *t == req.technique && *j == req.joints && m.serves(&values));
             if !hit {
                 // The previous derivation goes before the next one is made.
                 *slot = None;
-                let model = DynamicModel::new_with(arm, req.technique, req.joints)?;
+                let model = DynamicModel::at(arm, req.technique, req.joints, &values)?;
                 *slot = Some((arm.clone(), req.technique, req.joints, model));
             }
             let Some((.., model)) = slot.as_mut() else {
                 return Err(Error::Request("internal: no derived model".into()));
             };
-            model.params = model.model.default_params();
-            for (name, v) in &req.sets {
-                model.params.set(name, *v)?;
-            }
-            if let Some(deg) = req.theta2_deg {
-                model.params.set("theta2", deg.to_radians())?;
-            }
+            model.params = values;
             f(model)
         })
     }
