@@ -251,8 +251,19 @@ mod tests {
                     assert_close(&what("K"), &num.stiffness, &sym.stiffness, x, 1e-13);
                     assert_close(&what("B"), &num.input, &sym.input, x, 1e-13);
                     assert_close(&what("C"), &num.output, &sym.output, x, 1e-13);
-                    // Every entry is one constant term.
-                    assert!(num.mass.data.iter().all(|e| e.0.len() <= 1), "{t:?}");
+                    // Every entry one constant term, but for the reduced polynomial models
+                    // (derived symbolically, see `derive_at`).
+                    let reduced = matches!(
+                        t,
+                        Technique::Polynomial {
+                            reduce: Some(_),
+                            ..
+                        }
+                    );
+                    assert_eq!(num.at.is_none(), reduced, "{t:?}");
+                    if !reduced {
+                        assert!(num.mass.data.iter().all(|e| e.0.len() <= 1), "{t:?}");
+                    }
                     compared += 1;
                 }
             }
