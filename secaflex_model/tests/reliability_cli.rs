@@ -413,6 +413,20 @@ fn zeros_that_move_between_the_two_paths_are_flagged_ill_conditioned() {
     }
 }
 
+/// `basis --springs 256` (514 DOF) once said "joint 1 is at a node" of a ~8e5 rad/s mode after
+/// 45 s and 1.7 GB. Now (numeric derivation at that size: 1.5 s, 146 MB in the test profile)
+/// it either normalises every mode or says, in one line, that rounding cannot tell — never
+/// that there is a node.
+#[test]
+fn the_modal_basis_at_256_springs_says_what_rounding_cannot_tell() {
+    let args = ["basis", "--spec", "specs/secaflex.toml", "--springs", "256"];
+    let (code, _, e) = bounded(&args);
+    if code != 0 {
+        assert_eq!(e.trim().lines().count(), 1, "{e}");
+        assert!(e.contains("as far as rounding can tell"), "{e}");
+    }
+}
+
 /// Once "flexible mode k … is not excited by Γ1 (joint 1 is at a node)" on very stiff links
 /// (a numerical artefact: the high modes barely move joint 1 or its motor, and do). The node
 /// test is now relative to the mode's own shape and the input, so every mode is normalised:
