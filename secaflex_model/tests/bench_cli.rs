@@ -16,23 +16,11 @@ fn bench_json_lists_every_operation_with_both_paths() {
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["model"], "fictitious2");
     assert_eq!(v["n_dof"], 6);
-    let ops: Vec<&str> = v["operations"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|o| o["op"].as_str().unwrap())
-        .collect();
-    assert_eq!(
-        ops,
-        ["assembly", "free_modes", "zeros", "datasheet", "sweep"]
+    assert_every_op(
+        &v,
+        &["fixed_ns", "fixed_generic_ns", "dynamic_ns", "ratio"],
+        6,
     );
-    for o in v["operations"].as_array().unwrap() {
-        for key in ["fixed_ns", "fixed_generic_ns", "dynamic_ns", "ratio"] {
-            let x = o[key].as_f64().unwrap();
-            assert!(x.is_finite() && x > 0.0, "{key}: {x}");
-        }
-        assert!(o["bench"].as_str().unwrap().ends_with("/fixed/6dof"));
-    }
 }
 
 #[test]
@@ -99,6 +87,22 @@ fn bench_lists_and_measures_a_three_link_model() {
     assert_eq!(v["sweep_param"], "theta2");
     // θ3 stays at the spec's −45°.
     assert_eq!(v["configuration_deg"]["theta3"], -45.0);
+    assert_every_op(
+        &v,
+        &[
+            "fixed_ns",
+            "fixed_generic_ns",
+            "dynamic_ns",
+            "ratio",
+            "target_ns",
+        ],
+        9,
+    );
+}
+
+/// A bench JSON has the five operations in order, each with a finite positive figure under
+/// every key of `keys`, named `…/fixed/<dof>dof`.
+fn assert_every_op(v: &serde_json::Value, keys: &[&str], dof: usize) {
     let ops: Vec<&str> = v["operations"]
         .as_array()
         .unwrap()
@@ -109,17 +113,12 @@ fn bench_lists_and_measures_a_three_link_model() {
         ops,
         ["assembly", "free_modes", "zeros", "datasheet", "sweep"]
     );
+    let suffix = format!("/fixed/{dof}dof");
     for o in v["operations"].as_array().unwrap() {
-        for key in [
-            "fixed_ns",
-            "fixed_generic_ns",
-            "dynamic_ns",
-            "ratio",
-            "target_ns",
-        ] {
+        for key in keys {
             let x = o[key].as_f64().unwrap();
             assert!(x.is_finite() && x > 0.0, "{key}: {x}");
         }
-        assert!(o["bench"].as_str().unwrap().ends_with("/fixed/9dof"));
+        assert!(o["bench"].as_str().unwrap().ends_with(&suffix));
     }
 }
