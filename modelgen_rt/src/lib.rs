@@ -6,6 +6,8 @@
 //! square roots and the transcendental functions).
 //!
 //! - [`small`]: eigenvalues of small matrices in plain arrays (cyclic Jacobi, Hessenberg QR);
+//! - [`quartic`]: eigenvalues of a general 4 × 4 matrix from its characteristic polynomial,
+//!   each root polished by Newton's method on the matrix (the QR iteration's fast path);
 //! - [`condense`]: exact condensation of the rigid coordinates of a model whose stiffness is
 //!   diagonal on its flexible coordinates and zero on the others, and the modal decomposition
 //!   it gives;
@@ -25,4 +27,5 @@ extern crate std;
 pub mod condense;
 pub mod discrete;
 pub mod meta;
+pub mod quartic;
 pub mod small;

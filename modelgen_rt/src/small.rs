@@ -205,6 +205,20 @@ impl<const N: usize> RoundRobin<N> {
     }
 }
 
+/// Eigenvalues (unsorted, conjugate pairs adjacent) of the general real matrix `a`: for
+/// `N = 4` from the characteristic polynomial polished on the matrix
+/// ([`crate::quartic::eigenvalues4`]) where that applies, else (and for any other `N`) by
+/// [`hessenberg_qr`]. `None` as for [`hessenberg_qr`].
+pub fn eigenvalues<const N: usize>(a: [[f64; N]; N], max_iter: usize) -> Option<[Complex<f64>; N]> {
+    if N == 4 {
+        let a4: [[f64; 4]; 4] = core::array::from_fn(|i| core::array::from_fn(|j| a[i][j]));
+        if let Some(e) = crate::quartic::eigenvalues4(a4) {
+            return Some(core::array::from_fn(|i| e[i]));
+        }
+    }
+    hessenberg_qr(a, max_iter)
+}
+
 /// Eigenvalues (unsorted, conjugate pairs adjacent) of the general real matrix `a`. `None`
 /// if an entry is not finite or the QR iteration needs more than `max_iter` iterations.
 pub fn hessenberg_qr<const N: usize>(
@@ -238,7 +252,16 @@ pub fn hessenberg_qr<const N: usize>(
                 // (Never: tells the optimiser that every index below is in bounds.)
                 return None;
             }
-            let l = small_subdiagonal(&mut a, n, anorm);
+            let l = if N == 4 {
+                // Constant rows: the search unrolled (see `qr_iteration`).
+                match n {
+                    3 => small_subdiagonal(&mut a, 3, anorm),
+                    2 => small_subdiagonal(&mut a, 2, anorm),
+                    _ => small_subdiagonal(&mut a, n, anorm),
+                }
+            } else {
+                small_subdiagonal(&mut a, n, anorm)
+            };
             let mut x = a[n][n];
             if l == n {
                 // One root found.
@@ -272,8 +295,7 @@ pub fn hessenberg_qr<const N: usize>(
             }
             its += 1;
             total += 1;
-            let (m, pqr) = francis_start(&mut a, l, n, (x, y, w));
-            double_qr_step(&mut a, l, m, n, pqr);
+            qr_iteration(&mut a, l, n, (x, y, w));
         }
     }
     let mut out = [Complex::new(0.0, 0.0); N];
@@ -281,6 +303,45 @@ pub fn hessenberg_qr<const N: usize>(
         *o = Complex::new(*re, *im);
     }
     Some(out)
+}
+
+/// One Francis double step on the active block `l..=n` for the shifts of `(x, y, w)`. For
+/// `N = 4` the blocks that iterate (rows 0–3, 1–3, 0–2) and the start row `m` are matched to
+/// constants, so that each step is compiled with every index known: no loop bounds, no bounds
+/// checks (the same operations in the same order as the general step).
+#[inline(always)]
+fn qr_iteration<const N: usize>(
+    a: &mut [[f64; N]; N],
+    l: usize,
+    n: usize,
+    shifts: (f64, f64, f64),
+) {
+    if N == 4 {
+        match (l, n) {
+            (0, 3) => {
+                let (m, pqr) = francis_start(a, 0, 3, shifts);
+                if m == 0 {
+                    double_qr_step(a, 0, 0, 3, pqr);
+                } else {
+                    double_qr_step(a, 0, 1, 3, pqr);
+                }
+                return;
+            }
+            (1, 3) => {
+                let (_, pqr) = francis_start(a, 1, 3, shifts);
+                double_qr_step(a, 1, 1, 3, pqr);
+                return;
+            }
+            (0, 2) => {
+                let (_, pqr) = francis_start(a, 0, 2, shifts);
+                double_qr_step(a, 0, 0, 2, pqr);
+                return;
+            }
+            _ => {}
+        }
+    }
+    let (m, pqr) = francis_start(a, l, n, shifts);
+    double_qr_step(a, l, m, n, pqr);
 }
 
 /// The first row `l ≤ n` of the active block: the row below the last negligible subdiagonal
@@ -472,7 +533,7 @@ pub fn inverse<const N: usize>(mut a: [[f64; N]; N], singular: f64) -> Option<[[
 
 /// Reduction to upper Hessenberg form by stabilised elementary similarity transformations
 /// (row and column interchanges for pivoting); the entries below the subdiagonal are zeroed.
-fn elmhes<const N: usize>(a: &mut [[f64; N]; N]) {
+pub(crate) fn elmhes<const N: usize>(a: &mut [[f64; N]; N]) {
     for m in 1..N.saturating_sub(1) {
         let mut x: f64 = 0.0;
         let mut i = m;

@@ -37,7 +37,7 @@ use nalgebra::{Complex, Const, DefaultAllocator, Dim, SMatrix, SVector};
 
 pub use modelgen_rt::condense::Structure;
 use modelgen_rt::condense::{condensed_matrix, modes, scaling, symmetric_mu, Rigid, Scaling};
-use modelgen_rt::small::{hessenberg_qr, inverse};
+use modelgen_rt::small::{eigenvalues, inverse};
 
 use crate::analysis::datasheet::{DataSheet, Locked, TwoJointSystem, ZeroSets};
 use crate::analysis::roots::{Spectrum, Tolerances};
@@ -177,7 +177,7 @@ impl<const N: usize, const NF: usize> Problems<'_, N, NF> {
         // λ = s² are the eigenvalues of −A⁻¹ (the high zeros, small μ, are then the large
         // eigenvalues and keep their relative accuracy, as in the generic `−(SMT)⁻¹ SKT`).
         let ainv = inverse(a, NEAR_INFINITE)?;
-        let nu = hessenberg_qr(ainv, self.tol.max_iter.min(100 * NF.max(1)))?;
+        let nu = eigenvalues(ainv, self.tol.max_iter.min(100 * NF.max(1)))?;
         // The r.len zeros at the origin are exact (the condensation factors them out): none
         // of the others is taken for one by a threshold, whatever their spread.
         let zeros = core::iter::repeat_n(Complex::new(0.0, 0.0), r.len);
