@@ -341,7 +341,7 @@ mod tests {
             let want = sorted(m.complex_eigenvalues().iter().copied().collect());
             for (g, w) in sorted(got.to_vec()).iter().zip(&want) {
                 assert!(
-                    (g - w).norm() <= 1e-10 * w.norm().max(1.0),
+                    (g - w).modulus() <= 1e-10 * w.modulus().max(1.0),
                     "{got:?} vs {want:?}"
                 );
             }
@@ -401,7 +401,7 @@ mod tests {
             Complex::new(1e4, 0.0),
         ];
         for (g, w) in got.iter().zip(&want) {
-            assert!((g - w).norm() <= 1e-9 * w.norm(), "{got:?}");
+            assert!((g - w).modulus() <= 1e-9 * w.modulus(), "{got:?}");
         }
     }
 
