@@ -17,11 +17,24 @@ use nalgebra::{DefaultAllocator, Dim, Dyn, OMatrix, OVector, U1};
 use crate::analysis::conditioning::{parallel, unsettled, Unsettled};
 use crate::analysis::datasheet::{joint_inertia, RootList};
 use crate::analysis::roots::Tolerances;
-use crate::analysis::{free_modes, zeros, AnalysisError, EigAlloc, SquareDim};
+use crate::analysis::{
+    free_spectrum_with, rigid_motions, zeros_with, AnalysisError, EigAlloc, RigidMotions, SquareDim,
+};
 
 /// The joint of an input name `<joint>.torque`.
 pub fn joint_of(input: &str) -> &str {
     input.strip_suffix(".torque").unwrap_or(input)
+}
+
+/// `a` and `b` equal to the bit: the same problem for the solvers.
+fn same<D: Dim>(a: &OVector<f64, D>, b: &OVector<f64, D>) -> bool
+where
+    DefaultAllocator: Allocator<D>,
+{
+    a.len() == b.len()
+        && a.iter()
+            .zip(b.iter())
+            .all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
 /// One output of a chain: a sensor of the spec.
@@ -137,9 +150,18 @@ where
 
     /// The free modes (flexible roots, `s²`-sorted as every data sheet's sets).
     pub fn free_modes(&self, tol: &Tolerances) -> Result<RootList, AnalysisError> {
-        Ok(RootList::from(
-            &free_modes(&self.mass, &self.stiffness, tol)?.spectrum,
-        ))
+        let rigid = rigid_motions(&self.stiffness, tol)?;
+        self.free_modes_with(&rigid, tol)
+    }
+
+    /// [`ChainSystem::free_modes`] with the system's rigid motions known.
+    fn free_modes_with(
+        &self,
+        rigid: &RigidMotions<D>,
+        tol: &Tolerances,
+    ) -> Result<RootList, AnalysisError> {
+        let s = free_spectrum_with(&self.mass, &self.stiffness, rigid.0, tol)?;
+        Ok(RootList::from(&s))
     }
 
     /// The zeros of the transfer from joint `input`'s torque to output `output` (a rate
@@ -155,12 +177,28 @@ where
     where
         DefaultAllocator: EigAlloc<D1>,
     {
+        self.transfer_zeros_with(input, output, None, d1, tol)
+    }
+
+    /// [`ChainSystem::transfer_zeros_in`] with the system's rigid motions, if known.
+    fn transfer_zeros_with<D1: SquareDim>(
+        &self,
+        input: usize,
+        output: usize,
+        rigid: Option<&RigidMotions<D>>,
+        d1: D1,
+        tol: &Tolerances,
+    ) -> Result<RootList, AnalysisError>
+    where
+        DefaultAllocator: EigAlloc<D1>,
+    {
         if self.n_dof() < 2 {
             return Err(AnalysisError::DimensionMismatch);
         }
-        let z = zeros(
+        let z = zeros_with(
             &self.mass,
             &self.stiffness,
+            rigid,
             &self.inputs[input],
             &self.outputs[output].row,
             d1,
@@ -186,29 +224,84 @@ where
     where
         DefaultAllocator: EigAlloc<D1>,
     {
+        let colocated = self
+            .inputs
+            .iter()
+            .all(|b| self.outputs.iter().all(|y| parallel(b, &y.row)));
+        if colocated || self.n_dof() < 2 {
+            return self.transfers_with(None, d1, tol);
+        }
+        let rigid = rigid_motions(&self.stiffness, tol)?;
+        self.transfers_with(Some(&rigid), d1, tol)
+    }
+
+    /// [`ChainSystem::transfers_in`] with the system's rigid motions (`None`: computed by
+    /// each transfer that needs them).
+    fn transfers_with<D1: SquareDim>(
+        &self,
+        rigid: Option<&RigidMotions<D>>,
+        d1: D1,
+        tol: &Tolerances,
+    ) -> Result<Vec<TransferZeros>, AnalysisError>
+    where
+        DefaultAllocator: EigAlloc<D1>,
+    {
         let mut out = Vec::new();
         for j in 0..self.inputs.len() {
             for (o, y) in self.outputs.iter().enumerate() {
-                let zeros = self.transfer_zeros_in(j, o, d1, tol)?;
                 out.push(TransferZeros {
                     input: self.input_name(j),
                     output: y.name.clone(),
-                    unsettled: Some(self.unsettled(j, o, &zeros, d1, tol)),
-                    zeros,
+                    zeros: self.transfer_zeros_with(j, o, rigid, d1, tol)?,
+                    unsettled: None,
                 });
+            }
+        }
+        // The transposed solve of `j → o` is the same problem as the transfer `j' → o'` whose
+        // input column is `o`'s row and output row `j`'s column, when there is one (on rigid
+        // joints, Γ2 → θ1 and Γ1 → θ2): its zeros are taken from there, solved once.
+        let n_out = self.outputs.len();
+        for j in 0..self.inputs.len() {
+            for o in 0..n_out {
+                let (b, c) = (&self.inputs[j], &self.outputs[o].row);
+                let twin = (0..self.inputs.len())
+                    .flat_map(|j2| (0..n_out).map(move |o2| (j2, o2)))
+                    .find(|&(j2, o2)| same(&self.inputs[j2], c) && same(&self.outputs[o2].row, b))
+                    .map(|(j2, o2)| out[j2 * n_out + o2].zeros.clone());
+                let u = self.unsettled(j, o, &out[j * n_out + o].zeros, twin, rigid, d1, tol);
+                out[j * n_out + o].unsettled = Some(u);
             }
         }
         Ok(out)
     }
 
+    /// The free modes and every transfer of the system, its rigid motions computed once.
+    fn sets_in<D1: SquareDim>(
+        &self,
+        d1: D1,
+        tol: &Tolerances,
+    ) -> Result<(RootList, Vec<TransferZeros>), AnalysisError>
+    where
+        DefaultAllocator: EigAlloc<D1>,
+    {
+        let rigid = rigid_motions(&self.stiffness, tol)?;
+        let free = self.free_modes_with(&rigid, tol)?;
+        let rigid = (self.n_dof() >= 2).then_some(&rigid);
+        Ok((free, self.transfers_with(rigid, d1, tol)?))
+    }
+
     /// The zeros of transfer `input → output` that the transposed solve (`bᵀ (M s² + K)⁻¹ c`,
-    /// the same transfer) does not confirm. A transposed solve that fails confirms nothing:
+    /// the same transfer) does not confirm; `solved`, that solve's zeros when another transfer
+    /// of the system is the same problem. A transposed solve that fails confirms nothing:
     /// every zero is listed.
+    #[allow(clippy::too_many_arguments)]
     fn unsettled<D1: SquareDim>(
         &self,
         input: usize,
         output: usize,
         zeros: &RootList,
+        solved: Option<RootList>,
+        rigid: Option<&RigidMotions<D>>,
         d1: D1,
         tol: &Tolerances,
     ) -> Vec<Unsettled>
@@ -224,8 +317,11 @@ where
             quoted: Vec::new(),
             at_infinity: 0,
         };
-        let other = crate::analysis::zeros(&self.mass, &self.stiffness, c, b, d1, tol)
-            .map_or(none, |z| RootList::from(&z));
+        let other = match solved {
+            Some(z) => z,
+            None => zeros_with(&self.mass, &self.stiffness, rigid, c, b, d1, tol)
+                .map_or(none, |z| RootList::from(&z)),
+        };
         unsettled(zeros, &other)
     }
 
@@ -242,6 +338,22 @@ where
     where
         DefaultAllocator: EigAlloc<D1> + EigAlloc<D2>,
     {
+        let (transfers, locked, _) = self.zero_sets_rigid(d1, d2, tol)?;
+        Ok((transfers, locked))
+    }
+
+    /// [`ChainSystem::zero_sets_in`], and the system's rigid motions, computed once for all
+    /// its transfers and its free modes.
+    #[allow(clippy::type_complexity)]
+    fn zero_sets_rigid<D1: SquareDim, D2: SquareDim>(
+        &self,
+        d1: D1,
+        d2: D2,
+        tol: &Tolerances,
+    ) -> Result<(Vec<TransferZeros>, Vec<LockedSheet>, RigidMotions<D>), AnalysisError>
+    where
+        DefaultAllocator: EigAlloc<D1> + EigAlloc<D2>,
+    {
         // (A chain of fewer than 2 coordinates has no transfer to solve: both dimensions 0.)
         let n = self.n_dof();
         if d1.value() + 1 != n.max(1) || d2.value() + 2 != n.max(2) {
@@ -250,14 +362,17 @@ where
         let locked = (0..self.joints.len())
             .map(|j| {
                 let l = self.locked_in(&[j], d1);
+                let (free_modes, transfers) = l.sets_in(d2, tol)?;
                 Ok(LockedSheet {
                     joint: self.joint_names[j].clone(),
-                    free_modes: l.free_modes(tol)?,
-                    transfers: l.transfers_in(d2, tol)?,
+                    free_modes,
+                    transfers,
                 })
             })
             .collect::<Result<_, AnalysisError>>()?;
-        Ok((self.transfers_in(d1, tol)?, locked))
+        let rigid = rigid_motions(&self.stiffness, tol)?;
+        let transfers = self.transfers_with((n >= 2).then_some(&rigid), d1, tol)?;
+        Ok((transfers, locked, rigid))
     }
 
     /// The number of eigenproblems [`ChainSystem::sheet_in`] solves: the free modes, each
@@ -300,12 +415,12 @@ where
     where
         DefaultAllocator: EigAlloc<D1> + EigAlloc<D2>,
     {
-        let (transfers, locked) = self.zero_sets_in(d1, d2, tol)?;
+        let (transfers, locked, rigid) = self.zero_sets_rigid(d1, d2, tol)?;
         Ok(ChainSheet {
             inputs: (0..self.inputs.len()).map(|j| self.input_name(j)).collect(),
             outputs: self.outputs.iter().map(|o| o.name.clone()).collect(),
             n_dof: self.n_dof(),
-            free_modes: self.free_modes(tol)?,
+            free_modes: self.free_modes_with(&rigid, tol)?,
             transfers,
             locked,
             rigid_inertia: (0..self.joints.len())

@@ -8,7 +8,10 @@ use serde::Serialize;
 
 use crate::analysis::chain::{ChainSheet, TransferZeros};
 use crate::analysis::roots::{Quoted, Spectrum, Tolerances};
-use crate::analysis::{delete, delete_vec, free_modes, zeros, AnalysisError, EigAlloc, SquareDim};
+use crate::analysis::{
+    delete, delete_vec, free_spectrum_with, rigid_motions, zeros_with, AnalysisError, EigAlloc,
+    SquareDim,
+};
 
 /// The second-order system a data sheet is computed from: M, K, the two torque inputs, the
 /// two joint-angle outputs and the tip-angle output, and the coordinates of the two joints.
@@ -135,7 +138,11 @@ where
         let (m, k) = (&self.mass, &self.stiffness);
         let [b1, b2] = &self.inputs;
         let [c1, c2, cw] = &self.outputs;
-        let z = |b: &OVector<f64, D>, c: &OVector<f64, D>| zeros(m, k, b, c, d1, tol);
+        // The rigid motions of each system, once for all its sets.
+        let rigid = rigid_motions(k, tol)?;
+        let z = |b: &OVector<f64, D>, c: &OVector<f64, D>| {
+            zeros_with(m, k, Some(&rigid), b, c, d1, tol)
+        };
         let locked = |j: usize,
                       b: &OVector<f64, D>,
                       c: &OVector<f64, D>|
@@ -145,10 +152,11 @@ where
             let bl = delete_vec(b, j, d1);
             let cl = delete_vec(c, j, d1);
             let wl = delete_vec(cw, j, d1);
+            let rl = rigid_motions(&kl, tol)?;
             Ok(Locked {
-                free_modes: free_modes(&ml, &kl, tol)?.spectrum,
-                colocated: zeros(&ml, &kl, &bl, &cl, d2, tol)?,
-                tip: zeros(&ml, &kl, &bl, &wl, d2, tol)?,
+                free_modes: free_spectrum_with(&ml, &kl, rl.0, tol)?,
+                colocated: zeros_with(&ml, &kl, Some(&rl), &bl, &cl, d2, tol)?,
+                tip: zeros_with(&ml, &kl, Some(&rl), &bl, &wl, d2, tol)?,
             })
         };
         Ok(ZeroSets {
@@ -170,7 +178,8 @@ where
         D2: SquareDim,
         DefaultAllocator: EigAlloc<D1> + EigAlloc<D2>,
     {
-        let free = free_modes(&self.mass, &self.stiffness, tol)?.spectrum;
+        let rigid = rigid_motions(&self.stiffness, tol)?.0;
+        let free = free_spectrum_with(&self.mass, &self.stiffness, rigid, tol)?;
         Ok(DataSheet::from_parts(
             free,
             self.zero_sets(d1, d2, tol)?,
@@ -306,6 +315,58 @@ where
             rigid_inertia: [self.m11, self.m22],
             skeleton: None,
         }
+    }
+}
+
+impl Report {
+    /// The paper's report from the general sheet `c` of the same system, which solves every
+    /// problem of the paper's sets (the same matrices, the same solver): `outputs` are the
+    /// outputs they read (θ1, θ2, the tip rate), the first two inputs the two joints' torques.
+    /// `None` when `c` lacks one of those transfers or locked cases.
+    pub fn from_chain(
+        c: &ChainSheet,
+        outputs: &[String; 3],
+        technique: &str,
+        per_link: usize,
+        theta2_deg: f64,
+    ) -> Option<Report> {
+        let find = |t: &[TransferZeros], input: usize, output: usize| {
+            let i = c.inputs.get(input)?;
+            t.iter()
+                .find(|t| &t.input == i && t.output == outputs[output])
+                .map(|t| t.zeros.clone())
+        };
+        let t = &c.transfers;
+        let locked = |j: usize, other: usize| -> Option<[RootList; 3]> {
+            let l = c.locked.get(j)?;
+            Some([
+                l.free_modes.clone(),
+                find(&l.transfers, other, other)?,
+                find(&l.transfers, other, 2)?,
+            ])
+        };
+        Some(Report {
+            technique: technique.to_string(),
+            per_link,
+            joints: JointModel::Rigid,
+            shapes: Shapes::Free,
+            reduction: None,
+            tip_curvature: false,
+            theta2_deg,
+            n_dof: c.n_dof,
+            free_modes: c.free_modes.clone(),
+            zeros: [
+                find(t, 0, 0)?,
+                find(t, 1, 0)?,
+                find(t, 1, 1)?,
+                find(t, 0, 2)?,
+                find(t, 1, 2)?,
+            ],
+            locked1: locked(0, 1)?,
+            locked2: locked(1, 0)?,
+            rigid_inertia: [c.rigid_inertia.first()?.1, c.rigid_inertia.get(1)?.1],
+            skeleton: None,
+        })
     }
 }
 

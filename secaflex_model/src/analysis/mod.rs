@@ -24,14 +24,14 @@ pub mod bode;
 pub mod chain;
 pub mod conditioning;
 pub mod datasheet;
+pub mod eigen;
 pub mod locus;
 pub mod roots;
 pub mod transfer;
 
 use nalgebra::allocator::Allocator;
 use nalgebra::{
-    Complex, DefaultAllocator, Dim, DimDiff, DimMin, DimSub, OMatrix, OVector, Schur,
-    SymmetricEigen, U1,
+    Complex, DefaultAllocator, Dim, DimDiff, DimMin, DimSub, OMatrix, OVector, SymmetricEigen, U1,
 };
 
 use crate::analysis::roots::{Spectrum, Tolerances};
@@ -185,6 +185,11 @@ where
     Ok(rigid_motions(k, tol)?.0)
 }
 
+/// The rigid-body motions of a stiffness matrix ([`rigid_motions`]): their number and a basis
+/// of them in that many first columns. One per system: the zero solver and the transposed
+/// check of every transfer of that system take it ([`zeros_with`]).
+pub type RigidMotions<D> = (usize, OMatrix<f64, D, D>);
+
 /// The rigid-body motions of a structure whose stiffness matrix is `k`: their number and, in
 /// the first that many columns of the matrix, a basis of the null space of `k`. A coordinate
 /// without stiffness (a row and column of zeros: a rigid joint's angle) is one exactly, its
@@ -194,7 +199,7 @@ where
 pub fn rigid_motions<D>(
     k: &OMatrix<f64, D, D>,
     tol: &Tolerances,
-) -> Result<(usize, OMatrix<f64, D, D>), AnalysisError>
+) -> Result<RigidMotions<D>, AnalysisError>
 where
     D: SquareDim,
     DefaultAllocator: EigAlloc<D>,
@@ -265,20 +270,19 @@ enum AtOrigin {
 /// when it is (the sensor reads no rigid motion, or the input excites none it reads).
 fn origin_zeros<D>(
     m: &OMatrix<f64, D, D>,
-    k: &OMatrix<f64, D, D>,
+    (r, phi): &RigidMotions<D>,
     b: &OVector<f64, D>,
     c: &OVector<f64, D>,
-    tol: &Tolerances,
 ) -> Result<AtOrigin, AnalysisError>
 where
     D: SquareDim,
     DefaultAllocator: EigAlloc<D>,
 {
-    let (r, phi) = rigid_motions(k, tol)?;
+    let r = *r;
     if r == 0 || r > MAX_RIGID {
         return Ok(AtOrigin::AtLeast(0));
     }
-    let n = k.nrows();
+    let n = m.nrows();
     // G = Φᵀ M Φ and H = Φᵀ Φ, padded with the identity to MAX_RIGID (on the stack).
     let mut g = nalgebra::SMatrix::<f64, MAX_RIGID, MAX_RIGID>::identity();
     let mut h = nalgebra::SMatrix::<f64, MAX_RIGID, MAX_RIGID>::zeros();
@@ -379,12 +383,14 @@ where
 /// `ω²` (ascending) and mass-normalised shapes.
 type Pencil<D> = (OVector<f64, D>, OMatrix<f64, D, D>);
 
-/// Eigenvalues (ascending) and mass-normalised vectors of the symmetric definite pencil.
-fn symmetric_pencil<D>(
+/// The Cholesky factor `L` of `m` and the symmetric `L⁻¹ K L⁻ᵀ` of the definite pencil.
+type Reduced<D> = (OMatrix<f64, D, D>, OMatrix<f64, D, D>);
+
+/// The definite pencil `(m, k)` as the symmetric standard problem `L⁻¹ K L⁻ᵀ` (`m = L Lᵀ`).
+fn reduce_definite<D>(
     m: &OMatrix<f64, D, D>,
     k: &OMatrix<f64, D, D>,
-    tol: &Tolerances,
-) -> Result<Pencil<D>, AnalysisError>
+) -> Result<Reduced<D>, AnalysisError>
 where
     D: SquareDim,
     DefaultAllocator: EigAlloc<D>,
@@ -400,21 +406,44 @@ where
         .solve_lower_triangular(&y.transpose())
         .ok_or(AnalysisError::MassNotPositiveDefinite)?;
     let a = (&a + a.transpose()) * 0.5;
-    let eig = SymmetricEigen::try_new(a, tol.eps, tol.max_iter)
-        .ok_or(AnalysisError::NoConvergence("symmetric"))?;
-    let n = eig.eigenvalues.len();
-    // Sort ascending (selection sort on indices: no allocation).
-    let (dim, _) = m.shape_generic();
+    Ok((l, a))
+}
+
+/// The order that sorts `values` ascending (selection sort on indices: no allocation).
+fn ascending<D: Dim>(values: &OVector<f64, D>) -> OVector<usize, D>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    let n = values.len();
+    let (dim, _) = values.shape_generic();
     let mut order = OVector::<usize, D>::from_fn_generic(dim, U1, |i, _| i);
     for i in 0..n {
         let mut best = i;
         for j in i + 1..n {
-            if eig.eigenvalues[order[j]] < eig.eigenvalues[order[best]] {
+            if values[order[j]] < values[order[best]] {
                 best = j;
             }
         }
         order.swap_rows(i, best);
     }
+    order
+}
+
+/// Eigenvalues (ascending) and mass-normalised vectors of the symmetric definite pencil.
+fn symmetric_pencil<D>(
+    m: &OMatrix<f64, D, D>,
+    k: &OMatrix<f64, D, D>,
+    tol: &Tolerances,
+) -> Result<Pencil<D>, AnalysisError>
+where
+    D: SquareDim,
+    DefaultAllocator: EigAlloc<D>,
+{
+    let (l, a) = reduce_definite(m, k)?;
+    let eig = SymmetricEigen::try_new(a, tol.eps, tol.max_iter)
+        .ok_or(AnalysisError::NoConvergence("symmetric"))?;
+    let order = ascending(&eig.eigenvalues);
+    let (dim, _) = m.shape_generic();
     let w2 = OVector::<f64, D>::from_fn_generic(dim, U1, |i, _| eig.eigenvalues[order[i]]);
     let v = OMatrix::<f64, D, D>::from_fn_generic(dim, dim, |i, j| eig.eigenvectors[(i, order[j])]);
     let shapes = l
@@ -422,6 +451,57 @@ where
         .solve_upper_triangular(&v)
         .ok_or(AnalysisError::MassNotPositiveDefinite)?;
     Ok((w2, shapes))
+}
+
+/// The eigenvalues (ascending) of the symmetric definite pencil, without its vectors: the
+/// values [`symmetric_pencil`] gives, bit for bit.
+fn symmetric_values<D>(
+    m: &OMatrix<f64, D, D>,
+    k: &OMatrix<f64, D, D>,
+    tol: &Tolerances,
+) -> Result<OVector<f64, D>, AnalysisError>
+where
+    D: SquareDim,
+    DefaultAllocator: EigAlloc<D>,
+{
+    let (_, a) = reduce_definite(m, k)?;
+    let values = eigen::symmetric_eigenvalues(a, tol.eps, tol.max_iter)
+        .ok_or(AnalysisError::NoConvergence("symmetric"))?;
+    let order = ascending(&values);
+    let (dim, _) = m.shape_generic();
+    Ok(OVector::<f64, D>::from_fn_generic(dim, U1, |i, _| {
+        values[order[i]]
+    }))
+}
+
+/// The flexible free modes of `M q̈ + K q = 0` as `s² = −ω²` (the spectrum of
+/// [`free_modes`], without the shapes).
+pub fn free_spectrum<D>(
+    m: &OMatrix<f64, D, D>,
+    k: &OMatrix<f64, D, D>,
+    tol: &Tolerances,
+) -> Result<Spectrum<D>, AnalysisError>
+where
+    D: SquareDim,
+    DefaultAllocator: EigAlloc<D>,
+{
+    free_spectrum_with(m, k, rigid_count(k, tol)?, tol)
+}
+
+/// [`free_spectrum`] with the number of rigid motions of `k` known ([`rigid_motions`]).
+pub fn free_spectrum_with<D>(
+    m: &OMatrix<f64, D, D>,
+    k: &OMatrix<f64, D, D>,
+    rigid: usize,
+    tol: &Tolerances,
+) -> Result<Spectrum<D>, AnalysisError>
+where
+    D: SquareDim,
+    DefaultAllocator: EigAlloc<D>,
+{
+    let omega2 = symmetric_values(m, k, tol)?;
+    let (dim, _) = m.shape_generic();
+    counted(dim, &omega2, rigid, tol)
 }
 
 /// Free modes of `M q̈ + K q = 0`.
@@ -473,6 +553,26 @@ where
     D1: SquareDim,
     DefaultAllocator: EigAlloc<D> + EigAlloc<D1>,
 {
+    zeros_with(m, k, None, b, c, d1, tol)
+}
+
+/// [`zeros`] with the rigid motions of `k` ([`rigid_motions`]) computed once for the
+/// system (`None`: computed here when the transfer is not colocated, which is when they are
+/// used).
+pub fn zeros_with<D, D1>(
+    m: &OMatrix<f64, D, D>,
+    k: &OMatrix<f64, D, D>,
+    rigid: Option<&RigidMotions<D>>,
+    b: &OVector<f64, D>,
+    c: &OVector<f64, D>,
+    d1: D1,
+    tol: &Tolerances,
+) -> Result<Spectrum<D1>, AnalysisError>
+where
+    D: SquareDim,
+    D1: SquareDim,
+    DefaultAllocator: EigAlloc<D> + EigAlloc<D1>,
+{
     finite(b)?;
     finite(c)?;
     let n = m.nrows();
@@ -501,10 +601,13 @@ where
     let kr = reduce(k);
     let colocated = j == kx && (&beta - &gamma).amax() <= 1e-14;
     if colocated {
-        let (w2, _) = symmetric_pencil(&mr, &kr, tol)?;
+        let w2 = symmetric_values(&mr, &kr, tol)?;
         return counted(d1, &w2, rigid_count(&kr, tol)?, tol);
     }
-    let origin = origin_zeros(m, k, b, c, tol)?;
+    let origin = match rigid {
+        Some(r) => origin_zeros(m, r, b, c)?,
+        None => origin_zeros(m, &rigid_motions(k, tol)?, b, c)?,
+    };
     // Shift and invert: with ν = eig((K' + σM')⁻¹ M'), s² = σ − 1/ν. The low zeros (large
     // |ν|) come out to relative accuracy even when M' is nearly singular (a nearly infinite
     // zero), zeros at infinity (relative degree above 2) are exactly ν = 0, and the zeros at
@@ -518,9 +621,8 @@ where
             let a = lu
                 .solve(&mr)
                 .ok_or(AnalysisError::MassNotPositiveDefinite)?;
-            let nu = Schur::try_new(a, tol.eps, tol.max_iter)
-                .ok_or(AnalysisError::NoConvergence("Schur"))?
-                .complex_eigenvalues();
+            let nu = eigen::complex_eigenvalues(a, tol.eps, tol.max_iter)
+                .ok_or(AnalysisError::NoConvergence("Schur"))?;
             let numax = nu.iter().fold(0.0f64, |a, v| a.max(v.norm()));
             let infinite = |v: &Complex<f64>| v.norm() <= tol.infinite * numax;
             let inf = nu.iter().filter(|v| infinite(v)).count();

@@ -6,7 +6,7 @@ use nalgebra::{DVector, Dyn};
 use modelgen::ir::SensorKind;
 use modelgen::{Arm, JointModel, Matrices, ParamValues, SymbolicModel, Technique};
 
-use crate::analysis::chain::{joint_of, ChainOutput, ChainSystem};
+use crate::analysis::chain::{joint_of, ChainOutput, ChainSheet, ChainSystem};
 use crate::analysis::datasheet::{Report, TwoJointSystem};
 use crate::analysis::roots::Tolerances;
 use crate::model::datasheet_rows;
@@ -184,14 +184,40 @@ impl DynamicModel {
         let ds = sys.datasheet(Dyn(n - 1), Dyn(n - 2), tol)?;
         let theta2 = crate::degrees(params.get("theta2").unwrap_or(0.0));
         let per_link = self.model.technique.per_link();
-        let mut r = ds.report(self.model.technique.name(), per_link, theta2, n);
+        Ok(self.dress(ds.report(self.model.technique.name(), per_link, theta2, n)))
+    }
+
+    /// The data sheet at the current parameters from the general sheet `chain` of the same
+    /// model and parameters ([`Report::from_chain`]: every problem solved once), the paper's
+    /// sets reading the outputs `outputs` (θ1, θ2, the tip rate).
+    pub fn report_from_chain(
+        &self,
+        chain: &ChainSheet,
+        outputs: &[String; 3],
+    ) -> Result<Report, Error> {
+        let n = chain.n_dof;
+        if n < 3 {
+            return Err(Error::Request(format!(
+                "a data sheet needs at least 3 degrees of freedom, the model has {n}"
+            )));
+        }
+        let theta2 = crate::degrees(self.params.get("theta2").unwrap_or(0.0));
+        let t = self.model.technique;
+        let r = Report::from_chain(chain, outputs, t.name(), t.per_link(), theta2).ok_or_else(
+            || Error::Request("internal: the sheet lacks a set of the paper's".into()),
+        )?;
+        Ok(self.dress(r))
+    }
+
+    /// A report of this model with its joint model and technique options.
+    fn dress(&self, mut r: Report) -> Report {
         r.joints = self.model.joints;
         if matches!(self.model.technique, Technique::AssumedModes { .. }) {
             r.skeleton = Some(self.model.technique.skeleton());
         }
         let t = self.model.technique;
         r.set_options(t.shapes(), t.reduction(), t.tip_curvature());
-        Ok(r)
+        r
     }
 }
 

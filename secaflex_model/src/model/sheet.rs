@@ -177,7 +177,14 @@ impl Served<'_> {
             .collect();
         let chain = parts.system.locked(locks).sheet(tol)?;
         if let (Some(outputs), true) = (parts.paper, locks.is_empty()) {
-            let r = self.report(req, tol)?;
+            // The evaluator's report reads the chain's sets (each problem solved once); a
+            // generated model's is its own fixed-size computation.
+            let r = match &self.path {
+                Path::Evaluated(arm) => {
+                    Self::with_dynamic(arm, req, |model| model.report_from_chain(&chain, &outputs))?
+                }
+                Path::Generated(_) => self.report(req, tol)?,
+            };
             return Ok(Sheet::with_report(
                 r,
                 chain,
@@ -333,4 +340,37 @@ pub fn exact_sheet(
         locks.iter().map(|&j| names[j].clone()).collect(),
         chain,
     ))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::{select, Source};
+    use modelgen::{Shapes, Skeleton};
+
+    /// The evaluator's paper report read from the chain sheet (each problem solved once) is
+    /// the report solved on its own by the paper's two-joint computation (an independent
+    /// walk through the same problems: its own deletions of the locked coordinates, its own
+    /// pencils): equal to the last bit, rigid and flexible joints, fictitious joints and
+    /// assumed modes.
+    #[test]
+    fn the_evaluators_report_from_the_chain_sheet_is_the_report_solved_on_its_own() {
+        let src = Source::Spec(Box::new(crate::default_arm().unwrap()));
+        let tol = Tolerances::default();
+        let assumed = Technique::AssumedModes {
+            modes: 2,
+            skeleton: Skeleton::Yokes,
+            shapes: Shapes::Free,
+        };
+        for req in [
+            ModelRequest::fictitious(2),
+            ModelRequest::fictitious(3).flexible_joints().theta2(30.0),
+            ModelRequest::new(assumed).theta2(-60.0),
+        ] {
+            let served = select(&src, &req).unwrap();
+            let sheet = served.sheet(&req, &[], &tol).unwrap();
+            let own = served.report(&req, &tol).unwrap();
+            assert_eq!(sheet.paper, Some(own), "{req:?}");
+        }
+    }
 }
