@@ -18,13 +18,19 @@ use crate::analysis::conditioning::{parallel, unsettled, Unsettled};
 use crate::analysis::datasheet::{joint_inertia, RootList};
 use crate::analysis::roots::Tolerances;
 use crate::analysis::{
-    free_spectrum_with, rigid_motions, zeros_with, AnalysisError, EigAlloc, RigidMotions, SquareDim,
+    free_spectrum_with, rigid_motions, zero_pencil, zeros_with, AnalysisError, EigAlloc,
+    RigidMotions, SquareDim,
 };
 
 /// The joint of an input name `<joint>.torque`.
 pub fn joint_of(input: &str) -> &str {
     input.strip_suffix(".torque").unwrap_or(input)
 }
+
+/// The symmetric problems a sheet has solved, `(M, K)` and their roots: a joint's colocated
+/// zeros are the free modes of the system with that joint locked, and with two joints locked
+/// the colocated zeros of either are the same problem; each is solved once.
+type Solved<D> = Vec<(OMatrix<f64, D, D>, OMatrix<f64, D, D>, RootList)>;
 
 /// `a` and `b` equal to the bit: the same problem for the solvers.
 fn same<D: Dim>(a: &OVector<f64, D>, b: &OVector<f64, D>) -> bool
@@ -177,7 +183,7 @@ where
     where
         DefaultAllocator: EigAlloc<D1>,
     {
-        self.transfer_zeros_with(input, output, None, d1, tol)
+        self.transfer_zeros_with(input, output, None, d1, tol, &mut Vec::new())
     }
 
     /// [`ChainSystem::transfer_zeros_in`] with the system's rigid motions, if known.
@@ -188,12 +194,35 @@ where
         rigid: Option<&RigidMotions<D>>,
         d1: D1,
         tol: &Tolerances,
+        solved: &mut Solved<D1>,
     ) -> Result<RootList, AnalysisError>
     where
         DefaultAllocator: EigAlloc<D1>,
     {
         if self.n_dof() < 2 {
             return Err(AnalysisError::DimensionMismatch);
+        }
+        let (b, c) = (&self.inputs[input], &self.outputs[output].row);
+        if let Ok(p) = zero_pencil(&self.mass, &self.stiffness, b, c, d1) {
+            if p.colocated {
+                if let Some((.., z)) = solved
+                    .iter()
+                    .find(|(m, k, _)| *m == p.mass && *k == p.stiffness)
+                {
+                    return Ok(z.clone());
+                }
+                let z = RootList::from(&zeros_with(
+                    &self.mass,
+                    &self.stiffness,
+                    rigid,
+                    b,
+                    c,
+                    d1,
+                    tol,
+                )?);
+                solved.push((p.mass, p.stiffness, z.clone()));
+                return Ok(z);
+            }
         }
         let z = zeros_with(
             &self.mass,
@@ -229,10 +258,10 @@ where
             .iter()
             .all(|b| self.outputs.iter().all(|y| parallel(b, &y.row)));
         if colocated || self.n_dof() < 2 {
-            return self.transfers_with(None, d1, tol);
+            return self.transfers_with(None, d1, tol, &mut Vec::new());
         }
         let rigid = rigid_motions(&self.stiffness, tol)?;
-        self.transfers_with(Some(&rigid), d1, tol)
+        self.transfers_with(Some(&rigid), d1, tol, &mut Vec::new())
     }
 
     /// [`ChainSystem::transfers_in`] with the system's rigid motions (`None`: computed by
@@ -242,6 +271,7 @@ where
         rigid: Option<&RigidMotions<D>>,
         d1: D1,
         tol: &Tolerances,
+        solved: &mut Solved<D1>,
     ) -> Result<Vec<TransferZeros>, AnalysisError>
     where
         DefaultAllocator: EigAlloc<D1>,
@@ -252,7 +282,7 @@ where
                 out.push(TransferZeros {
                     input: self.input_name(j),
                     output: y.name.clone(),
-                    zeros: self.transfer_zeros_with(j, o, rigid, d1, tol)?,
+                    zeros: self.transfer_zeros_with(j, o, rigid, d1, tol, solved)?,
                     unsettled: None,
                 });
             }
@@ -280,6 +310,7 @@ where
         &self,
         d1: D1,
         tol: &Tolerances,
+        solved: &mut Solved<D1>,
     ) -> Result<(RootList, Vec<TransferZeros>), AnalysisError>
     where
         DefaultAllocator: EigAlloc<D1>,
@@ -287,7 +318,7 @@ where
         let rigid = rigid_motions(&self.stiffness, tol)?;
         let free = self.free_modes_with(&rigid, tol)?;
         let rigid = (self.n_dof() >= 2).then_some(&rigid);
-        Ok((free, self.transfers_with(rigid, d1, tol)?))
+        Ok((free, self.transfers_with(rigid, d1, tol, solved)?))
     }
 
     /// The zeros of transfer `input → output` that the transposed solve (`bᵀ (M s² + K)⁻¹ c`,
@@ -359,19 +390,22 @@ where
         if d1.value() + 1 != n.max(1) || d2.value() + 2 != n.max(2) {
             return Err(AnalysisError::DimensionMismatch);
         }
-        let locked = (0..self.joints.len())
-            .map(|j| {
-                let l = self.locked_in(&[j], d1);
-                let (free_modes, transfers) = l.sets_in(d2, tol)?;
-                Ok(LockedSheet {
-                    joint: self.joint_names[j].clone(),
-                    free_modes,
-                    transfers,
-                })
-            })
-            .collect::<Result<_, AnalysisError>>()?;
+        // The locked systems' free modes are the colocated zeros of the joints they lock.
+        let mut solved: Solved<D1> = Vec::new();
+        let mut solved_locked: Solved<D2> = Vec::new();
+        let mut locked = Vec::new();
+        for j in 0..self.joints.len() {
+            let l = self.locked_in(&[j], d1);
+            let (free_modes, transfers) = l.sets_in(d2, tol, &mut solved_locked)?;
+            solved.push((l.mass, l.stiffness, free_modes.clone()));
+            locked.push(LockedSheet {
+                joint: self.joint_names[j].clone(),
+                free_modes,
+                transfers,
+            });
+        }
         let rigid = rigid_motions(&self.stiffness, tol)?;
-        let transfers = self.transfers_with((n >= 2).then_some(&rigid), d1, tol)?;
+        let transfers = self.transfers_with((n >= 2).then_some(&rigid), d1, tol, &mut solved)?;
         Ok((transfers, locked, rigid))
     }
 

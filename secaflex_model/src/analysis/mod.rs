@@ -539,6 +539,69 @@ where
     best
 }
 
+/// The reduced pencil of the zeros of `cᵀ (M s² + K)⁻¹ b` (see the module doc), of order
+/// `n − 1`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ZeroPencil<D1: Dim>
+where
+    DefaultAllocator: Allocator<D1, D1>,
+{
+    /// `S M T`.
+    pub mass: OMatrix<f64, D1, D1>,
+    /// `S K T`.
+    pub stiffness: OMatrix<f64, D1, D1>,
+    /// `b ∥ c`: the symmetric definite pencil, whose roots are the free modes of
+    /// `(mass, stiffness)`.
+    pub colocated: bool,
+}
+
+/// The reduced pencil [`zeros`] solves for `(b, c)`; `d1` is the dimension `n − 1`.
+pub fn zero_pencil<D, D1>(
+    m: &OMatrix<f64, D, D>,
+    k: &OMatrix<f64, D, D>,
+    b: &OVector<f64, D>,
+    c: &OVector<f64, D>,
+    d1: D1,
+) -> Result<ZeroPencil<D1>, AnalysisError>
+where
+    D: SquareDim,
+    D1: SquareDim,
+    DefaultAllocator: EigAlloc<D> + EigAlloc<D1>,
+{
+    finite(b)?;
+    finite(c)?;
+    let n = m.nrows();
+    if d1.value() + 1 != n || k.nrows() != n || b.len() != n || c.len() != n {
+        return Err(AnalysisError::DimensionMismatch);
+    }
+    let j = argmax_abs(b);
+    let kx = argmax_abs(c);
+    if b[j] == 0.0 {
+        return Err(AnalysisError::ZeroInput);
+    }
+    if c[kx] == 0.0 {
+        return Err(AnalysisError::ZeroOutput);
+    }
+    let beta = b / b[j];
+    let gamma = c / c[kx];
+    let skip = |a: usize, s: usize| if a >= s { a + 1 } else { a };
+    let reduce = |x: &OMatrix<f64, D, D>| {
+        OMatrix::<f64, D1, D1>::from_fn_generic(d1, d1, |a, bb| {
+            let (i, l) = (skip(a, j), skip(bb, kx));
+            x[(i, l)] - gamma[l] * x[(i, kx)] - beta[i] * x[(j, l)]
+                + beta[i] * gamma[l] * x[(j, kx)]
+        })
+    };
+    let mr = reduce(m);
+    let kr = reduce(k);
+    let colocated = j == kx && (&beta - &gamma).amax() <= 1e-14;
+    Ok(ZeroPencil {
+        mass: mr,
+        stiffness: kr,
+        colocated,
+    })
+}
+
 /// Zeros of `cᵀ (M s² + K)⁻¹ b` (see the module doc). `d1` is the dimension `n − 1`.
 pub fn zeros<D, D1>(
     m: &OMatrix<f64, D, D>,
@@ -573,33 +636,11 @@ where
     D1: SquareDim,
     DefaultAllocator: EigAlloc<D> + EigAlloc<D1>,
 {
-    finite(b)?;
-    finite(c)?;
-    let n = m.nrows();
-    if d1.value() + 1 != n || k.nrows() != n || b.len() != n || c.len() != n {
-        return Err(AnalysisError::DimensionMismatch);
-    }
-    let j = argmax_abs(b);
-    let kx = argmax_abs(c);
-    if b[j] == 0.0 {
-        return Err(AnalysisError::ZeroInput);
-    }
-    if c[kx] == 0.0 {
-        return Err(AnalysisError::ZeroOutput);
-    }
-    let beta = b / b[j];
-    let gamma = c / c[kx];
-    let skip = |a: usize, s: usize| if a >= s { a + 1 } else { a };
-    let reduce = |x: &OMatrix<f64, D, D>| {
-        OMatrix::<f64, D1, D1>::from_fn_generic(d1, d1, |a, bb| {
-            let (i, l) = (skip(a, j), skip(bb, kx));
-            x[(i, l)] - gamma[l] * x[(i, kx)] - beta[i] * x[(j, l)]
-                + beta[i] * gamma[l] * x[(j, kx)]
-        })
-    };
-    let mr = reduce(m);
-    let kr = reduce(k);
-    let colocated = j == kx && (&beta - &gamma).amax() <= 1e-14;
+    let ZeroPencil {
+        mass: mr,
+        stiffness: kr,
+        colocated,
+    } = zero_pencil(m, k, b, c, d1)?;
     if colocated {
         let w2 = symmetric_values(&mr, &kr, tol)?;
         return counted(d1, &w2, rigid_count(&kr, tol)?, tol);
