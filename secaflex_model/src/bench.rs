@@ -1,5 +1,5 @@
 //! `secaflex bench`: a short in-process measurement of the fixed-size path against the
-//! dynamic one, without the criterion harness (the benches in `benches/` measure the same
+//! dynamic one, without the criterion harness (the criterion benches of `secaflex_criterion` measure the same
 //! operations with it).
 //!
 //! Operations, at the spec's parameters and a given θ2:

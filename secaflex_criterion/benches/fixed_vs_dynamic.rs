@@ -4,7 +4,7 @@
 //! for every generated model. Names: `<operation>/<path>/<n>dof`, path `fixed`,
 //! `fixed_generic` or `dynamic`.
 //!
-//! `cargo bench -p secaflex_model --bench fixed_vs_dynamic` (all), or with a filter, e.g.
+//! `cargo bench -p secaflex_criterion --bench fixed_vs_dynamic` (all), or with a filter, e.g.
 //! `-- /6dof`. `secaflex bench` measures the same operations without criterion.
 
 use std::hint::black_box;
