@@ -152,8 +152,9 @@ fn exercise(args: &[String]) -> bool {
     true
 }
 
-#[test]
-fn random_command_lines_never_panic() {
+/// `rounds` random command lines from the generator seeded with `seed`: none may panic, and
+/// enough of them must parse for the round to reach the checks behind the parser.
+fn fuzz_round(seed: u64, rounds: usize) {
     let cmd = Cli::command();
     let subcommands: Vec<(String, Vec<String>)> = cmd
         .get_subcommands()
@@ -174,8 +175,8 @@ fn random_command_lines_never_panic() {
         .iter()
         .map(|s| s.to_string())
         .collect();
-    let mut rng = Rng::new(0x5eca_f1e7);
-    let (rounds, start) = (100_000, Instant::now());
+    let mut rng = Rng::new(seed);
+    let start = Instant::now();
     let (mut parsed, mut panics) = (0, Vec::new());
     for _ in 0..rounds {
         let (name, flags) = &subcommands[rng.below(subcommands.len())];
@@ -210,7 +211,7 @@ fn random_command_lines_never_panic() {
         }
     }
     eprintln!(
-        "{rounds} command lines ({parsed} parsed) in {:.1} s, {} panics",
+        "seed {seed:#x}: {rounds} command lines ({parsed} parsed) in {:.1} s, {} panics",
         start.elapsed().as_secs_f64(),
         panics.len()
     );
@@ -220,4 +221,16 @@ fn random_command_lines_never_panic() {
         "panics on: {:?}",
         &panics[..panics.len().min(5)]
     );
+}
+
+// 100 000 command lines in all, as two rounds of 50 000 with their own seeds: the test harness
+// runs them on two threads.
+#[test]
+fn random_command_lines_never_panic() {
+    fuzz_round(0x5eca_f1e7, 50_000);
+}
+
+#[test]
+fn random_command_lines_never_panic_second_seed() {
+    fuzz_round(0x0dd_5eed, 50_000);
 }
