@@ -56,7 +56,18 @@ fn awkward_names(root: &std::path::Path) {
     }
     let spec = out.join("awkward_names.toml");
     if std::fs::read_to_string(&spec).ok().as_deref() != Some(text.as_str()) {
-        if let Err(e) = std::fs::write(&spec, &text) {
+        // The copy carries its source's modification time: the generator asks cargo to re-run
+        // this script when the spec it reads changes, and a file written during the run would
+        // otherwise look changed to the next build (which re-ran the script and recompiled the
+        // crate once more after every fresh build).
+        let written = std::fs::write(&spec, &text).and_then(|()| {
+            let source = std::fs::metadata(root.join("specs/secaflex.toml"))?.modified()?;
+            std::fs::File::options()
+                .write(true)
+                .open(&spec)?
+                .set_modified(source)
+        });
+        if let Err(e) = written {
             eprintln!("error: {}: {e}", spec.display());
             std::process::exit(1);
         }

@@ -223,18 +223,29 @@ fn embedded_figures_and_linked_pages_exist() {
 #[test]
 fn readme_gives_the_test_command_ci_runs() {
     let ci = read(".ci/run");
-    let commands: Vec<&str> = ci
+    let lines: Vec<&str> = ci
         .lines()
         .map(str::trim)
         .filter(|l| !l.starts_with('#') && l.starts_with("cargo test"))
         .collect();
+    // One run of the tests; a build beforehand (`--no-run`, while the clients install) must be
+    // the same command, so that the run compiles nothing more.
+    let (builds, commands): (Vec<&str>, Vec<&str>) =
+        lines.iter().partition(|l| l.ends_with(" --no-run"));
     assert_eq!(
         commands.len(),
         1,
-        ".ci/run: want one `cargo test` line, got {commands:?}"
+        ".ci/run: want one `cargo test` line that runs the tests, got {commands:?}"
     );
     let command = commands[0];
     assert_eq!(command, "cargo test --workspace");
+    for build in builds {
+        assert_eq!(
+            build,
+            format!("{command} --no-run"),
+            ".ci/run builds another set"
+        );
+    }
     let readme = read("README.md");
     let in_code = readme.lines().any(|l| {
         l.trim() == command
