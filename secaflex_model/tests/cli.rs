@@ -277,21 +277,26 @@ fn geometry_set_on_the_generated_path_is_evaluated_at_runtime() {
 
 #[test]
 fn theta2_prints_as_the_user_wrote_it() {
-    // 120° goes to radians and back: the text and JSON say 120, not 119.99999999999999.
-    for args in [
-        vec!["datasheet", "--json", "--theta2", "120"],
-        vec!["basis", "--json", "--theta2", "120"],
-        vec![
-            "datasheet",
-            "--json",
-            "--technique",
-            "exact",
-            "--theta2",
-            "120",
-        ],
+    // 120° goes to radians and back: the text and JSON say 120, not 119.99999999999999; 60°
+    // comes back as 59.99999999999999 (computed in f64 by hand), and serves the exact model,
+    // whose complex zeros past 90° take seconds to enclose.
+    for (args, shown) in [
+        (vec!["datasheet", "--json", "--theta2", "120"], "120.0"),
+        (vec!["basis", "--json", "--theta2", "120"], "120.0"),
+        (
+            vec![
+                "datasheet",
+                "--json",
+                "--technique",
+                "exact",
+                "--theta2",
+                "60",
+            ],
+            "60.0",
+        ),
     ] {
         let v = json(&args);
-        assert_eq!(v["theta2_deg"].to_string(), "120.0", "{args:?}");
+        assert_eq!(v["theta2_deg"].to_string(), shown, "{args:?}");
     }
     let text = support::ok(&["datasheet", "--theta2", "120"]);
     assert!(text.contains("θ2 = 120°,"), "{text}");
