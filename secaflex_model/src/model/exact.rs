@@ -1318,30 +1318,35 @@ impl ExactModel {
             };
             let counted = outer.saturating_sub(at_origin);
             let mut best = ExactRoots::default();
+            // The axes on the scan grid, then the complex roots the winding count still
+            // wants; the grid is refined only if the two together fall short (a close pair on
+            // an axis with no sign change between grid points). Refining first, as when the
+            // complex search came last, scanned 85 grids' worth whenever complex roots exist
+            // (a folded arm: 13 s for one data sheet, against 0.4 s now).
             for refine in 0..=s.refinements {
                 let grid = self.grid(origin, radius, 4f64.powi(refine as i32), s);
-                let roots = ExactRoots {
+                let mut roots = ExactRoots {
                     imaginary: self.axis_roots(p, 1.0, &grid, s),
                     real: self.axis_roots(p, -1.0, &grid, s),
                     complex: Vec::new(),
                     searched_to: radius,
                 };
+                let missing = counted.saturating_sub(roots.lambda_count());
+                if missing > 0 {
+                    let c = self.complex_roots(p, radius * radius, missing.div_ceil(2));
+                    roots.complex = c
+                        .iter()
+                        .map(|l| {
+                            let s = crate::analysis::roots::sqrt_s2(-*l);
+                            C64::new(s.re.abs(), s.im.abs())
+                        })
+                        .collect();
+                }
                 let done = roots.lambda_count() >= counted;
                 best = roots;
                 if done {
                     break;
                 }
-            }
-            let missing = counted.saturating_sub(best.lambda_count());
-            if missing > 0 {
-                let c = self.complex_roots(p, radius * radius, missing.div_ceil(2));
-                best.complex = c
-                    .iter()
-                    .map(|l| {
-                        let s = crate::analysis::roots::sqrt_s2(-*l);
-                        C64::new(s.re.abs(), s.im.abs())
-                    })
-                    .collect();
             }
             if best.lambda_count() != counted {
                 return Err(ExactError::Inconsistent {
