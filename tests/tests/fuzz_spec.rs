@@ -119,12 +119,13 @@ fn mutate(text: &str, rng: &mut Rng) -> String {
     lines.join("\n")
 }
 
-#[test]
-fn fuzz_parse_check_derive_analyse() {
+/// `rounds` mutated specs from the generator seeded with `seed` through parse, check,
+/// derivation and (one valid arm in twenty) the analysis: none may panic.
+fn fuzz_round(seed: u64, rounds: usize) {
     let corpus = corpus();
-    let mut rng = Rng::new(0x9E3779B97F4A7C15);
+    let mut rng = Rng::new(seed);
     let (mut inputs, mut valid, mut analysed) = (0usize, 0usize, 0usize);
-    while inputs < 100_000 {
+    while inputs < rounds {
         let base = &corpus[rng.below(corpus.len())];
         let text = mutate(base, &mut rng);
         inputs += 1;
@@ -170,9 +171,21 @@ fn fuzz_parse_check_derive_analyse() {
             }
         }
     }
-    assert!(inputs >= 100_000);
+    assert!(inputs >= rounds);
     // The mutations must leave enough valid arms for the deep path to mean something.
-    assert!(valid > 1_000, "only {valid} valid arms");
-    assert!(analysed > 50, "only {analysed} analysed");
-    eprintln!("fuzz: {inputs} inputs, {valid} valid arms, {analysed} analysed");
+    assert!(valid > rounds / 100, "only {valid} valid arms");
+    assert!(analysed > rounds / 2_000, "only {analysed} analysed");
+    eprintln!("fuzz {seed:#x}: {inputs} inputs, {valid} valid arms, {analysed} analysed");
+}
+
+// 100 000 mutated specs in all, as two rounds of 50 000 with their own seeds: the test harness
+// runs them on two threads.
+#[test]
+fn fuzz_parse_check_derive_analyse() {
+    fuzz_round(0x9E37_79B9_7F4A_7C15, 50_000);
+}
+
+#[test]
+fn fuzz_parse_check_derive_analyse_second_seed() {
+    fuzz_round(0x5EED_F00D_2026_1217, 50_000);
 }
