@@ -1322,7 +1322,7 @@ impl ExactModel {
             // wants; the grid is refined only if the two together fall short (a close pair on
             // an axis with no sign change between grid points). Refining first, as when the
             // complex search came last, scanned 85 grids' worth whenever complex roots exist
-            // (a folded arm: 13 s for one data sheet, against 0.4 s now).
+            // (a folded arm, θ2 = 120°: 17 s for one data sheet in the test profile, 1 s now).
             for refine in 0..=s.refinements {
                 let grid = self.grid(origin, radius, 4f64.powi(refine as i32), s);
                 let mut roots = ExactRoots {
