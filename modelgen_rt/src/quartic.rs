@@ -300,20 +300,9 @@ pub fn eigenvalues4(mut a: [[f64; 4]; 4]) -> Option<[Complex<f64>; 4]> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::small::tests::{lcg, sorted};
     use nalgebra::SMatrix;
     use std::vec::Vec;
-
-    fn lcg(seed: &mut u64) -> f64 {
-        *seed = seed
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-    }
-
-    fn sorted(mut v: Vec<Complex<f64>>) -> Vec<Complex<f64>> {
-        v.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
-        v
-    }
 
     /// `T diag(λ) T⁻¹` (or with 2 × 2 rotation blocks for complex pairs) for a random `T`:
     /// a matrix with known eigenvalues.

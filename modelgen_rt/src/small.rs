@@ -568,19 +568,21 @@ pub(crate) fn elmhes<const N: usize>(a: &mut [[f64; N]; N]) {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use nalgebra::SMatrix;
     use std::vec::Vec;
 
-    fn lcg(seed: &mut u64) -> f64 {
+    /// A seeded generator of values in [−1, 1) (also for the quartic path's tests).
+    pub(crate) fn lcg(seed: &mut u64) -> f64 {
         *seed = seed
             .wrapping_mul(6364136223846793005)
             .wrapping_add(1442695040888963407);
         ((*seed >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
     }
 
-    fn sorted(mut v: Vec<Complex<f64>>) -> Vec<Complex<f64>> {
+    /// Sorted by real part, then imaginary part.
+    pub(crate) fn sorted(mut v: Vec<Complex<f64>>) -> Vec<Complex<f64>> {
         v.sort_by(|a, b| a.re.total_cmp(&b.re).then(a.im.total_cmp(&b.im)));
         v
     }
