@@ -23,7 +23,7 @@ fn harness(channels: &[(&str, &str)]) -> String {
         .collect();
     format!(
         r#"
-# Appended by the test: the poles and zeros of each channel, as JSON on the last line.
+# Appended by the test: the poles and zeros of each channel, as one JSON line.
 _roots = {{}}
 for _y, _u in [{}]:
     _h = sys[signal(_y), signal(_u)]
@@ -31,7 +31,7 @@ for _y, _u in [{}]:
         "poles": [[z.real, z.imag] for z in _h.poles()],
         "zeros": [[z.real, z.imag] for z in _h.zeros()],
     }}
-print(json.dumps(_roots))
+print("roots: " + json.dumps(_roots))
 "#,
         pairs.join(", ")
     )
@@ -45,25 +45,42 @@ fn roots(v: &serde_json::Value) -> Vec<Root> {
         .collect()
 }
 
-/// Runs the doc's snippet with the harness for `channels` in `dir` (where the export is);
-/// returns each channel's roots by `output/input`.
-fn run_client(py: &PathBuf, dir: &Path, channels: &[(&str, &str)]) -> serde_json::Value {
-    let script = dir.join("check.py");
+/// Runs the doc's snippet with the harness for its channels in each directory (where the
+/// export is), one script per directory as written, all in one interpreter (each start imports
+/// python-control and scipy: 3.5 s of CPU); returns each run's roots by `output/input`.
+fn run_client(py: &PathBuf, runs: &[(&Path, &[(&str, &str)])]) -> Vec<serde_json::Value> {
     let snippet = doc_block("python");
-    std::fs::write(&script, format!("{snippet}{}", harness(channels))).unwrap();
+    for (dir, channels) in runs {
+        let script = dir.join("check.py");
+        std::fs::write(&script, format!("{snippet}{}", harness(channels))).unwrap();
+    }
+    let driver = "import os, runpy, sys\n\
+                  for d in sys.argv[1:]:\n    \
+                  os.chdir(d)\n    \
+                  runpy.run_path('check.py', run_name='__main__')\n";
     let out = Command::new(py)
-        .arg(&script)
-        .current_dir(dir)
+        .args(["-c", driver])
+        .args(runs.iter().map(|(dir, _)| dir.as_os_str()))
         .output()
         .unwrap();
     assert!(
         out.status.success(),
-        "{}: {}",
-        script.display(),
+        "check.py in {:?}: {}",
+        runs.iter().map(|(dir, _)| dir).collect::<Vec<_>>(),
         String::from_utf8_lossy(&out.stderr)
     );
     let stdout = String::from_utf8(out.stdout).unwrap();
-    serde_json::from_str(stdout.lines().last().unwrap()).unwrap()
+    let all: Vec<serde_json::Value> = stdout
+        .lines()
+        .filter_map(|l| l.strip_prefix("roots: "))
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(
+        all.len(),
+        runs.len(),
+        "one line of roots per run:\n{stdout}"
+    );
+    all
 }
 
 fn client_roots(all: &serde_json::Value, y: &str, u: &str) -> ClientRoots {
@@ -85,11 +102,16 @@ fn python_control_reproduces_the_data_sheet() {
         return;
     };
     let channels: Vec<(&str, &str)> = clients::CHANNELS.iter().map(|(_, y, u)| (*y, *u)).collect();
-    for theta in THETAS {
+    // The command line the doc shows, then its snippet, as written.
+    let dirs = THETAS.map(|theta| {
         let dir = work_dir(&format!("python-control-{theta}"));
-        // The command line the doc shows, then its snippet, as written.
         run_doc_command("python", &dir, theta);
-        let all = run_client(&py, &dir, &channels);
+        dir
+    });
+    let runs = dirs
+        .each_ref()
+        .map(|dir| (dir.as_path(), channels.as_slice()));
+    for (theta, all) in THETAS.iter().zip(run_client(&py, &runs)) {
         check_all("python-control", theta, |y, u| client_roots(&all, y, u));
     }
 }
@@ -101,11 +123,18 @@ fn python_control_reproduces_the_data_sheet_of_any_arm() {
     let Some(py) = python_with_control() else {
         return;
     };
-    for (spec, channels) in ANY_ARMS {
+    let dirs = ANY_ARMS.map(|(spec, _)| {
         let name = spec.trim_start_matches("specs/").trim_end_matches(".toml");
         let dir = work_dir(&format!("python-control-{name}"));
         run_doc_command_with("python", &dir, &["--spec", spec]);
-        let all = run_client(&py, &dir, channels);
+        dir
+    });
+    let runs: Vec<(&Path, &[(&str, &str)])> = dirs
+        .iter()
+        .zip(ANY_ARMS)
+        .map(|(dir, (_, channels))| (dir.as_path(), channels))
+        .collect();
+    for ((spec, channels), all) in ANY_ARMS.into_iter().zip(run_client(&py, &runs)) {
         check_spec("python-control", spec, channels, |y, u| {
             client_roots(&all, y, u)
         });

@@ -121,12 +121,18 @@ pub fn python() -> PathBuf {
         .unwrap_or_else(|| PathBuf::from(format!("{ROOT}/target/pyenv/bin/python")))
 }
 
-/// The Python of [`python`] if it imports `modules` (comma-separated, as in `import a, b`);
-/// `None` after [`missing`] otherwise (a failure under CI).
+/// The Python of [`python`] if it has `modules` (comma-separated, as in `import a, b`);
+/// `None` after [`missing`] otherwise (a failure under CI). The modules are found, not imported
+/// (importing python-control and scipy costs 3.5 s of CPU, which the test's own run pays once
+/// more): a module that is found but fails to import fails the test that runs it.
 pub fn python_with(modules: &str) -> Option<PathBuf> {
     let py = python();
+    let find = format!(
+        "import importlib.util, sys; \
+         sys.exit(any(importlib.util.find_spec(m.strip()) is None for m in {modules:?}.split(',')))"
+    );
     let has = std::process::Command::new(&py)
-        .args(["-c", &format!("import {modules}")])
+        .args(["-c", &find])
         .output()
         .is_ok_and(|o| o.status.success());
     if has {
