@@ -208,54 +208,91 @@ where
 
     /// Every root `s` (both members of each ± pair), sorted by modulus then by (re, im).
     pub fn roots(&self) -> Vec<Complex<f64>> {
-        let mut out = Vec::with_capacity(2 * self.len);
-        for v in self.values() {
-            let r = sqrt_s2(*v);
-            // `+ 0.0` turns the −0.0 of a negated zero component into 0.0.
-            out.push(r);
-            out.push(Complex::new(-r.re + 0.0, -r.im + 0.0));
-        }
-        sort_by_modulus(&mut out);
-        out
+        self.roots_and_quoted().0
     }
 
     /// The roots as the paper quotes them: one entry per ± pair, e.g. `±8.47j`, `±14.21`,
     /// `±3.1±2.0j` (one entry per conjugate pair of `s²`), sorted by modulus.
     pub fn quoted(&self) -> Vec<Quoted> {
+        self.roots_and_quoted().1
+    }
+
+    /// [`Spectrum::roots`] and [`Spectrum::quoted`] together, each `√(s²)` computed once. The
+    /// values are sorted by modulus already, so the roots come out in order (each ± pair
+    /// written in (re, im) order) unless two neighbouring pairs tie or swap by round-off,
+    /// which one comparison per pair detects and a sort then settles.
+    pub fn roots_and_quoted(&self) -> (Vec<Complex<f64>>, Vec<Quoted>) {
         let vals = self.values();
-        let mut out = Vec::with_capacity(vals.len());
-        // Which values were paired already (on the stack for up to 64 values).
-        let mut small = [false; 64];
+        let n = vals.len();
+        let mut roots = Vec::with_capacity(2 * n);
+        let mut quoted = Vec::with_capacity(n);
+        // Which values were paired already (on the stack for up to 32 values).
+        let mut small = [false; 32];
         let mut big = Vec::new();
-        let used: &mut [bool] = if vals.len() <= small.len() {
-            &mut small[..vals.len()]
+        let used: &mut [bool] = if n <= small.len() {
+            &mut small[..n]
         } else {
-            big.resize(vals.len(), false);
+            big.resize(n, false);
             &mut big
         };
+        let (mut sorted, mut previous) = (true, f64::NEG_INFINITY);
         for (i, v) in vals.iter().enumerate() {
+            let r = sqrt_s2(*v);
+            // `+ 0.0` turns the −0.0 of a negated zero component into 0.0.
+            let neg = Complex::new(-r.re + 0.0, -r.im + 0.0);
+            // Both members have the same modulus (the same squares): the pair in (re, im)
+            // order, the pairs in strictly ascending modulus or sorted below.
+            let key = modulus(r);
+            sorted &= previous < key;
+            previous = key;
+            let lower = neg
+                .re
+                .total_cmp(&r.re)
+                .then_with(|| neg.im.total_cmp(&r.im))
+                .is_lt();
+            let (a, b) = if lower { (neg, r) } else { (r, neg) };
+            roots.push(a);
+            roots.push(b);
             if used[i] {
                 continue;
             }
             used[i] = true;
-            let r = sqrt_s2(*v);
             let q = if v.im == 0.0 && v.re < 0.0 {
                 Quoted::Imaginary(r.im.abs())
             } else if v.im == 0.0 {
                 Quoted::Real(r.re.abs())
             } else {
                 // Its conjugate is the partner of the quadruple.
-                if let Some(j) = (i + 1..vals.len())
+                if let Some(j) = (i + 1..n)
                     .find(|&j| !used[j] && modulus(vals[j] - v.conj()) <= 1e-6 * modulus(*v))
                 {
                     used[j] = true;
                 }
                 Quoted::Complex(r.re.abs(), r.im.abs())
             };
-            out.push(q);
+            quoted.push(q);
         }
-        out
+        if !sorted {
+            sort_by_modulus(&mut roots);
+        }
+        (roots, quoted)
     }
+}
+
+/// Sorts by modulus, then by real and imaginary part; each modulus computed once.
+fn sort_by_modulus(v: &mut [Complex<f64>]) {
+    let mut small = [0.0f64; 64];
+    let mut big = Vec::new();
+    let keys: &mut [f64] = if v.len() <= small.len() {
+        &mut small[..v.len()]
+    } else {
+        big.resize(v.len(), 0.0);
+        &mut big
+    };
+    for (k, x) in keys.iter_mut().zip(v.iter()) {
+        *k = modulus(*x);
+    }
+    sort_keyed(v, keys);
 }
 
 /// A root as the paper writes it.
@@ -328,24 +365,6 @@ fn modulus(v: Complex<f64>) -> f64 {
     }
 }
 
-/// Sorts by modulus, then by real and imaginary part; each modulus computed once.
-fn sort_by_modulus(v: &mut [Complex<f64>]) {
-    if v.len() > 32 {
-        v.sort_by(|a, b| {
-            modulus(*a)
-                .total_cmp(&modulus(*b))
-                .then(a.re.total_cmp(&b.re))
-                .then(a.im.total_cmp(&b.im))
-        });
-        return;
-    }
-    let mut keys = [0.0f64; 32];
-    for (k, x) in keys.iter_mut().zip(v.iter()) {
-        *k = modulus(*x);
-    }
-    sort_keyed(v, &mut keys[..v.len()]);
-}
-
 /// Insertion sort of `v` by `(keys, re, im)` (`keys[i]` the modulus of `v[i]`), moving the keys
 /// along; for the short lists of a spectrum.
 fn sort_keyed(v: &mut [Complex<f64>], keys: &mut [f64]) {
@@ -394,5 +413,53 @@ mod tests {
         assert_eq!(q[2], Quoted::Real(3.0));
         assert_eq!(q.len(), 3);
         assert_eq!(s.roots().len(), 8);
+    }
+
+    #[test]
+    fn roots_in_the_order_of_a_full_sort() {
+        // Independent reference: every ± root pushed unordered and sorted by the documented
+        // key (modulus, then re, then im) with the standard library's sort.
+        let reference = |s: &Spectrum<Const<12>>| {
+            let mut all: Vec<Complex<f64>> = Vec::new();
+            for v in s.values() {
+                let r = sqrt_s2(*v);
+                all.push(Complex::new(-r.re + 0.0, -r.im + 0.0));
+                all.push(r);
+            }
+            all.sort_by(|a, b| {
+                modulus(*a)
+                    .total_cmp(&modulus(*b))
+                    .then(a.re.total_cmp(&b.re))
+                    .then(a.im.total_cmp(&b.im))
+            });
+            all
+        };
+        let tol = Tolerances::default();
+        // Imaginary, real and complex values, equal moduli of different kinds, conjugates,
+        // and neighbours whose roots' moduli round to ties.
+        let x = 2.0f64.sqrt();
+        let raw = [
+            Complex::new(-4.0, 0.0),
+            Complex::new(4.0, 0.0),
+            Complex::new(0.0, 4.0),
+            Complex::new(0.0, -4.0),
+            Complex::new(-x * x, 0.0),
+            Complex::new(-2.0, 0.0),
+            Complex::new(3.0, 4.0),
+            Complex::new(3.0, -4.0),
+            Complex::new(-5.0, 0.0),
+            Complex::new(-1e6, 0.0),
+            Complex::new(-1e6 * (1.0 + f64::EPSILON), 0.0),
+            Complex::new(7.0, 0.0),
+        ];
+        let s = Spectrum::from_raw(Const::<12>, raw.into_iter(), 0, &tol);
+        assert_eq!(s.len, 12);
+        let (roots, quoted) = s.roots_and_quoted();
+        assert_eq!(roots, reference(&s));
+        // One quoted entry per value, a conjugate pair of s² counting once.
+        assert_eq!(quoted.len(), 10);
+        assert!(quoted
+            .windows(2)
+            .all(|w| w[0].modulus() <= w[1].modulus() * (1.0 + 1e-15)));
     }
 }
