@@ -230,9 +230,10 @@ where
     DefaultAllocator: Allocator<D>,
 {
     fn from(s: &Spectrum<D>) -> Self {
+        let (roots, quoted) = s.roots_and_quoted();
         RootList {
-            roots: s.roots(),
-            quoted: s.quoted(),
+            roots,
+            quoted,
             at_infinity: s.at_infinity,
         }
     }
