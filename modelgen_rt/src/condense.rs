@@ -18,7 +18,7 @@
 
 use nalgebra::{SMatrix, SVector};
 
-use crate::small::jacobi;
+use crate::small::{jacobi, jacobi_values};
 
 /// Which coordinates carry stiffness, as the generator knows it: `K` is zero on the rows and
 /// columns of `rigid`; on `flexible` it is diagonal (the fictitious joints, the assumed modes)
@@ -288,10 +288,21 @@ pub const SWEEPS: usize = 60;
 
 /// Eigenvalues `μ` of a colocated (symmetric positive definite) condensed problem; `None` if
 /// Jacobi does not converge or `A` is not positive definite.
-pub fn symmetric_mu<const NF: usize>(mut a: [[f64; NF]; NF], eps: f64) -> Option<[f64; NF]> {
-    symmetrise(&mut a);
-    let (mu, _) = jacobi(a, false, eps, SWEEPS)?;
-    mu.iter().all(|&m| m > 0.0).then_some(mu)
+pub fn symmetric_mu<const NF: usize>(a: [[f64; NF]; NF], eps: f64) -> Option<[f64; NF]> {
+    let [mu] = symmetric_mu_batch([a], eps);
+    mu
+}
+
+/// [`symmetric_mu`] of `B` problems at once ([`jacobi_values`]: the same values bit for bit,
+/// the independent problems' rotations overlapping).
+pub fn symmetric_mu_batch<const NF: usize, const B: usize>(
+    mut a: [[[f64; NF]; NF]; B],
+    eps: f64,
+) -> [Option<[f64; NF]>; B] {
+    for m in a.iter_mut() {
+        symmetrise(m);
+    }
+    jacobi_values(a, eps, SWEEPS).map(|mu| mu.filter(|mu| mu.iter().all(|&m| m > 0.0)))
 }
 
 /// The modes of `M q̈ + K q = 0`: `ω²` ascending (the rigid ones, exactly 0, first) and the

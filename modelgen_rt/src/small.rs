@@ -165,6 +165,63 @@ fn jacobi4(
     None
 }
 
+/// The eigenvalues (unsorted) of `B` symmetric matrices, each exactly as [`jacobi`] without
+/// vectors gives them (the same rotations in the same order on each matrix, bit for bit), the
+/// sweeps run in lockstep: the rotations of different matrices are independent, so their
+/// latency chains (two square roots and a division each) overlap. A matrix leaves the lockstep
+/// at the end of its first sweep without rotation; `None` for one whose `max_sweeps` sweeps do
+/// not converge.
+pub fn jacobi_values<const N: usize, const B: usize>(
+    a: [[[f64; N]; N]; B],
+    eps: f64,
+    max_sweeps: usize,
+) -> [Option<[f64; N]>; B] {
+    if N != 4 {
+        return core::array::from_fn(|b| jacobi(a[b], false, eps, max_sweeps).map(|r| r.0));
+    }
+    let mut m: [[[f64; 4]; 4]; B] =
+        core::array::from_fn(|b| core::array::from_fn(|i| core::array::from_fn(|j| a[b][i][j])));
+    let mut out = [None; B];
+    let mut done = [false; B];
+    // (No vectors: the macro's `v` is never touched.)
+    let mut v = [[0.0f64; 4]; 4];
+    let vectors = false;
+    let eps2 = eps * eps;
+    for _ in 0..max_sweeps {
+        let mut rotated = [false; B];
+        macro_rules! all {
+            ($p:literal, $q:literal, $o1:literal, $o2:literal) => {
+                for b in 0..B {
+                    if !done[b] {
+                        let x = &mut m[b];
+                        let mut r = rotated[b];
+                        rot4!(x, v, vectors, eps2, r, $p, $q, $o1, $o2);
+                        rotated[b] = r;
+                    }
+                }
+            };
+        }
+        all!(0, 3, 1, 2);
+        all!(1, 2, 0, 3);
+        all!(1, 3, 0, 2);
+        all!(0, 2, 1, 3);
+        all!(2, 3, 0, 1);
+        all!(0, 1, 2, 3);
+        for b in 0..B {
+            if !done[b] && !rotated[b] {
+                done[b] = true;
+                let x = &m[b];
+                let d = [x[0][0], x[1][1], x[2][2], x[3][3]];
+                out[b] = Some(core::array::from_fn(|i| d[i]));
+            }
+        }
+        if done.iter().all(|&d| d) {
+            break;
+        }
+    }
+    out
+}
+
 /// The pairs `(p, q)`, `p < q`, of an `N × N` matrix in round-robin (tournament) order: the
 /// `N/2` rotations of a round touch disjoint rows, so their latency chains overlap.
 struct RoundRobin<const N: usize> {
@@ -628,6 +685,56 @@ pub(crate) mod tests {
             check_jacobi::<2>(&mut seed);
             check_jacobi::<7>(&mut seed);
         }
+    }
+
+    fn random_symmetric<const N: usize>(seed: &mut u64) -> [[f64; N]; N] {
+        let mut a = [[0.0; N]; N];
+        for i in 0..N {
+            for j in 0..=i {
+                let x = lcg(seed) * libm::pow(10.0, lcg(seed) * 2.0);
+                a[i][j] = x;
+                a[j][i] = x;
+            }
+        }
+        a
+    }
+
+    #[test]
+    fn jacobi_values_in_lockstep_are_jacobi_bit_for_bit() {
+        // The reference is `jacobi` on each matrix alone (itself checked above against the
+        // diagonalisation it produces); a diagonal matrix leaves the lockstep after one sweep.
+        let mut seed = 3;
+        for _ in 0..100 {
+            let mut a: [[[f64; 4]; 4]; 3] = core::array::from_fn(|_| random_symmetric(&mut seed));
+            a[2] = [
+                [2.0, 0.0, 0.0, 0.0],
+                [0.0, 1.0, 0.0, 0.0],
+                [0.0, 0.0, 5.0, 0.0],
+                [0.0; 4],
+            ];
+            let got = jacobi_values(a, f64::EPSILON, 50);
+            for (g, m) in got.iter().zip(a) {
+                assert_eq!(*g, Some(jacobi(m, false, f64::EPSILON, 50).unwrap().0));
+            }
+            let b: [[[f64; 5]; 5]; 2] = core::array::from_fn(|_| random_symmetric(&mut seed));
+            let got = jacobi_values(b, f64::EPSILON, 50);
+            for (g, m) in got.iter().zip(b) {
+                assert_eq!(*g, Some(jacobi(m, false, f64::EPSILON, 50).unwrap().0));
+            }
+        }
+        // One sweep is not enough for a full matrix, but is for a diagonal one.
+        let full = random_symmetric::<4>(&mut seed);
+        let diag = [
+            [1.0, 0.0, 0.0, 0.0],
+            [0.0, 2.0, 0.0, 0.0],
+            [0.0, 0.0, 3.0, 0.0],
+            [0.0, 0.0, 0.0, 4.0],
+        ];
+        assert_eq!(jacobi(full, false, f64::EPSILON, 1), None);
+        assert_eq!(
+            jacobi_values([full, diag], f64::EPSILON, 1),
+            [None, Some([1.0, 2.0, 3.0, 4.0])]
+        );
     }
 
     #[test]

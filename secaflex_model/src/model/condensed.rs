@@ -33,10 +33,12 @@
 //! `φ_f = Wᵀ ψ / √μ`, `φ_r = −M_rr⁻¹ M_rf φ_f` (mass-normalised, since
 //! `φᵀ M φ = φ_fᵀ G φ_f`), and the rigid modes are `(L_rr^{-T}, 0)` with `M_rr = L_rr L_rrᵀ`.
 
-use nalgebra::{Complex, Const, DefaultAllocator, Dim, SMatrix, SVector};
+use nalgebra::{Const, DefaultAllocator, Dim, SMatrix, SVector};
 
 pub use modelgen_rt::condense::Structure;
-use modelgen_rt::condense::{condensed_matrix, modes, scaling, symmetric_mu, Rigid, Scaling};
+use modelgen_rt::condense::{
+    condensed_matrix, modes, scaling, symmetric_mu, symmetric_mu_batch, Rigid, Scaling,
+};
 use modelgen_rt::small::{eigenvalues, inverse};
 
 use crate::analysis::datasheet::{DataSheet, Locked, TwoJointSystem, ZeroSets};
@@ -82,7 +84,20 @@ fn colocated_spectrum<D: Dim, const NF: usize>(
 where
     DefaultAllocator: nalgebra::allocator::Allocator<D>,
 {
-    let mut mu = symmetric_mu(a, tol.eps)?;
+    Some(mu_spectrum(d, symmetric_mu(a, tol.eps)?, p, tol))
+}
+
+/// The spectrum of dimension `d` of a colocated problem's eigenvalues `mu` (`λ = −1/μ`), `p`
+/// values at the origin.
+fn mu_spectrum<D: Dim, const NF: usize>(
+    d: D,
+    mut mu: [f64; NF],
+    p: usize,
+    tol: &Tolerances,
+) -> Spectrum<D>
+where
+    DefaultAllocator: nalgebra::allocator::Allocator<D>,
+{
     // λ = −1/μ by ascending modulus: μ descending (insertion sort, NF is small).
     for i in 1..NF {
         let mut j = i;
@@ -95,7 +110,7 @@ where
     for (v, m) in s2.iter_mut().zip(&mu) {
         *v = -1.0 / m;
     }
-    Some(Spectrum::from_sorted_real(d, p, &s2, tol))
+    Spectrum::from_sorted_real(d, p, &s2, tol)
 }
 
 /// The data-sheet problems of one system on the condensed path.
@@ -112,11 +127,37 @@ impl<const N: usize, const NF: usize> Problems<'_, N, NF> {
     where
         DefaultAllocator: nalgebra::allocator::Allocator<D>,
     {
+        let (a, p) = self.free_matrix(locked)?;
+        colocated_spectrum(d, a, p, self.tol)
+    }
+
+    /// The condensed matrix of the free modes with `locked` deleted, and its rigid count.
+    fn free_matrix(&self, locked: [Option<usize>; 2]) -> Option<([[f64; NF]; NF], usize)> {
         let r = Rigid::without(self.s.rigid, locked);
         let m = self.m;
         let e = |i: usize, l: usize| m[(i, l)];
         let a = condensed_matrix(&e, &r, &r, self.s.flexible, &self.w, self.tol.singular)?;
-        colocated_spectrum(d, a, r.len, self.tol)
+        Some((a, r.len))
+    }
+
+    /// The eigenvalues `μ` and rigid counts of the free modes of `B` systems (each with its
+    /// `locked` coordinates deleted), solved together ([`symmetric_mu_batch`], the same values
+    /// as one by one).
+    fn free_mu<const B: usize>(
+        &self,
+        locked: [[Option<usize>; 2]; B],
+    ) -> Option<[([f64; NF], usize); B]> {
+        let mut a = [[[0.0; NF]; NF]; B];
+        let mut p = [0; B];
+        for ((a, p), l) in a.iter_mut().zip(p.iter_mut()).zip(locked) {
+            (*a, *p) = self.free_matrix(l)?;
+        }
+        let mu = symmetric_mu_batch(a, self.tol.eps);
+        let mut out = [([0.0; NF], 0); B];
+        for ((o, mu), p) in out.iter_mut().zip(mu).zip(p) {
+            *o = (mu?, p);
+        }
+        Some(out)
     }
 
     /// Zeros of `cᵀ (M s² + K)⁻¹ b` with `locked` deleted (its entries of `b`, `c` ignored).
@@ -180,16 +221,9 @@ impl<const N: usize, const NF: usize> Problems<'_, N, NF> {
         let nu = eigenvalues(ainv, self.tol.max_iter.min(100 * NF.max(1)))?;
         // The r.len zeros at the origin are exact (the condensation factors them out): none
         // of the others is taken for one by a threshold, whatever their spread.
-        let zeros = core::iter::repeat_n(Complex::new(0.0, 0.0), r.len);
-        Spectrum::from_raw_counted(
-            d,
-            zeros.chain(nu.iter().map(|&z| -z)),
-            r.len,
-            0,
-            1.0,
-            self.tol,
-        )
-        .ok()
+        let mut sp = Spectrum::from_raw_with_origin(d, nu.iter().map(|&z| -z), 0, -1.0, self.tol);
+        sp.at_origin = r.len;
+        Some(sp)
     }
 }
 
@@ -215,59 +249,92 @@ pub fn zero_sets<const N: usize, const N1: usize, const N2: usize, const NF: usi
         w: scaling(&sys.mass, &sys.stiffness, s)?,
         tol,
     };
-    zero_sets_with(sys, &pb)
+    Some(zero_sets_with(sys, &pb, false)?.1)
 }
+
+/// The zero sets with the locked cases, and the free modes if `with_free`.
+type Sets<const N: usize, const N1: usize, const N2: usize> =
+    (Option<Spectrum<Const<N>>>, ZeroSets<Const<N1>, Const<N2>>);
 
 fn zero_sets_with<const N: usize, const N1: usize, const N2: usize, const NF: usize>(
     sys: &TwoJointSystem<Const<N>>,
     pb: &Problems<'_, N, NF>,
-) -> Option<ZeroSets<Const<N1>, Const<N2>>> {
+    with_free: bool,
+) -> Option<Sets<N, N1, N2>> {
     let [b1, b2] = &sys.inputs;
     let [c1, c2, cw] = &sys.outputs;
     let [j1, j2] = sys.joints;
-    let (d1, d2) = (Const::<N1>, Const::<N2>);
+    let (d, d1, d2) = (Const::<N>, Const::<N1>, Const::<N2>);
     let unit1 = unit_on(b1, j1) && unit_on(c1, j1);
     let unit2 = unit_on(b2, j2) && unit_on(c2, j2);
-    let (nj11, locked1_free) = if unit1 {
-        let x = pb.free([Some(j1), None], d1)?;
-        (x.clone(), x)
+    let (all, l1, l2, l12) = (
+        [None, None],
+        [Some(j1), None],
+        [Some(j2), None],
+        [Some(j1), Some(j2)],
+    );
+    let free;
+    let (nj11, locked1_free, nj22, locked2_free, locked1_col, locked2_col);
+    if unit1 && unit2 {
+        // Every colocated problem is a free-mode one: solved together.
+        let (f, [m1, m2, m12]) = if with_free {
+            let [f, m1, m2, m12] = pb.free_mu([all, l1, l2, l12])?;
+            (Some(f), [m1, m2, m12])
+        } else {
+            (None, pb.free_mu([l1, l2, l12])?)
+        };
+        free = f.map(|(mu, p)| mu_spectrum(d, mu, p, pb.tol));
+        let x = mu_spectrum(d1, m1.0, m1.1, pb.tol);
+        (nj11, locked1_free) = (x.clone(), x);
+        let x = mu_spectrum(d1, m2.0, m2.1, pb.tol);
+        (nj22, locked2_free) = (x.clone(), x);
+        let x = mu_spectrum(d2, m12.0, m12.1, pb.tol);
+        (locked1_col, locked2_col) = (x.clone(), x);
     } else {
-        (pb.zeros(None, b1, c1, d1)?, pb.free([Some(j1), None], d1)?)
-    };
-    let (nj22, locked2_free) = if unit2 {
-        let x = pb.free([Some(j2), None], d1)?;
-        (x.clone(), x)
-    } else {
-        (pb.zeros(None, b2, c2, d1)?, pb.free([Some(j2), None], d1)?)
-    };
-    let (locked1_col, locked2_col) = if unit1 && unit2 {
-        let x = pb.free([Some(j1), Some(j2)], d2)?;
-        (x.clone(), x)
-    } else {
-        (
+        free = if with_free {
+            Some(pb.free(all, d)?)
+        } else {
+            None
+        };
+        (nj11, locked1_free) = if unit1 {
+            let x = pb.free(l1, d1)?;
+            (x.clone(), x)
+        } else {
+            (pb.zeros(None, b1, c1, d1)?, pb.free(l1, d1)?)
+        };
+        (nj22, locked2_free) = if unit2 {
+            let x = pb.free(l2, d1)?;
+            (x.clone(), x)
+        } else {
+            (pb.zeros(None, b2, c2, d1)?, pb.free(l2, d1)?)
+        };
+        (locked1_col, locked2_col) = (
             pb.zeros(Some(j1), b2, c2, d2)?,
             pb.zeros(Some(j2), b1, c1, d2)?,
-        )
-    };
-    Some(ZeroSets {
-        zeros: [
-            nj11,
-            pb.zeros(None, b2, c1, d1)?,
-            nj22,
-            pb.zeros(None, b1, cw, d1)?,
-            pb.zeros(None, b2, cw, d1)?,
-        ],
-        locked1: Locked {
-            free_modes: locked1_free,
-            colocated: locked1_col,
-            tip: pb.zeros(Some(j1), b2, cw, d2)?,
+        );
+    }
+    Some((
+        free,
+        ZeroSets {
+            zeros: [
+                nj11,
+                pb.zeros(None, b2, c1, d1)?,
+                nj22,
+                pb.zeros(None, b1, cw, d1)?,
+                pb.zeros(None, b2, cw, d1)?,
+            ],
+            locked1: Locked {
+                free_modes: locked1_free,
+                colocated: locked1_col,
+                tip: pb.zeros(Some(j1), b2, cw, d2)?,
+            },
+            locked2: Locked {
+                free_modes: locked2_free,
+                colocated: locked2_col,
+                tip: pb.zeros(Some(j2), b1, cw, d2)?,
+            },
         },
-        locked2: Locked {
-            free_modes: locked2_free,
-            colocated: locked2_col,
-            tip: pb.zeros(Some(j2), b1, cw, d2)?,
-        },
-    })
+    ))
 }
 
 /// The data sheet on the condensed path; `None` if the structure does not apply.
@@ -283,7 +350,6 @@ pub fn datasheet<const N: usize, const N1: usize, const N2: usize, const NF: usi
         w: scaling(&sys.mass, &sys.stiffness, s)?,
         tol,
     };
-    let free_modes = pb.free([None, None], Const::<N>)?;
-    let z = zero_sets_with::<N, N1, N2, NF>(sys, &pb)?;
-    Some(DataSheet::from_parts(free_modes, z, sys))
+    let (free_modes, z) = zero_sets_with::<N, N1, N2, NF>(sys, &pb, true)?;
+    Some(DataSheet::from_parts(free_modes?, z, sys))
 }
