@@ -23,7 +23,8 @@
 //! high zeros).
 //!
 //! **Colocated problems** (`b ∥ c`, free modes, locked cases) give a symmetric positive
-//! definite `A`: cyclic Jacobi ([`modelgen_rt::small::jacobi`]). The others a general `A`:
+//! definite `A`: cyclic Jacobi ([`modelgen_rt::small::jacobi`]; a data sheet's four in lockstep,
+//! [`modelgen_rt::small::jacobi_values`]). The others a general `A`:
 //! Hessenberg + Francis QR ([`modelgen_rt::small::hessenberg_qr`]). A singular `E_RC` or a
 //! (nearly) singular `A` — zeros at infinity — are left to the generic algorithm, as is
 //! anything that does not have the structure (a stiffness on a rigid coordinate, a
