@@ -1,7 +1,7 @@
 //! Generates the fixed-size models from `specs/secaflex.toml` (or the spec named by
 //! `SECAFLEX_SPEC`, relative to the workspace root) into `$OUT_DIR/generated_models.rs`, and
 //! those of `specs/three-link.toml` (a 3-link arm, measured by `secaflex bench`) into
-//! `$OUT_DIR/three_link_models.rs`.
+//! `$OUT_DIR/three_link_models.rs`, and the calibration's models (below).
 
 use std::path::PathBuf;
 
@@ -18,7 +18,7 @@ fn main() {
     );
     println!("cargo:rustc-env=SECAFLEX_SPEC_NAME={shown}");
     let config = modelgen::Config::new(root.join(&shown))
-        .display_name(shown)
+        .display_name(shown.clone())
         .callback_macro("register_models")
         .out_file_name("generated_models.rs");
     write(&config);
@@ -33,6 +33,40 @@ fn main() {
             .callback_macro("register_three_link")
             .out_file_name("three_link_models.rs"),
     );
+    calibration_models(&root.join(&shown), &shown);
+}
+
+/// The calibration's models: the fictitious-joints models of the same spec with rigid joints,
+/// the geometry (yoke lengths, body positions) kept at runtime so that a fit may move it,
+/// into `$OUT_DIR/calibration_models.rs` (`crate::calibrate::fixed` includes them). Only these
+/// models: the calibration fits the fictitious joints, and each model costs build time.
+fn calibration_models(spec: &std::path::Path, shown: &str) {
+    let config = modelgen::Config::new(spec).display_name(shown);
+    let written = config.arm().and_then(|mut arm| {
+        arm.models.retain(|m| {
+            matches!(m.technique, modelgen::Technique::Fictitious { .. })
+                && m.joints == modelgen::JointModel::Rigid
+        });
+        let options = modelgen::emit::EmitOptions {
+            source_name: shown.to_string(),
+            callback_macro: Some("register_calibration_models".into()),
+            libm: false,
+            build_time: Vec::new(),
+        };
+        modelgen::generate_arm_with(&arm, &options)
+    });
+    let code = written.unwrap_or_else(|e| {
+        eprintln!("error: {e}");
+        std::process::exit(1);
+    });
+    let out = PathBuf::from(std::env::var_os("OUT_DIR").unwrap_or_default())
+        .join("calibration_models.rs");
+    if std::fs::read_to_string(&out).ok().as_deref() != Some(code.as_str()) {
+        if let Err(e) = std::fs::write(&out, code) {
+            eprintln!("error: {}: {e}", out.display());
+            std::process::exit(1);
+        }
+    }
 }
 
 fn write(config: &modelgen::Config) {

@@ -5,6 +5,7 @@ mod bench_cli;
 mod bench_python;
 mod calibrate_chain;
 mod calibrate_cli;
+mod calibrate_fixed;
 mod calibrate_reproduce;
 mod chain_cli;
 mod chain_sheet;

@@ -25,6 +25,7 @@
 //! targets pin the parameters, not about the physical arm.
 
 pub mod covariance;
+pub mod fixed;
 pub mod targets;
 
 use std::collections::BTreeMap;
@@ -40,6 +41,7 @@ use modelgen::{CompiledModel, ParamValues};
 use crate::analysis::chain::ChainSystem;
 use crate::analysis::datasheet::{Report, RootList};
 use crate::analysis::roots::{Quoted, Tolerances};
+use crate::calibrate::fixed::FixedPath;
 use crate::calibrate::targets::{Entry, PairType, SetRef, Target, TargetFile, Vocabulary};
 use crate::model::dynamic::DynamicModel;
 use crate::Error;
@@ -473,6 +475,17 @@ pub struct Problem<'a> {
     targets: TargetFile,
     groups: &'a [FreeGroup],
     tol: Tolerances,
+    /// The generated model the sets are computed on, when one serves the fit (see
+    /// [`FixedPath::serving`]); `None`: the evaluator (`compiled`).
+    fixed: Option<FixedPath>,
+}
+
+/// One configuration of a fit at some values: what its sets are computed from.
+enum At {
+    /// The evaluator's matrices and values.
+    Runtime(modelgen::Matrices, ParamValues),
+    /// The generated model's values.
+    Fixed(crate::calibrate::fixed::Params),
 }
 
 impl<'a> Problem<'a> {
@@ -480,6 +493,9 @@ impl<'a> Problem<'a> {
     /// the paper's sets).
     ///
     /// [`Targets`]: crate::calibrate::targets::Targets
+    ///
+    /// The sets are computed on the runtime evaluator (any spec, any parameter); see
+    /// [`Problem::generated`] for the fixed-size path.
     pub fn new(
         model: &'a DynamicModel,
         targets: impl Into<TargetFile>,
@@ -491,7 +507,120 @@ impl<'a> Problem<'a> {
             targets: targets.into(),
             groups,
             tol: Tolerances::default(),
+            fixed: None,
         }
+    }
+
+    /// [`Problem::new`] with the sets computed on a generated fixed-size model when one serves
+    /// the fit ([`FixedPath::serving`]: the same matrices as the evaluator's), on the
+    /// evaluator otherwise. Both give the same roots to round-off, which is enough to move a
+    /// fit's end points in their last digits: not (yet) what `secaflex calibrate` uses, whose
+    /// outputs are reproduced byte for byte.
+    pub fn generated(
+        model: &'a DynamicModel,
+        targets: impl Into<TargetFile>,
+        groups: &'a [FreeGroup],
+    ) -> Self {
+        let mut problem = Problem::new(model, targets, groups);
+        problem.fixed = problem.fixed_path().ok();
+        problem
+    }
+
+    /// The generated model the sets are computed on (its name), or `None` for the evaluator.
+    pub fn fixed_model(&self) -> Option<&'static str> {
+        self.fixed.as_ref().map(|f| f.name)
+    }
+
+    /// The generated model that serves this fit, checked against the evaluator at the spec's
+    /// values and at the corners of the groups' bounds (all low, all high, alternating), in
+    /// every configuration of the targets; `Err` says why none serves.
+    pub fn fixed_path(&self) -> Result<FixedPath, String> {
+        let spec: Vec<f64> = self.groups.iter().map(|g| g.spec_value).collect();
+        let corner = |odd: bool| -> Vec<f64> {
+            let side = |i: usize, g: &FreeGroup| {
+                if (i % 2 == 1) == odd {
+                    g.upper
+                } else {
+                    g.lower
+                }
+            };
+            self.groups
+                .iter()
+                .enumerate()
+                .map(|(i, g)| side(i, g))
+                .collect()
+        };
+        let lower: Vec<f64> = self.groups.iter().map(|g| g.lower).collect();
+        let upper: Vec<f64> = self.groups.iter().map(|g| g.upper).collect();
+        let mut samples = Vec::new();
+        for (k, t) in self.targets.targets.iter().enumerate() {
+            let pose = &t.pose;
+            if self.targets.targets[..k]
+                .iter()
+                .any(|u| same_pose(&u.pose, pose))
+            {
+                continue;
+            }
+            for values in [&spec, &lower, &upper, &corner(false), &corner(true)] {
+                samples.push(self.params_at(values, pose).map_err(|e| e.to_string())?);
+            }
+        }
+        let m = &self.model.model;
+        let base = self.params(&spec).map_err(|e| e.to_string())?;
+        FixedPath::serving(m.technique, m.joints, &self.compiled, &base, &samples)
+    }
+
+    /// The configuration `pose` at `values`, on the path that serves the fit.
+    fn at(&self, values: &[f64], pose: &[(String, f64)]) -> Result<At, Error> {
+        let Some(f) = &self.fixed else {
+            let p = self.params_at(values, pose)?;
+            return Ok(At::Runtime(self.compiled.evaluate(&p), p));
+        };
+        use crate::model::generated::GeneratedParams as _;
+        let bad = || Error::Request("calibrate: a parameter value is not finite".into());
+        if !values.iter().all(|v| v.is_finite()) {
+            return Err(bad());
+        }
+        let mut p = f.base;
+        let mut set = |name: &str, v: f64| {
+            p.set_param(name, v)
+                .then_some(())
+                .ok_or_else(|| Error::Request(format!("calibrate: no parameter {name:?}")))
+        };
+        if let Some(deg) = self.targets.theta2_deg {
+            set("theta2", deg.to_radians())?;
+        }
+        for (name, deg) in pose {
+            set(name, deg.to_radians())?;
+        }
+        for (g, &v) in self.groups.iter().zip(values) {
+            for n in &g.names {
+                set(n, v)?;
+            }
+        }
+        Ok(At::Fixed(p))
+    }
+
+    /// The data sheet of a configuration.
+    fn report_at(&self, at: &At) -> Result<Report, Error> {
+        match at {
+            At::Runtime(mats, p) => self.model.report_of(mats.clone(), p, &self.tol),
+            At::Fixed(p) => self.fixed_ref()?.report(p, &self.tol),
+        }
+    }
+
+    /// The chain system of a configuration.
+    fn chain_at(&self, at: &At) -> Result<ChainSystem, Error> {
+        Ok(match at {
+            At::Runtime(mats, _) => self.model.chain_of(mats.clone()),
+            At::Fixed(p) => self.model.chain_of(self.fixed_ref()?.matrices(p)),
+        })
+    }
+
+    fn fixed_ref(&self) -> Result<&FixedPath, Error> {
+        self.fixed
+            .as_ref()
+            .ok_or_else(|| Error::Request("calibrate: no generated model serves".into()))
     }
 
     /// The parameter values with the groups set to `values` (and θ2 from the targets).
@@ -518,9 +647,7 @@ impl<'a> Problem<'a> {
 
     /// The data sheet at `values`.
     pub fn report(&self, values: &[f64]) -> Result<Report, Error> {
-        let p = self.params(values)?;
-        self.model
-            .report_of(self.compiled.evaluate(&p), &p, &self.tol)
+        self.report_at(&self.at(values, &[])?)
     }
 
     /// The computed set of every target at `values`: per configuration, the data sheet when
@@ -537,13 +664,12 @@ impl<'a> Problem<'a> {
             let here: Vec<usize> = (first..entries.len())
                 .filter(|&i| same_pose(&entries[i].pose, pose))
                 .collect();
-            let p = self.params_at(values, pose)?;
-            let mats = self.compiled.evaluate(&p);
+            let at = self.at(values, pose)?;
             let paper = here
                 .iter()
                 .any(|&i| matches!(entries[i].set, SetRef::Paper(_)));
             let report = if paper {
-                Some(self.model.report_of(mats.clone(), &p, &self.tol)?)
+                Some(self.report_at(&at)?)
             } else {
                 None
             };
@@ -558,7 +684,12 @@ impl<'a> Problem<'a> {
                     None => match (set, &report) {
                         (SetRef::Paper(s), Some(r)) => s.of(r).clone(),
                         _ => {
-                            let c = chain.get_or_insert_with(|| self.model.chain_of(mats.clone()));
+                            if chain.is_none() {
+                                chain = Some(self.chain_at(&at)?);
+                            }
+                            let c = chain.as_ref().ok_or_else(|| {
+                                Error::Request("calibrate: no chain system".into())
+                            })?;
                             chain_set(c, set, &self.tol)?
                         }
                     },
