@@ -185,7 +185,8 @@ impl FixedPath {
                 } else {
                     f64::INFINITY
                 };
-                if !(diff <= SAME_MATRICES * scale) {
+                let finite = a.iter().chain(b.iter()).all(|x| x.is_finite());
+                if !finite || diff.is_nan() || diff > SAME_MATRICES * scale {
                     return Err(format!(
                         "its {what} differs from the evaluator's by {diff:e} (largest entry {scale:e})"
                     ));
