@@ -36,15 +36,23 @@ fn main() {
     calibration_models(&root.join(&shown), &shown);
 }
 
-/// The calibration's models: the fictitious-joints models of the same spec with rigid joints,
-/// the geometry (yoke lengths, body positions) kept at runtime so that a fit may move it,
-/// into `$OUT_DIR/calibration_models.rs` (`crate::calibrate::fixed` includes them). Only these
-/// models: the calibration fits the fictitious joints, and each model costs build time.
+/// The count of springs per link of the calibration's generated model: the model the shipped
+/// targets file fits (`specs/targets/secaflex-paper.toml`, `[model] springs = 2`).
+const CALIBRATION_SPRINGS: usize = 2;
+
+/// The calibration's model: the spec's fictitious-joints model with rigid joints and
+/// [`CALIBRATION_SPRINGS`] springs per link, the geometry (yoke lengths, body positions) kept
+/// at runtime so that a fit may move it, into `$OUT_DIR/calibration_models.rs`
+/// (`crate::calibrate::fixed` includes it). Only this one: each generated model costs build
+/// time, and a fit of any other model runs on the evaluator.
 fn calibration_models(spec: &std::path::Path, shown: &str) {
     let config = modelgen::Config::new(spec).display_name(shown);
     let written = config.arm().and_then(|mut arm| {
         arm.models.retain(|m| {
-            matches!(m.technique, modelgen::Technique::Fictitious { .. })
+            m.technique
+                == (modelgen::Technique::Fictitious {
+                    springs: CALIBRATION_SPRINGS,
+                })
                 && m.joints == modelgen::JointModel::Rigid
         });
         let options = modelgen::emit::EmitOptions {

@@ -132,6 +132,16 @@ pub const SIGNIFICANT: usize = 6;
 /// Relative margin on the best cost within which a start counts as reaching the optimum.
 pub const REACHED: f64 = 1e-3;
 
+/// The Levenberg–Marquardt patience of `secaflex calibrate` ([`run`]): a start ends after
+/// `COMMAND_PATIENCE × (groups + 1)` trial steps (240 with 11 groups) if it has not converged
+/// before. On the shipped calibration the starts that reach a minimum converge within 70
+/// trial steps, and a start still going at 240 was going nowhere: those few starts (one in
+/// four) made 95 % of the residual evaluations under the library's default of 200.
+pub const COMMAND_PATIENCE: usize = 20;
+
+/// Gauss–Newton steps that polish the best start's end point (see [`Problem::polish`]).
+const POLISH_STEPS: usize = 6;
+
 impl Calibration {
     /// Root mean square of the relative errors.
     pub fn rms(&self) -> f64 {
@@ -511,11 +521,12 @@ impl<'a> Problem<'a> {
         }
     }
 
-    /// [`Problem::new`] with the sets computed on a generated fixed-size model when one serves
+    /// [`Problem::new`] with the starts run on a generated fixed-size model when one serves
     /// the fit ([`FixedPath::serving`]: the same matrices as the evaluator's), on the
-    /// evaluator otherwise. Both give the same roots to round-off, which is enough to move a
-    /// fit's end points in their last digits: not (yet) what `secaflex calibrate` uses, whose
-    /// outputs are reproduced byte for byte.
+    /// evaluator otherwise; what `secaflex calibrate` uses. Both give the same roots to
+    /// round-off, which moves the starts' end points in their last digits; the best one is
+    /// then polished, and the table and the uncertainty computed, on the evaluator
+    /// ([`Problem::fit`]), so the written values and 1-σ do not depend on the path.
     pub fn generated(
         model: &'a DynamicModel,
         targets: impl Into<TargetFile>,
@@ -524,6 +535,14 @@ impl<'a> Problem<'a> {
         let mut problem = Problem::new(model, targets, groups);
         problem.fixed = problem.fixed_path().ok();
         problem
+    }
+
+    /// This fit with its sets computed on the evaluator.
+    fn on_evaluator(&self) -> Problem<'a> {
+        Problem {
+            fixed: None,
+            ..self.clone()
+        }
     }
 
     /// The generated model the sets are computed on (its name), or `None` for the evaluator.
@@ -759,7 +778,9 @@ impl<'a> Problem<'a> {
         j
     }
 
-    /// Runs the fit.
+    /// Runs the fit: Levenberg–Marquardt from every start, the best end point polished
+    /// ([`Problem::polish`]) and rounded to [`SIGNIFICANT`] digits, the table and the
+    /// uncertainty at the rounded values, the last three on the evaluator.
     pub fn fit(&self, opts: &Options) -> Result<Calibration, Error> {
         self.fit_with(opts, &mut crate::no_progress)
     }
@@ -821,11 +842,14 @@ impl<'a> Problem<'a> {
         let (_, z, best_start) = best.ok_or_else(|| {
             Error::Request("calibrate: the analysis failed at every start".into())
         })?;
-        // Round as written to specs, then report at the rounded values.
+        // The end point polished, rounded as written to specs, and reported at the rounded
+        // values on the evaluator: what the written spec gives, whichever path ran the starts.
+        let runtime = self.on_evaluator();
+        let z = runtime.polish(z);
         let values: Vec<f64> = z.iter().map(|x| round_sig(x.exp(), SIGNIFICANT)).collect();
         let zr: Vec<f64> = values.iter().map(|v| v.ln()).collect();
-        let (rows, res) = self.evaluate(&values)?;
-        let (sigma_z, correlation, covariance) = self.uncertainty(&zr, &res);
+        let (rows, res) = runtime.evaluate(&values)?;
+        let (sigma_z, correlation, covariance) = runtime.uncertainty(&zr, &res);
         let sigma = sigma_z
             .iter()
             .zip(&values)
@@ -841,6 +865,50 @@ impl<'a> Problem<'a> {
             start_costs,
             best_start,
         })
+    }
+
+    /// The best start's end point `z` refined by Gauss–Newton steps `z ← z − J⁺ r` (`J` by
+    /// central differences, directions the targets do not see left alone), each kept only
+    /// when it stays within the bounds and does not raise the cost beyond round-off.
+    ///
+    /// Levenberg–Marquardt stops where its trust region can no longer tell a better cost
+    /// from round-off: starts ending in the same minimum agree on their cost to ~1e-11 but on
+    /// the parameters only to ~1e-7 relative, enough to flip the 6th significant digit
+    /// written to the spec with the path a start took. A Gauss–Newton step solves for the
+    /// minimum from the residuals themselves, not from cost comparisons, and puts the end
+    /// point where the minimum is to ~1e-10: the values written do not hang on which start
+    /// was best nor on the last bits of the arithmetic.
+    fn polish(&self, mut z: Vec<f64>) -> Vec<f64> {
+        let bz = self.bounds_z();
+        let mut r = self.residuals_z(&z);
+        let mut cost = r.norm_squared();
+        for _ in 0..POLISH_STEPS {
+            let j = self.jacobian_z(&z, 1e-5);
+            let svd = j.svd(true, true);
+            let eps = 1e-10 * svd.singular_values.max();
+            let Ok(step) = svd.solve(&r, eps) else {
+                break;
+            };
+            let next: Vec<f64> = z.iter().zip(step.iter()).map(|(a, d)| a - d).collect();
+            if !next
+                .iter()
+                .zip(&bz)
+                .all(|(&x, &(a, b))| x.is_finite() && x > a && x < b)
+            {
+                break;
+            }
+            let rn = self.residuals_z(&next);
+            let cn = rn.norm_squared();
+            if cn.is_nan() || cn > cost * (1.0 + 1e-9) {
+                break;
+            }
+            let small = step.amax() < 1e-12;
+            (z, r, cost) = (next, rn, cn);
+            if small {
+                break;
+            }
+        }
+        z
     }
 
     /// Levenberg–Marquardt from `z0`: the end point and its residuals.
@@ -1357,11 +1425,11 @@ pub fn run_with(
     let vocabulary = vocabulary(&arm, &model);
     let targets =
         crate::calibrate::targets::parse_file_for(&a.targets, &vocabulary).map_err(Error::from)?;
-    let problem = Problem::new(&model, &targets, &groups);
+    let problem = Problem::generated(&model, &targets, &groups);
     let opts = Options {
         starts: a.starts,
         seed: a.seed,
-        ..Options::default()
+        patience: COMMAND_PATIENCE,
     };
     // The spec's own values first: the starting point of the table.
     let spec_values: Vec<f64> = groups.iter().map(|g| g.spec_value).collect();
