@@ -13,7 +13,7 @@ use crate::support::ROOT;
 
 use modelgen::{JointModel, Technique};
 use secaflex_model::calibrate::targets::{parse_file, parse_str};
-use secaflex_model::calibrate::{parse_free, FreeGroup, Problem};
+use secaflex_model::calibrate::{parse_free, FreeGroup, Options, Problem, COMMAND_PATIENCE};
 use secaflex_model::model::dynamic::DynamicModel;
 
 /// The free groups of the README's calibration command (docs/calibration.md).
@@ -93,6 +93,35 @@ fn the_generated_model_gives_the_evaluators_residuals() {
             assert_eq!(a.type_ok, b.type_ok, "{}", a.target.label());
         }
     }
+}
+
+#[test]
+fn a_fit_writes_the_same_values_and_sigma_on_either_path() {
+    // The reduced calibration of the reproduction test (3 groups, 3 starts, the command's
+    // patience). The starts run on the generated model or on the evaluator, whose end points
+    // differ by round-off (~1e-7 relative, enough to flip a 6th digit: this fit's
+    // elbow.inertia did before the polish); the best one is polished and reported on the
+    // evaluator, so the rounded values and the 1-σ must be the evaluator-only run's, bit for
+    // bit. Reference: the evaluator-only fit (`Problem::new`).
+    let arm = arm_of(&physical_text());
+    let model = DynamicModel::new(&arm, Technique::Fictitious { springs: 2 }).unwrap();
+    let targets = parse_file(format!("{ROOT}/specs/targets/secaflex-paper.toml")).unwrap();
+    let groups: Vec<FreeGroup> = ["payload.mass", "payload.inertia", "elbow.inertia"]
+        .iter()
+        .map(|f| parse_free(&arm, 2, f).unwrap())
+        .collect();
+    let opts = Options {
+        starts: 3,
+        seed: 1,
+        patience: COMMAND_PATIENCE,
+    };
+    let fixed = Problem::generated(&model, &targets, &groups);
+    assert_eq!(fixed.fixed_model(), Some("fictitious2"));
+    let a = fixed.fit(&opts).unwrap();
+    let b = Problem::new(&model, &targets, &groups).fit(&opts).unwrap();
+    assert_eq!(a.values, b.values);
+    assert_eq!(a.sigma, b.sigma);
+    assert_eq!(a.rows, b.rows);
 }
 
 #[test]

@@ -89,7 +89,7 @@ fn the_header_command_reproduces_the_reduced_calibration() {
 }
 
 #[test]
-#[ignore = "the full 32-start calibration, ~20 s of CPU: run with -- --ignored"]
+#[ignore = "the full 32-start calibration, a few seconds of CPU: run with -- --ignored"]
 fn the_header_command_reproduces_specs_secaflex_toml() {
     reproduces("specs/secaflex.toml", "secaflex.toml");
 }

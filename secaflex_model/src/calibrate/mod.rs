@@ -135,8 +135,8 @@ pub const REACHED: f64 = 1e-3;
 /// The Levenberg–Marquardt patience of `secaflex calibrate` ([`run`]): a start ends after
 /// `COMMAND_PATIENCE × (groups + 1)` trial steps (240 with 11 groups) if it has not converged
 /// before. On the shipped calibration the starts that reach a minimum converge within 70
-/// trial steps, and a start still going at 240 was going nowhere: those few starts (one in
-/// four) made 95 % of the residual evaluations under the library's default of 200.
+/// trial steps; the few still going at 240 were going nowhere, and under the library's
+/// default of 200 they made 94 % of the residual evaluations.
 pub const COMMAND_PATIENCE: usize = 20;
 
 /// Gauss–Newton steps that polish the best start's end point (see [`Problem::polish`]).
@@ -875,9 +875,8 @@ impl<'a> Problem<'a> {
     /// from round-off: starts ending in the same minimum agree on their cost to ~1e-11 but on
     /// the parameters only to ~1e-7 relative, enough to flip the 6th significant digit
     /// written to the spec with the path a start took. A Gauss–Newton step solves for the
-    /// minimum from the residuals themselves, not from cost comparisons, and puts the end
-    /// point where the minimum is to ~1e-10: the values written do not hang on which start
-    /// was best nor on the last bits of the arithmetic.
+    /// minimum from the residuals themselves, not from cost comparisons, so the values
+    /// written hang neither on which start was best nor on the path it took.
     fn polish(&self, mut z: Vec<f64>) -> Vec<f64> {
         let bz = self.bounds_z();
         let mut r = self.residuals_z(&z);
