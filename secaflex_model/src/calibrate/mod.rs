@@ -25,6 +25,7 @@
 //! targets pin the parameters, not about the physical arm.
 
 pub mod covariance;
+pub mod fixed;
 pub mod targets;
 
 use std::collections::BTreeMap;
@@ -40,6 +41,7 @@ use modelgen::{CompiledModel, ParamValues};
 use crate::analysis::chain::ChainSystem;
 use crate::analysis::datasheet::{Report, RootList};
 use crate::analysis::roots::{Quoted, Tolerances};
+use crate::calibrate::fixed::FixedPath;
 use crate::calibrate::targets::{Entry, PairType, SetRef, Target, TargetFile, Vocabulary};
 use crate::model::dynamic::DynamicModel;
 use crate::Error;
@@ -129,6 +131,16 @@ pub const SIGNIFICANT: usize = 6;
 
 /// Relative margin on the best cost within which a start counts as reaching the optimum.
 pub const REACHED: f64 = 1e-3;
+
+/// The Levenberg–Marquardt patience of `secaflex calibrate` ([`run`]): a start ends after
+/// `COMMAND_PATIENCE × (groups + 1)` trial steps (240 with 11 groups) if it has not converged
+/// before. On the shipped calibration the starts that reach a minimum converge within 70
+/// trial steps; the few still going at 240 were going nowhere, and under the library's
+/// default of 200 they made 94 % of the residual evaluations.
+pub const COMMAND_PATIENCE: usize = 20;
+
+/// Gauss–Newton steps that polish the best start's end point (see [`Problem::polish`]).
+const POLISH_STEPS: usize = 6;
 
 impl Calibration {
     /// Root mean square of the relative errors.
@@ -473,6 +485,17 @@ pub struct Problem<'a> {
     targets: TargetFile,
     groups: &'a [FreeGroup],
     tol: Tolerances,
+    /// The generated model the sets are computed on, when one serves the fit (see
+    /// [`FixedPath::serving`]); `None`: the evaluator (`compiled`).
+    fixed: Option<FixedPath>,
+}
+
+/// One configuration of a fit at some values: what its sets are computed from.
+enum At {
+    /// The evaluator's matrices and values.
+    Runtime(modelgen::Matrices, ParamValues),
+    /// The generated model's values.
+    Fixed(crate::calibrate::fixed::Params),
 }
 
 impl<'a> Problem<'a> {
@@ -480,6 +503,9 @@ impl<'a> Problem<'a> {
     /// the paper's sets).
     ///
     /// [`Targets`]: crate::calibrate::targets::Targets
+    ///
+    /// The sets are computed on the runtime evaluator (any spec, any parameter); see
+    /// [`Problem::generated`] for the fixed-size path.
     pub fn new(
         model: &'a DynamicModel,
         targets: impl Into<TargetFile>,
@@ -491,7 +517,129 @@ impl<'a> Problem<'a> {
             targets: targets.into(),
             groups,
             tol: Tolerances::default(),
+            fixed: None,
         }
+    }
+
+    /// [`Problem::new`] with the starts run on a generated fixed-size model when one serves
+    /// the fit ([`FixedPath::serving`]: the same matrices as the evaluator's), on the
+    /// evaluator otherwise; what `secaflex calibrate` uses. Both give the same roots to
+    /// round-off, which moves the starts' end points in their last digits; the best one is
+    /// then polished, and the table and the uncertainty computed, on the evaluator
+    /// ([`Problem::fit`]), so the written values and 1-σ do not depend on the path.
+    pub fn generated(
+        model: &'a DynamicModel,
+        targets: impl Into<TargetFile>,
+        groups: &'a [FreeGroup],
+    ) -> Self {
+        let mut problem = Problem::new(model, targets, groups);
+        problem.fixed = problem.fixed_path().ok();
+        problem
+    }
+
+    /// This fit with its sets computed on the evaluator.
+    fn on_evaluator(&self) -> Problem<'a> {
+        Problem {
+            fixed: None,
+            ..self.clone()
+        }
+    }
+
+    /// The generated model the sets are computed on (its name), or `None` for the evaluator.
+    pub fn fixed_model(&self) -> Option<&'static str> {
+        self.fixed.as_ref().map(|f| f.name)
+    }
+
+    /// The generated model that serves this fit, checked against the evaluator at the spec's
+    /// values and at the corners of the groups' bounds (all low, all high, alternating), in
+    /// every configuration of the targets; `Err` says why none serves.
+    pub fn fixed_path(&self) -> Result<FixedPath, String> {
+        let spec: Vec<f64> = self.groups.iter().map(|g| g.spec_value).collect();
+        let corner = |odd: bool| -> Vec<f64> {
+            let side = |i: usize, g: &FreeGroup| {
+                if (i % 2 == 1) == odd {
+                    g.upper
+                } else {
+                    g.lower
+                }
+            };
+            self.groups
+                .iter()
+                .enumerate()
+                .map(|(i, g)| side(i, g))
+                .collect()
+        };
+        let lower: Vec<f64> = self.groups.iter().map(|g| g.lower).collect();
+        let upper: Vec<f64> = self.groups.iter().map(|g| g.upper).collect();
+        let mut samples = Vec::new();
+        for (k, t) in self.targets.targets.iter().enumerate() {
+            let pose = &t.pose;
+            if self.targets.targets[..k]
+                .iter()
+                .any(|u| same_pose(&u.pose, pose))
+            {
+                continue;
+            }
+            for values in [&spec, &lower, &upper, &corner(false), &corner(true)] {
+                samples.push(self.params_at(values, pose).map_err(|e| e.to_string())?);
+            }
+        }
+        let m = &self.model.model;
+        let base = self.params(&spec).map_err(|e| e.to_string())?;
+        FixedPath::serving(m.technique, m.joints, &self.compiled, &base, &samples)
+    }
+
+    /// The configuration `pose` at `values`, on the path that serves the fit.
+    fn at(&self, values: &[f64], pose: &[(String, f64)]) -> Result<At, Error> {
+        let Some(f) = &self.fixed else {
+            let p = self.params_at(values, pose)?;
+            return Ok(At::Runtime(self.compiled.evaluate(&p), p));
+        };
+        use crate::model::generated::GeneratedParams as _;
+        let bad = || Error::Request("calibrate: a parameter value is not finite".into());
+        if !values.iter().all(|v| v.is_finite()) {
+            return Err(bad());
+        }
+        let mut p = f.base;
+        let mut set = |name: &str, v: f64| {
+            p.set_param(name, v)
+                .then_some(())
+                .ok_or_else(|| Error::Request(format!("calibrate: no parameter {name:?}")))
+        };
+        if let Some(deg) = self.targets.theta2_deg {
+            set("theta2", deg.to_radians())?;
+        }
+        for (name, deg) in pose {
+            set(name, deg.to_radians())?;
+        }
+        for (g, &v) in self.groups.iter().zip(values) {
+            for n in &g.names {
+                set(n, v)?;
+            }
+        }
+        Ok(At::Fixed(p))
+    }
+
+    /// The data sheet of a configuration.
+    fn report_at(&self, at: &At) -> Result<Report, Error> {
+        match at {
+            At::Runtime(mats, p) => self.model.report_of(mats.clone(), p, &self.tol),
+            At::Fixed(p) => self.fixed_ref()?.report(p, &self.tol),
+        }
+    }
+
+    /// The chain system of a configuration.
+    fn chain_at(&self, at: &At) -> Result<ChainSystem, Error> {
+        Ok(match at {
+            At::Runtime(mats, _) => self.model.chain_of(mats.clone()),
+            At::Fixed(p) => self.model.chain_of(self.fixed_ref()?.matrices(p)),
+        })
+    }
+
+    fn fixed_ref(&self) -> Result<&FixedPath, Error> {
+        self.fixed
+            .as_ref()
+            .ok_or_else(|| Error::Request("calibrate: no generated model serves".into()))
     }
 
     /// The parameter values with the groups set to `values` (and θ2 from the targets).
@@ -518,9 +666,7 @@ impl<'a> Problem<'a> {
 
     /// The data sheet at `values`.
     pub fn report(&self, values: &[f64]) -> Result<Report, Error> {
-        let p = self.params(values)?;
-        self.model
-            .report_of(self.compiled.evaluate(&p), &p, &self.tol)
+        self.report_at(&self.at(values, &[])?)
     }
 
     /// The computed set of every target at `values`: per configuration, the data sheet when
@@ -537,13 +683,12 @@ impl<'a> Problem<'a> {
             let here: Vec<usize> = (first..entries.len())
                 .filter(|&i| same_pose(&entries[i].pose, pose))
                 .collect();
-            let p = self.params_at(values, pose)?;
-            let mats = self.compiled.evaluate(&p);
+            let at = self.at(values, pose)?;
             let paper = here
                 .iter()
                 .any(|&i| matches!(entries[i].set, SetRef::Paper(_)));
             let report = if paper {
-                Some(self.model.report_of(mats.clone(), &p, &self.tol)?)
+                Some(self.report_at(&at)?)
             } else {
                 None
             };
@@ -558,7 +703,12 @@ impl<'a> Problem<'a> {
                     None => match (set, &report) {
                         (SetRef::Paper(s), Some(r)) => s.of(r).clone(),
                         _ => {
-                            let c = chain.get_or_insert_with(|| self.model.chain_of(mats.clone()));
+                            if chain.is_none() {
+                                chain = Some(self.chain_at(&at)?);
+                            }
+                            let c = chain.as_ref().ok_or_else(|| {
+                                Error::Request("calibrate: no chain system".into())
+                            })?;
                             chain_set(c, set, &self.tol)?
                         }
                     },
@@ -628,7 +778,9 @@ impl<'a> Problem<'a> {
         j
     }
 
-    /// Runs the fit.
+    /// Runs the fit: Levenberg–Marquardt from every start, the best end point polished
+    /// ([`Problem::polish`]) and rounded to [`SIGNIFICANT`] digits, the table and the
+    /// uncertainty at the rounded values, the last three on the evaluator.
     pub fn fit(&self, opts: &Options) -> Result<Calibration, Error> {
         self.fit_with(opts, &mut crate::no_progress)
     }
@@ -690,11 +842,14 @@ impl<'a> Problem<'a> {
         let (_, z, best_start) = best.ok_or_else(|| {
             Error::Request("calibrate: the analysis failed at every start".into())
         })?;
-        // Round as written to specs, then report at the rounded values.
+        // The end point polished, rounded as written to specs, and reported at the rounded
+        // values on the evaluator: what the written spec gives, whichever path ran the starts.
+        let runtime = self.on_evaluator();
+        let z = runtime.polish(z);
         let values: Vec<f64> = z.iter().map(|x| round_sig(x.exp(), SIGNIFICANT)).collect();
         let zr: Vec<f64> = values.iter().map(|v| v.ln()).collect();
-        let (rows, res) = self.evaluate(&values)?;
-        let (sigma_z, correlation, covariance) = self.uncertainty(&zr, &res);
+        let (rows, res) = runtime.evaluate(&values)?;
+        let (sigma_z, correlation, covariance) = runtime.uncertainty(&zr, &res);
         let sigma = sigma_z
             .iter()
             .zip(&values)
@@ -710,6 +865,49 @@ impl<'a> Problem<'a> {
             start_costs,
             best_start,
         })
+    }
+
+    /// The best start's end point `z` refined by Gauss–Newton steps `z ← z − J⁺ r` (`J` by
+    /// central differences, directions the targets do not see left alone), each kept only
+    /// when it stays within the bounds and does not raise the cost beyond round-off.
+    ///
+    /// Levenberg–Marquardt stops where its trust region can no longer tell a better cost
+    /// from round-off: starts ending in the same minimum agree on their cost to ~1e-11 but on
+    /// the parameters only to ~1e-7 relative, enough to flip the 6th significant digit
+    /// written to the spec with the path a start took. A Gauss–Newton step solves for the
+    /// minimum from the residuals themselves, not from cost comparisons, so the values
+    /// written hang neither on which start was best nor on the path it took.
+    fn polish(&self, mut z: Vec<f64>) -> Vec<f64> {
+        let bz = self.bounds_z();
+        let mut r = self.residuals_z(&z);
+        let mut cost = r.norm_squared();
+        for _ in 0..POLISH_STEPS {
+            let j = self.jacobian_z(&z, 1e-5);
+            let svd = j.svd(true, true);
+            let eps = 1e-10 * svd.singular_values.max();
+            let Ok(step) = svd.solve(&r, eps) else {
+                break;
+            };
+            let next: Vec<f64> = z.iter().zip(step.iter()).map(|(a, d)| a - d).collect();
+            if !next
+                .iter()
+                .zip(&bz)
+                .all(|(&x, &(a, b))| x.is_finite() && x > a && x < b)
+            {
+                break;
+            }
+            let rn = self.residuals_z(&next);
+            let cn = rn.norm_squared();
+            if cn.is_nan() || cn > cost * (1.0 + 1e-9) {
+                break;
+            }
+            let small = step.amax() < 1e-12;
+            (z, r, cost) = (next, rn, cn);
+            if small {
+                break;
+            }
+        }
+        z
     }
 
     /// Levenberg–Marquardt from `z0`: the end point and its residuals.
@@ -1226,11 +1424,11 @@ pub fn run_with(
     let vocabulary = vocabulary(&arm, &model);
     let targets =
         crate::calibrate::targets::parse_file_for(&a.targets, &vocabulary).map_err(Error::from)?;
-    let problem = Problem::new(&model, &targets, &groups);
+    let problem = Problem::generated(&model, &targets, &groups);
     let opts = Options {
         starts: a.starts,
         seed: a.seed,
-        ..Options::default()
+        patience: COMMAND_PATIENCE,
     };
     // The spec's own values first: the starting point of the table.
     let spec_values: Vec<f64> = groups.iter().map(|g| g.spec_value).collect();
