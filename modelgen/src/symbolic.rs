@@ -240,6 +240,16 @@ impl Poly {
         self.0.is_empty()
     }
 
+    /// The polynomial's value if it is a constant (no variable in any term; `0` when empty),
+    /// as every entry is inside a [`NumericScope`].
+    pub fn as_constant(&self) -> Option<f64> {
+        match self.0.len() {
+            0 => Some(0.0),
+            1 => self.0.get(&Monomial::one()).copied(),
+            _ => None,
+        }
+    }
+
     /// `self + other`.
     pub fn add(&self, other: &Poly) -> Poly {
         let mut out = self.clone();

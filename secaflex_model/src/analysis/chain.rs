@@ -12,14 +12,14 @@
 //! `N − 1` and `N − 2` of the transfers and of the locked systems' transfers.
 
 use nalgebra::allocator::Allocator;
-use nalgebra::{DefaultAllocator, Dim, Dyn, OMatrix, OVector, U1};
+use nalgebra::{DMatrix, DefaultAllocator, Dim, Dyn, OMatrix, OVector, U1};
 
 use crate::analysis::conditioning::{parallel, unsettled, Unsettled};
 use crate::analysis::datasheet::{joint_inertia, RootList};
 use crate::analysis::roots::Tolerances;
 use crate::analysis::{
-    free_spectrum_with, rigid_motions, zero_pencil, zeros_with, AnalysisError, EigAlloc,
-    RigidMotions, SquareDim,
+    free_spectrum_with, pencil_zeros, rigid_motions, zero_pencil, zeros_with, AnalysisError,
+    EigAlloc, RigidMotions, SquareDim,
 };
 
 /// The joint of an input name `<joint>.torque`.
@@ -31,6 +31,9 @@ pub fn joint_of(input: &str) -> &str {
 /// zeros are the free modes of the system with that joint locked, and with two joints locked
 /// the colocated zeros of either are the same problem; each is solved once.
 type Solved<D> = Vec<(OMatrix<f64, D, D>, OMatrix<f64, D, D>, RootList)>;
+
+/// A colocated problem `(M, K)` of a sheet, as [`ChainSystem::problem_count`] counts them.
+type Pencil = (DMatrix<f64>, DMatrix<f64>);
 
 /// `a` and `b` equal to the bit: the same problem for the solvers.
 fn same<D: Dim>(a: &OVector<f64, D>, b: &OVector<f64, D>) -> bool
@@ -203,37 +206,20 @@ where
             return Err(AnalysisError::DimensionMismatch);
         }
         let (b, c) = (&self.inputs[input], &self.outputs[output].row);
-        if let Ok(p) = zero_pencil(&self.mass, &self.stiffness, b, c, d1) {
-            if p.colocated {
-                if let Some((.., z)) = solved
-                    .iter()
-                    .find(|(m, k, _)| *m == p.mass && *k == p.stiffness)
-                {
-                    return Ok(z.clone());
-                }
-                let z = RootList::from(&zeros_with(
-                    &self.mass,
-                    &self.stiffness,
-                    rigid,
-                    b,
-                    c,
-                    d1,
-                    tol,
-                )?);
-                solved.push((p.mass, p.stiffness, z.clone()));
-                return Ok(z);
+        let (m, k) = (&self.mass, &self.stiffness);
+        let p = zero_pencil(m, k, b, c, d1)?;
+        if p.colocated {
+            if let Some((.., z)) = solved
+                .iter()
+                .find(|(m, k, _)| *m == p.mass && *k == p.stiffness)
+            {
+                return Ok(z.clone());
             }
+            let z = RootList::from(&pencil_zeros(m, k, rigid, b, c, &p, tol)?);
+            solved.push((p.mass, p.stiffness, z.clone()));
+            return Ok(z);
         }
-        let z = zeros_with(
-            &self.mass,
-            &self.stiffness,
-            rigid,
-            &self.inputs[input],
-            &self.outputs[output].row,
-            d1,
-            tol,
-        )?;
-        Ok(RootList::from(&z))
+        Ok(RootList::from(&pencil_zeros(m, k, rigid, b, c, &p, tol)?))
     }
 
     /// Inertia seen from joint `j` with the rest of the chain rigid (see
@@ -410,31 +396,65 @@ where
     }
 
     /// The number of eigenproblems [`ChainSystem::sheet_in`] solves: the free modes, each
-    /// transfer twice (its zeros and the transposed check, once if colocated), and for each
-    /// joint locked its free modes and transfers likewise.
-    pub fn problem_count(&self) -> usize {
-        let transfers = |outputs: &mut dyn Iterator<Item = &ChainOutput<D>>, inputs: &[usize]| {
-            let mut count = 0;
-            for o in outputs {
-                for &j in inputs {
-                    count += if parallel(&self.inputs[j], &o.row) {
-                        1
-                    } else {
-                        2
-                    };
+    /// transfer's zeros and its transposed check, and for each joint locked its free modes
+    /// and transfers likewise — each problem counted once, as the sheet shares them (a
+    /// colocated transfer whose pencil is a locked system's free modes or another colocated
+    /// transfer's, the check of a colocated transfer, a check that is another transfer's
+    /// problem).
+    pub fn problem_count(&self) -> usize
+    where
+        DefaultAllocator: EigAlloc<Dyn>,
+    {
+        let n = self.n_dof();
+        let mut colocated: Vec<Pencil> = Vec::new();
+        let mut colocated_locked: Vec<Pencil> = Vec::new();
+        let mut count = 1;
+        for j in 0..self.joints.len() {
+            let l = self.locked_in(&[j], Dyn(n.saturating_sub(1)));
+            count += 1 + l.transfer_count(&mut colocated_locked);
+            colocated.push((l.mass, l.stiffness));
+        }
+        count + self.transfer_count(&mut colocated)
+    }
+
+    /// The eigenproblems [`ChainSystem::transfers_with`] solves, given the colocated problems
+    /// `solved` already solved (the ones it solves added).
+    fn transfer_count(&self, solved: &mut Vec<Pencil>) -> usize
+    where
+        DefaultAllocator: EigAlloc<Dyn>,
+    {
+        if self.n_dof() < 2 {
+            return 0;
+        }
+        let d1 = Dyn(self.n_dof() - 1);
+        let mut count = 0;
+        for b in &self.inputs {
+            for y in &self.outputs {
+                match zero_pencil(&self.mass, &self.stiffness, b, &y.row, d1) {
+                    Ok(p) if p.colocated => {
+                        if !solved
+                            .iter()
+                            .any(|(m, k)| *m == p.mass && *k == p.stiffness)
+                        {
+                            solved.push((p.mass, p.stiffness));
+                            count += 1;
+                        }
+                    }
+                    _ => count += 1,
                 }
             }
-            count
-        };
-        let all: Vec<usize> = (0..self.inputs.len()).collect();
-        let locked: usize = (0..self.joints.len())
-            .map(|j| {
-                let rest: Vec<usize> = all.iter().copied().filter(|&i| i != j).collect();
-                let mut outs = self.outputs.iter().filter(|o| o.joint != Some(j));
-                1 + transfers(&mut outs, &rest)
-            })
-            .sum();
-        1 + transfers(&mut self.outputs.iter(), &all) + locked
+        }
+        for b in &self.inputs {
+            for y in &self.outputs {
+                let c = &y.row;
+                let twin = self.inputs.iter().any(|b2| same(b2, c))
+                    && self.outputs.iter().any(|y2| same(&y2.row, b));
+                if !parallel(b, c) && !twin {
+                    count += 1;
+                }
+            }
+        }
+        count
     }
 
     /// The data sheet of the chain: its free modes, every transfer's zeros, and each joint

@@ -10,7 +10,7 @@ use std::fmt::Write as _;
 use nalgebra::Complex;
 
 use crate::analysis::roots::Quoted;
-use crate::analysis::transfer::{angle_symbol, fmt_deg, ModalTf};
+use crate::analysis::transfer::{angle_symbol, fmt_deg, PolesZeros};
 use crate::Error;
 
 /// A point of a pole/zero locus.
@@ -194,7 +194,7 @@ impl Locus {
     pub fn sweep(
         name: &str,
         sweep: Sweep,
-        transfer: &mut dyn FnMut(f64) -> Result<ModalTf, Error>,
+        transfer: &mut dyn FnMut(f64) -> Result<PolesZeros, Error>,
         progress: &mut dyn FnMut(&crate::Progress),
     ) -> Result<Locus, Error> {
         let mut points = Vec::new();
@@ -203,7 +203,7 @@ impl Locus {
         let total = sweep.values.len();
         for (i, &v) in sweep.values.iter().enumerate() {
             let t = transfer(v)?;
-            for &w in t.poles() {
+            for &w in &t.poles {
                 for sign in [1.0, -1.0] {
                     points.push(LocusPoint {
                         value: v,
@@ -225,7 +225,7 @@ impl Locus {
                 total,
                 note: sweep.label(v),
             });
-            poles.push((v, t.poles().to_vec()));
+            poles.push((v, t.poles));
         }
         let first_pole = poles
             .first()

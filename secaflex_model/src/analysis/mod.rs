@@ -145,6 +145,20 @@ pub enum AnalysisError {
     NotFinite,
 }
 
+#[cfg(test)]
+thread_local! {
+    /// The eigenproblems of the data sheets' sets solved on this thread (the symmetric
+    /// value-only ones and the non-colocated zero solves), for the tests of
+    /// [`chain::ChainSystem::problem_count`].
+    pub(crate) static SOLVED: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+}
+
+/// Counts one solve in [`SOLVED`] (tests only).
+fn count_solve() {
+    #[cfg(test)]
+    SOLVED.with(|c| c.set(c.get() + 1));
+}
+
 /// A scaled eigenvalue of the stiffness matrix at most this is a rigid-body motion (see
 /// [`rigid_count`]; the scaled matrix has a unit diagonal, its eigenvalues lie in [0, n]).
 pub const NULL_STIFFNESS: f64 = 1e-9;
@@ -465,6 +479,7 @@ where
     DefaultAllocator: EigAlloc<D>,
 {
     let (_, a) = reduce_definite(m, k)?;
+    count_solve();
     let values = eigen::symmetric_eigenvalues(a, tol.eps, tol.max_iter)
         .ok_or(AnalysisError::NoConvergence("symmetric"))?;
     let order = ascending(&values);
@@ -502,6 +517,23 @@ where
     let omega2 = symmetric_values(m, k, tol)?;
     let (dim, _) = m.shape_generic();
     counted(dim, &omega2, rigid, tol)
+}
+
+/// The `ω²` of the free modes of `M q̈ + K q = 0` (ascending) and the number of rigid ones:
+/// [`free_modes`]' `omega2` and `rigid` (the same values, bit for bit), without the shapes.
+pub fn free_values<D>(
+    m: &OMatrix<f64, D, D>,
+    k: &OMatrix<f64, D, D>,
+    tol: &Tolerances,
+) -> Result<(OVector<f64, D>, usize), AnalysisError>
+where
+    D: SquareDim,
+    DefaultAllocator: EigAlloc<D>,
+{
+    let omega2 = symmetric_values(m, k, tol)?;
+    let (dim, _) = m.shape_generic();
+    let rigid = counted(dim, &omega2, rigid_count(k, tol)?, tol)?.at_origin;
+    Ok((omega2, rigid))
 }
 
 /// Free modes of `M q̈ + K q = 0`.
@@ -585,12 +617,22 @@ where
     let beta = b / b[j];
     let gamma = c / c[kx];
     let skip = |a: usize, s: usize| if a >= s { a + 1 } else { a };
+    // Column by column, each entry `x_il − γ_l x_ik − β_i x_jl + β_i γ_l x_jk` (i, l the rows
+    // and columns kept) evaluated in that order.
     let reduce = |x: &OMatrix<f64, D, D>| {
-        OMatrix::<f64, D1, D1>::from_fn_generic(d1, d1, |a, bb| {
-            let (i, l) = (skip(a, j), skip(bb, kx));
-            x[(i, l)] - gamma[l] * x[(i, kx)] - beta[i] * x[(j, l)]
-                + beta[i] * gamma[l] * x[(j, kx)]
-        })
+        let mut out = OMatrix::<f64, D1, D1>::zeros_generic(d1, d1);
+        let xjk = x[(j, kx)];
+        for bb in 0..d1.value() {
+            let l = skip(bb, kx);
+            let (g, xjl) = (gamma[l], x[(j, l)]);
+            let (col_l, col_k) = (x.column(l), x.column(kx));
+            let mut to = out.column_mut(bb);
+            for a in 0..d1.value() {
+                let i = skip(a, j);
+                to[a] = col_l[i] - g * col_k[i] - beta[i] * xjl + beta[i] * g * xjk;
+            }
+        }
+        out
     };
     let mr = reduce(m);
     let kr = reduce(k);
@@ -636,14 +678,31 @@ where
     D1: SquareDim,
     DefaultAllocator: EigAlloc<D> + EigAlloc<D1>,
 {
-    let ZeroPencil {
-        mass: mr,
-        stiffness: kr,
-        colocated,
-    } = zero_pencil(m, k, b, c, d1)?;
-    if colocated {
-        let w2 = symmetric_values(&mr, &kr, tol)?;
-        return counted(d1, &w2, rigid_count(&kr, tol)?, tol);
+    let pencil = zero_pencil(m, k, b, c, d1)?;
+    pencil_zeros(m, k, rigid, b, c, &pencil, tol)
+}
+
+/// [`zeros_with`] of the reduced pencil `pencil` of `(b, c)` ([`zero_pencil`]), computed
+/// once by a caller that needs it too.
+pub fn pencil_zeros<D, D1>(
+    m: &OMatrix<f64, D, D>,
+    k: &OMatrix<f64, D, D>,
+    rigid: Option<&RigidMotions<D>>,
+    b: &OVector<f64, D>,
+    c: &OVector<f64, D>,
+    pencil: &ZeroPencil<D1>,
+    tol: &Tolerances,
+) -> Result<Spectrum<D1>, AnalysisError>
+where
+    D: SquareDim,
+    D1: SquareDim,
+    DefaultAllocator: EigAlloc<D> + EigAlloc<D1>,
+{
+    let (mr, kr) = (&pencil.mass, &pencil.stiffness);
+    let (d1, _) = mr.shape_generic();
+    if pencil.colocated {
+        let w2 = symmetric_values(mr, kr, tol)?;
+        return counted(d1, &w2, rigid_count(kr, tol)?, tol);
     }
     let origin = match rigid {
         Some(r) => origin_zeros(m, r, b, c)?,
@@ -653,15 +712,14 @@ where
     // |ν|) come out to relative accuracy even when M' is nearly singular (a nearly infinite
     // zero), zeros at infinity (relative degree above 2) are exactly ν = 0, and the zeros at
     // the origin are s² ≈ 0 to ~eps·|σ|. σ is real, negative, of the order of ‖K'‖/‖M'‖.
+    count_solve();
     let scale = kr.norm() / mr.norm().max(f64::MIN_POSITIVE);
     let mut sigma = -0.618_034 * if scale > 0.0 { scale } else { 1.0 };
     for _ in 0..8 {
-        let shifted = &kr + &mr * sigma;
+        let shifted = kr + mr * sigma;
         let lu = shifted.lu();
         if pivot_ratio(&lu.u()) > 1e-10 {
-            let a = lu
-                .solve(&mr)
-                .ok_or(AnalysisError::MassNotPositiveDefinite)?;
+            let a = lu.solve(mr).ok_or(AnalysisError::MassNotPositiveDefinite)?;
             let nu = eigen::complex_eigenvalues(a, tol.eps, tol.max_iter)
                 .ok_or(AnalysisError::NoConvergence("Schur"))?;
             let numax = nu.iter().fold(0.0f64, |a, v| a.max(v.norm()));

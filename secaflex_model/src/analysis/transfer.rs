@@ -21,7 +21,7 @@ use nalgebra::{Complex, DMatrix, DVector, Dyn};
 use crate::analysis::chain::{ChainOutput, ChainSystem};
 use crate::analysis::datasheet::{RootList, TwoJointSystem};
 use crate::analysis::roots::Tolerances;
-use crate::analysis::{free_modes, zeros, FreeModes};
+use crate::analysis::{free_modes, free_values, zeros, FreeModes};
 use crate::Error;
 
 /// One transfer function of the paper: free (eq. 3.5) or with a joint locked (eq. 3.6).
@@ -346,18 +346,55 @@ pub fn check_damping(zeta: f64) -> Result<f64, String> {
 
 /// The natural frequencies ω (rad/s) of the free modes, rigid ones exactly 0.
 pub fn frequencies(modes: &FreeModes<Dyn>) -> Vec<f64> {
-    modes
-        .omega2
+    frequencies_of(modes.omega2.as_slice(), modes.rigid)
+}
+
+/// The natural frequencies ω (rad/s) of the modes of `ω²` `omega2` (ascending), the first
+/// `rigid` ones exactly 0.
+fn frequencies_of(omega2: &[f64], rigid: usize) -> Vec<f64> {
+    omega2
         .iter()
         .enumerate()
-        .map(|(i, &w2)| {
-            if i < modes.rigid {
-                0.0
-            } else {
-                w2.max(0.0).sqrt()
-            }
-        })
+        .map(|(i, &w2)| if i < rigid { 0.0 } else { w2.max(0.0).sqrt() })
         .collect()
+}
+
+/// The zeros of `siso`, undamped.
+fn siso_zeros(siso: &Siso, tol: &Tolerances) -> Result<RootList, Error> {
+    let n = siso.mass.nrows();
+    let z = zeros(
+        &siso.mass,
+        &siso.stiffness,
+        &siso.input,
+        &siso.output,
+        Dyn(n.saturating_sub(1)),
+        tol,
+    )?;
+    Ok(RootList::from(&z))
+}
+
+/// The undamped poles and zeros of a transfer, what a locus draws: [`ModalTf::poles`] and
+/// [`ModalTf::zeros`] (the same values, bit for bit) without the mode shapes the residues
+/// need.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PolesZeros {
+    /// The flexible poles' natural frequencies (rad/s), ascending.
+    pub poles: Vec<f64>,
+    /// Zeros of the undamped system (rad/s).
+    pub zeros: RootList,
+}
+
+impl PolesZeros {
+    /// The poles and zeros of `siso`.
+    pub fn new(siso: &Siso, tol: &Tolerances) -> Result<PolesZeros, Error> {
+        let (omega2, rigid) = free_values(&siso.mass, &siso.stiffness, tol)?;
+        let mut poles = frequencies_of(omega2.as_slice(), rigid);
+        poles.drain(..rigid.min(poles.len()));
+        Ok(PolesZeros {
+            poles,
+            zeros: siso_zeros(siso, tol)?,
+        })
+    }
 }
 
 /// The modal damping matrix `D = M Φ diag(2 ζ ω) Φᵀ M` (rigid modes undamped).
@@ -400,22 +437,13 @@ impl ModalTf {
         let residues = (0..omega.len())
             .map(|k| siso.output.dot(&phi.column(k)) * phi.column(k).dot(&siso.input))
             .collect();
-        let n = siso.mass.nrows();
-        let z = zeros(
-            &siso.mass,
-            &siso.stiffness,
-            &siso.input,
-            &siso.output,
-            Dyn(n - 1),
-            tol,
-        )?;
         Ok(ModalTf {
             omega,
             residues,
             rigid: modes.rigid,
             zeta,
             rate: siso.rate,
-            zeros: RootList::from(&z),
+            zeros: siso_zeros(siso, tol)?,
         })
     }
 
@@ -482,6 +510,12 @@ impl ArmModel {
         ModalTf::new(&Siso::new(&self.system, tf), zeta, tol)
     }
 
+    /// The undamped poles and zeros of `tf` (those of [`ArmModel::transfer`], without the
+    /// residues).
+    pub fn poles_zeros(&self, tf: Tf, tol: &Tolerances) -> Result<PolesZeros, Error> {
+        PolesZeros::new(&Siso::new(&self.system, tf), tol)
+    }
+
     /// A short label: `fictitious 2/link, θ2 = 0°` (`, flexible joints` when they are).
     pub fn label(&self) -> String {
         format!(
@@ -520,6 +554,12 @@ impl ChainModel {
     /// The transfer `t` in modal form with damping ratio `zeta`.
     pub fn transfer(&self, t: &Transfer, zeta: f64, tol: &Tolerances) -> Result<ModalTf, Error> {
         ModalTf::new(&Siso::of(&self.chain, t)?, zeta, tol)
+    }
+
+    /// The undamped poles and zeros of `t` (those of [`ChainModel::transfer`], without the
+    /// residues).
+    pub fn poles_zeros(&self, t: &Transfer, tol: &Tolerances) -> Result<PolesZeros, Error> {
+        PolesZeros::new(&Siso::of(&self.chain, t)?, tol)
     }
 
     /// A short label: `fictitious 2/link, θ2 = 0°, θ3 = 0°` (as [`ArmModel::label`]; no

@@ -373,4 +373,46 @@ mod tests {
             assert_eq!(sheet.paper, Some(own), "{req:?}");
         }
     }
+
+    /// `problem_count` against the solves the sheet makes, counted where the solvers run
+    /// (`analysis::SOLVED`: every symmetric value-only problem and every non-colocated zero
+    /// solve): the two-joint arm with rigid and flexible joints, and the 3-link arm. And by
+    /// hand for the two-joint arm's rigid joints (2 inputs; the outputs θ1, θ2 and ω, the
+    /// torquemeters reading nothing on rigid joints): the free modes; 4 non-colocated
+    /// transfers and the checks of the 2 to ω (Γ2 → θ1 and Γ1 → θ2 are each other's check),
+    /// the 2 colocated ones being the locked systems' free modes: 6; joint 1 locked: its free
+    /// modes, Γ2 → θ2 (the both-locked problem), Γ2 → ω and its check: 4; joint 2 locked:
+    /// the same but Γ1 → θ1, the both-locked problem again: 3. 14 in all. The 3-link arm (3
+    /// encoders, a tip position, a gyrometer): the free modes; 12 non-colocated transfers
+    /// and the 6 checks of those to the tip sensors: 18; each joint locked: its free modes,
+    /// 4 transfers to the tip sensors and their checks, 2 between encoders: 11, and each of
+    /// the 3 both-locked problems once: 1 + 18 + 33 + 3 = 55.
+    #[test]
+    fn problem_count_is_the_number_of_problems_the_sheet_solves() {
+        let tol = Tolerances::default();
+        let three =
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/three-link.toml");
+        let cases = [
+            (Source::spec(&three).unwrap(), ModelRequest::fictitious(2)),
+            (
+                Source::Spec(Box::new(crate::default_arm().unwrap())),
+                ModelRequest::fictitious(2),
+            ),
+            (
+                Source::Spec(Box::new(crate::default_arm().unwrap())),
+                ModelRequest::fictitious(3).flexible_joints().theta2(30.0),
+            ),
+        ];
+        for (i, (src, req)) in cases.iter().enumerate() {
+            let served = select(src, req).unwrap();
+            let before = crate::analysis::SOLVED.with(|c| c.get());
+            served.sheet(req, &[], &tol).unwrap();
+            let chain = served.chain(req).unwrap();
+            let solved = crate::analysis::SOLVED.with(|c| c.get()) - before;
+            assert_eq!(chain.problem_count(), solved, "{req:?}");
+            if i != 2 {
+                assert_eq!(solved, [55, 14][i], "{req:?}");
+            }
+        }
+    }
 }

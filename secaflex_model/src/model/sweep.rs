@@ -8,7 +8,7 @@ use modelgen::ir::ParamKind;
 
 use crate::analysis::locus::{Locus, Sweep};
 use crate::analysis::roots::Tolerances;
-use crate::analysis::transfer::{ModalTf, Tf, Transfer};
+use crate::analysis::transfer::{PolesZeros, Tf, Transfer};
 use crate::model::{ModelRequest, Source};
 use crate::Error;
 
@@ -56,9 +56,9 @@ pub fn chain_locus(
 ) -> Result<Locus, Error> {
     let tol = Tolerances::default();
     let sw = sweep.clone();
-    let mut at = |v: f64| -> Result<ModalTf, Error> {
+    let mut at = |v: f64| -> Result<PolesZeros, Error> {
         src.chain_model(&request_at(req, &sw, v))?
-            .transfer(t, 0.0, &tol)
+            .poles_zeros(t, &tol)
     };
     Locus::sweep(name, sweep, &mut at, progress)
 }
@@ -74,8 +74,8 @@ pub fn tf_locus(
 ) -> Result<Locus, Error> {
     let tol = Tolerances::default();
     let sw = sweep.clone();
-    let mut at = |v: f64| -> Result<ModalTf, Error> {
-        src.model(&request_at(req, &sw, v))?.transfer(tf, 0.0, &tol)
+    let mut at = |v: f64| -> Result<PolesZeros, Error> {
+        src.model(&request_at(req, &sw, v))?.poles_zeros(tf, &tol)
     };
     Locus::sweep(tf.name(), sweep, &mut at, progress)
 }
