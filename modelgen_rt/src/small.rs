@@ -645,14 +645,7 @@ pub(crate) mod tests {
     }
 
     fn check_jacobi<const N: usize>(seed: &mut u64) {
-        let mut a = [[0.0; N]; N];
-        for i in 0..N {
-            for j in 0..=i {
-                let x = lcg(seed) * libm::pow(10.0, lcg(seed) * 2.0);
-                a[i][j] = x;
-                a[j][i] = x;
-            }
-        }
+        let a = random_symmetric::<N>(seed);
         let (d, v) = jacobi(a, true, f64::EPSILON, 50).unwrap();
         let (d2, _) = jacobi(a, false, f64::EPSILON, 50).unwrap();
         assert_eq!(d, d2, "values do not depend on computing the vectors");
