@@ -218,3 +218,47 @@ fn locking_a_flexible_joint_locks_its_motor() {
         assert!((a - b).norm() < 1e-9 * a.norm());
     }
 }
+
+/// The data sheet `secaflex datasheet --joints flexible` gives, from the generated model and
+/// from the spec at runtime, at configurations spread over the range. The generated model's
+/// paper sets are computed on the fixed-size path (its own small eigensolvers), the runtime
+/// ones from the evaluator's matrices on the general path (shift-and-invert zero pencils):
+/// two methods on matrices equal to round-off. Every root up to 2·10⁴ rad/s (30 times the
+/// highest free mode, 653 rad/s) agrees to 1e-6 relative (the largest gap seen is 1.5e-8, a
+/// non-colocated zero near 10⁴ rad/s with joint 2 locked); the zeros above, near 10⁶ rad/s,
+/// are those of a nearly singular reduced mass matrix, which round-off moves freely.
+/// At θ2 = 30° the runtime path used to fail ("the 2 zero(s) at the origin cannot be told
+/// from the finite zeros"): a double root of a shifted zero pencil came out as `NaN`
+/// (see `a_double_real_root_left_in_a_2x2_block_is_real_not_nan` in `analysis/eigen.rs`).
+#[test]
+fn flexible_joint_data_sheets_agree_between_the_generated_and_the_runtime_path() {
+    use secaflex_model::model::{select, ModelRequest, Source};
+    const BAND: f64 = 2e4;
+    let tol = Tolerances::default();
+    let spec = Source::spec(std::path::Path::new(SPEC)).unwrap();
+    for theta2 in [0.0, 15.0, 30.0, 45.0, 60.0, 90.0, 150.0] {
+        let mut req = ModelRequest::fictitious(2).flexible_joints();
+        req.theta2_deg = Some(theta2);
+        let paper = |src: &Source| {
+            let sheet = select(src, &req).unwrap().sheet(&req, &[], &tol);
+            let sheet = sheet.unwrap_or_else(|e| panic!("θ2 = {theta2}°: {e}"));
+            sheet.paper.expect("SECAFLEX has the paper's sets")
+        };
+        let (fixed, runtime) = (paper(&Source::Generated), paper(&spec));
+        for ((name, a), (_, b)) in sets(&fixed).into_iter().zip(sets(&runtime)) {
+            let low = |r: &RootList| -> Vec<nalgebra::Complex<f64>> {
+                r.roots
+                    .iter()
+                    .copied()
+                    .filter(|x| x.norm() <= BAND)
+                    .collect()
+            };
+            let (a, b) = (low(a), low(b));
+            assert_eq!(a.len(), b.len(), "θ2 = {theta2}°, {name}: {a:?} vs {b:?}");
+            for (x, y) in a.iter().zip(&b) {
+                let d = (x - y).norm() / x.norm();
+                assert!(d < 1e-6, "θ2 = {theta2}°, {name}: {x} vs {y}");
+            }
+        }
+    }
+}

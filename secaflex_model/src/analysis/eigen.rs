@@ -26,7 +26,8 @@ use crate::analysis::{EigAlloc, SquareDim};
 /// The eigenvalues of the real matrix `a`, as nalgebra's
 /// `Schur::try_new(a, eps, max_niter)?.complex_eigenvalues()` gives them (bit for bit), with
 /// neither the Schur vectors nor the part of the Schur form outside the active window
-/// computed. `None` when the implicit double-shift QR does not converge within `max_niter`
+/// computed, except for a real pair that the iteration leaves in a 2 × 2 block (a double
+/// root): nalgebra gives it as `NaN`, this function as its two real values. `None` when the implicit double-shift QR does not converge within `max_niter`
 /// iterations (`0`: no cap).
 pub fn complex_eigenvalues<D>(
     a: OMatrix<f64, D, D>,
@@ -38,7 +39,7 @@ where
     DefaultAllocator: EigAlloc<D>,
 {
     let n = a.nrows();
-    if n <= 2 {
+    if n <= 1 {
         return Schur::try_new(a, eps, max_niter).map(|s| s.complex_eigenvalues());
     }
     let mut a = a;
@@ -225,10 +226,20 @@ where
             let (hmm, hnm, hmn, hnn) = (t[(m, m)], t[(k, m)], t[(m, k)], t[(k, k)]);
             let val = (hmm - hnn) * 0.5;
             let discr = hnm * hmn + val * val;
-            let sqrt_discr = Complex::new(0.0, (-discr).sqrt());
             let half_tra = (hnn + hmm) * 0.5;
-            out[m] = Complex::new(half_tra, 0.0) + sqrt_discr;
-            out[k] = Complex::new(half_tra, 0.0) - sqrt_discr;
+            if discr > 0.0 {
+                // A real pair left coupled. nalgebra takes every block left to be complex and
+                // gives `NaN` here (`√−discr`); it happens to a double root: the decoupling saw
+                // a discriminant of round-off size below zero, and the rescaling by `amax`
+                // rounded it to above zero.
+                let r = discr.sqrt();
+                out[m] = Complex::new(half_tra + r, 0.0);
+                out[k] = Complex::new(half_tra - r, 0.0);
+            } else {
+                let sqrt_discr = Complex::new(0.0, (-discr).sqrt());
+                out[m] = Complex::new(half_tra, 0.0) + sqrt_discr;
+                out[k] = Complex::new(half_tra, 0.0) - sqrt_discr;
+            }
             m += 2;
         }
     }
@@ -426,6 +437,104 @@ mod tests {
         for (x, e) in v.iter().zip(expected) {
             assert!((x - e).norm() < 1e-12, "{x} vs {e}");
         }
+    }
+
+    /// A double real root that nalgebra's `Schur::complex_eigenvalues` gives as `NaN`: the
+    /// shift-inverted zero pencil of SECAFLEX with flexible joints at θ2 = 30° (joint 2's
+    /// torque to joint 1's torquemeter, from the evaluator), whose two zeros at the origin are
+    /// this double root. The reference is `modelgen_rt`'s Hessenberg QR, a second
+    /// implementation (its own deflation and 2 × 2 blocks), to 1e-12 of the largest.
+    #[test]
+    fn a_double_real_root_left_in_a_2x2_block_is_real_not_nan() {
+        let rows: [[f64; 7]; 7] = [
+            [
+                -0.04008189915635102,
+                0.0,
+                1.071601780114174e-05,
+                0.007383352057022211,
+                -0.02258467469605888,
+                -0.030319476368869294,
+                -0.013015496457003187,
+            ],
+            [
+                2.4428484234950245e-18,
+                -0.04007118313854986,
+                -5.9639854089234e-22,
+                4.885696846990049e-18,
+                4.885696846990049e-18,
+                -0.0,
+                6.107121058737561e-19,
+            ],
+            [
+                -0.04008266091431406,
+                -0.0,
+                1.1477775764178609e-05,
+                0.009220205925028554,
+                -0.02185820614093094,
+                -0.030337015471593003,
+                -0.01303269005751901,
+            ],
+            [
+                -1.2057833506484161e-06,
+                0.0,
+                1.2057833506434106e-06,
+                -0.007038280359471458,
+                -0.0025227205202853023,
+                5.7394601837444043e-05,
+                5.7857962361107225e-05,
+            ],
+            [
+                -3.000167288158407e-06,
+                0.0,
+                3.0001672881595785e-06,
+                -0.016852819737681244,
+                -0.006276901715461773,
+                0.00014280625690991992,
+                0.00014395916641471215,
+            ],
+            [
+                3.368170047552389e-05,
+                0.0,
+                -3.368170047548551e-05,
+                -0.08220996264777355,
+                -0.0325642385400158,
+                0.0016362479620878297,
+                0.0015986986260357059,
+            ],
+            [
+                1.4113600946040153e-05,
+                0.0,
+                -1.4113600946042376e-05,
+                -0.03502374028307517,
+                -0.013902221704794363,
+                0.001163429390971544,
+                0.0015493624471467988,
+            ],
+        ];
+        let a = nalgebra::SMatrix::<f64, 7, 7>::from_fn(|i, j| rows[i][j]);
+        let ours = complex_eigenvalues(a, f64::EPSILON, 10_000).expect("converges");
+        assert!(
+            ours.iter().all(|v| v.re.is_finite() && v.im.is_finite()),
+            "{ours}"
+        );
+        let mut want: Vec<Complex<f64>> = modelgen_rt::small::hessenberg_qr(rows, 10_000)
+            .expect("converges")
+            .to_vec();
+        let mut got: Vec<Complex<f64>> = ours.iter().copied().collect();
+        let key =
+            |x: &Complex<f64>, y: &Complex<f64>| x.re.total_cmp(&y.re).then(x.im.total_cmp(&y.im));
+        want.sort_by(key);
+        got.sort_by(key);
+        let scale = want.iter().fold(0.0f64, |m, v| m.max(v.norm()));
+        for (g, w) in got.iter().zip(&want) {
+            assert!((g - w).norm() <= 1e-12 * scale, "{g} vs {w}");
+        }
+        // The double root, about -0.0400712 (row 1 is all but decoupled from the others).
+        let near = got
+            .iter()
+            .filter(|v| (*v - Complex::new(rows[1][1], 0.0)).norm() < 1e-6)
+            .count();
+        assert_eq!(near, 2, "{got:?}");
     }
 
     /// The reference is nalgebra's capped `SymmetricEigen` with its vectors.
