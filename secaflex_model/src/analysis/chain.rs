@@ -12,14 +12,16 @@
 //! `N − 1` and `N − 2` of the transfers and of the locked systems' transfers.
 
 use nalgebra::allocator::Allocator;
-use nalgebra::{DMatrix, DefaultAllocator, Dim, Dyn, OMatrix, OVector, U1};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, Dyn, OMatrix, OVector, U1};
 
 use crate::analysis::conditioning::{parallel, unsettled, Unsettled};
 use crate::analysis::datasheet::{joint_inertia, RootList};
 use crate::analysis::roots::Tolerances;
 use crate::analysis::{
-    free_spectrum_with, pencil_zeros, rigid_motions, zero_pencil, zeros_with, AnalysisError,
-    EigAlloc, RigidMotions, SquareDim,
+    add_solves, free_spectrum_with, pencil_zeros, rigid_motions, solves_counted, zero_pencil,
+    zeros_with, AnalysisError, EigAlloc, RigidMotions, SquareDim, ZeroPencil,
 };
 
 /// The joint of an input name `<joint>.torque`.
@@ -44,6 +46,191 @@ where
         && a.iter()
             .zip(b.iter())
             .all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
+/// Systems of at least this many coordinates solve the independent problems of their
+/// transfers on every core the machine has ([`solve_jobs`]); a `Dyn` system only: the
+/// fixed-size path stays on its thread and off the heap, and small systems do not pay for
+/// the threads.
+pub const PARALLEL_FROM: usize = 40;
+
+/// One non-colocated problem of a system's transfers: the zeros of `input → output`, its
+/// pencil formed, or (`transposed`) that transfer's transposed check, `bᵀ (M s² + K)⁻¹ c`,
+/// whose pencil is formed where it is solved.
+struct Job<D1: Dim>
+where
+    DefaultAllocator: Allocator<D1, D1>,
+{
+    input: usize,
+    output: usize,
+    transposed: bool,
+    pencil: Option<ZeroPencil<D1>>,
+}
+
+/// A transfer's zeros: known (a colocated problem) or a problem to solve.
+enum Zeros<D1: Dim>
+where
+    DefaultAllocator: Allocator<D1, D1>,
+{
+    Known(Result<RootList, AnalysisError>),
+    Queued(Job<D1>),
+}
+
+/// What checks a transfer's zeros: nothing (colocated), another transfer's zeros (the same
+/// problem), or its own transposed solve.
+enum Twin {
+    Colocated,
+    Transfer(usize),
+    Solved,
+}
+
+/// The zeros of `(b, c)`: of its pencil when formed, else formed here.
+#[allow(clippy::too_many_arguments)]
+fn solve_job<D: SquareDim, D1: SquareDim>(
+    m: &OMatrix<f64, D, D>,
+    k: &OMatrix<f64, D, D>,
+    rigid: Option<&RigidMotions<D>>,
+    b: &OVector<f64, D>,
+    c: &OVector<f64, D>,
+    pencil: Option<&ZeroPencil<D1>>,
+    d1: D1,
+    tol: &Tolerances,
+) -> Result<RootList, AnalysisError>
+where
+    DefaultAllocator: EigAlloc<D> + EigAlloc<D1>,
+{
+    let s = match pencil {
+        Some(p) => pencil_zeros(m, k, rigid, b, c, p, tol)?,
+        None => zeros_with(m, k, rigid, b, c, d1, tol)?,
+    };
+    Ok(RootList::from(&s))
+}
+
+/// The zeros of each job of `sys`, in order. A `Dyn` system of [`PARALLEL_FROM`] coordinates
+/// or more solves them on every core (its matrices copied to `DMatrix`, the same values: each
+/// job's arithmetic, and so its bits, are those of the sequential solve); otherwise one
+/// after the other on this thread.
+fn solve_jobs<D: SquareDim, D1: SquareDim>(
+    sys: &ChainSystem<D>,
+    rigid: Option<&RigidMotions<D>>,
+    jobs: Vec<Job<D1>>,
+    d1: D1,
+    tol: &Tolerances,
+) -> Vec<Result<RootList, AnalysisError>>
+where
+    DefaultAllocator: EigAlloc<D> + EigAlloc<D1>,
+{
+    let vectors = |job: &Job<D1>| {
+        let (b, c) = (&sys.inputs[job.input], &sys.outputs[job.output].row);
+        if job.transposed {
+            (c, b)
+        } else {
+            (b, c)
+        }
+    };
+    let threads = sys.threads(jobs.len());
+    let (m, k) = (&sys.mass, &sys.stiffness);
+    if threads < 2 {
+        return jobs
+            .iter()
+            .map(|job| {
+                let (b, c) = vectors(job);
+                solve_job(m, k, rigid, b, c, job.pencil.as_ref(), d1, tol)
+            })
+            .collect();
+    }
+    let dv = |v: &OVector<f64, D>| DVector::from_fn(v.len(), |i, _| v[i]);
+    // Each pencil dropped once copied: one copy of the pencils at a time.
+    let dyn_jobs: Vec<DynJob> = jobs
+        .into_iter()
+        .map(|job| {
+            let (b, c) = vectors(&job);
+            let pencil = job.pencil.map(|p| ZeroPencil {
+                mass: dmatrix(&p.mass),
+                stiffness: dmatrix(&p.stiffness),
+                colocated: p.colocated,
+            });
+            (dv(b), dv(c), pencil)
+        })
+        .collect();
+    let rigid = rigid.map(|(r, phi)| (*r, dmatrix(phi)));
+    solve_parallel(
+        &dmatrix(m),
+        &dmatrix(k),
+        rigid.as_ref(),
+        &dyn_jobs,
+        threads,
+        tol,
+    )
+}
+
+/// `x` as a `DMatrix`, the same values.
+fn dmatrix<D: Dim>(x: &OMatrix<f64, D, D>) -> DMatrix<f64>
+where
+    DefaultAllocator: Allocator<D, D>,
+{
+    DMatrix::from_fn(x.nrows(), x.ncols(), |i, j| x[(i, j)])
+}
+
+/// The flexible free modes of `(m, k)`, whose stiffness has `rigid` rigid motions.
+fn free_roots<D: SquareDim>(
+    m: &OMatrix<f64, D, D>,
+    k: &OMatrix<f64, D, D>,
+    rigid: usize,
+    tol: &Tolerances,
+) -> Result<RootList, AnalysisError>
+where
+    DefaultAllocator: EigAlloc<D>,
+{
+    Ok(RootList::from(&free_spectrum_with(m, k, rigid, tol)?))
+}
+
+/// A job of [`solve_parallel`]: `b`, `c` and the pencil of `(b, c)` if formed.
+type DynJob = (DVector<f64>, DVector<f64>, Option<ZeroPencil<Dyn>>);
+
+/// The zeros of each job, in order, the jobs taken in turn by `threads` threads (this one
+/// and `threads − 1` more); each job's result does not depend on which thread solves it.
+fn solve_parallel(
+    m: &DMatrix<f64>,
+    k: &DMatrix<f64>,
+    rigid: Option<&RigidMotions<Dyn>>,
+    jobs: &[DynJob],
+    threads: usize,
+    tol: &Tolerances,
+) -> Vec<Result<RootList, AnalysisError>> {
+    let next = AtomicUsize::new(0);
+    let d1 = Dyn(m.nrows().saturating_sub(1));
+    let work = || {
+        let mut mine = Vec::new();
+        loop {
+            let i = next.fetch_add(1, Ordering::Relaxed);
+            let Some((b, c, pencil)) = jobs.get(i) else {
+                return mine;
+            };
+            mine.push((i, solve_job(m, k, rigid, b, c, pencil.as_ref(), d1, tol)));
+        }
+    };
+    let mut done = std::thread::scope(|scope| {
+        let helpers: Vec<_> = (1..threads)
+            .map(|_| {
+                scope.spawn(|| {
+                    let before = solves_counted();
+                    let mine = work();
+                    (mine, solves_counted() - before)
+                })
+            })
+            .collect();
+        let mut done = work();
+        for h in helpers {
+            let (mine, counted) = h.join().unwrap_or_else(|p| std::panic::resume_unwind(p));
+            add_solves(counted);
+            done.extend(mine);
+        }
+        done
+    });
+    // Every job was taken once, by one thread: back in the jobs' order.
+    done.sort_by_key(|(i, _)| *i);
+    done.into_iter().map(|(_, r)| r).collect()
 }
 
 /// One output of a chain: a sensor of the spec.
@@ -169,8 +356,7 @@ where
         rigid: &RigidMotions<D>,
         tol: &Tolerances,
     ) -> Result<RootList, AnalysisError> {
-        let s = free_spectrum_with(&self.mass, &self.stiffness, rigid.0, tol)?;
-        Ok(RootList::from(&s))
+        free_roots(&self.mass, &self.stiffness, rigid.0, tol)
     }
 
     /// The zeros of the transfer from joint `input`'s torque to output `output` (a rate
@@ -202,24 +388,63 @@ where
     where
         DefaultAllocator: EigAlloc<D1>,
     {
+        match self.transfer_pencil(input, output, rigid, d1, tol, solved)? {
+            Zeros::Known(z) => z,
+            Zeros::Queued(job) => {
+                let (b, c) = (&self.inputs[job.input], &self.outputs[job.output].row);
+                solve_job(
+                    &self.mass,
+                    &self.stiffness,
+                    rigid,
+                    b,
+                    c,
+                    job.pencil.as_ref(),
+                    d1,
+                    tol,
+                )
+            }
+        }
+    }
+
+    /// The zeros of transfer `input → output` when they are a colocated problem (from
+    /// `solved`, or solved now and added there), or its non-colocated pencil, to solve.
+    fn transfer_pencil<D1: SquareDim>(
+        &self,
+        input: usize,
+        output: usize,
+        rigid: Option<&RigidMotions<D>>,
+        d1: D1,
+        tol: &Tolerances,
+        solved: &mut Solved<D1>,
+    ) -> Result<Zeros<D1>, AnalysisError>
+    where
+        DefaultAllocator: EigAlloc<D1>,
+    {
         if self.n_dof() < 2 {
             return Err(AnalysisError::DimensionMismatch);
         }
         let (b, c) = (&self.inputs[input], &self.outputs[output].row);
         let (m, k) = (&self.mass, &self.stiffness);
         let p = zero_pencil(m, k, b, c, d1)?;
-        if p.colocated {
-            if let Some((.., z)) = solved
-                .iter()
-                .find(|(m, k, _)| *m == p.mass && *k == p.stiffness)
-            {
-                return Ok(z.clone());
-            }
-            let z = RootList::from(&pencil_zeros(m, k, rigid, b, c, &p, tol)?);
-            solved.push((p.mass, p.stiffness, z.clone()));
-            return Ok(z);
+        if !p.colocated {
+            return Ok(Zeros::Queued(Job {
+                input,
+                output,
+                transposed: false,
+                pencil: Some(p),
+            }));
         }
-        Ok(RootList::from(&pencil_zeros(m, k, rigid, b, c, &p, tol)?))
+        if let Some((.., z)) = solved
+            .iter()
+            .find(|(m, k, _)| *m == p.mass && *k == p.stiffness)
+        {
+            return Ok(Zeros::Known(Ok(z.clone())));
+        }
+        let z = pencil_zeros(m, k, rigid, b, c, &p, tol).map(|s| RootList::from(&s));
+        if let Ok(z) = &z {
+            solved.push((p.mass, p.stiffness, z.clone()));
+        }
+        Ok(Zeros::Known(z))
     }
 
     /// Inertia seen from joint `j` with the rest of the chain rigid (see
@@ -251,7 +476,9 @@ where
     }
 
     /// [`ChainSystem::transfers_in`] with the system's rigid motions (`None`: computed by
-    /// each transfer that needs them).
+    /// each transfer that needs them). The colocated problems are solved (or taken from
+    /// `solved`) in order; the non-colocated ones and the transposed checks are independent
+    /// problems, solved together ([`solve_jobs`]: on every core for a large `Dyn` system).
     fn transfers_with<D1: SquareDim>(
         &self,
         rigid: Option<&RigidMotions<D>>,
@@ -262,31 +489,86 @@ where
     where
         DefaultAllocator: EigAlloc<D1>,
     {
-        let mut out = Vec::new();
+        let n_out = self.outputs.len();
+        // Each transfer's zeros; a queued one's slot is filled from its job's result below.
+        let mut zeros = Vec::new();
+        let mut jobs = Vec::new();
         for j in 0..self.inputs.len() {
-            for (o, y) in self.outputs.iter().enumerate() {
-                out.push(TransferZeros {
-                    input: self.input_name(j),
-                    output: y.name.clone(),
-                    zeros: self.transfer_zeros_with(j, o, rigid, d1, tol, solved)?,
-                    unsettled: None,
+            for o in 0..n_out {
+                zeros.push(match self.transfer_pencil(j, o, rigid, d1, tol, solved) {
+                    Ok(Zeros::Known(z)) => z,
+                    Ok(Zeros::Queued(job)) => {
+                        jobs.push(job);
+                        Err(AnalysisError::DimensionMismatch)
+                    }
+                    Err(e) => Err(e),
                 });
             }
         }
         // The transposed solve of `j → o` is the same problem as the transfer `j' → o'` whose
         // input column is `o`'s row and output row `j`'s column, when there is one (on rigid
         // joints, Γ2 → θ1 and Γ1 → θ2): its zeros are taken from there, solved once.
-        let n_out = self.outputs.len();
+        let mut twins = Vec::new();
         for j in 0..self.inputs.len() {
             for o in 0..n_out {
                 let (b, c) = (&self.inputs[j], &self.outputs[o].row);
+                if parallel(b, c) {
+                    twins.push(Twin::Colocated);
+                    continue;
+                }
                 let twin = (0..self.inputs.len())
                     .flat_map(|j2| (0..n_out).map(move |o2| (j2, o2)))
-                    .find(|&(j2, o2)| same(&self.inputs[j2], c) && same(&self.outputs[o2].row, b))
-                    .map(|(j2, o2)| out[j2 * n_out + o2].zeros.clone());
-                let u = self.unsettled(j, o, &out[j * n_out + o].zeros, twin, rigid, d1, tol);
-                out[j * n_out + o].unsettled = Some(u);
+                    .find(|&(j2, o2)| same(&self.inputs[j2], c) && same(&self.outputs[o2].row, b));
+                twins.push(match twin {
+                    Some((j2, o2)) => Twin::Transfer(j2 * n_out + o2),
+                    None => {
+                        jobs.push(Job {
+                            input: j,
+                            output: o,
+                            transposed: true,
+                            pencil: None,
+                        });
+                        Twin::Solved
+                    }
+                });
             }
+        }
+        // A transposed solve that fails confirms nothing: every zero is listed.
+        let none = RootList {
+            roots: Vec::new(),
+            quoted: Vec::new(),
+            at_infinity: 0,
+        };
+        let mut checks = vec![none.clone(); zeros.len()];
+        let slots: Vec<(usize, bool)> = jobs
+            .iter()
+            .map(|job| (job.input * n_out + job.output, job.transposed))
+            .collect();
+        let results = solve_jobs(self, rigid, jobs, d1, tol);
+        for ((slot, transposed), z) in slots.into_iter().zip(results) {
+            if transposed {
+                checks[slot] = z.unwrap_or_else(|_| none.clone());
+            } else {
+                zeros[slot] = z;
+            }
+        }
+        let zeros = zeros
+            .into_iter()
+            .collect::<Result<Vec<RootList>, AnalysisError>>()?;
+        let mut out = Vec::new();
+        for (slot, (twin, check)) in twins.into_iter().zip(checks).enumerate() {
+            let (j, o) = (slot / n_out, slot % n_out);
+            let other = match twin {
+                Twin::Colocated => None,
+                Twin::Transfer(t) => Some(zeros[t].clone()),
+                Twin::Solved => Some(check),
+            };
+            out.push(TransferZeros {
+                input: self.input_name(j),
+                output: self.outputs[o].name.clone(),
+                unsettled: Some(other.map_or_else(Vec::new, |z| unsettled(&zeros[slot], &z))),
+                zeros: zeros[slot].clone(),
+            });
         }
         Ok(out)
     }
@@ -302,44 +584,53 @@ where
         DefaultAllocator: EigAlloc<D1>,
     {
         let rigid = rigid_motions(&self.stiffness, tol)?;
-        let free = self.free_modes_with(&rigid, tol)?;
-        let rigid = (self.n_dof() >= 2).then_some(&rigid);
-        Ok((free, self.transfers_with(rigid, d1, tol, solved)?))
+        let with = (self.n_dof() >= 2).then_some(&rigid);
+        let (free, transfers) =
+            self.free_modes_beside(rigid.0, tol, || self.transfers_with(with, d1, tol, solved));
+        Ok((free?, transfers?))
     }
 
-    /// The zeros of transfer `input → output` that the transposed solve (`bᵀ (M s² + K)⁻¹ c`,
-    /// the same transfer) does not confirm; `solved`, that solve's zeros when another transfer
-    /// of the system is the same problem. A transposed solve that fails confirms nothing:
-    /// every zero is listed.
-    #[allow(clippy::too_many_arguments)]
-    fn unsettled<D1: SquareDim>(
+    /// The free modes of the system with `r` rigid motions and
+    /// `then()`: for a large `Dyn` system ([`PARALLEL_FROM`]) the free modes on another
+    /// thread meanwhile (on a `DMatrix` copy: the same values, the same bits), otherwise
+    /// one after the other.
+    fn free_modes_beside<T>(
         &self,
-        input: usize,
-        output: usize,
-        zeros: &RootList,
-        solved: Option<RootList>,
-        rigid: Option<&RigidMotions<D>>,
-        d1: D1,
+        r: usize,
         tol: &Tolerances,
-    ) -> Vec<Unsettled>
-    where
-        DefaultAllocator: EigAlloc<D1>,
-    {
-        let (b, c) = (&self.inputs[input], &self.outputs[output].row);
-        if parallel(b, c) {
-            return Vec::new();
+        then: impl FnOnce() -> T,
+    ) -> (Result<RootList, AnalysisError>, T) {
+        if self.threads(2) < 2 {
+            let free = free_roots(&self.mass, &self.stiffness, r, tol);
+            return (free, then());
         }
-        let none = RootList {
-            roots: Vec::new(),
-            quoted: Vec::new(),
-            at_infinity: 0,
-        };
-        let other = match solved {
-            Some(z) => z,
-            None => zeros_with(&self.mass, &self.stiffness, rigid, c, b, d1, tol)
-                .map_or(none, |z| RootList::from(&z)),
-        };
-        unsettled(zeros, &other)
+        let (m, k) = (dmatrix(&self.mass), dmatrix(&self.stiffness));
+        std::thread::scope(|scope| {
+            let helper = scope.spawn(|| {
+                let before = solves_counted();
+                let free = free_roots::<Dyn>(&m, &k, r, tol);
+                (free, solves_counted() - before)
+            });
+            let t = then();
+            let (free, counted) = helper
+                .join()
+                .unwrap_or_else(|p| std::panic::resume_unwind(p));
+            add_solves(counted);
+            (free, t)
+        })
+    }
+
+    /// The threads that `tasks` independent problems of this system are solved on: every
+    /// core, up to `tasks`, for a `Dyn` system of [`PARALLEL_FROM`] coordinates or more; 1
+    /// otherwise (a fixed-size system stays on its thread and off the heap, a small one does
+    /// not pay for threads).
+    fn threads(&self, tasks: usize) -> usize {
+        if D::try_to_usize().is_some() || self.n_dof() < PARALLEL_FROM {
+            return 1;
+        }
+        std::thread::available_parallelism()
+            .map_or(1, |t| t.get())
+            .min(tasks)
     }
 
     /// Everything of the data sheet but the free modes: every transfer's zeros, and each joint
@@ -355,19 +646,20 @@ where
     where
         DefaultAllocator: EigAlloc<D1> + EigAlloc<D2>,
     {
-        let (transfers, locked, _) = self.zero_sets_rigid(d1, d2, tol)?;
+        let (transfers, locked, _) = self.zero_sets_free(d1, d2, false, tol)?;
         Ok((transfers, locked))
     }
 
-    /// [`ChainSystem::zero_sets_in`], and the system's rigid motions, computed once for all
-    /// its transfers and its free modes.
+    /// [`ChainSystem::zero_sets_in`], and (`with_free`) the system's free modes, the
+    /// system's rigid motions computed once for all its transfers and its free modes.
     #[allow(clippy::type_complexity)]
-    fn zero_sets_rigid<D1: SquareDim, D2: SquareDim>(
+    fn zero_sets_free<D1: SquareDim, D2: SquareDim>(
         &self,
         d1: D1,
         d2: D2,
+        with_free: bool,
         tol: &Tolerances,
-    ) -> Result<(Vec<TransferZeros>, Vec<LockedSheet>, RigidMotions<D>), AnalysisError>
+    ) -> Result<(Vec<TransferZeros>, Vec<LockedSheet>, Option<RootList>), AnalysisError>
     where
         DefaultAllocator: EigAlloc<D1> + EigAlloc<D2>,
     {
@@ -376,23 +668,37 @@ where
         if d1.value() + 1 != n.max(1) || d2.value() + 2 != n.max(2) {
             return Err(AnalysisError::DimensionMismatch);
         }
-        // The locked systems' free modes are the colocated zeros of the joints they lock.
-        let mut solved: Solved<D1> = Vec::new();
-        let mut solved_locked: Solved<D2> = Vec::new();
-        let mut locked = Vec::new();
-        for j in 0..self.joints.len() {
-            let l = self.locked_in(&[j], d1);
-            let (free_modes, transfers) = l.sets_in(d2, tol, &mut solved_locked)?;
-            solved.push((l.mass, l.stiffness, free_modes.clone()));
-            locked.push(LockedSheet {
-                joint: self.joint_names[j].clone(),
-                free_modes,
-                transfers,
-            });
-        }
-        let rigid = rigid_motions(&self.stiffness, tol)?;
-        let transfers = self.transfers_with((n >= 2).then_some(&rigid), d1, tol, &mut solved)?;
-        Ok((transfers, locked, rigid))
+        // The system's free modes beside the rest (its rigid motions' error, if any, comes
+        // after the locked systems' errors, as they are computed first).
+        let rigid = rigid_motions(&self.stiffness, tol);
+        let sets = || {
+            // The locked systems' free modes are the colocated zeros of the joints they lock.
+            let mut solved: Solved<D1> = Vec::new();
+            let mut solved_locked: Solved<D2> = Vec::new();
+            let mut locked = Vec::new();
+            for j in 0..self.joints.len() {
+                let l = self.locked_in(&[j], d1);
+                let (free_modes, transfers) = l.sets_in(d2, tol, &mut solved_locked)?;
+                solved.push((l.mass, l.stiffness, free_modes.clone()));
+                locked.push(LockedSheet {
+                    joint: self.joint_names[j].clone(),
+                    free_modes,
+                    transfers,
+                });
+            }
+            let rigid = rigid.as_ref().map_err(Clone::clone)?;
+            let transfers = self.transfers_with((n >= 2).then_some(rigid), d1, tol, &mut solved)?;
+            Ok((transfers, locked))
+        };
+        let (free, sets) = match (&rigid, with_free) {
+            (Ok(r), true) => {
+                let (free, sets) = self.free_modes_beside(r.0, tol, sets);
+                (Some(free), sets)
+            }
+            _ => (None, sets()),
+        };
+        let (transfers, locked) = sets?;
+        Ok((transfers, locked, free.transpose()?))
     }
 
     /// The number of eigenproblems [`ChainSystem::sheet_in`] solves: the free modes, each
@@ -469,12 +775,13 @@ where
     where
         DefaultAllocator: EigAlloc<D1> + EigAlloc<D2>,
     {
-        let (transfers, locked, rigid) = self.zero_sets_rigid(d1, d2, tol)?;
+        let (transfers, locked, free_modes) = self.zero_sets_free(d1, d2, true, tol)?;
         Ok(ChainSheet {
             inputs: (0..self.inputs.len()).map(|j| self.input_name(j)).collect(),
             outputs: self.outputs.iter().map(|o| o.name.clone()).collect(),
             n_dof: self.n_dof(),
-            free_modes: self.free_modes_with(&rigid, tol)?,
+            // (`zero_sets_free` with `with_free` gives them whenever it succeeds.)
+            free_modes: free_modes.ok_or(AnalysisError::DimensionMismatch)?,
             transfers,
             locked,
             rigid_inertia: (0..self.joints.len())

@@ -155,8 +155,23 @@ thread_local! {
 
 /// Counts one solve in [`SOLVED`] (tests only).
 fn count_solve() {
+    add_solves(1);
+}
+
+/// The solves counted on this thread so far (tests only; 0 otherwise).
+pub(crate) fn solves_counted() -> usize {
     #[cfg(test)]
-    SOLVED.with(|c| c.set(c.get() + 1));
+    return SOLVED.with(|c| c.get());
+    #[cfg(not(test))]
+    0
+}
+
+/// Counts `n` solves in [`SOLVED`] (tests only): those another thread made for this one.
+pub(crate) fn add_solves(n: usize) {
+    #[cfg(test)]
+    SOLVED.with(|c| c.set(c.get() + n));
+    #[cfg(not(test))]
+    let _ = n;
 }
 
 /// A scaled eigenvalue of the stiffness matrix at most this is a rigid-body motion (see
