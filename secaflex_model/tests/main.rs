@@ -24,6 +24,7 @@ mod export_cli;
 mod independent_zeros;
 mod nested_build;
 mod octave;
+mod parallel_sheet;
 mod python_control;
 mod reliability_cli;
 mod set_checks;
