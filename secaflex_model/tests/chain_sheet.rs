@@ -10,6 +10,7 @@
 use modelgen::{JointModel, Reduction, Shapes, Skeleton, Technique};
 use secaflex_model::analysis::chain::TransferZeros;
 use secaflex_model::analysis::datasheet::{Report, RootList};
+use secaflex_model::analysis::solves_on_this_thread;
 use secaflex_model::model::{select, ModelRequest, Source};
 use secaflex_model::Tolerances;
 
@@ -364,4 +365,71 @@ fn three_link_generated_equals_evaluated(angles: Option<(f64, f64)>) {
 fn three_link_generated_sheet_equals_the_evaluated_one() {
     three_link_generated_equals_evaluated(None);
     three_link_generated_equals_evaluated(Some((75f64.to_radians(), 10f64.to_radians())));
+}
+
+/// The evaluator's paper report read from the chain sheet (each problem solved once) is
+/// the report solved on its own by the paper's two-joint computation (an independent
+/// walk through the same problems: its own deletions of the locked coordinates, its own
+/// pencils): equal to the last bit, rigid and flexible joints, fictitious joints and
+/// assumed modes.
+#[test]
+fn the_evaluators_report_from_the_chain_sheet_is_the_report_solved_on_its_own() {
+    let src = Source::Spec(Box::new(secaflex_model::default_arm().unwrap()));
+    let tol = Tolerances::default();
+    let assumed = Technique::AssumedModes {
+        modes: 2,
+        skeleton: Skeleton::Yokes,
+        shapes: Shapes::Free,
+    };
+    for req in [
+        ModelRequest::fictitious(2),
+        ModelRequest::fictitious(3).flexible_joints().theta2(30.0),
+        ModelRequest::new(assumed).theta2(-60.0),
+    ] {
+        let served = select(&src, &req).unwrap();
+        let sheet = served.sheet(&req, &[], &tol).unwrap();
+        let own = served.report(&req, &tol).unwrap();
+        assert_eq!(sheet.paper, Some(own), "{req:?}");
+    }
+}
+
+/// `problem_count` against the solves the sheet makes, counted where the solvers run
+/// (`analysis::solves_on_this_thread`: every symmetric value-only problem and every non-colocated zero
+/// solve): the two-joint arm with rigid and flexible joints, and the 3-link arm. And by
+/// hand for the two-joint arm's rigid joints (2 inputs; the outputs θ1, θ2 and ω, the
+/// torquemeters reading nothing on rigid joints): the free modes; 4 non-colocated
+/// transfers and the checks of the 2 to ω (Γ2 → θ1 and Γ1 → θ2 are each other's check),
+/// the 2 colocated ones being the locked systems' free modes: 6; joint 1 locked: its free
+/// modes, Γ2 → θ2 (the both-locked problem), Γ2 → ω and its check: 4; joint 2 locked:
+/// the same but Γ1 → θ1, the both-locked problem again: 3. 14 in all. The 3-link arm (3
+/// encoders, a tip position, a gyrometer): the free modes; 12 non-colocated transfers
+/// and the 6 checks of those to the tip sensors: 18; each joint locked: its free modes,
+/// 4 transfers to the tip sensors and their checks, 2 between encoders: 11, and each of
+/// the 3 both-locked problems once: 1 + 18 + 33 + 3 = 55.
+#[test]
+fn problem_count_is_the_number_of_problems_the_sheet_solves() {
+    let tol = Tolerances::default();
+    let three = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../specs/three-link.toml");
+    let cases = [
+        (Source::spec(&three).unwrap(), ModelRequest::fictitious(2)),
+        (
+            Source::Spec(Box::new(secaflex_model::default_arm().unwrap())),
+            ModelRequest::fictitious(2),
+        ),
+        (
+            Source::Spec(Box::new(secaflex_model::default_arm().unwrap())),
+            ModelRequest::fictitious(3).flexible_joints().theta2(30.0),
+        ),
+    ];
+    for (i, (src, req)) in cases.iter().enumerate() {
+        let served = select(src, req).unwrap();
+        let before = solves_on_this_thread();
+        served.sheet(req, &[], &tol).unwrap();
+        let chain = served.chain(req).unwrap();
+        let solved = solves_on_this_thread() - before;
+        assert_eq!(chain.problem_count(), solved, "{req:?}");
+        if i != 2 {
+            assert_eq!(solved, [55, 14][i], "{req:?}");
+        }
+    }
 }

@@ -145,17 +145,20 @@ pub enum AnalysisError {
     NotFinite,
 }
 
-#[cfg(test)]
 thread_local! {
-    /// The eigenproblems of the data sheets' sets solved on this thread (the symmetric
-    /// value-only ones and the non-colocated zero solves), for the tests of
-    /// [`chain::ChainSystem::problem_count`].
-    pub(crate) static SOLVED: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+    /// The eigenproblems of the data sheets' sets solved on this thread.
+    static SOLVED: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
 }
 
-/// Counts one solve in [`SOLVED`] (tests only).
+/// How many eigenproblems of data sheets this thread has solved so far: the symmetric
+/// value-only ones and the non-colocated zero solves (what [`chain::ChainSystem::problem_count`]
+/// predicts; its tests compare the two). A counter, a few nanoseconds per solve.
+pub fn solves_on_this_thread() -> usize {
+    SOLVED.with(|c| c.get())
+}
+
+/// Counts one solve (see [`solves_on_this_thread`]).
 fn count_solve() {
-    #[cfg(test)]
     SOLVED.with(|c| c.set(c.get() + 1));
 }
 
