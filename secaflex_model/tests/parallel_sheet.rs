@@ -6,14 +6,15 @@
 //! Independent reference: the single-problem entry points (`ChainSystem::free_modes`,
 //! `ChainSystem::transfer_zeros`, `analysis::zeros` for the transposed solve,
 //! `conditioning::unsettled`), which run on the calling thread, one problem each, and share
-//! neither the sheet's batches nor its threads nor its cache of solved problems.
+//! neither the sheet's batches nor its threads nor its cache of solved problems; and the
+//! solves counted against `ChainSystem::problem_count`.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use nalgebra::Dyn;
 use secaflex_model::analysis::chain::{joint_of, ChainSystem, TransferZeros, PARALLEL_FROM};
 use secaflex_model::analysis::conditioning::{parallel, unsettled};
 use secaflex_model::analysis::datasheet::RootList;
-use secaflex_model::analysis::zeros;
+use secaflex_model::analysis::{solves_on_this_thread, zeros};
 use secaflex_model::model::{select, ModelRequest, Source};
 use secaflex_model::Tolerances;
 
@@ -53,7 +54,14 @@ fn check(req: ModelRequest) {
     let what = format!("{req:?}");
     // The locked systems (one coordinate fewer) solve theirs on every core too.
     assert!(chain.n_dof() > PARALLEL_FROM, "{what}: {}", chain.n_dof());
+    // The solves the other threads made are counted on this one: as many as the sheet has.
+    let before = solves_on_this_thread();
     let sheet = chain.sheet(&tol).unwrap();
+    assert_eq!(
+        solves_on_this_thread() - before,
+        chain.problem_count(),
+        "{what}"
+    );
     assert_eq!(sheet.free_modes, chain.free_modes(&tol).unwrap(), "{what}");
     check_transfers(&chain, &sheet.transfers, &what, &tol);
     assert_eq!(sheet.locked.len(), 2, "{what}");

@@ -20,8 +20,8 @@ use crate::analysis::conditioning::{parallel, unsettled, Unsettled};
 use crate::analysis::datasheet::{joint_inertia, RootList};
 use crate::analysis::roots::Tolerances;
 use crate::analysis::{
-    add_solves, free_spectrum_with, pencil_zeros, rigid_motions, solves_counted, zero_pencil,
-    zeros_with, AnalysisError, EigAlloc, RigidMotions, SquareDim, ZeroPencil,
+    add_solves, free_spectrum_with, pencil_zeros, rigid_motions, solves_on_this_thread,
+    zero_pencil, zeros_with, AnalysisError, EigAlloc, RigidMotions, SquareDim, ZeroPencil,
 };
 
 /// The joint of an input name `<joint>.torque`.
@@ -214,9 +214,9 @@ fn solve_parallel(
         let helpers: Vec<_> = (1..threads)
             .map(|_| {
                 scope.spawn(|| {
-                    let before = solves_counted();
+                    let before = solves_on_this_thread();
                     let mine = work();
-                    (mine, solves_counted() - before)
+                    (mine, solves_on_this_thread() - before)
                 })
             })
             .collect();
@@ -607,9 +607,9 @@ where
         let (m, k) = (dmatrix(&self.mass), dmatrix(&self.stiffness));
         std::thread::scope(|scope| {
             let helper = scope.spawn(|| {
-                let before = solves_counted();
+                let before = solves_on_this_thread();
                 let free = free_roots::<Dyn>(&m, &k, r, tol);
-                (free, solves_counted() - before)
+                (free, solves_on_this_thread() - before)
             });
             let t = then();
             let (free, counted) = helper

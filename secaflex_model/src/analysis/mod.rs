@@ -145,33 +145,27 @@ pub enum AnalysisError {
     NotFinite,
 }
 
-#[cfg(test)]
 thread_local! {
-    /// The eigenproblems of the data sheets' sets solved on this thread (the symmetric
-    /// value-only ones and the non-colocated zero solves), for the tests of
-    /// [`chain::ChainSystem::problem_count`].
-    pub(crate) static SOLVED: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
+    /// The eigenproblems of the data sheets' sets solved on this thread.
+    static SOLVED: std::cell::Cell<usize> = const { std::cell::Cell::new(0) };
 }
 
-/// Counts one solve in [`SOLVED`] (tests only).
+/// How many eigenproblems of data sheets this thread has solved so far: the symmetric
+/// value-only ones and the non-colocated zero solves (what [`chain::ChainSystem::problem_count`]
+/// predicts; its tests compare the two). A counter, a few nanoseconds per solve.
+pub fn solves_on_this_thread() -> usize {
+    SOLVED.with(|c| c.get())
+}
+
+/// Counts one solve (see [`solves_on_this_thread`]).
 fn count_solve() {
     add_solves(1);
 }
 
-/// The solves counted on this thread so far (tests only; 0 otherwise).
-pub(crate) fn solves_counted() -> usize {
-    #[cfg(test)]
-    return SOLVED.with(|c| c.get());
-    #[cfg(not(test))]
-    0
-}
-
-/// Counts `n` solves in [`SOLVED`] (tests only): those another thread made for this one.
+/// Counts `n` solves (see [`solves_on_this_thread`]): those another thread made for this one
+/// (a large sheet's problems solved on every core, [`chain::PARALLEL_FROM`]).
 pub(crate) fn add_solves(n: usize) {
-    #[cfg(test)]
     SOLVED.with(|c| c.set(c.get() + n));
-    #[cfg(not(test))]
-    let _ = n;
 }
 
 /// A scaled eigenvalue of the stiffness matrix at most this is a rigid-body motion (see
