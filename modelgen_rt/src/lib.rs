@@ -11,6 +11,8 @@
 //! - [`condense`]: exact condensation of the rigid coordinates of a model whose stiffness is
 //!   diagonal on its flexible coordinates and zero on the others, and the modal decomposition
 //!   it gives;
+//! - [`deflection`]: flexible joints in the coordinates of their rigid motions (motor angle and
+//!   joint deflection), where the condensation applies;
 //! - [`meta`]: what a generated model is (technique, joints, skeleton, shapes, reduction) as
 //!   types with one canonical spelling each;
 //! - [`discrete`]: the zero-order-hold discrete-time form of the modal model with modal
@@ -25,6 +27,7 @@
 extern crate std;
 
 pub mod condense;
+pub mod deflection;
 pub mod discrete;
 pub mod meta;
 pub mod quartic;

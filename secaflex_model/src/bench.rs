@@ -33,9 +33,10 @@ use crate::analysis::chain::ChainSystem;
 use crate::analysis::free_modes;
 use crate::analysis::roots::Tolerances;
 use crate::generated::Params;
-use crate::model::condensed;
 use crate::model::dynamic::DynamicModel;
-use crate::model::fixed::{chain_sheet, def_report, fixed_free_modes, owned, report, FixedDef};
+use crate::model::fixed::{
+    chain_sheet, condensed_zero_sets, def_report, free_modes_in, owned, report, FixedDef,
+};
 use crate::model::generated::{ChainVisitor, GeneratedParams};
 use crate::Error;
 
@@ -289,8 +290,8 @@ crate::fixed_size_fn! {
             theta2: opts.theta2,
             ..Params::default()
         };
-        let structure = def.structure();
-        let s = structure.as_ref();
+        let condensation = def.condensation::<N2>();
+        let c = condensation.as_ref();
         let mut dm = dynamic_model(def.meta.name, opts.theta2)?;
         // Inputs of the analysis operations, built once.
         let fixed = def.model(&p);
@@ -325,10 +326,10 @@ crate::fixed_size_fn! {
             "free_modes",
             median_ns(
                 || {
-                    drop(black_box(fixed_free_modes(
+                    drop(black_box(free_modes_in(
                         black_box(m),
                         black_box(k),
-                        s,
+                        c,
                         &tol,
                     )))
                 },
@@ -345,7 +346,7 @@ crate::fixed_size_fn! {
             median_ns(
                 || {
                     let sys = black_box(&fsys);
-                    let z = s.and_then(|s| condensed::zero_sets::<N, N1, N2, NF>(sys, s, &tol));
+                    let z = c.and_then(|c| condensed_zero_sets::<N, N1, N2, NF>(sys, c, &tol));
                     match z {
                         Some(z) => drop(black_box(z)),
                         None => drop(black_box(sys.zero_sets(Const::<N1>, Const::<N2>, &tol))),
@@ -395,8 +396,8 @@ crate::fixed_size_fn! {
             for th in sweep_angles(points) {
                 q.theta2 = th;
                 let model = def.model(black_box(&q));
-                let st = if condense { s } else { None };
-                drop(black_box(model.datasheet_with::<N1, N2, NF>(st, &tol)));
+                let st = if condense { c } else { None };
+                drop(black_box(model.datasheet_in::<N1, N2, NF>(st, &tol)));
             }
         };
         let sf = median_ns(|| sweep_fixed(true), budget);

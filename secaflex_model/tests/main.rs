@@ -21,6 +21,7 @@ mod doc_commands;
 mod error_bars;
 mod exact_extremes;
 mod export_cli;
+mod flexible_condensed;
 mod independent_zeros;
 mod nested_build;
 mod octave;

@@ -1,6 +1,7 @@
 //! The fixed-size path allocates nothing: assembly, free modes, the zero sets, the whole
 //! data-sheet computation (before the owned `Report` is built, which does allocate), on the
-//! condensed path and on the generic fallback, for every generated model, and the discrete
+//! condensed path (flexible joints: their free modes in the coordinates of the joint
+//! deflections) and on the generic fallback, for every generated model, and the discrete
 //! model of `modelgen_rt`. A counting global allocator (`stats_alloc`, which keeps the
 //! `unsafe` of `GlobalAlloc` out of this workspace) counts every allocation in the region.
 //!
@@ -15,11 +16,14 @@ use nalgebra::Const;
 use stats_alloc::{Region, StatsAlloc, INSTRUMENTED_SYSTEM};
 
 use modelgen_rt::condense::modes;
+use modelgen_rt::deflection::Deflection;
 use modelgen_rt::discrete::{Discrete, State};
 use secaflex_model::bench::sweep_angles;
 use secaflex_model::generated::{self, Params};
 use secaflex_model::model::condensed;
-use secaflex_model::model::fixed::{fixed_free_modes, FixedDef};
+use secaflex_model::model::fixed::{
+    condensed_zero_sets, fixed_free_modes, free_modes_in, Condensation, FixedDef,
+};
 use secaflex_model::model::ModelVisitor;
 use secaflex_model::Tolerances;
 
@@ -62,9 +66,11 @@ impl ModelVisitor for Check {
             def: &FixedDef<N, NU, NY, NF>,
         ) {
             let tol = Tolerances::default();
-            // Models without the structure (flexible joints) run the generic path only.
-            let structure = def.structure();
-            let s = structure.as_ref();
+            // Every generated model condenses: the rigid joints as generated, the flexible
+            // ones in the coordinates of the joint deflections.
+            let condensation = def.condensation::<N2>();
+            let c = condensation.as_ref();
+            assert!(c.is_some(), "{} condenses", def.meta.name);
             let name = def.meta.name;
             for th in [0.0f64, 37.0, -120.0] {
                 let p = Params {
@@ -75,22 +81,23 @@ impl ModelVisitor for Check {
                 let model = def.model(&p);
                 let (m, k) = (model.mass, model.stiffness);
                 no_alloc(&format!("{name}: free modes"), || {
-                    fixed_free_modes(&m, &k, s, &tol).unwrap()
+                    free_modes_in(&m, &k, c, &tol).unwrap()
                 });
                 no_alloc(&format!("{name}: free modes, generic"), || {
                     fixed_free_modes(&m, &k, None::<&condensed::Structure<'_, NF>>, &tol).unwrap()
                 });
                 let sys = model.system().unwrap();
-                if let Some(s) = s {
+                // Flexible joints: the free modes condense, the zero sets are generic.
+                if let Some(c @ Condensation::Rigid(_)) = c {
                     no_alloc(&format!("{name}: zero sets"), || {
-                        condensed::zero_sets::<N, N1, N2, NF>(&sys, s, &tol).unwrap()
+                        condensed_zero_sets::<N, N1, N2, NF>(&sys, c, &tol).unwrap()
                     });
                 }
                 no_alloc(&format!("{name}: zero sets, generic"), || {
                     sys.zero_sets(Const::<N1>, Const::<N2>, &tol).unwrap()
                 });
                 no_alloc(&format!("{name}: data sheet"), || {
-                    def.model(&p).datasheet_with::<N1, N2, NF>(s, &tol).unwrap()
+                    def.model(&p).datasheet_in::<N1, N2, NF>(c, &tol).unwrap()
                 });
                 no_alloc(&format!("{name}: data sheet, generic"), || {
                     def.model(&p)
@@ -98,9 +105,15 @@ impl ModelVisitor for Check {
                         .unwrap()
                 });
                 // The discrete model: modes, ZOH, a few steps.
-                let Some(s) = s else { continue };
+                let Some(c) = c else { continue };
                 no_alloc(&format!("{name}: discrete model and steps"), || {
-                    let md = modes(&m, &k, s, f64::EPSILON).unwrap();
+                    let md = match c {
+                        Condensation::Rigid(s) => modes(&m, &k, s, f64::EPSILON),
+                        Condensation::Deflected(d) => {
+                            Deflection::modes(d, &m, &k, f64::EPSILON)
+                        }
+                    };
+                    let md = md.unwrap();
                     let d = Discrete::new(&md, &model.input, 0.01, 1e-3).unwrap();
                     let mut x = State::<N>::default();
                     for _ in 0..10 {
@@ -114,7 +127,7 @@ impl ModelVisitor for Check {
                 let mut n = 0;
                 for th in sweep_angles(100) {
                     q.theta2 = th;
-                    n += usize::from(def.model(&q).datasheet_with::<N1, N2, NF>(s, &tol).is_ok());
+                    n += usize::from(def.model(&q).datasheet_in::<N1, N2, NF>(c, &tol).is_ok());
                 }
                 n
             });

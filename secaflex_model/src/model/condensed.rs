@@ -30,6 +30,14 @@
 //! anything that does not have the structure (a stiffness on a rigid coordinate, a
 //! non-positive spring, a non-finite entry, an input or output without rigid support).
 //!
+//! **Flexible joints** have no coordinate without stiffness (the joint's rigid motion turns
+//! motor and link together): in the coordinates of the motors and the joint deflections
+//! ([`Deflection`], `δk = θk − ψk` in place of `θk`, a constant congruence) the motors are
+//! the rigid coordinates and K is diagonal, and their free modes condense the same way
+//! ([`free_modes_deflected`], `N − 2` flexible coordinates). Their zero sets stay on the
+//! generic algorithm: the transfers of the base motor (its row of M only its diagonal) have a
+//! pair of zeros at infinity, so their condensed matrices are singular.
+//!
 //! **Free modes** with shapes: `ψ` the orthonormal eigenvectors of `A` give
 //! `φ_f = Wᵀ ψ / √μ`, `φ_r = −M_rr⁻¹ M_rf φ_f` (mass-normalised, since
 //! `φᵀ M φ = φ_fᵀ G φ_f`), and the rigid modes are `(L_rr^{-T}, 0)` with `M_rr = L_rr L_rrᵀ`.
@@ -40,6 +48,7 @@ pub use modelgen_rt::condense::Structure;
 use modelgen_rt::condense::{
     condensed_matrix, modes, scaling, symmetric_mu, symmetric_mu_batch, Rigid, Scaling,
 };
+pub use modelgen_rt::deflection::Deflection;
 use modelgen_rt::small::{eigenvalues, inverse};
 
 use crate::analysis::datasheet::{DataSheet, Locked, TwoJointSystem, ZeroSets};
@@ -353,4 +362,20 @@ pub fn datasheet<const N: usize, const N1: usize, const N2: usize, const NF: usi
     };
     let (free_modes, z) = zero_sets_with::<N, N1, N2, NF>(sys, &pb, true)?;
     Some(DataSheet::from_parts(free_modes?, z, sys))
+}
+
+/// The two joints' change of coordinates to their deflections ([`Deflection`]).
+pub type JointDeflection<const NF: usize> = Deflection<2, NF>;
+
+/// Free modes of a model with flexible joints on the condensed path, in the coordinates of
+/// `d` (the shapes brought back); `None` where [`free_modes`] refuses.
+pub fn free_modes_deflected<const N: usize, const NF: usize>(
+    m: &SMatrix<f64, N, N>,
+    k: &SMatrix<f64, N, N>,
+    d: &JointDeflection<NF>,
+    tol: &Tolerances,
+) -> Option<FreeModes<Const<N>>> {
+    let mut fm = free_modes(&d.matrix(m), &d.matrix(k), &d.structure(), tol)?;
+    d.back(&mut fm.shapes);
+    Some(fm)
 }

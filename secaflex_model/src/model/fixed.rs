@@ -1,8 +1,10 @@
 //! The fixed-size path: data sheets of the generated models on `SMatrix`, no heap until the
 //! owned [`Report`] is built. When the generator says that K is zero on one or two rigid
 //! coordinates (the real joints, [`FixedDef::structure`]) the analysis runs on the
-//! condensed problems of [`crate::model::condensed`]; otherwise (or when the values at run time break
-//! the structure, e.g. a zero spring) it runs the generic algorithm of [`crate::analysis`].
+//! condensed problems of [`crate::model::condensed`] ([`FixedDef::condensation`]; flexible
+//! joints: their free modes, the motors rigid in the coordinates of the joint deflections);
+//! otherwise (or when the values at run time break the structure, e.g. a zero spring) it
+//! runs the generic algorithm of [`crate::analysis`].
 
 use modelgen_rt::meta::ModelMeta;
 use nalgebra::{Const, DefaultAllocator, SMatrix, SVector};
@@ -102,12 +104,31 @@ impl<const N: usize, const NU: usize, const NY: usize, const NF: usize, P: 'stat
     /// The structure that lets the rigid coordinates condense out, if the model has it: one or
     /// two coordinates without stiffness (the real joints; K's flexible block diagonal or not,
     /// see [`modelgen_rt::condense::Scaling`]). Flexible joints have none (their rigid mode
-    /// turns motor and link together): they take the generic algorithm.
+    /// turns motor and link together): [`FixedDef::condensation`] changes their coordinates.
     pub fn structure(&self) -> Option<Structure<'static, NF>> {
         (!self.rigid.is_empty() && self.rigid.len() <= 2).then_some(Structure {
             rigid: self.rigid,
             flexible: self.flexible,
         })
+    }
+
+    /// How the data sheet condenses: the structure of [`FixedDef::structure`] (rigid joints),
+    /// or for flexible
+    /// joints the change to the motor angles and the joint deflections
+    /// ([`condensed::Deflection`]), which leaves the two motors without stiffness. `None` for
+    /// the other models, which take the generic algorithm. `NC = N − 2`: the size of the
+    /// problems of two flexible joints.
+    pub fn condensation<const NC: usize>(&self) -> Option<Condensation<'static, NF, NC>> {
+        if let Some(s) = self.structure() {
+            return Some(Condensation::Rigid(s));
+        }
+        let (&[j1, j2], &[a1, a2]) = (self.joints, self.angles) else {
+            return None;
+        };
+        if self.meta.joints != modelgen_rt::meta::JointModel::Flexible {
+            return None;
+        }
+        condensed::Deflection::new(N, [j1, j2], [a1, a2]).map(Condensation::Deflected)
     }
 
     /// The chain system at `p` on fixed-size matrices: every joint's torque an input, every
@@ -167,6 +188,67 @@ where
     free_modes(&owned(m), &owned(k), tol)
 }
 
+/// How a generated model's data sheet condenses ([`FixedDef::condensation`]).
+#[derive(Debug, Clone, Copy)]
+pub enum Condensation<'a, const NF: usize, const NC: usize> {
+    /// The rigid coordinates of the model, as the generator knows them (problems of size
+    /// `NF`).
+    Rigid(Structure<'a, NF>),
+    /// Flexible joints: the motors rigid once the link angles are replaced by the joint
+    /// deflections (problems of size `NC`; the free modes only, the zero sets and the data
+    /// sheet take the generic algorithm).
+    Deflected(condensed::JointDeflection<NC>),
+}
+
+/// The data sheet of `sys` condensed as `c` says; `None` where the values break the
+/// structure (the caller then runs the generic algorithm).
+pub fn condensed_datasheet<const N: usize, const N1: usize, const N2: usize, const NF: usize>(
+    sys: &TwoJointSystem<Const<N>>,
+    c: &Condensation<'_, NF, N2>,
+    tol: &Tolerances,
+) -> Option<DataSheet<Const<N>, Const<N1>, Const<N2>>> {
+    match c {
+        Condensation::Rigid(s) => condensed::datasheet::<N, N1, N2, NF>(sys, s, tol),
+        // Free modes only: see the module doc of `condensed`.
+        Condensation::Deflected(_) => None,
+    }
+}
+
+/// The zero sets with the locked cases of `sys` condensed as `c` says; `None` where the
+/// values break the structure.
+pub fn condensed_zero_sets<const N: usize, const N1: usize, const N2: usize, const NF: usize>(
+    sys: &TwoJointSystem<Const<N>>,
+    c: &Condensation<'_, NF, N2>,
+    tol: &Tolerances,
+) -> Option<ZeroSets<Const<N1>, Const<N2>>> {
+    match c {
+        Condensation::Rigid(s) => condensed::zero_sets::<N, N1, N2, NF>(sys, s, tol),
+        Condensation::Deflected(_) => None,
+    }
+}
+
+/// Free modes on the fixed-size path: condensed as `c` says, generic without it (or where the
+/// values break the structure).
+pub fn free_modes_in<const N: usize, const NF: usize, const NC: usize>(
+    m: &SMatrix<f64, N, N>,
+    k: &SMatrix<f64, N, N>,
+    c: Option<&Condensation<'_, NF, NC>>,
+    tol: &Tolerances,
+) -> Result<FreeModes<Const<N>>, AnalysisError>
+where
+    Const<N>: SquareDim,
+    DefaultAllocator: EigAlloc<Const<N>>,
+{
+    match c {
+        Some(Condensation::Rigid(s)) => fixed_free_modes(m, k, Some(s), tol),
+        Some(Condensation::Deflected(d)) => match condensed::free_modes_deflected(m, k, d, tol) {
+            Some(fm) => Ok(fm),
+            None => free_modes(&owned(m), &owned(k), tol),
+        },
+        None => free_modes(&owned(m), &owned(k), tol),
+    }
+}
+
 /// The matrices of a generated model with its metadata.
 #[derive(Debug, Clone)]
 pub struct FixedModel<'a, const N: usize, const NU: usize, const NY: usize> {
@@ -223,11 +305,38 @@ impl<const N: usize, const NU: usize, const NY: usize> FixedModel<'_, N, NU, NY>
             s: Option<&Structure<'_, NF>>,
             tol: &Tolerances,
         ) -> Result<DataSheet<Const<N>, Const<N1>, Const<N2>>, Error> {
+            self.datasheet_in::<N1, N2, NF>(s.map(|s| Condensation::Rigid(*s)).as_ref(), tol)
+        }
+    }
+
+    crate::fixed_size_fn! {
+        /// The data sheet, condensed as `c` says (generic without it, or where the values
+        /// break the structure: the same results to round-off).
+        pub fn datasheet_in[const N1: usize, const N2: usize, const NF: usize](
+            &self,
+            c: Option<&Condensation<'_, NF, N2>>,
+            tol: &Tolerances,
+        ) -> Result<DataSheet<Const<N>, Const<N1>, Const<N2>>, Error> {
             let sys = self.system()?;
-            if let Some(ds) = s.and_then(|s| condensed::datasheet::<N, N1, N2, NF>(&sys, s, tol)) {
-                return Ok(ds);
+            match c.and_then(|c| condensed_datasheet::<N, N1, N2, NF>(&sys, c, tol)) {
+                Some(ds) => Ok(ds),
+                None => Ok(sys.datasheet(Const::<N1>, Const::<N2>, tol)?),
             }
-            Ok(sys.datasheet(Const::<N1>, Const::<N2>, tol)?)
+        }
+    }
+
+    crate::fixed_size_fn! {
+        /// The zero sets with the locked cases, condensed as `c` says.
+        pub fn zero_sets_in[const N1: usize, const N2: usize, const NF: usize](
+            &self,
+            c: Option<&Condensation<'_, NF, N2>>,
+            tol: &Tolerances,
+        ) -> Result<ZeroSets<Const<N1>, Const<N2>>, Error> {
+            let sys = self.system()?;
+            match c.and_then(|c| condensed_zero_sets::<N, N1, N2, NF>(&sys, c, tol)) {
+                Some(z) => Ok(z),
+                None => Ok(sys.zero_sets(Const::<N1>, Const::<N2>, tol)?),
+            }
         }
     }
 
@@ -238,11 +347,7 @@ impl<const N: usize, const NU: usize, const NY: usize> FixedModel<'_, N, NU, NY>
             s: Option<&Structure<'_, NF>>,
             tol: &Tolerances,
         ) -> Result<ZeroSets<Const<N1>, Const<N2>>, Error> {
-            let sys = self.system()?;
-            if let Some(z) = s.and_then(|s| condensed::zero_sets::<N, N1, N2, NF>(&sys, s, tol)) {
-                return Ok(z);
-            }
-            Ok(sys.zero_sets(Const::<N1>, Const::<N2>, tol)?)
+            self.zero_sets_in::<N1, N2, NF>(s.map(|s| Condensation::Rigid(*s)).as_ref(), tol)
         }
     }
 }
@@ -277,7 +382,7 @@ crate::fixed_size_fn! {
         tol: &Tolerances,
     ) -> Result<Report, Error> {
         let model = def.model(p);
-        let ds = model.datasheet_with::<N1, N2, NF>(def.structure().as_ref(), tol)?;
+        let ds = model.datasheet_in::<N1, N2, NF>(def.condensation::<N2>().as_ref(), tol)?;
         let m = &def.meta;
         let mut r = ds.report(m.technique.name(), m.per_link, crate::degrees(p.theta2), N);
         r.joints = m.joints;
