@@ -113,8 +113,7 @@ impl<const N: usize, const NU: usize, const NY: usize, const NF: usize, P: 'stat
     }
 
     /// How the data sheet condenses: the structure of [`FixedDef::structure`] (rigid joints),
-    /// or for flexible
-    /// joints the change to the motor angles and the joint deflections
+    /// or for flexible joints the change to the motor angles and the joint deflections
     /// ([`condensed::Deflection`]), which leaves the two motors without stiffness. `None` for
     /// the other models, which take the generic algorithm. `NC = N − 2`: the size of the
     /// problems of two flexible joints.
