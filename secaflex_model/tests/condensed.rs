@@ -4,6 +4,8 @@
 //! break the structure; the shared eigenproblems against independent computations.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+use crate::support::perturbed;
+
 use nalgebra::{Complex, Const};
 use secaflex_model::analysis::datasheet::{Report, RootList};
 use secaflex_model::analysis::{delete, free_modes};
@@ -52,20 +54,6 @@ fn max_rel(a: &Report, b: &Report, what: &str) -> (f64, f64) {
     }
     assert_eq!(a.rigid_inertia, b.rigid_inertia);
     worst
-}
-
-fn perturbed(k: usize, theta2_deg: f64) -> Params {
-    let mut p = Params {
-        theta2: theta2_deg.to_radians(),
-        ..Params::default()
-    };
-    for (i, name) in Params::NAMES.iter().enumerate() {
-        if *name != "theta2" && (i + k) % 3 == 0 {
-            let v = p.get(name).unwrap();
-            assert!(p.set(name, v * (1.0 + 0.07 * (i as f64 + 1.0))));
-        }
-    }
-    p
 }
 
 /// Measured worst relative differences: fictitious1 and fictitious2 below 2e-11;

@@ -4,24 +4,12 @@
 //! the full `N × N` pencil), at several configurations and perturbed parameters.
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
+use crate::support::perturbed;
+
 use secaflex_model::analysis::free_modes;
-use secaflex_model::generated::{defs, Params};
+use secaflex_model::generated::defs;
 use secaflex_model::model::fixed::{free_modes_in, owned, Condensation, FixedDef};
 use secaflex_model::Tolerances;
-
-fn perturbed(k: usize, theta2_deg: f64) -> Params {
-    let mut p = Params {
-        theta2: theta2_deg.to_radians(),
-        ..Params::default()
-    };
-    for (i, name) in Params::NAMES.iter().enumerate() {
-        if *name != "theta2" && (i + k) % 3 == 0 {
-            let v = p.get(name).unwrap();
-            assert!(p.set(name, v * (1.0 + 0.07 * (i as f64 + 1.0))));
-        }
-    }
-    p
-}
 
 fn check<const N: usize, const NU: usize, const NY: usize, const NF: usize, const NC: usize>(
     def: &FixedDef<N, NU, NY, NF>,
