@@ -26,7 +26,7 @@ use std::sync::{Mutex, OnceLock};
 
 use nalgebra::{Complex, DMatrix, DVector, Dyn};
 
-use modelgen::Technique;
+use modelgen::{JointModel, Technique};
 use secaflex_model::analysis::zeros;
 use secaflex_model::model::dynamic::DynamicModel;
 use secaflex_model::{Report, Tolerances};
@@ -508,4 +508,109 @@ fn zeros_at_infinity_are_counted() {
     let d = max_rel_diff("full M, relative degree 4", &z.roots(), &qz.finite);
     eprintln!("full M, relative degree 4: max rel diff {d:.2e}");
     assert!(d <= AGREE, "relative difference {d:e}");
+}
+
+/// Flexible joints: the base motor's row of M is its own inertia alone, so for its torque
+/// `b` and a sensor `c` reading the links `cᵀ M⁻¹ b = 0` exactly (relative degree 4: one pair
+/// of zeros at infinity, `n − 2` finite pairs), which LAPACK's QZ finds as β = 0. Before the
+/// reduced pencil's exactly zero column was deflated, the library's round-off left that pair
+/// finite at 85° (±2.7e7 rad/s on the spec's values; ±9.8e6 at 89°) and made the transposed
+/// solve disagree on a pair at every angle (the data sheet flagged two roots of this transfer
+/// ill-conditioned from 0° to 180°). Checked here on the spec's values and on three
+/// perturbations (every third parameter by 7–200 %): the counts, the finite zeros against QZ,
+/// and against the transposed problem `bᵀ (M s² + K)⁻¹ c` (the same zeros). QZ works on the
+/// first-order pencil, which loses digits at the top of the spectrum (the module doc): the
+/// roots below half the largest are held to 1e-8 against it (measured: worst 3.8e-9, pattern 2
+/// at 85°), all of them to 1e-6 (measured 1.2e-7, the top pair, 3.3e3 to 3.7e4 rad/s, which
+/// goes to infinity as θ2 → 90°, where the pin force of a shoulder torque on link 2 is along
+/// link 2 and a second pair leaves), and to 1e-8 against the transposed solve (measured:
+/// worst 3.0e-9).
+#[test]
+fn flexible_joints_base_motor_to_tip_has_one_pair_at_infinity() {
+    if qz_server().is_none() {
+        return;
+    }
+    // The calibrated spec, whose flexible-joint sheet showed the spurious pairs.
+    let arm = modelgen::parse_file(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../specs/secaflex.toml"
+    ))
+    .unwrap();
+    let tol = Tolerances::default();
+    let (mut worst, mut worst_t) = (0.0f64, 0.0f64);
+    for pattern in [None, Some(0), Some(1), Some(2)] {
+        for deg in [0.0f64, 30.0, 60.0, 80.0, 85.0] {
+            let mut dm = DynamicModel::new_with(
+                &arm,
+                Technique::Fictitious { springs: 2 },
+                JointModel::Flexible,
+            )
+            .unwrap();
+            let names: Vec<String> = dm.params.names().to_vec();
+            for (i, name) in names.iter().enumerate() {
+                if name != "theta2" && pattern.is_some_and(|k| (i + k) % 3 == 0) {
+                    let v = dm.params.get(name).unwrap();
+                    dm.params
+                        .set(name, v * (1.0 + 0.07 * (i as f64 + 1.0)))
+                        .unwrap();
+                }
+            }
+            dm.params.set("theta2", deg.to_radians()).unwrap();
+            let mats = dm.matrices();
+            let b = mats.input.column(0).into_owned();
+            let omega = dm
+                .model
+                .outputs
+                .iter()
+                .position(|o| o.name == "omega")
+                .unwrap();
+            let c = mats.output.row(omega).transpose();
+            let (m, k) = (&mats.mass, &mats.stiffness);
+            let d1 = Dyn(m.nrows() - 1);
+            let z = zeros(m, k, &b, &c, d1, &tol).unwrap();
+            let zt = zeros(m, k, &c, &b, d1, &tol).unwrap();
+            let qz = qz_zeros(m, k, &b, &c);
+            let what = format!("flexible joints, pattern {pattern:?}, θ2 = {deg}°, Γ1 → ω");
+            assert_eq!(
+                (z.at_infinity, zt.at_infinity),
+                (1, 1),
+                "{what}: {z:?} {zt:?}"
+            );
+            assert_eq!(qz.infinite, 5, "{what}: QZ {qz:?}");
+            // Every QZ root matched to the nearest library root: below half the largest
+            // modulus (the lower pairs, where QZ keeps more digits) to 1e-8, all to 1e-6; all
+            // of them against the transposed solve to 1e-8.
+            let d = max_rel_diff(&what, &qz.finite, &z.roots());
+            let top = z.roots().iter().fold(0.0f64, |m, s| m.max(s.norm()));
+            let d_low = qz
+                .finite
+                .iter()
+                .filter(|s| s.norm() < 0.5 * top)
+                .map(|s| {
+                    let near = z
+                        .roots()
+                        .iter()
+                        .map(|g| (g - s).norm())
+                        .fold(f64::INFINITY, f64::min);
+                    near / s.norm()
+                })
+                .fold(0.0f64, f64::max);
+            let dt = max_rel_diff(&format!("{what} transposed"), &z.roots(), &zt.roots());
+            eprintln!(
+                "{what}: {} finite zeros, max rel diff {d_low:.2e} on the lower pairs and {d:.2e} on all (QZ), {dt:.2e} (transposed)",
+                qz.finite.len()
+            );
+            assert!(
+                d_low <= 1e-8,
+                "{what}: relative difference {d_low:e}, lower pairs"
+            );
+            assert!(d <= 1e-6, "{what}: relative difference {d:e}");
+            assert!(dt <= 1e-8, "{what} transposed: relative difference {dt:e}");
+            worst = worst.max(d_low);
+            worst_t = worst_t.max(dt);
+        }
+    }
+    eprintln!(
+        "flexible joints, base motor to tip: worst relative difference {worst:.2e} (QZ, lower pairs), {worst_t:.2e} (transposed)"
+    );
 }

@@ -356,8 +356,12 @@ fn first_quadrant(t: &serde_json::Value) -> Vec<(f64, f64)> {
 }
 
 /// Once printed as if exact: the far zeros of a flexible-joint model that the generated and
-/// the runtime paths (matrices equal to round-off) put in different places — here nj12's
-/// ±5.21e6j, finite on one path and at infinity on the other. The independent reference is
+/// the runtime paths (matrices equal to round-off) put in different places — here, with link
+/// 1 made 2.7e5 times stiffer at θ2 = 90°, the ±7e8j pair of Γ1 → ω (free and with joint 2
+/// locked). (The case this test used first, nj12's ±5.21e6j with
+/// `joint2.motor_inertia=1e-6`, was a pair at infinity that round-off made finite on one
+/// path: both paths now count it at infinity, from the pencil's exactly zero column.) The
+/// independent reference is
 /// the other path: every zero that moves by more than 1e-4 between the two paths (whose
 /// matrices differ by ~1e-12, about 1e4 times the round-off between the check's two solves
 /// flagged from 1e-8), or exists on one only, must be listed in `ill_conditioned` on the path
@@ -372,7 +376,14 @@ fn zeros_that_move_between_the_two_paths_are_flagged_ill_conditioned() {
         assert_eq!(code, 0, "{args:?}: {e}");
         serde_json::from_str(&out).unwrap()
     };
-    let set = ["--joints", "flexible", "--set", "joint2.motor_inertia=1e-6"];
+    let set = [
+        "--joints",
+        "flexible",
+        "--theta2",
+        "90",
+        "--set",
+        "link1.ei=1e8",
+    ];
     let generated = run(&set);
     let runtime = run(&[&set[..], &["--spec", "specs/secaflex.toml"]].concat());
     let close =

@@ -722,13 +722,41 @@ where
     // zero), zeros at infinity (relative degree above 2) are exactly ν = 0, and the zeros at
     // the origin are s² ≈ 0 to ~eps·|σ|. σ is real, negative, of the order of ‖K'‖/‖M'‖.
     count_solve();
+    // A column of M' that is exactly zero (the input reaches the sensor through stiffness
+    // only: a base motor whose row of M is its diagonal, read at the links) is a pair of
+    // zeros at infinity, exactly: that column of `a = (K' + σM')⁻¹ M'` is zero, and its row
+    // then plays no part in the eigenvalues (expand the determinant along the column), so it
+    // is set to zero too: ν = 0 is then an eigenvalue with the coordinate vector as both its
+    // left and right eigenvector, perfectly conditioned, and the Schur iteration returns it
+    // within round-off of ‖a‖ instead of a value that passed for finite (seen: pairs near 10⁶
+    // and 10⁷ rad/s on flexible joints). A zero row (the transposed check of such a transfer)
+    // is the same with `M' (K' + σM')⁻¹`, similar to `a`, whose row is then zero: formed from
+    // this pencil's own factorisation, so that the check's arithmetic stays its own.
+    let zero_rows_only = zero_columns(mr).next().is_none() && zero_rows(mr).next().is_some();
     let scale = kr.norm() / mr.norm().max(f64::MIN_POSITIVE);
     let mut sigma = -0.618_034 * if scale > 0.0 { scale } else { 1.0 };
     for _ in 0..8 {
         let shifted = kr + mr * sigma;
         let lu = shifted.lu();
         if pivot_ratio(&lu.u()) > 1e-10 {
-            let a = lu.solve(mr).ok_or(AnalysisError::MassNotPositiveDefinite)?;
+            let a = if zero_rows_only {
+                let inverse = lu
+                    .try_inverse()
+                    .ok_or(AnalysisError::MassNotPositiveDefinite)?;
+                let mut a = mr * inverse;
+                for r in zero_rows(mr) {
+                    a.row_mut(r).fill(0.0);
+                    a.column_mut(r).fill(0.0);
+                }
+                a
+            } else {
+                let mut a = lu.solve(mr).ok_or(AnalysisError::MassNotPositiveDefinite)?;
+                for l in zero_columns(mr) {
+                    a.row_mut(l).fill(0.0);
+                    a.column_mut(l).fill(0.0);
+                }
+                a
+            };
             let nu = eigen::complex_eigenvalues(a, tol.eps, tol.max_iter)
                 .ok_or(AnalysisError::NoConvergence("Schur"))?;
             let numax = nu.iter().fold(0.0f64, |a, v| a.max(v.norm()));
@@ -769,6 +797,22 @@ where
         sigma *= 1.7;
     }
     Err(AnalysisError::SingularPencil)
+}
+
+/// The columns of `m` whose entries are all exactly zero.
+fn zero_columns<D: Dim>(m: &OMatrix<f64, D, D>) -> impl Iterator<Item = usize> + '_
+where
+    DefaultAllocator: Allocator<D, D>,
+{
+    (0..m.ncols()).filter(|&l| m.column(l).iter().all(|x| *x == 0.0))
+}
+
+/// The rows of `m` whose entries are all exactly zero.
+fn zero_rows<D: Dim>(m: &OMatrix<f64, D, D>) -> impl Iterator<Item = usize> + '_
+where
+    DefaultAllocator: Allocator<D, D>,
+{
+    (0..m.nrows()).filter(|&i| m.row(i).iter().all(|x| *x == 0.0))
 }
 
 /// Smallest over largest |pivot| of an LU factor `U`: a cheap singularity test.
