@@ -8,6 +8,10 @@
 //! - [`small`]: eigenvalues of small matrices in plain arrays (cyclic Jacobi, Hessenberg QR);
 //! - [`quartic`]: eigenvalues of a general 4 × 4 matrix from its characteristic polynomial,
 //!   each root polished by Newton's method on the matrix (the QR iteration's fast path);
+//! - [`charpoly`]: the same for 5 × 5 to 8 × 8, the starting values from the Newton polygon
+//!   and the Aberth–Ehrlich iteration;
+//! - [`tridiagonal`]: eigenvalues of a symmetric matrix by Householder tridiagonalisation and
+//!   the implicit QL iteration (the symmetric problems from 5 × 5 on);
 //! - [`condense`]: exact condensation of the rigid coordinates of a model whose stiffness is
 //!   diagonal on its flexible coordinates and zero on the others, and the modal decomposition
 //!   it gives;
@@ -26,9 +30,11 @@
 #[cfg(test)]
 extern crate std;
 
+pub mod charpoly;
 pub mod condense;
 pub mod deflection;
 pub mod discrete;
 pub mod meta;
 pub mod quartic;
 pub mod small;
+pub mod tridiagonal;

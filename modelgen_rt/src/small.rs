@@ -1,11 +1,13 @@
 //! Eigenvalue solvers for small fixed-size matrices held in plain arrays (`[[f64; N]; N]`,
 //! row-major, on the stack): what the condensed fixed-size path runs its `NF × NF` problems
-//! on. Both have an iteration cap and report non-convergence as `None`; neither allocates.
+//! on. Each has an iteration cap and reports non-convergence as `None`; none allocates.
 //!
 //! - [`jacobi`]: cyclic Jacobi for symmetric matrices, with or without eigenvectors. Each
 //!   rotation zeroes `a_pq` (Rutishauser's formulation); an off-diagonal entry counts as zero
 //!   once `a_pq² ≤ ε² |a_pp a_qq|`, the relative criterion that gives small eigenvalues of
 //!   scaled definite matrices to high relative accuracy (Demmel & Veselić).
+//! - [`jacobi_values`]: the values of several symmetric problems (Jacobi in lockstep for
+//!   4 × 4, [`crate::tridiagonal`] from 5 × 5 on);
 //! - [`hessenberg_qr`]: eigenvalues of a general real matrix by stabilised elementary
 //!   reduction to Hessenberg form and the Francis double-shift QR iteration (EISPACK `elmhes`
 //!   + `hqr`), with the exceptional shifts at iterations 10 and 20.
@@ -165,17 +167,25 @@ fn jacobi4(
     None
 }
 
-/// The eigenvalues (unsorted) of `B` symmetric matrices, each exactly as [`jacobi`] without
-/// vectors gives them (the same rotations in the same order on each matrix, bit for bit), the
-/// sweeps run in lockstep: the rotations of different matrices are independent, so their
-/// latency chains (two square roots and a division each) overlap. A matrix leaves the lockstep
-/// at the end of its first sweep without rotation; `None` for one whose `max_sweeps` sweeps do
-/// not converge.
+/// The eigenvalues (unsorted) of `B` symmetric matrices. For `N = 4`, each exactly as
+/// [`jacobi`] without vectors gives them (the same rotations in the same order on each matrix,
+/// bit for bit), the sweeps run in lockstep: the rotations of different matrices are
+/// independent, so their latency chains (two square roots and a division each) overlap. A
+/// matrix leaves the lockstep at the end of its first sweep without rotation; `None` for one
+/// whose `max_sweeps` sweeps do not converge. For `N ≥ 5`, by Householder tridiagonalisation
+/// and the implicit QL iteration ([`crate::tridiagonal::symmetric_values`], about a third of
+/// Jacobi's operations; `eps` and `max_sweeps` unused, the QL's own cap applies); below 4 by
+/// [`jacobi`] one by one.
 pub fn jacobi_values<const N: usize, const B: usize>(
     a: [[[f64; N]; N]; B],
     eps: f64,
     max_sweeps: usize,
 ) -> [Option<[f64; N]>; B] {
+    if N > 4 {
+        // Fewer operations than Jacobi's sweeps from 5 × 5 on (a third at 6 × 6 and 7 × 7):
+        // the iteration cap is the QL's, 30 iterations per eigenvalue.
+        return core::array::from_fn(|b| crate::tridiagonal::symmetric_values(a[b], 30 * N));
+    }
     if N != 4 {
         return core::array::from_fn(|b| jacobi(a[b], false, eps, max_sweeps).map(|r| r.0));
     }
@@ -264,13 +274,18 @@ impl<const N: usize> RoundRobin<N> {
 
 /// Eigenvalues (unsorted, conjugate pairs adjacent) of the general real matrix `a`: for
 /// `N = 4` from the characteristic polynomial polished on the matrix
-/// ([`crate::quartic::eigenvalues4`]) where that applies, else (and for any other `N`) by
-/// [`hessenberg_qr`]. `None` as for [`hessenberg_qr`].
+/// ([`crate::quartic::eigenvalues4`]), for `5 ≤ N ≤ 8` the same from Aberth–Ehrlich starting
+/// values ([`crate::charpoly::eigenvalues`]), where that applies; else (and for any other `N`)
+/// by [`hessenberg_qr`]. `None` as for [`hessenberg_qr`].
 pub fn eigenvalues<const N: usize>(a: [[f64; N]; N], max_iter: usize) -> Option<[Complex<f64>; N]> {
     if N == 4 {
         let a4: [[f64; 4]; 4] = core::array::from_fn(|i| core::array::from_fn(|j| a[i][j]));
         if let Some(e) = crate::quartic::eigenvalues4(a4) {
             return Some(core::array::from_fn(|i| e[i]));
+        }
+    } else if (5..=crate::charpoly::MAX).contains(&N) {
+        if let Some(e) = crate::charpoly::eigenvalues(a) {
+            return Some(e);
         }
     }
     hessenberg_qr(a, max_iter)
@@ -693,7 +708,7 @@ pub(crate) mod tests {
     }
 
     #[test]
-    fn jacobi_values_in_lockstep_are_jacobi_bit_for_bit() {
+    fn jacobi_values_in_lockstep_are_jacobi_bit_for_bit_and_ql_from_5() {
         // The reference is `jacobi` on each matrix alone (itself checked above against the
         // diagonalisation it produces); a diagonal matrix leaves the lockstep after one sweep.
         let mut seed = 3;
@@ -709,10 +724,19 @@ pub(crate) mod tests {
             for (g, m) in got.iter().zip(a) {
                 assert_eq!(*g, Some(jacobi(m, false, f64::EPSILON, 50).unwrap().0));
             }
+            // From 5 × 5 on the values come from the tridiagonal QL: the same as Jacobi's
+            // (the reference) to rounding, relative to the largest.
             let b: [[[f64; 5]; 5]; 2] = core::array::from_fn(|_| random_symmetric(&mut seed));
             let got = jacobi_values(b, f64::EPSILON, 50);
             for (g, m) in got.iter().zip(b) {
-                assert_eq!(*g, Some(jacobi(m, false, f64::EPSILON, 50).unwrap().0));
+                let mut g = g.unwrap();
+                let mut want = jacobi(m, false, f64::EPSILON, 50).unwrap().0;
+                g.sort_by(f64::total_cmp);
+                want.sort_by(f64::total_cmp);
+                let scale = want.iter().fold(0.0f64, |a, x| a.max(x.abs()));
+                for (x, y) in g.iter().zip(&want) {
+                    assert!((x - y).abs() <= 1e-13 * scale, "{g:?} vs {want:?}");
+                }
             }
         }
         // One sweep is not enough for a full matrix, but is for a diagonal one.
