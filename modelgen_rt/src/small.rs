@@ -2,12 +2,15 @@
 //! row-major, on the stack): what the condensed fixed-size path runs its `NF × NF` problems
 //! on. Each has an iteration cap and reports non-convergence as `None`; none allocates.
 //!
-//! - [`jacobi`]: cyclic Jacobi for symmetric matrices, with or without eigenvectors. Each
-//!   rotation zeroes `a_pq` (Rutishauser's formulation); an off-diagonal entry counts as zero
-//!   once `a_pq² ≤ ε² |a_pp a_qq|`, the relative criterion that gives small eigenvalues of
-//!   scaled definite matrices to high relative accuracy (Demmel & Veselić).
+//! - [`jacobi`]: cyclic Jacobi for symmetric matrices up to 4 × 4, with or without
+//!   eigenvectors. Each rotation zeroes `a_pq` (Rutishauser's formulation); an off-diagonal
+//!   entry counts as zero once `a_pq² ≤ ε² |a_pp a_qq|`, the relative criterion that gives
+//!   small eigenvalues of scaled definite matrices to high relative accuracy (Demmel &
+//!   Veselić). From 5 × 5 on, where the sweeps cost three times the operations, the same
+//!   contract by Householder tridiagonalisation and the implicit QL iteration
+//!   ([`crate::tridiagonal`]).
 //! - [`jacobi_values`]: the values of several symmetric problems (Jacobi in lockstep for
-//!   4 × 4, [`crate::tridiagonal`] from 5 × 5 on);
+//!   4 × 4);
 //! - [`hessenberg_qr`]: eigenvalues of a general real matrix by stabilised elementary
 //!   reduction to Hessenberg form and the Francis double-shift QR iteration (EISPACK `elmhes`
 //!   + `hqr`), with the exceptional shifts at iterations 10 and 20.
@@ -17,12 +20,27 @@ use nalgebra::Complex;
 /// Eigenvalues (unsorted) of the symmetric matrix `a` and, if `vectors`, its orthonormal
 /// eigenvectors as the columns of the returned matrix (identity otherwise). Only the full
 /// matrix is read (it should be symmetric). `None` if `max_sweeps` sweeps do not converge.
+/// From 5 × 5 on, the same by Householder tridiagonalisation and the implicit QL iteration
+/// ([`crate::tridiagonal`]: 2.4 times fewer instructions than the sweeps at 6 × 6 with
+/// vectors, 3 times without; `eps` and `max_sweeps` unused, the QL's cap of 30 iterations per
+/// eigenvalue applies).
 pub fn jacobi<const N: usize>(
     mut a: [[f64; N]; N],
     vectors: bool,
     eps: f64,
     max_sweeps: usize,
 ) -> Option<([f64; N], [[f64; N]; N])> {
+    if N > 4 {
+        return if vectors {
+            crate::tridiagonal::symmetric_eigen(a, 30 * N)
+        } else {
+            let d = crate::tridiagonal::symmetric_values(a, 30 * N)?;
+            Some((
+                d,
+                core::array::from_fn(|i| core::array::from_fn(|j| f64::from(u8::from(i == j)))),
+            ))
+        };
+    }
     if N == 4 {
         // The common case (two springs per link), unrolled with constant indices.
         let a4: [[f64; 4]; 4] = core::array::from_fn(|i| core::array::from_fn(|j| a[i][j]));
@@ -172,21 +190,15 @@ fn jacobi4(
 /// bit for bit), the sweeps run in lockstep: the rotations of different matrices are
 /// independent, so their latency chains (two square roots and a division each) overlap. A
 /// matrix leaves the lockstep at the end of its first sweep without rotation; `None` for one
-/// whose `max_sweeps` sweeps do not converge. For `N ≥ 5`, by Householder tridiagonalisation
-/// and the implicit QL iteration ([`crate::tridiagonal::symmetric_values`], about a third of
-/// Jacobi's operations; `eps` and `max_sweeps` unused, the QL's own cap applies); below 4 by
-/// [`jacobi`] one by one.
+/// whose `max_sweeps` sweeps do not converge. For any other `N`, by [`jacobi`] one by one
+/// (from 5 × 5 on, the tridiagonal QL).
 pub fn jacobi_values<const N: usize, const B: usize>(
     a: [[[f64; N]; N]; B],
     eps: f64,
     max_sweeps: usize,
 ) -> [Option<[f64; N]>; B] {
-    if N > 4 {
-        // Fewer operations than Jacobi's sweeps from 5 × 5 on (a third at 6 × 6 and 7 × 7):
-        // the iteration cap is the QL's, 30 iterations per eigenvalue.
-        return core::array::from_fn(|b| crate::tridiagonal::symmetric_values(a[b], 30 * N));
-    }
     if N != 4 {
+        // (From 5 × 5 on, `jacobi` runs the tridiagonal QL.)
         return core::array::from_fn(|b| jacobi(a[b], false, eps, max_sweeps).map(|r| r.0));
     }
     let mut m: [[[f64; 4]; 4]; B] =
@@ -708,7 +720,7 @@ pub(crate) mod tests {
     }
 
     #[test]
-    fn jacobi_values_in_lockstep_are_jacobi_bit_for_bit_and_ql_from_5() {
+    fn jacobi_values_in_lockstep_are_jacobi_bit_for_bit() {
         // The reference is `jacobi` on each matrix alone (itself checked above against the
         // diagonalisation it produces); a diagonal matrix leaves the lockstep after one sweep.
         let mut seed = 3;
@@ -724,19 +736,10 @@ pub(crate) mod tests {
             for (g, m) in got.iter().zip(a) {
                 assert_eq!(*g, Some(jacobi(m, false, f64::EPSILON, 50).unwrap().0));
             }
-            // From 5 × 5 on the values come from the tridiagonal QL: the same as Jacobi's
-            // (the reference) to rounding, relative to the largest.
             let b: [[[f64; 5]; 5]; 2] = core::array::from_fn(|_| random_symmetric(&mut seed));
             let got = jacobi_values(b, f64::EPSILON, 50);
             for (g, m) in got.iter().zip(b) {
-                let mut g = g.unwrap();
-                let mut want = jacobi(m, false, f64::EPSILON, 50).unwrap().0;
-                g.sort_by(f64::total_cmp);
-                want.sort_by(f64::total_cmp);
-                let scale = want.iter().fold(0.0f64, |a, x| a.max(x.abs()));
-                for (x, y) in g.iter().zip(&want) {
-                    assert!((x - y).abs() <= 1e-13 * scale, "{g:?} vs {want:?}");
-                }
+                assert_eq!(*g, Some(jacobi(m, false, f64::EPSILON, 50).unwrap().0));
             }
         }
         // One sweep is not enough for a full matrix, but is for a diagonal one.

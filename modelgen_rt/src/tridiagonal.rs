@@ -2,8 +2,9 @@
 //! the implicit QL iteration with Wilkinson's shift (EISPACK `tred1` + `tql1`; Numerical
 //! Recipes' `tred2` without vectors and `tqli`): about `4/3 N³` operations for the reduction
 //! and `~30 N²` for the iteration, a fraction of cyclic Jacobi's (`~3 N³` per sweep, 5–7
-//! sweeps). What the condensed fixed-size path runs its colocated `NF × NF` problems on for
-//! `NF ≥ 5` ([`crate::small::jacobi_values`]). The values have the absolute accuracy of a
+//! sweeps). What [`crate::small::jacobi`] runs from 5 × 5 on, so the condensed fixed-size
+//! path's symmetric `NF × NF` problems for `NF ≥ 5` (free modes with their shapes, colocated
+//! zeros, locked cases). The values have the absolute accuracy of a
 //! backward-stable method, `ε ‖A‖`, where Jacobi's relative threshold gives the small
 //! eigenvalues of a scaled definite matrix to high relative accuracy; on the condensed
 //! problems (eigenvalues `μ = 1/ω²` spread over four to five decades) both agree to
@@ -21,25 +22,46 @@ pub fn symmetric_values<const N: usize>(mut a: [[f64; N]; N], max_iter: usize) -
     if !a.iter().flatten().sum::<f64>().is_finite() {
         return None;
     }
-    tridiagonalise(&mut a, &mut e);
-    for (i, x) in d.iter_mut().enumerate() {
-        *x = a[i][i];
-    }
-    // e[i] couples d[i] and d[i + 1].
-    for i in 1..N {
-        e[i - 1] = e[i];
-    }
-    e[N - 1] = 0.0;
-    ql(&mut d, &mut e, max_iter)?;
+    tridiagonalise::<N, false>(&mut a, &mut d, &mut e);
+    ql::<N, false>(&mut d, &mut e, &mut a, max_iter)?;
     d.iter().all(|x| x.is_finite()).then_some(d)
 }
 
-/// Householder reduction of the lower triangle of `a` to tridiagonal form: the diagonal is
-/// left in `a[i][i]`, the subdiagonal in `e[1..]` (`e[i]` couples rows `i − 1` and `i`).
+/// Eigenvalues (unsorted) of the symmetric matrix `a` (its lower triangle is read) and its
+/// orthonormal eigenvectors, the columns of the returned matrix in the values' order
+/// (Householder's transformations accumulated, then the QL rotations). `None` as for
+/// [`symmetric_values`].
+pub fn symmetric_eigen<const N: usize>(
+    mut a: [[f64; N]; N],
+    max_iter: usize,
+) -> Option<([f64; N], [[f64; N]; N])> {
+    let mut d = [0.0; N];
+    let mut e = [0.0; N];
+    if N == 0 {
+        return Some((d, a));
+    }
+    if !a.iter().flatten().sum::<f64>().is_finite() {
+        return None;
+    }
+    tridiagonalise::<N, true>(&mut a, &mut d, &mut e);
+    ql::<N, true>(&mut d, &mut e, &mut a, max_iter)?;
+    (d.iter().chain(a.iter().flatten()).sum::<f64>().is_finite()).then_some((d, a))
+}
+
+/// Householder reduction of the lower triangle of `a` to tridiagonal form: the diagonal in
+/// `d`, the subdiagonal in `e` (`e[i]` couples `d[i]` and `d[i + 1]`, `e[N − 1] = 0`); with
+/// `VECTORS`, `a` becomes the orthogonal matrix of the transformation (else it is left with
+/// the reflectors).
 #[inline(always)]
-fn tridiagonalise<const N: usize>(a: &mut [[f64; N]; N], e: &mut [f64; N]) {
+fn tridiagonalise<const N: usize, const VECTORS: bool>(
+    a: &mut [[f64; N]; N],
+    d: &mut [f64; N],
+    e: &mut [f64; N],
+) {
+    // `d[i]` holds `h` of step `i` until the accumulation (0: no reflector).
     for i in (1..N).rev() {
         let l = i - 1;
+        d[i] = 0.0;
         if l == 0 {
             e[i] = a[i][0];
             continue;
@@ -64,6 +86,9 @@ fn tridiagonalise<const N: usize>(a: &mut [[f64; N]; N], e: &mut [f64; N]) {
         let ih = 1.0 / h;
         let mut f = 0.0;
         for j in 0..=l {
+            if VECTORS {
+                a[j][i] = a[i][j] * ih;
+            }
             let mut g = 0.0;
             for k in 0..=j {
                 g += a[j][k] * a[i][k];
@@ -84,14 +109,48 @@ fn tridiagonalise<const N: usize>(a: &mut [[f64; N]; N], e: &mut [f64; N]) {
                 a[j][k] -= f * e[k] + g * a[i][k];
             }
         }
+        d[i] = h;
     }
+    d[0] = 0.0;
+    for i in 0..N {
+        if VECTORS {
+            if d[i] != 0.0 {
+                for j in 0..i {
+                    let mut g = 0.0;
+                    for k in 0..i {
+                        g += a[i][k] * a[k][j];
+                    }
+                    for k in 0..i {
+                        a[k][j] -= g * a[k][i];
+                    }
+                }
+            }
+            d[i] = a[i][i];
+            a[i][i] = 1.0;
+            for j in 0..i {
+                a[j][i] = 0.0;
+                a[i][j] = 0.0;
+            }
+        } else {
+            d[i] = a[i][i];
+        }
+    }
+    for i in 1..N {
+        e[i - 1] = e[i];
+    }
+    e[N - 1] = 0.0;
 }
 
 /// The implicit QL iteration on the tridiagonal matrix `(d, e)` (`e[i]` couples `d[i]` and
-/// `d[i + 1]`, `e[N − 1] = 0`): `d` becomes the eigenvalues. `None` after `max_iter`
-/// iterations.
+/// `d[i + 1]`, `e[N − 1] = 0`): `d` becomes the eigenvalues; with `VECTORS` the rotations are
+/// applied to the columns of `z`. `None` after `max_iter` iterations.
 #[inline(always)]
-fn ql<const N: usize>(d: &mut [f64; N], e: &mut [f64; N], max_iter: usize) -> Option<()> {
+fn ql<const N: usize, const VECTORS: bool>(
+    d: &mut [f64; N],
+    e: &mut [f64; N],
+    z: &mut [[f64; N]; N],
+    max_iter: usize,
+) -> Option<()> {
     let mut total = 0;
     for l in 0..N {
         loop {
@@ -139,6 +198,13 @@ fn ql<const N: usize>(d: &mut [f64; N], e: &mut [f64; N], max_iter: usize) -> Op
                 p = s * r;
                 d[i + 1] = g + p;
                 g = c * r - b;
+                if VECTORS {
+                    for row in z.iter_mut() {
+                        let f = row[i + 1];
+                        row[i + 1] = s * row[i] + c * f;
+                        row[i] = c * row[i] - s * f;
+                    }
+                }
             }
             if underflow {
                 continue;
@@ -214,6 +280,41 @@ mod tests {
             check!(7, &mut seed, 1e5);
             check!(8, &mut seed, 1e2);
             check!(2, &mut seed, 3.0);
+        }
+    }
+
+    /// `symmetric_eigen` of a matrix built around random eigenvalues in `[1, spread]`: the
+    /// same values as `symmetric_values` (bit for bit: the same operations), orthonormal
+    /// vectors, and `A V = V diag(d)` to rounding (the independent check).
+    macro_rules! check_vectors {
+        ($n:literal, $seed:expr, $spread:expr) => {{
+            let seed: &mut u64 = $seed;
+            let lam: [f64; $n] =
+                core::array::from_fn(|_| libm::pow($spread, 0.5 * (lcg(seed) + 1.0)));
+            let a = with_eigenvalues!($n, lam, seed);
+            let (d, v) = symmetric_eigen(a, 30 * $n).unwrap();
+            assert_eq!(Some(d), symmetric_values(a, 30 * $n));
+            let m = SMatrix::<f64, $n, $n>::from_fn(|i, j| a[i][j]);
+            let vm = SMatrix::<f64, $n, $n>::from_fn(|i, j| v[i][j]);
+            let id = vm.transpose() * vm - SMatrix::<f64, $n, $n>::identity();
+            assert!(id.amax() <= 1e-14 * $n as f64, "VᵀV − I {}", id.amax());
+            let r = m * vm - vm * SMatrix::<f64, $n, $n>::from_diagonal(&d.into());
+            assert!(
+                r.amax() <= 1e-14 * $n as f64 * $spread,
+                "AV − VD {}",
+                r.amax()
+            );
+        }};
+    }
+
+    #[test]
+    fn vectors_are_orthonormal_and_diagonalise() {
+        let mut seed = 41;
+        for _ in 0..200 {
+            check_vectors!(5, &mut seed, 10.0);
+            check_vectors!(6, &mut seed, 1e4);
+            check_vectors!(8, &mut seed, 1e3);
+            check_vectors!(3, &mut seed, 2.0);
         }
     }
 
