@@ -1,11 +1,16 @@
 //! Eigenvalue solvers for small fixed-size matrices held in plain arrays (`[[f64; N]; N]`,
 //! row-major, on the stack): what the condensed fixed-size path runs its `NF × NF` problems
-//! on. Both have an iteration cap and report non-convergence as `None`; neither allocates.
+//! on. Each has an iteration cap and reports non-convergence as `None`; none allocates.
 //!
-//! - [`jacobi`]: cyclic Jacobi for symmetric matrices, with or without eigenvectors. Each
-//!   rotation zeroes `a_pq` (Rutishauser's formulation); an off-diagonal entry counts as zero
-//!   once `a_pq² ≤ ε² |a_pp a_qq|`, the relative criterion that gives small eigenvalues of
-//!   scaled definite matrices to high relative accuracy (Demmel & Veselić).
+//! - [`jacobi`]: cyclic Jacobi for symmetric matrices up to 4 × 4, with or without
+//!   eigenvectors. Each rotation zeroes `a_pq` (Rutishauser's formulation); an off-diagonal
+//!   entry counts as zero once `a_pq² ≤ ε² |a_pp a_qq|`, the relative criterion that gives
+//!   small eigenvalues of scaled definite matrices to high relative accuracy (Demmel &
+//!   Veselić). From 5 × 5 on, where the sweeps cost three times the operations, the same
+//!   contract by Householder tridiagonalisation and the implicit QL iteration
+//!   ([`crate::tridiagonal`]).
+//! - [`jacobi_values`]: the values of several symmetric problems (Jacobi in lockstep for
+//!   4 × 4);
 //! - [`hessenberg_qr`]: eigenvalues of a general real matrix by stabilised elementary
 //!   reduction to Hessenberg form and the Francis double-shift QR iteration (EISPACK `elmhes`
 //!   + `hqr`), with the exceptional shifts at iterations 10 and 20.
@@ -15,12 +20,27 @@ use nalgebra::Complex;
 /// Eigenvalues (unsorted) of the symmetric matrix `a` and, if `vectors`, its orthonormal
 /// eigenvectors as the columns of the returned matrix (identity otherwise). Only the full
 /// matrix is read (it should be symmetric). `None` if `max_sweeps` sweeps do not converge.
+/// From 5 × 5 on, the same by Householder tridiagonalisation and the implicit QL iteration
+/// ([`crate::tridiagonal`]: 2.4 times fewer instructions than the sweeps at 6 × 6 with
+/// vectors, 3 times without; `eps` and `max_sweeps` unused, the QL's cap of 30 iterations per
+/// eigenvalue applies).
 pub fn jacobi<const N: usize>(
     mut a: [[f64; N]; N],
     vectors: bool,
     eps: f64,
     max_sweeps: usize,
 ) -> Option<([f64; N], [[f64; N]; N])> {
+    if N > 4 {
+        return if vectors {
+            crate::tridiagonal::symmetric_eigen(a, 30 * N)
+        } else {
+            let d = crate::tridiagonal::symmetric_values(a, 30 * N)?;
+            Some((
+                d,
+                core::array::from_fn(|i| core::array::from_fn(|j| f64::from(u8::from(i == j)))),
+            ))
+        };
+    }
     if N == 4 {
         // The common case (two springs per link), unrolled with constant indices.
         let a4: [[f64; 4]; 4] = core::array::from_fn(|i| core::array::from_fn(|j| a[i][j]));
@@ -165,18 +185,20 @@ fn jacobi4(
     None
 }
 
-/// The eigenvalues (unsorted) of `B` symmetric matrices, each exactly as [`jacobi`] without
-/// vectors gives them (the same rotations in the same order on each matrix, bit for bit), the
-/// sweeps run in lockstep: the rotations of different matrices are independent, so their
-/// latency chains (two square roots and a division each) overlap. A matrix leaves the lockstep
-/// at the end of its first sweep without rotation; `None` for one whose `max_sweeps` sweeps do
-/// not converge.
+/// The eigenvalues (unsorted) of `B` symmetric matrices. For `N = 4`, each exactly as
+/// [`jacobi`] without vectors gives them (the same rotations in the same order on each matrix,
+/// bit for bit), the sweeps run in lockstep: the rotations of different matrices are
+/// independent, so their latency chains (two square roots and a division each) overlap. A
+/// matrix leaves the lockstep at the end of its first sweep without rotation; `None` for one
+/// whose `max_sweeps` sweeps do not converge. For any other `N`, by [`jacobi`] one by one
+/// (from 5 × 5 on, the tridiagonal QL).
 pub fn jacobi_values<const N: usize, const B: usize>(
     a: [[[f64; N]; N]; B],
     eps: f64,
     max_sweeps: usize,
 ) -> [Option<[f64; N]>; B] {
     if N != 4 {
+        // (From 5 × 5 on, `jacobi` runs the tridiagonal QL.)
         return core::array::from_fn(|b| jacobi(a[b], false, eps, max_sweeps).map(|r| r.0));
     }
     let mut m: [[[f64; 4]; 4]; B] =
@@ -264,13 +286,18 @@ impl<const N: usize> RoundRobin<N> {
 
 /// Eigenvalues (unsorted, conjugate pairs adjacent) of the general real matrix `a`: for
 /// `N = 4` from the characteristic polynomial polished on the matrix
-/// ([`crate::quartic::eigenvalues4`]) where that applies, else (and for any other `N`) by
-/// [`hessenberg_qr`]. `None` as for [`hessenberg_qr`].
+/// ([`crate::quartic::eigenvalues4`]), for `5 ≤ N ≤ 8` the same from Aberth–Ehrlich starting
+/// values ([`crate::charpoly::eigenvalues`]), where that applies; else (and for any other `N`)
+/// by [`hessenberg_qr`]. `None` as for [`hessenberg_qr`].
 pub fn eigenvalues<const N: usize>(a: [[f64; N]; N], max_iter: usize) -> Option<[Complex<f64>; N]> {
     if N == 4 {
         let a4: [[f64; 4]; 4] = core::array::from_fn(|i| core::array::from_fn(|j| a[i][j]));
         if let Some(e) = crate::quartic::eigenvalues4(a4) {
             return Some(core::array::from_fn(|i| e[i]));
+        }
+    } else if (5..=crate::charpoly::MAX).contains(&N) {
+        if let Some(e) = crate::charpoly::eigenvalues(a) {
+            return Some(e);
         }
     }
     hessenberg_qr(a, max_iter)
