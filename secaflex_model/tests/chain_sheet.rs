@@ -8,7 +8,7 @@
 #![allow(clippy::unwrap_used, clippy::expect_used)]
 
 use modelgen::{JointModel, Reduction, Shapes, Skeleton, Technique};
-use secaflex_model::analysis::chain::TransferZeros;
+use secaflex_model::analysis::chain::{ChainSystem, TransferZeros};
 use secaflex_model::analysis::datasheet::{Report, RootList};
 use secaflex_model::analysis::solves_on_this_thread;
 use secaflex_model::model::{select, ModelRequest, Source};
@@ -35,6 +35,24 @@ fn same(a: &RootList, b: &RootList, rel: f64, what: &str) {
             "{what}: {x} is {d:e} from the reference ({b:?})"
         );
     }
+}
+
+/// The transfer `t` of `sys` solved the other way (`bᵀ (M s² + K)⁻¹ c`, which rounds
+/// differently: [`secaflex_model::analysis::conditioning`]).
+fn transposed(sys: &ChainSystem, t: &TransferZeros, tol: &Tolerances) -> RootList {
+    let j = sys.joint(t.input.trim_end_matches(".torque")).unwrap();
+    let o = sys.output(&t.output).unwrap();
+    let n = sys.n_dof();
+    let z = secaflex_model::analysis::zeros(
+        &sys.mass,
+        &sys.stiffness,
+        &sys.outputs[o].row,
+        &sys.inputs[j],
+        nalgebra::Dyn(n - 1),
+        tol,
+    )
+    .unwrap();
+    RootList::from(&z)
 }
 
 fn transfer<'a>(t: &'a [TransferZeros], input: &str, output: &str) -> &'a RootList {
@@ -65,6 +83,32 @@ fn check(req: ModelRequest) {
     } else {
         1e-12
     };
+    // The generated flexible-joint models' two-joint sets come from the condensed problems in
+    // the coordinates of the joint deflections, and the general path's from the generic
+    // pencil, the less accurate for their high non-colocated zeros: against the exact zeros
+    // of the exported matrices (every float an exact rational, the numerator
+    // `det [[M λ + K, b], [cᵀ, 0]]` interpolated exactly, its roots Newton-refined in rational
+    // arithmetic) at θ2 = 0, nj12's 989.3013536479162 is 989.301353634999 on the general path
+    // (1.3e-11 off) and 989.3013536475606 on the condensed one (3.6e-13), ne1's
+    // 8869.834859385848 is 8869.834903948533 (5.0e-9) and 8869.8348601051 (8.1e-11). Their
+    // non-colocated sets are compared within the general path's own conditioning (10 times
+    // the distance between its two solves, as `same_within`).
+    let generated_flexible = matches!(src, Source::Generated) && req.joints == JointModel::Flexible;
+    let chain = served.chain(&req).unwrap();
+    // A non-colocated transfer `input → output` of `sys` (the chain, or it with a joint
+    // locked) against the two-joint set `b`.
+    let noncolocated = |t: &[TransferZeros], sys: &ChainSystem, io: (&str, &str), b, what: &str| {
+        let t = t
+            .iter()
+            .find(|t| (t.input.as_str(), t.output.as_str()) == io)
+            .unwrap();
+        if generated_flexible {
+            same_within(&t.zeros, b, &transposed(sys, t, &tol), rel, what);
+        } else {
+            same(&t.zeros, b, rel, what);
+        }
+    };
+
     same(
         &c.free_modes,
         &r.free_modes,
@@ -78,10 +122,11 @@ fn check(req: ModelRequest) {
         rel,
         &format!("{what} nj11"),
     );
-    same(
-        transfer(t, "joint2.torque", "theta1"),
+    noncolocated(
+        t,
+        &chain,
+        ("joint2.torque", "theta1"),
         &r.zeros[1],
-        rel,
         &format!("{what} nj12"),
     );
     // θ2/Γ1 is not among the paper's sets: it equals nj12 = θ1/Γ2 by reciprocity (M, K
@@ -99,16 +144,18 @@ fn check(req: ModelRequest) {
         rel,
         &format!("{what} nj22"),
     );
-    same(
-        transfer(t, "joint1.torque", "omega"),
+    noncolocated(
+        t,
+        &chain,
+        ("joint1.torque", "omega"),
         &r.zeros[3],
-        rel,
         &format!("{what} ne1"),
     );
-    same(
-        transfer(t, "joint2.torque", "omega"),
+    noncolocated(
+        t,
+        &chain,
+        ("joint2.torque", "omega"),
         &r.zeros[4],
-        rel,
         &format!("{what} ne2"),
     );
     let [l1, l2] = [&c.locked[0], &c.locked[1]];
@@ -125,10 +172,11 @@ fn check(req: ModelRequest) {
         rel,
         &format!("{what} locked1 nj22"),
     );
-    same(
-        transfer(&l1.transfers, "joint2.torque", "omega"),
+    noncolocated(
+        &l1.transfers,
+        &chain.locked(&[0]),
+        ("joint2.torque", "omega"),
         &r.locked1[2],
-        rel,
         &format!("{what} locked1 ne2"),
     );
     same(
@@ -143,10 +191,11 @@ fn check(req: ModelRequest) {
         rel,
         &format!("{what} locked2 nj11"),
     );
-    same(
-        transfer(&l2.transfers, "joint1.torque", "omega"),
+    noncolocated(
+        &l2.transfers,
+        &chain.locked(&[1]),
+        ("joint1.torque", "omega"),
         &r.locked2[2],
-        rel,
         &format!("{what} locked2 ne1"),
     );
     // A locked joint's own sensors are left out of its transfers.
@@ -234,8 +283,7 @@ fn same_within(a: &RootList, b: &RootList, other: &RootList, rel: f64, what: &st
 /// zeros: shoulder → tip 1539.87 moves by 4.0e-6 between the paths, shoulder → q3's
 /// quadruple 1330 ± 421i by 1.0e-6).
 fn three_link_generated_equals_evaluated(angles: Option<(f64, f64)>) {
-    use nalgebra::Dyn;
-    use secaflex_model::analysis::chain::{ChainSheet, ChainSystem};
+    use secaflex_model::analysis::chain::ChainSheet;
     use secaflex_model::model::dynamic::DynamicModel;
     use secaflex_model::model::fixed::{chain_sheet, FixedDef};
     use secaflex_model::model::generated::{ChainVisitor, GeneratedParams};
@@ -280,22 +328,6 @@ fn three_link_generated_equals_evaluated(angles: Option<(f64, f64)>) {
     );
     let arm = modelgen::parse_str(three_link::SPEC_NAME, three_link::SPEC_TEXT).unwrap();
     let tol = Tolerances::default();
-    // The transfer `input → output` of `sys` solved the other way.
-    let transposed = |sys: &ChainSystem, t: &TransferZeros| -> RootList {
-        let j = sys.joint(t.input.trim_end_matches(".torque")).unwrap();
-        let o = sys.output(&t.output).unwrap();
-        let n = sys.n_dof();
-        let z = secaflex_model::analysis::zeros(
-            &sys.mass,
-            &sys.stiffness,
-            &sys.outputs[o].row,
-            &sys.inputs[j],
-            Dyn(n - 1),
-            &tol,
-        )
-        .unwrap();
-        RootList::from(&z)
-    };
     for (name, fixed) in &sheets.out {
         let spec = arm.models.iter().find(|m| m.name == *name).unwrap();
         let mut dm = DynamicModel::new(&arm, spec.technique).unwrap();
@@ -331,7 +363,7 @@ fn three_link_generated_equals_evaluated(angles: Option<(f64, f64)>) {
                 same_within(
                     &x.zeros,
                     &y.zeros,
-                    &transposed(sys, y),
+                    &transposed(sys, y, &tol),
                     rel,
                     &format!("{what} {} → {}", x.input, x.output),
                 );

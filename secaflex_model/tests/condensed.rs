@@ -6,12 +6,15 @@
 
 use crate::support::perturbed;
 
-use nalgebra::{Complex, Const};
+use std::collections::HashMap;
+
+use nalgebra::{Complex, Const, DMatrix, DVector, Dyn};
+use secaflex_model::analysis::conditioning::SPREAD;
 use secaflex_model::analysis::datasheet::{Report, RootList};
-use secaflex_model::analysis::{delete, free_modes};
+use secaflex_model::analysis::{delete, free_modes, zeros};
 use secaflex_model::generated::{self, defs, Params};
-use secaflex_model::model::condensed;
 use secaflex_model::model::fixed::{fixed_free_modes, owned};
+use secaflex_model::model::{condensed, datasheet_rows};
 use secaflex_model::Tolerances;
 
 fn lists(r: &Report) -> Vec<(&'static str, &RootList)> {
@@ -31,12 +34,110 @@ fn lists(r: &Report) -> Vec<(&'static str, &RootList)> {
     v
 }
 
+/// The generic algorithm's other solve of each non-colocated set of the generated model
+/// `name` at `p`: `bᵀ (M s² + K)⁻¹ c` for `cᵀ (M s² + K)⁻¹ b`, the same zeros rounded
+/// differently, whose distance to the data sheet's solve measures a zero's conditioning
+/// (`secaflex_model::analysis::conditioning`).
+fn transposed(name: &str, p: &Params, tol: &Tolerances) -> HashMap<&'static str, RootList> {
+    let [m, k, b, c] = generated::matrices_dyn(name, p).unwrap();
+    let layout = generated::layout(name).unwrap();
+    let [r1, _, rw] = datasheet_rows(layout.sensors, 2).unwrap();
+    let (b1, b2): (DVector<f64>, DVector<f64>) = (b.column(0).into(), b.column(1).into());
+    let row = |r: usize| -> DVector<f64> { c.row(r).transpose() };
+    let (c1, cw) = (row(r1), row(rw));
+    let solve = |locked: Option<usize>, b: &DVector<f64>, c: &DVector<f64>| {
+        let del = |x: &DMatrix<f64>| match locked {
+            Some(j) => delete(x, j, Dyn(x.nrows() - 1)),
+            None => x.clone(),
+        };
+        let dv = |v: &DVector<f64>| match locked {
+            Some(j) => v.clone().remove_row(j),
+            None => v.clone(),
+        };
+        let (m, k) = (del(&m), del(&k));
+        // The other orientation: c as the input, b as the output.
+        RootList::from(&zeros(&m, &k, &dv(c), &dv(b), Dyn(m.nrows() - 1), tol).unwrap())
+    };
+    let [j1, j2] = [layout.joints[0], layout.joints[1]];
+    HashMap::from([
+        ("nj12", solve(None, &b2, &c1)),
+        ("ne1", solve(None, &b1, &cw)),
+        ("ne2", solve(None, &b2, &cw)),
+        ("l1.ne2", solve(Some(j1), &b2, &cw)),
+        ("l2.ne1", solve(Some(j2), &b1, &cw)),
+    ])
+}
+
+/// Above this modulus (rad/s) a non-colocated zero of a flexible-joint model is outside the
+/// band the models are meant for and is compared loosely (as the generated-vs-runtime test of
+/// `tests/tests/joints.rs` does).
+const BAND: f64 = 2e4;
+
+/// The condensed set `x` against the generic `y` where the generic is not the more accurate
+/// (flexible joints, see [`condensed_data_sheet_equals_the_generic_one`]): each condensed root
+/// within 1e-9 of its nearest generic root, or within 10 times that root's conditioning (its
+/// distance to the generic's other solve `other`), or above [`BAND`] within 1e-6; a generic
+/// root that no condensed root is nearest to only above [`BAND`], the condensed path counting
+/// it at infinity. Returns the worst difference over the settled zeros below [`BAND`].
+fn within_conditioning(x: &RootList, y: &RootList, other: &RootList, what: &str) -> f64 {
+    let nearest = |z: &Complex<f64>, l: &RootList| {
+        l.roots
+            .iter()
+            .map(|w| (z - w).norm())
+            .fold(f64::INFINITY, f64::min)
+    };
+    let mut worst = 0.0f64;
+    let mut matched = vec![false; y.roots.len()];
+    for p in &x.roots {
+        let (i, q) = y
+            .roots
+            .iter()
+            .enumerate()
+            .min_by(|a, b| (p - a.1).norm().total_cmp(&(p - b.1).norm()))
+            .unwrap();
+        matched[i] = true;
+        let (d, spread) = ((p - q).norm() / p.norm(), nearest(q, other) / q.norm());
+        let high: f64 = if p.norm() > BAND { 1e-6 } else { 1e-9 };
+        assert!(
+            d <= high.max(10.0 * spread),
+            "{what}: {p} vs {q}: {d:.2e}, the generic's two solves {spread:.2e} apart"
+        );
+        if spread <= SPREAD && p.norm() <= BAND {
+            worst = worst.max(d);
+        }
+    }
+    let extra = y.roots.len() as isize - x.roots.len() as isize;
+    assert_eq!(
+        2 * (x.at_infinity as isize - y.at_infinity as isize),
+        extra,
+        "{what}: counts"
+    );
+    for (q, _) in y.roots.iter().zip(matched).filter(|(_, m)| !m) {
+        assert!(
+            q.norm() > BAND,
+            "{what}: the generic's finite {q} is at infinity on the condensed path"
+        );
+    }
+    worst
+}
+
 /// Largest relative difference, root by root (same order), between two reports: for the free
 /// modes and colocated zeros (symmetric pencils, well conditioned) and for the non-colocated
-/// zeros (non-symmetric pencils), apart.
-fn max_rel(a: &Report, b: &Report, what: &str) -> (f64, f64) {
+/// zeros (non-symmetric pencils), apart. `other`: the generic's other solve of the
+/// non-colocated sets where the generic is not the reference ([`within_conditioning`]).
+fn max_rel(
+    a: &Report,
+    b: &Report,
+    other: Option<&HashMap<&'static str, RootList>>,
+    what: &str,
+) -> (f64, f64) {
     let mut worst = (0.0f64, 0.0f64);
     for ((name, x), (_, y)) in lists(a).into_iter().zip(lists(b)) {
+        if let Some(o) = other.and_then(|o| o.get(name)) {
+            let d = within_conditioning(x, y, o, &format!("{what} {name}"));
+            worst.1 = worst.1.max(d);
+            continue;
+        }
         assert_eq!(x.roots.len(), y.roots.len(), "{what} {name}: counts");
         assert_eq!(x.at_infinity, y.at_infinity, "{what} {name}: at infinity");
         assert_eq!(x.quoted.len(), y.quoted.len(), "{what} {name}: quoted");
@@ -61,11 +162,28 @@ fn max_rel(a: &Report, b: &Report, what: &str) -> (f64, f64) {
 /// the generic result is the less accurate one: the condensed problem solved for `−1/μ`
 /// (small eigenvalues accurate) and for `−A⁻¹` (large ones accurate) agree to 2.2e-11 there,
 /// and the generic `−(SMT)⁻¹SKT` on 8 × 8 differs from both by 2.1e-10.
+///
+/// Flexible joints: the generic algorithm is not the reference for their non-colocated zeros
+/// (compared within its own conditioning instead, [`within_conditioning`]). Against the exact
+/// zeros of the exported M, K, b, c (each float taken as an exact rational, the numerator
+/// `det [[M λ + K, b], [cᵀ, 0]]` interpolated exactly at integer λ, its roots Newton-refined
+/// in rational arithmetic), fictitious2_flexible at θ2 = 0 (perturbed parameters, k = 0): ne1
+/// has 5 finite pairs and 1 at infinity (the base motor's row of M is its diagonal and the
+/// gyrometer reads no motor, so `cᵀ M⁻¹ b = 0`: the structure's pair at infinity), the highest
+/// ±40566.40655j; the generic algorithm gives ±40567.00j (1.5e-5 off) and a sixth, spurious
+/// pair ±7472461.92j (its two solves 1.1 apart), with joint 2 locked ±40663.61j (exact
+/// ±40663.74859j) and a spurious ±15809485.45; the condensed path gives the exact counts and
+/// ±40566.40647j, ±40663.74855j (2e-9). With joint 1 locked, ne2's ±121679.8537927j is
+/// ±121679.8519646j on the generic path (1.5e-8 off, its two solves 1.4e-9 apart) and
+/// ±121679.8537498j on the condensed one (3.5e-10). At the spec's values (θ2 = 0) ne1's
+/// ±8869.834859386j: generic 8869.834903949 (5.0e-9 off), condensed 8869.834860105
+/// (8.1e-11).
 #[test]
 fn condensed_data_sheet_equals_the_generic_one() {
     let tol = Tolerances::default();
     for m in generated::MODELS {
         let mut worst = (0.0f64, 0.0f64);
+        let flexible = m.joints == modelgen::JointModel::Flexible;
         for (k, th) in [0.0, 30.0, 90.0, -135.0, 180.0, 7.5]
             .into_iter()
             .enumerate()
@@ -75,7 +193,9 @@ fn condensed_data_sheet_equals_the_generic_one() {
             let b = generated::datasheet_generic(m.name, &p, &tol)
                 .unwrap()
                 .unwrap();
-            let (sym, nonsym) = max_rel(&a, &b, &format!("{} θ2 = {th}", m.name));
+            let other = flexible.then(|| transposed(m.name, &p, &tol));
+            let what = format!("{} θ2 = {th}", m.name);
+            let (sym, nonsym) = max_rel(&a, &b, other.as_ref(), &what);
             worst = (worst.0.max(sym), worst.1.max(nonsym));
             // Free modes and colocated zeros: 1e-10 (fictitious3's 1.9e-10 above is nj12's).
             let bound = if m.n_dof <= 6 { 1e-10 } else { 5e-10 };

@@ -1,8 +1,7 @@
 //! The fixed-size path allocates nothing: assembly, free modes, the zero sets, the whole
 //! data-sheet computation (before the owned `Report` is built, which does allocate), on the
-//! condensed path (flexible joints: their free modes in the coordinates of the joint
-//! deflections) and on the generic fallback, for every generated model, and the discrete
-//! model of `modelgen_rt`. A counting global allocator (`stats_alloc`, which keeps the
+//! condensed path (flexible joints: in the coordinates of the joint deflections) and on the
+//! generic fallback, for every generated model, and the discrete model of `modelgen_rt`. A counting global allocator (`stats_alloc`, which keeps the
 //! `unsafe` of `GlobalAlloc` out of this workspace) counts every allocation in the region.
 //!
 //! Its own test binary without the libtest harness (`harness = false`), so that no other
@@ -87,8 +86,7 @@ impl ModelVisitor for Check {
                     fixed_free_modes(&m, &k, None::<&condensed::Structure<'_, NF>>, &tol).unwrap()
                 });
                 let sys = model.system().unwrap();
-                // Flexible joints: the free modes condense, the zero sets are generic.
-                if let Some(c @ Condensation::Rigid(_)) = c {
+                if let Some(c) = c {
                     no_alloc(&format!("{name}: zero sets"), || {
                         condensed_zero_sets::<N, N1, N2, NF>(&sys, c, &tol).unwrap()
                     });

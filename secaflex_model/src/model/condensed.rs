@@ -33,16 +33,25 @@
 //! **Flexible joints** have no coordinate without stiffness (the joint's rigid motion turns
 //! motor and link together): in the coordinates of the motors and the joint deflections
 //! ([`Deflection`], `δk = θk − ψk` in place of `θk`, a constant congruence) the motors are
-//! the rigid coordinates and K is diagonal, and their free modes condense the same way
-//! ([`free_modes_deflected`], `N − 2` flexible coordinates). Their zero sets stay on the
-//! generic algorithm: the transfers of the base motor (its row of M only its diagonal) have a
-//! pair of zeros at infinity, so their condensed matrices are singular.
+//! the rigid coordinates and K is diagonal, and the same problems follow
+//! ([`datasheet_deflected`]): `N − 2` flexible coordinates, the motors' inputs and encoders
+//! unit vectors on them, a locked joint its motor deleted in both forms. The base motor's row
+//! of M is its diagonal only ([`isolated_motor`]), so its transfers (nj12, ne1, joint 2
+//! locked ne^l) have a pair of zeros at infinity that makes their `A` singular: its torque or
+//! encoder is replaced by its link angle, whose transfer is `(J s² + k) / k` times the
+//! motor's — the same zeros but one known pair at `s² = −k/J`, dropped — and the pair at
+//! infinity is counted. Their zeros spread from a few rad/s to 1e5: the low ones are then
+//! taken from the eigenvalues of `A` itself ([`WIDE`]). Against the exact zeros of the
+//! matrices (rational arithmetic) this is the more accurate path: the generic algorithm
+//! puts that pair at a large spurious finite value where the parameters move the highest
+//! zero up (`fictitious2_flexible`, θ2 = 0, `link1.ei` +7 %, …: ne1 ±7472461.92j, the exact
+//! one at infinity).
 //!
 //! **Free modes** with shapes: `ψ` the orthonormal eigenvectors of `A` give
 //! `φ_f = Wᵀ ψ / √μ`, `φ_r = −M_rr⁻¹ M_rf φ_f` (mass-normalised, since
 //! `φᵀ M φ = φ_fᵀ G φ_f`), and the rigid modes are `(L_rr^{-T}, 0)` with `M_rr = L_rr L_rrᵀ`.
 
-use nalgebra::{Const, DefaultAllocator, Dim, SMatrix, SVector};
+use nalgebra::{Complex, Const, DefaultAllocator, Dim, SMatrix, SVector};
 
 pub use modelgen_rt::condense::Structure;
 use modelgen_rt::condense::{
@@ -129,6 +138,29 @@ struct Problems<'a, const N: usize, const NF: usize> {
     s: &'a Structure<'a, NF>,
     w: Scaling<NF>,
     tol: &'a Tolerances,
+    /// Per joint, for an isolated motor ([`isolated_motor`]): the link angle's vector that
+    /// replaces the motor's input or encoder in a non-colocated transfer, and the `s²` of the
+    /// zero that the replacement adds.
+    moved: [Option<(SVector<f64, N>, f64)>; 2],
+}
+
+/// If the motor `ψ` of a flexible joint is isolated in `(m, k)` — its row of M only its
+/// diagonal `J`, its row of K only the joint's spring `k (ψ − θ)` — the `s²` = `−k / J` of
+/// its resonance with the link held. Then, eliminating `ψ`, a transfer from a torque on
+/// `ψ` (or to the angle `ψ`) is `k / (J s² + k)` times the same transfer with `θ` in its
+/// place: the same zeros, but for the one pair at `s² = −k/J` the replacement adds and one
+/// pair at infinity it removes (the base motor: its transfers to the links have one).
+pub fn isolated_motor<const N: usize>(
+    m: &SMatrix<f64, N, N>,
+    k: &SMatrix<f64, N, N>,
+    motor: usize,
+    angle: usize,
+) -> Option<f64> {
+    let (jm, km) = (m[(motor, motor)], k[(motor, motor)]);
+    let others = (0..N).all(|l| {
+        (l == motor || m[(motor, l)] == 0.0) && (l == motor || l == angle || k[(motor, l)] == 0.0)
+    });
+    (others && jm > 0.0 && km > 0.0 && k[(motor, angle)] == -km).then(|| -km / jm)
 }
 
 impl<const N: usize, const NF: usize> Problems<'_, N, NF> {
@@ -170,12 +202,56 @@ impl<const N: usize, const NF: usize> Problems<'_, N, NF> {
         Some(out)
     }
 
+    /// Zeros of the non-colocated transfer from joint `bj`'s torque `b` to `c` (joint `cj`'s
+    /// encoder, if it is one) with `locked` deleted: an isolated motor's input or encoder
+    /// replaced by its link angle (`moved`), the zero that adds dropped.
+    fn transfer<D: Dim>(
+        &self,
+        locked: Option<usize>,
+        (b, bj): (&SVector<f64, N>, usize),
+        (c, cj): (&SVector<f64, N>, Option<usize>),
+        d: D,
+    ) -> Option<Spectrum<D>>
+    where
+        DefaultAllocator: nalgebra::allocator::Allocator<D>,
+    {
+        // The replacement holds for a transfer whose other end does not touch the motor: in
+        // the model's coordinates `w_ψ = 0`, here `w'_ψ − w'_θ` (`w' = Pᵀ w`), the link angle
+        // `θ` being the other entry of the replacement `Pᵀ e_θ = e_θ + e_ψ`.
+        let moved = |j: usize, other: &SVector<f64, N>| {
+            let motor = *self.s.rigid.get(j)?;
+            let (v, l) = self.moved[j].as_ref()?;
+            let angle = (0..N).find(|&i| i != motor && v[i] != 0.0)?;
+            let free = other[motor] - other[angle] == 0.0;
+            (free && locked != Some(motor)).then_some((v, Some(*l)))
+        };
+        let (b, lb) = moved(bj, c).unwrap_or((b, None));
+        let (c, lc) = cj.and_then(|j| moved(j, b)).unwrap_or((c, None));
+        self.zeros_dropping(locked, b, c, [lb, lc], d)
+    }
+
     /// Zeros of `cᵀ (M s² + K)⁻¹ b` with `locked` deleted (its entries of `b`, `c` ignored).
     fn zeros<D: Dim>(
         &self,
         locked: Option<usize>,
         b: &SVector<f64, N>,
         c: &SVector<f64, N>,
+        d: D,
+    ) -> Option<Spectrum<D>>
+    where
+        DefaultAllocator: nalgebra::allocator::Allocator<D>,
+    {
+        self.zeros_dropping(locked, b, c, [None, None], d)
+    }
+
+    /// [`Problems::zeros`], less the zero nearest each `drop` (an `s²` the caller added),
+    /// counted at infinity instead.
+    fn zeros_dropping<D: Dim>(
+        &self,
+        locked: Option<usize>,
+        b: &SVector<f64, N>,
+        c: &SVector<f64, N>,
+        drop: [Option<f64>; 2],
         d: D,
     ) -> Option<Spectrum<D>>
     where
@@ -223,17 +299,75 @@ impl<const N: usize, const NF: usize> Problems<'_, N, NF> {
         let cc = Rigid::without(self.s.rigid, [locked, Some(kx)]);
         let a = condensed_matrix(&e, &r, &cc, self.s.flexible, &self.w, self.tol.singular)?;
         if colocated {
-            return colocated_spectrum(d, a, r.len, self.tol);
+            return drop
+                .iter()
+                .all(Option::is_none)
+                .then(|| colocated_spectrum(d, a, r.len, self.tol))?;
         }
-        // λ = s² are the eigenvalues of −A⁻¹ (the high zeros, small μ, are then the large
-        // eigenvalues and keep their relative accuracy, as in the generic `−(SMT)⁻¹ SKT`).
-        let ainv = inverse(a, NEAR_INFINITE)?;
-        let nu = eigenvalues(ainv, self.tol.max_iter.min(100 * NF.max(1)))?;
+        let lambda = two_sided(a, self.tol.max_iter.min(100 * NF.max(1)))?;
+        let mut keep = [true; NF];
+        let mut dropped = 0;
+        for l in drop.into_iter().flatten() {
+            let near = (0..NF)
+                .filter(|&i| keep[i])
+                .min_by(|&x, &y| (lambda[x] - l).norm().total_cmp(&(lambda[y] - l).norm()))?;
+            keep[near] = false;
+            dropped += 1;
+        }
+        let lambda = lambda
+            .into_iter()
+            .zip(keep)
+            .filter(|(_, k)| *k)
+            .map(|(z, _)| z);
         // The r.len zeros at the origin are exact (the condensation factors them out): none
         // of the others is taken for one by a threshold, whatever their spread.
-        let mut sp = Spectrum::from_raw_with_origin(d, nu.iter().map(|&z| -z), 0, -1.0, self.tol);
+        let mut sp = Spectrum::from_raw_with_origin(d, lambda, dropped, -1.0, self.tol);
         sp.at_origin = r.len;
         Some(sp)
+    }
+}
+
+/// Spread of a non-colocated problem's `|λ|` above which [`two_sided`] solves it twice.
+pub const WIDE: f64 = 1e6;
+
+/// The `λ = s²` of a non-colocated condensed problem (`det(λ A + I) = 0`): the eigenvalues of `−A⁻¹`, whose large ones — the high zeros, small eigenvalues `μ` of `A`
+/// — keep their relative accuracy, as in the generic `−(SMT)⁻¹ SKT`; an eigenvalue `λ`'s
+/// relative error is then about `ε max|λ| / |λ|`. Where the zeros spread over more than
+/// [`WIDE`] (the flexible joints' transfers, from a few rad/s to 1e5), the low ones come
+/// from the eigenvalues `μ` of `A` itself (`λ = −1/μ`, relative error about
+/// `ε |λ| / min|λ|`): each `λ` from the solve that is the more accurate for it, those below
+/// the geometric mean of the extremes from the second. `None` if `A` is nearly singular
+/// ([`NEAR_INFINITE`]: zeros near infinity) or a solve does not converge.
+fn two_sided<const NF: usize>(a: [[f64; NF]; NF], max_iter: usize) -> Option<[Complex<f64>; NF]> {
+    let mut hi = eigenvalues(inverse(a, NEAR_INFINITE)?, max_iter)?.map(|z| -z);
+    let (lo_mod, hi_mod) = hi.iter().fold((f64::INFINITY, 0.0f64), |(l, h), z| {
+        (l.min(z.norm()), h.max(z.norm()))
+    });
+    if hi_mod <= WIDE * lo_mod {
+        return Some(hi);
+    }
+    sort_by_modulus(&mut hi);
+    let mut lo = eigenvalues(a, max_iter)?.map(|mu| -mu.inv());
+    sort_by_modulus(&mut lo);
+    let split = lo_mod.sqrt() * hi_mod.sqrt();
+    for (h, l) in hi.iter_mut().zip(lo) {
+        if h.norm() < split && l.is_finite() {
+            *h = l;
+        }
+    }
+    Some(hi)
+}
+
+/// Sorts `z` by modulus, then imaginary part (a conjugate pair's members side by side, in the
+/// same order in two solves of the same problem); insertion sort, `z` is small.
+fn sort_by_modulus<const NF: usize>(z: &mut [Complex<f64>; NF]) {
+    let key = |z: &Complex<f64>| (z.norm(), z.im);
+    for i in 1..NF {
+        let mut j = i;
+        while j > 0 && key(&z[j]).partial_cmp(&key(&z[j - 1])) == Some(core::cmp::Ordering::Less) {
+            z.swap(j - 1, j);
+            j -= 1;
+        }
     }
 }
 
@@ -253,13 +387,26 @@ pub fn zero_sets<const N: usize, const N1: usize, const N2: usize, const NF: usi
     tol: &Tolerances,
 ) -> Option<ZeroSets<Const<N1>, Const<N2>>> {
     const { assert!(N1 + 1 == N && N2 + 2 == N) };
-    let pb = Problems {
-        m: &sys.mass,
-        s,
-        w: scaling(&sys.mass, &sys.stiffness, s)?,
-        tol,
-    };
+    let pb = Problems::new(sys, s, [None, None], tol)?;
     Some(zero_sets_with(sys, &pb, false)?.1)
+}
+
+impl<'a, const N: usize, const NF: usize> Problems<'a, N, NF> {
+    /// The problems of `sys` with structure `s`; `None` if its stiffness lacks it.
+    fn new(
+        sys: &'a TwoJointSystem<Const<N>>,
+        s: &'a Structure<'a, NF>,
+        moved: [Option<(SVector<f64, N>, f64)>; 2],
+        tol: &'a Tolerances,
+    ) -> Option<Self> {
+        Some(Problems {
+            m: &sys.mass,
+            s,
+            w: scaling(&sys.mass, &sys.stiffness, s)?,
+            tol,
+            moved,
+        })
+    }
 }
 
 /// The zero sets with the locked cases, and the free modes if `with_free`.
@@ -328,20 +475,20 @@ fn zero_sets_with<const N: usize, const N1: usize, const N2: usize, const NF: us
         ZeroSets {
             zeros: [
                 nj11,
-                pb.zeros(None, b2, c1, d1)?,
+                pb.transfer(None, (b2, 1), (c1, Some(0)), d1)?,
                 nj22,
-                pb.zeros(None, b1, cw, d1)?,
-                pb.zeros(None, b2, cw, d1)?,
+                pb.transfer(None, (b1, 0), (cw, None), d1)?,
+                pb.transfer(None, (b2, 1), (cw, None), d1)?,
             ],
             locked1: Locked {
                 free_modes: locked1_free,
                 colocated: locked1_col,
-                tip: pb.zeros(Some(j1), b2, cw, d2)?,
+                tip: pb.transfer(Some(j1), (b2, 1), (cw, None), d2)?,
             },
             locked2: Locked {
                 free_modes: locked2_free,
                 colocated: locked2_col,
-                tip: pb.zeros(Some(j2), b1, cw, d2)?,
+                tip: pb.transfer(Some(j2), (b1, 0), (cw, None), d2)?,
             },
         },
     ))
@@ -353,19 +500,44 @@ pub fn datasheet<const N: usize, const N1: usize, const N2: usize, const NF: usi
     s: &Structure<'_, NF>,
     tol: &Tolerances,
 ) -> Option<DataSheet<Const<N>, Const<N1>, Const<N2>>> {
+    sheet_of(sys, sys, s, [None, None], tol)
+}
+
+/// The data sheet of `model` from the problems of `solved` (the same system in other
+/// coordinates, or itself) on the condensed path with structure `s`.
+fn sheet_of<const N: usize, const N1: usize, const N2: usize, const NF: usize>(
+    solved: &TwoJointSystem<Const<N>>,
+    model: &TwoJointSystem<Const<N>>,
+    s: &Structure<'_, NF>,
+    moved: [Option<(SVector<f64, N>, f64)>; 2],
+    tol: &Tolerances,
+) -> Option<DataSheet<Const<N>, Const<N1>, Const<N2>>> {
     const { assert!(N1 + 1 == N && N2 + 2 == N) };
-    let pb = Problems {
-        m: &sys.mass,
-        s,
-        w: scaling(&sys.mass, &sys.stiffness, s)?,
-        tol,
-    };
-    let (free_modes, z) = zero_sets_with::<N, N1, N2, NF>(sys, &pb, true)?;
-    Some(DataSheet::from_parts(free_modes?, z, sys))
+    let pb = Problems::new(solved, s, moved, tol)?;
+    let (free_modes, z) = zero_sets_with::<N, N1, N2, NF>(solved, &pb, true)?;
+    Some(DataSheet::from_parts(free_modes?, z, model))
 }
 
 /// The two joints' change of coordinates to their deflections ([`Deflection`]).
 pub type JointDeflection<const NF: usize> = Deflection<2, NF>;
+
+/// `sys` in the coordinates of `d` (motors and joint deflections): M and K by congruence, the
+/// inputs and outputs transformed, the same coordinate indices.
+pub fn deflected<const N: usize, const NF: usize>(
+    sys: &TwoJointSystem<Const<N>>,
+    d: &JointDeflection<NF>,
+) -> TwoJointSystem<Const<N>> {
+    let [b1, b2] = &sys.inputs;
+    let [c1, c2, c3] = &sys.outputs;
+    TwoJointSystem {
+        mass: d.matrix(&sys.mass),
+        stiffness: d.matrix(&sys.stiffness),
+        inputs: [d.vector(b1), d.vector(b2)],
+        outputs: [d.vector(c1), d.vector(c2), d.vector(c3)],
+        joints: sys.joints,
+        angles: sys.angles,
+    }
+}
 
 /// Free modes of a model with flexible joints on the condensed path, in the coordinates of
 /// `d` (the shapes brought back); `None` where [`free_modes`] refuses.
@@ -378,4 +550,52 @@ pub fn free_modes_deflected<const N: usize, const NF: usize>(
     let mut fm = free_modes(&d.matrix(m), &d.matrix(k), &d.structure(), tol)?;
     d.back(&mut fm.shapes);
     Some(fm)
+}
+
+/// The zero sets with the locked cases of a model with flexible joints, on the condensed path
+/// in the coordinates of `d` (locking a joint locks its motor, a coordinate both forms share).
+pub fn zero_sets_deflected<const N: usize, const N1: usize, const N2: usize, const NF: usize>(
+    sys: &TwoJointSystem<Const<N>>,
+    d: &JointDeflection<NF>,
+    tol: &Tolerances,
+) -> Option<ZeroSets<Const<N1>, Const<N2>>> {
+    const { assert!(N1 + 1 == N && N2 + 2 == N) };
+    let t = deflected(sys, d);
+    let s = d.structure();
+    let pb = Problems::new(&t, &s, moved_motors(sys, d), tol)?;
+    Some(zero_sets_with(&t, &pb, false)?.1)
+}
+
+/// Per joint of `sys` whose motor is isolated ([`isolated_motor`]) and carries its torque
+/// and its encoder: the link angle's vector in the coordinates of `d` and the `s²` it adds.
+fn moved_motors<const N: usize, const NF: usize>(
+    sys: &TwoJointSystem<Const<N>>,
+    d: &JointDeflection<NF>,
+) -> [Option<(SVector<f64, N>, f64)>; 2] {
+    core::array::from_fn(|j| {
+        let (motor, angle) = (sys.joints[j], sys.angles[j]);
+        if !(unit_on(&sys.inputs[j], motor) && unit_on(&sys.outputs[j], motor)) {
+            return None;
+        }
+        let l = isolated_motor(&sys.mass, &sys.stiffness, motor, angle)?;
+        let mut e = SVector::<f64, N>::zeros();
+        e[angle] = 1.0;
+        Some((d.vector(&e), l))
+    })
+}
+
+/// The data sheet of a model with flexible joints on the condensed path in the coordinates
+/// of `d` (its inertias seen from the joints read on `sys` itself).
+pub fn datasheet_deflected<const N: usize, const N1: usize, const N2: usize, const NF: usize>(
+    sys: &TwoJointSystem<Const<N>>,
+    d: &JointDeflection<NF>,
+    tol: &Tolerances,
+) -> Option<DataSheet<Const<N>, Const<N1>, Const<N2>>> {
+    sheet_of(
+        &deflected(sys, d),
+        sys,
+        &d.structure(),
+        moved_motors(sys, d),
+        tol,
+    )
 }

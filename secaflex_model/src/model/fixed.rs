@@ -1,10 +1,10 @@
 //! The fixed-size path: data sheets of the generated models on `SMatrix`, no heap until the
 //! owned [`Report`] is built. When the generator says that K is zero on one or two rigid
-//! coordinates (the real joints, [`FixedDef::structure`]) the analysis runs on the
-//! condensed problems of [`crate::model::condensed`] ([`FixedDef::condensation`]; flexible
-//! joints: their free modes, the motors rigid in the coordinates of the joint deflections);
-//! otherwise (or when the values at run time break the structure, e.g. a zero spring) it
-//! runs the generic algorithm of [`crate::analysis`].
+//! coordinates (the real joints, [`FixedDef::structure`]), or the joints are flexible (their
+//! motors rigid in the coordinates of the joint deflections), the analysis runs on the
+//! condensed problems of [`crate::model::condensed`] ([`FixedDef::condensation`]); otherwise
+//! (or when the values at run time break the structure, e.g. a zero spring) it runs the
+//! generic algorithm of [`crate::analysis`].
 
 use modelgen_rt::meta::ModelMeta;
 use nalgebra::{Const, DefaultAllocator, SMatrix, SVector};
@@ -194,8 +194,7 @@ pub enum Condensation<'a, const NF: usize, const NC: usize> {
     /// `NF`).
     Rigid(Structure<'a, NF>),
     /// Flexible joints: the motors rigid once the link angles are replaced by the joint
-    /// deflections (problems of size `NC`; the free modes only, the zero sets and the data
-    /// sheet take the generic algorithm).
+    /// deflections (problems of size `NC`).
     Deflected(condensed::JointDeflection<NC>),
 }
 
@@ -208,8 +207,7 @@ pub fn condensed_datasheet<const N: usize, const N1: usize, const N2: usize, con
 ) -> Option<DataSheet<Const<N>, Const<N1>, Const<N2>>> {
     match c {
         Condensation::Rigid(s) => condensed::datasheet::<N, N1, N2, NF>(sys, s, tol),
-        // Free modes only: see the module doc of `condensed`.
-        Condensation::Deflected(_) => None,
+        Condensation::Deflected(d) => condensed::datasheet_deflected::<N, N1, N2, N2>(sys, d, tol),
     }
 }
 
@@ -222,7 +220,7 @@ pub fn condensed_zero_sets<const N: usize, const N1: usize, const N2: usize, con
 ) -> Option<ZeroSets<Const<N1>, Const<N2>>> {
     match c {
         Condensation::Rigid(s) => condensed::zero_sets::<N, N1, N2, NF>(sys, s, tol),
-        Condensation::Deflected(_) => None,
+        Condensation::Deflected(d) => condensed::zero_sets_deflected::<N, N1, N2, N2>(sys, d, tol),
     }
 }
 
