@@ -1,5 +1,6 @@
 //! Criterion benchmarks: the generated fixed-size path (condensed analysis where the
-//! generator's structure applies), the same generated matrices with the generic algorithm,
+//! generator's structure applies: [`FixedDef::condensation`], the flexible joints' in the
+//! coordinates of the joint deflections, as `secaflex bench` measures it), the same generated matrices with the generic algorithm,
 //! and the dynamic path (modelgen's evaluator, `DMatrix`, the generic algorithm), side by side,
 //! for every generated model. Names: `<operation>/<path>/<n>dof`, path `fixed`,
 //! `fixed_generic` or `dynamic`.
@@ -16,8 +17,9 @@ use nalgebra::{Const, Dyn};
 use secaflex_model::analysis::free_modes;
 use secaflex_model::bench::{dynamic_model, sweep_angles};
 use secaflex_model::generated::{self, Params};
-use secaflex_model::model::condensed;
-use secaflex_model::model::fixed::{def_report, fixed_free_modes, owned, report, FixedDef};
+use secaflex_model::model::fixed::{
+    condensed_zero_sets, def_report, free_modes_in, owned, report, FixedDef,
+};
 use secaflex_model::model::ModelVisitor;
 use secaflex_model::Tolerances;
 
@@ -46,8 +48,10 @@ impl ModelVisitor for Benches<'_> {
             let Ok(mut dm) = dynamic_model(def.meta.name, p.theta2) else {
                 return;
             };
-            let s = def.structure();
-            let s = s.as_ref();
+            // What `secaflex bench` measures: the condensation of the rigid joints, or of the
+            // flexible ones in the coordinates of their deflections.
+            let condensation = def.condensation::<N2>();
+            let s = condensation.as_ref();
             let fixed = def.model(&p);
             let Ok(fsys) = fixed.system() else { return };
             let dmats = dm.matrices();
@@ -64,7 +68,7 @@ impl ModelVisitor for Benches<'_> {
             });
 
             c.bench_function(&name("free_modes", "fixed"), |b| {
-                b.iter(|| fixed_free_modes(black_box(&m), black_box(&k), s, &tol))
+                b.iter(|| free_modes_in(black_box(&m), black_box(&k), s, &tol))
             });
             c.bench_function(&name("free_modes", "fixed_generic"), |b| {
                 b.iter(|| free_modes(black_box(&mo), black_box(&ko), &tol))
@@ -76,7 +80,7 @@ impl ModelVisitor for Benches<'_> {
             c.bench_function(&name("zeros", "fixed"), |b| {
                 b.iter(|| {
                     let sys = black_box(&fsys);
-                    match s.and_then(|s| condensed::zero_sets::<N, N1, N2, NF>(sys, s, &tol)) {
+                    match s.and_then(|s| condensed_zero_sets::<N, N1, N2, NF>(sys, s, &tol)) {
                         Some(z) => Ok(z),
                         None => sys.zero_sets(Const::<N1>, Const::<N2>, &tol),
                     }
@@ -107,7 +111,7 @@ impl ModelVisitor for Benches<'_> {
                     let st = if condense { s } else { None };
                     count += usize::from(
                         def.model(black_box(&q))
-                            .datasheet_with::<N1, N2, NF>(st, &tol)
+                            .datasheet_in::<N1, N2, NF>(st, &tol)
                             .is_ok(),
                     );
                 }
