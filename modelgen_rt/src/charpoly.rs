@@ -25,55 +25,12 @@
 //! entry, a multiple or clustered root, an iteration that did not converge within its cap.
 
 use core::f64::consts::FRAC_1_SQRT_2;
-use core::ops::{Add, Div, Mul, Sub};
-
 use nalgebra::Complex;
 
-/// The arithmetic the iterations run in: `f64` for a real root, `Complex<f64>` otherwise.
-trait Scalar:
-    Copy
-    + Add<Output = Self>
-    + Sub<Output = Self>
-    + Mul<Output = Self>
-    + Div<Output = Self>
-    + Mul<f64, Output = Self>
-    + Sub<f64, Output = Self>
-{
-    fn real(x: f64) -> Self;
-    fn modulus(self) -> f64;
-}
-
-impl Scalar for f64 {
-    #[inline(always)]
-    fn real(x: f64) -> Self {
-        x
-    }
-    #[inline(always)]
-    fn modulus(self) -> f64 {
-        libm::fabs(self)
-    }
-}
-
-impl Scalar for Complex<f64> {
-    #[inline(always)]
-    fn real(x: f64) -> Self {
-        Complex::new(x, 0.0)
-    }
-    #[inline(always)]
-    fn modulus(self) -> f64 {
-        libm::sqrt(self.re * self.re + self.im * self.im)
-    }
-}
+use crate::quartic::{accepted, newton, subdiagonal, Scalar};
 
 /// Largest size: the polynomials are held in arrays of `MAX + 1` coefficients.
 pub const MAX: usize = 8;
-/// Relative Newton step (on the matrix) below which a root counts as converged...
-const CONVERGED: f64 = 1e-12;
-/// ... or a step below this many units in the last place of the sum of `|h_ij|` (the
-/// rounding noise of evaluating `q` on the matrix).
-const NOISE_ULPS: f64 = 4.0;
-/// Newton iterations on the matrix allowed per root.
-const NEWTON_ITER: usize = 8;
 /// Relative Aberth correction below which a root of the polynomial counts as found.
 const ABERTH_CONVERGED: f64 = 1e-5;
 /// Aberth sweeps allowed.
@@ -81,21 +38,12 @@ const ABERTH_ITER: usize = 40;
 /// Imaginary part, relative to the modulus, below which a root of the polynomial is taken as
 /// real (and polished in real arithmetic).
 const REAL: f64 = 1e-6;
-/// Smallest subdiagonal entry of `H`, relative to its largest entry, that Hyman's method
-/// accepts.
-const SUBDIAGONAL: f64 = 1e-10;
-/// Smallest distance between two roots, relative to the larger one.
-const DISTINCT: f64 = 1e-6;
-/// Largest difference between the roots' sum and the trace, relative to the sum of their
-/// moduli.
-const TRACE: f64 = 1e-9;
-
 /// The Hessenberg matrix and the reciprocals of its subdiagonal entries.
 struct Hyman<const N: usize> {
     h: [[f64; N]; N],
     /// `1 / h[i + 1][i]`.
     r: [f64; N],
-    /// The absolute step of [`NOISE_ULPS`].
+    /// The absolute Newton step below which a root counts as converged ([`subdiagonal`]).
     noise: f64,
 }
 
@@ -171,20 +119,8 @@ impl<const N: usize> Hyman<N> {
 
     /// Newton's method on `q` from `z`; `None` if it does not converge.
     #[inline]
-    fn polish<T: Scalar>(&self, mut z: T) -> Option<T> {
-        for _ in 0..NEWTON_ITER {
-            let (q, dq) = self.eval(z);
-            let step = q / dq;
-            z = z - step;
-            let (s, m) = (step.modulus(), z.modulus());
-            if !(s.is_finite() && m.is_finite()) {
-                return None;
-            }
-            if s <= CONVERGED * m + self.noise {
-                return Some(z);
-            }
-        }
-        None
+    fn polish<T: Scalar>(&self, z: T) -> Option<T> {
+        newton(|nu| self.eval(nu), self.noise, z)
     }
 }
 
@@ -356,24 +292,8 @@ pub fn eigenvalues<const N: usize>(mut a: [[f64; N]; N]) -> Option<[Complex<f64>
         return None;
     }
     crate::small::elmhes(&mut a);
-    let largest = a
-        .iter()
-        .flatten()
-        .fold(0.0f64, |m, x| m.max(libm::fabs(*x)));
-    let mut r = [0.0; N];
-    for i in 0..N - 1 {
-        let s = a[i + 1][i];
-        if !(libm::fabs(s) > SUBDIAGONAL * largest) {
-            return None;
-        }
-        r[i] = 1.0 / s;
-    }
-    let sum_abs: f64 = a.iter().flatten().map(|x| libm::fabs(*x)).sum();
-    let hy = Hyman {
-        h: a,
-        r,
-        noise: NOISE_ULPS * f64::EPSILON * sum_abs,
-    };
+    let (r, noise) = subdiagonal(&a)?;
+    let hy = Hyman { h: a, r, noise };
     let c = hy.coefficients();
     let mut z = starting_values::<N>(&c)?;
     aberth(&c, &mut z)?;
@@ -403,19 +323,7 @@ pub fn eigenvalues<const N: usize>(mut a: [[f64; N]; N]) -> Option<[Complex<f64>
     if upper != lower || n != N {
         return None;
     }
-    // N distinct roots whose sum is the trace: every root found once.
-    let (mut sum, mut size) = (0.0, 0.0);
-    for (i, zi) in out.iter().enumerate() {
-        sum += zi.re;
-        size += zi.modulus();
-        for zj in &out[i + 1..] {
-            if !((*zi - *zj).modulus() > DISTINCT * zi.modulus().max(zj.modulus())) {
-                return None;
-            }
-        }
-    }
-    let trace: f64 = (0..N).map(|i| a[i][i]).sum();
-    (libm::fabs(sum - trace) <= TRACE * size).then_some(out)
+    accepted(out, (0..N).map(|i| a[i][i]).sum())
 }
 
 #[cfg(test)]

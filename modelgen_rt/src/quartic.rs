@@ -29,8 +29,8 @@ use core::ops::{Add, Div, Mul, Sub};
 use nalgebra::Complex;
 
 /// The arithmetic Newton's method runs in: `f64` for a real root, `Complex<f64>` for a
-/// complex one.
-trait Scalar:
+/// complex one (shared with [`crate::charpoly`]).
+pub(crate) trait Scalar:
     Copy
     + Add<Output = Self>
     + Sub<Output = Self>
@@ -39,37 +39,48 @@ trait Scalar:
     + Mul<f64, Output = Self>
     + Sub<f64, Output = Self>
 {
+    fn real(x: f64) -> Self;
     fn modulus(self) -> f64;
 }
 
 impl Scalar for f64 {
+    #[inline(always)]
+    fn real(x: f64) -> Self {
+        x
+    }
+    #[inline(always)]
     fn modulus(self) -> f64 {
         libm::fabs(self)
     }
 }
 
 impl Scalar for Complex<f64> {
+    #[inline(always)]
+    fn real(x: f64) -> Self {
+        Complex::new(x, 0.0)
+    }
+    #[inline(always)]
     fn modulus(self) -> f64 {
         libm::hypot(self.re, self.im)
     }
 }
 
 /// Relative Newton step below which a root counts as converged (the step is still taken)...
-const CONVERGED: f64 = 1e-12;
+pub(crate) const CONVERGED: f64 = 1e-12;
 /// ... or a step below this many units in the last place of the sum of `|h_ij|`: the rounding
 /// noise of evaluating `q` on the matrix, where a small root among much larger ones is
 /// determined only to that absolute accuracy (as by the QR iteration).
-const NOISE_ULPS: f64 = 4.0;
+pub(crate) const NOISE_ULPS: f64 = 4.0;
 /// Newton iterations allowed per root.
-const NEWTON_ITER: usize = 8;
+pub(crate) const NEWTON_ITER: usize = 8;
 /// Smallest subdiagonal entry of `H`, relative to its largest entry, that Hyman's method
 /// accepts.
-const SUBDIAGONAL: f64 = 1e-10;
+pub(crate) const SUBDIAGONAL: f64 = 1e-10;
 /// Smallest distance between two roots, relative to the larger one.
-const DISTINCT: f64 = 1e-6;
+pub(crate) const DISTINCT: f64 = 1e-6;
 /// Largest difference between the roots' sum and the trace, relative to the sum of their
 /// moduli.
-const TRACE: f64 = 1e-9;
+pub(crate) const TRACE: f64 = 1e-9;
 
 /// The Hessenberg matrix and the reciprocals of its subdiagonal entries.
 struct Hyman {
@@ -139,21 +150,65 @@ impl Hyman {
 
     /// Newton's method on `q` from `z`; `None` if it does not converge.
     #[inline]
-    fn polish<T: Scalar>(&self, mut z: T) -> Option<T> {
-        for _ in 0..NEWTON_ITER {
-            let (q, dq) = self.eval(z);
-            let step = q / dq;
-            z = z - step;
-            let (s, m) = (step.modulus(), z.modulus());
-            if !(s.is_finite() && m.is_finite()) {
+    fn polish<T: Scalar>(&self, z: T) -> Option<T> {
+        newton(|nu| self.eval(nu), self.noise, z)
+    }
+}
+
+/// Newton's method on `(q, q') = eval(ν)` from `z` until the step is below [`CONVERGED`] of
+/// the root or `noise`; `None` if it does not converge within [`NEWTON_ITER`] steps.
+#[inline]
+pub(crate) fn newton<T: Scalar>(eval: impl Fn(T) -> (T, T), noise: f64, mut z: T) -> Option<T> {
+    for _ in 0..NEWTON_ITER {
+        let (q, dq) = eval(z);
+        let step = q / dq;
+        z = z - step;
+        let (s, m) = (step.modulus(), z.modulus());
+        if !(s.is_finite() && m.is_finite()) {
+            return None;
+        }
+        if s <= CONVERGED * m + noise {
+            return Some(z);
+        }
+    }
+    None
+}
+
+/// The reciprocals of the subdiagonal entries of the Hessenberg matrix `h` and the absolute
+/// Newton step of [`NOISE_ULPS`]; `None` if a subdiagonal entry is (nearly) zero.
+pub(crate) fn subdiagonal<const N: usize>(h: &[[f64; N]; N]) -> Option<([f64; N], f64)> {
+    let largest = h
+        .iter()
+        .flatten()
+        .fold(0.0f64, |m, x| m.max(libm::fabs(*x)));
+    let mut r = [0.0; N];
+    for i in 0..N.saturating_sub(1) {
+        let s = h[i + 1][i];
+        if !(libm::fabs(s) > SUBDIAGONAL * largest) {
+            return None;
+        }
+        r[i] = 1.0 / s;
+    }
+    let sum_abs: f64 = h.iter().flatten().map(|x| libm::fabs(*x)).sum();
+    Some((r, NOISE_ULPS * f64::EPSILON * sum_abs))
+}
+
+/// `roots` if they are distinct and sum to `trace`: every root found once.
+pub(crate) fn accepted<const N: usize>(
+    roots: [Complex<f64>; N],
+    trace: f64,
+) -> Option<[Complex<f64>; N]> {
+    let (mut sum, mut size) = (0.0, 0.0);
+    for (i, zi) in roots.iter().enumerate() {
+        sum += zi.re;
+        size += zi.modulus();
+        for zj in &roots[i + 1..] {
+            if !((*zi - *zj).modulus() > DISTINCT * zi.modulus().max(zj.modulus())) {
                 return None;
             }
-            if s <= CONVERGED * m + self.noise {
-                return Some(z);
-            }
         }
-        None
     }
+    (libm::fabs(sum - trace) <= TRACE * size).then_some(roots)
 }
 
 /// The roots of `x² + p x + q`: two real ones, or a complex pair `(re, im)`, `im > 0`.
@@ -248,22 +303,11 @@ pub fn eigenvalues4(mut a: [[f64; 4]; 4]) -> Option<[Complex<f64>; 4]> {
         return None;
     }
     crate::small::elmhes(&mut a);
-    let largest = a
-        .iter()
-        .flatten()
-        .fold(0.0f64, |m, x| m.max(libm::fabs(*x)));
-    let sub = [a[1][0], a[2][1], a[3][2]];
-    if sub
-        .iter()
-        .any(|s| !(libm::fabs(*s) > SUBDIAGONAL * largest))
-    {
-        return None;
-    }
-    let sum_abs: f64 = a.iter().flatten().map(|x| libm::fabs(*x)).sum();
+    let (r, noise) = subdiagonal(&a)?;
     let hy = Hyman {
         h: a,
-        r: [1.0 / sub[0], 1.0 / sub[1], 1.0 / sub[2]],
-        noise: NOISE_ULPS * f64::EPSILON * sum_abs,
+        r: [r[0], r[1], r[2]],
+        noise,
     };
     let mut out = [Complex::new(0.0, 0.0); 4];
     for (pair, quad) in out
@@ -282,19 +326,7 @@ pub fn eigenvalues4(mut a: [[f64; 4]; 4]) -> Option<[Complex<f64>; 4]> {
             }
         }
     }
-    // Four distinct roots whose sum is the trace: every root found once.
-    let (mut sum, mut size) = (0.0, 0.0);
-    for (i, zi) in out.iter().enumerate() {
-        sum += zi.re;
-        size += zi.modulus();
-        for zj in &out[i + 1..] {
-            if !((*zi - *zj).modulus() > DISTINCT * zi.modulus().max(zj.modulus())) {
-                return None;
-            }
-        }
-    }
-    let trace = a[0][0] + a[1][1] + a[2][2] + a[3][3];
-    (libm::fabs(sum - trace) <= TRACE * size).then_some(out)
+    accepted(out, a[0][0] + a[1][1] + a[2][2] + a[3][3])
 }
 
 #[cfg(test)]
