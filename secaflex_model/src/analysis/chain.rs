@@ -14,25 +14,21 @@
 use nalgebra::allocator::Allocator;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
-use nalgebra::{DMatrix, DVector, DefaultAllocator, Dim, Dyn, OMatrix, OVector, U1};
+use nalgebra::{DMatrix, DefaultAllocator, Dim, Dyn, OMatrix, OVector, U1};
 
 use crate::analysis::conditioning::{parallel, unsettled, Unsettled};
 use crate::analysis::datasheet::{joint_inertia, RootList};
 use crate::analysis::roots::Tolerances;
 use crate::analysis::{
-    add_solves, free_spectrum_with, pencil_zeros, rigid_motions, solves_on_this_thread,
-    zero_pencil, zeros_with, AnalysisError, EigAlloc, RigidMotions, SquareDim, ZeroPencil,
+    add_solves, free_spectrum_with, pencil_is_colocated, pencil_zeros, rigid_motions,
+    solves_on_this_thread, zero_pencil, zeros_with, AnalysisError, EigAlloc, RigidMotions,
+    SquareDim, ZeroPencil,
 };
 
 /// The joint of an input name `<joint>.torque`.
 pub fn joint_of(input: &str) -> &str {
     input.strip_suffix(".torque").unwrap_or(input)
 }
-
-/// The symmetric problems a sheet has solved, `(M, K)` and their roots: a joint's colocated
-/// zeros are the free modes of the system with that joint locked, and with two joints locked
-/// the colocated zeros of either are the same problem; each is solved once.
-type Solved<D> = Vec<(OMatrix<f64, D, D>, OMatrix<f64, D, D>, RootList)>;
 
 /// A colocated problem `(M, K)` of a sheet, as [`ChainSystem::problem_count`] counts them.
 type Pencil = (DMatrix<f64>, DMatrix<f64>);
@@ -48,32 +44,69 @@ where
             .all(|(x, y)| x.to_bits() == y.to_bits())
 }
 
-/// Systems of at least this many coordinates solve the independent problems of their
-/// transfers on every core the machine has ([`solve_jobs`]); a `Dyn` system only: the
-/// fixed-size path stays on its thread and off the heap, and small systems do not pay for
-/// the threads.
+/// Systems of at least this many coordinates solve the independent problems of their sheet
+/// (free modes, transfers and transposed checks, of the system and of each locked one) on
+/// every core the machine has ([`Pool`]); a `Dyn` system only: the fixed-size path stays on
+/// its thread and off the heap, and small systems do not pay for the threads.
 pub const PARALLEL_FROM: usize = 40;
 
-/// One non-colocated problem of a system's transfers: the zeros of `input → output`, its
-/// pencil formed, or (`transposed`) that transfer's transposed check, `bᵀ (M s² + K)⁻¹ c`,
-/// whose pencil is formed where it is solved.
-struct Job<D1: Dim>
-where
-    DefaultAllocator: Allocator<D1, D1>,
-{
-    input: usize,
-    output: usize,
-    transposed: bool,
-    pencil: Option<ZeroPencil<D1>>,
+/// What a sheet's problems are for: the transfers alone, with each joint locked in turn
+/// ([`ChainSystem::zero_sets_in`]), and the free modes too ([`ChainSystem::sheet_in`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Sheet {
+    Transfers,
+    ZeroSets,
+    All,
 }
 
-/// A transfer's zeros: known (a colocated problem) or a problem to solve.
-enum Zeros<D1: Dim>
+/// A problem of a sheet: `(system, task)`, system 0 the chain itself and `1 + j` the chain with
+/// joint `j` locked, `task` its index in that system's [`Plan`].
+type Ref = (usize, usize);
+
+/// One eigenproblem of a system's part of a sheet, planned before any is solved.
+enum Task<D1: Dim>
 where
     DefaultAllocator: Allocator<D1, D1>,
 {
-    Known(Result<RootList, AnalysisError>),
-    Queued(Job<D1>),
+    /// The system's free modes.
+    Free,
+    /// The zeros of `input → output` from its colocated pencil (formed when planned, to be
+    /// compared with the colocated problems planned before it).
+    Colocated {
+        input: usize,
+        output: usize,
+        pencil: ZeroPencil<D1>,
+    },
+    /// The zeros of `input → output`, or (`transposed`) its transposed check
+    /// `bᵀ (M s² + K)⁻¹ c`: a non-colocated problem, its pencil formed where it is solved.
+    Transfer {
+        input: usize,
+        output: usize,
+        transposed: bool,
+    },
+}
+
+impl<D1: Dim> Task<D1>
+where
+    DefaultAllocator: Allocator<D1, D1>,
+{
+    /// Its cost relative to the others of its dimension (the instructions measured at 130
+    /// coordinates: a non-colocated solve about 2.5 times a symmetric one), for the order in
+    /// which [`Pool`] hands the problems out (the longest first).
+    fn weight(&self) -> usize {
+        match self {
+            Task::Free | Task::Colocated { .. } => 2,
+            Task::Transfer { .. } => 5,
+        }
+    }
+}
+
+/// Where a transfer's zeros come from.
+enum Slot {
+    /// Its pencil cannot be formed.
+    Failed(AnalysisError),
+    /// A problem of the sheet: its own, or the same problem that another solves.
+    Solved(Ref),
 }
 
 /// What checks a transfer's zeros: nothing (colocated), another transfer's zeros (the same
@@ -81,137 +114,208 @@ where
 enum Twin {
     Colocated,
     Transfer(usize),
-    Solved,
+    Solved(Ref),
 }
 
-/// The zeros of `(b, c)`: of its pencil when formed, else formed here.
-#[allow(clippy::too_many_arguments)]
-fn solve_job<D: SquareDim, D1: SquareDim>(
-    m: &OMatrix<f64, D, D>,
-    k: &OMatrix<f64, D, D>,
-    rigid: Option<&RigidMotions<D>>,
-    b: &OVector<f64, D>,
-    c: &OVector<f64, D>,
-    pencil: Option<&ZeroPencil<D1>>,
-    d1: D1,
-    tol: &Tolerances,
-) -> Result<RootList, AnalysisError>
+/// A system's part of a sheet: its problems, and where each transfer's zeros (inputs outer,
+/// as [`ChainSystem::transfers_in`] lists them) and their check come from.
+struct Plan<D1: Dim>
 where
-    DefaultAllocator: EigAlloc<D> + EigAlloc<D1>,
+    DefaultAllocator: Allocator<D1, D1>,
 {
-    let s = match pencil {
-        Some(p) => pencil_zeros(m, k, rigid, b, c, p, tol)?,
-        None => zeros_with(m, k, rigid, b, c, d1, tol)?,
-    };
-    Ok(RootList::from(&s))
+    tasks: Vec<Task<D1>>,
+    slots: Vec<Slot>,
+    twins: Vec<Twin>,
 }
 
-/// The zeros of each job of `sys`, in order. A `Dyn` system of [`PARALLEL_FROM`] coordinates
-/// or more solves them on every core (its matrices copied to `DMatrix`, the same values: each
-/// job's arithmetic, and so its bits, are those of the sequential solve); otherwise one
-/// after the other on this thread.
-fn solve_jobs<D: SquareDim, D1: SquareDim>(
-    sys: &ChainSystem<D>,
-    rigid: Option<&RigidMotions<D>>,
-    jobs: Vec<Job<D1>>,
-    d1: D1,
-    tol: &Tolerances,
-) -> Vec<Result<RootList, AnalysisError>>
+impl<D1: Dim> Plan<D1>
 where
-    DefaultAllocator: EigAlloc<D> + EigAlloc<D1>,
+    DefaultAllocator: Allocator<D1, D1>,
 {
-    let vectors = |job: &Job<D1>| {
-        let (b, c) = (&sys.inputs[job.input], &sys.outputs[job.output].row);
-        if job.transposed {
-            (c, b)
-        } else {
-            (b, c)
+    /// Nothing to solve: a system whose rigid motions failed (the sheet reports that error).
+    fn empty() -> Self {
+        Plan {
+            tasks: Vec::new(),
+            slots: Vec::new(),
+            twins: Vec::new(),
         }
-    };
-    let threads = sys.threads(jobs.len());
-    let (m, k) = (&sys.mass, &sys.stiffness);
-    if threads < 2 {
-        return jobs
-            .iter()
-            .map(|job| {
-                let (b, c) = vectors(job);
-                solve_job(m, k, rigid, b, c, job.pencil.as_ref(), d1, tol)
-            })
-            .collect();
     }
-    let dv = |v: &OVector<f64, D>| DVector::from_fn(v.len(), |i, _| v[i]);
-    // Each pencil dropped once copied: one copy of the pencils at a time.
-    let dyn_jobs: Vec<DynJob> = jobs
-        .into_iter()
-        .map(|job| {
-            let (b, c) = vectors(&job);
-            let pencil = job.pencil.map(|p| ZeroPencil {
-                mass: dmatrix(&p.mass),
-                stiffness: dmatrix(&p.stiffness),
-                colocated: p.colocated,
-            });
-            (dv(b), dv(c), pencil)
-        })
-        .collect();
-    let rigid = rigid.map(|(r, phi)| (*r, dmatrix(phi)));
-    solve_parallel(
-        &dmatrix(m),
-        &dmatrix(k),
-        rigid.as_ref(),
-        &dyn_jobs,
-        threads,
-        tol,
-    )
 }
 
-/// `x` as a `DMatrix`, the same values.
-fn dmatrix<D: Dim>(x: &OMatrix<f64, D, D>) -> DMatrix<f64>
+/// The colocated problems of one dimension planned so far, `(M, K)` and the problem that
+/// solves them: a joint's colocated zeros are the free modes of the system with that joint
+/// locked, and with two joints locked the colocated zeros of either are the same problem;
+/// each is solved once.
+type Planned<D> = Vec<(OMatrix<f64, D, D>, OMatrix<f64, D, D>, Ref)>;
+
+/// One system of a sheet as its solver sees it: the system, its rigid motions (if computed),
+/// its plan and the dimension of its problems.
+struct Part<'a, D: Dim, D1: Dim>
 where
-    DefaultAllocator: Allocator<D, D>,
+    DefaultAllocator: Allocator<D, D> + Allocator<D> + Allocator<D1, D1>,
 {
-    DMatrix::from_fn(x.nrows(), x.ncols(), |i, j| x[(i, j)])
+    sys: &'a ChainSystem<D>,
+    rigid: Option<&'a RigidMotions<D>>,
+    plan: &'a Plan<D1>,
+    dim: D1,
 }
 
-/// The flexible free modes of `(m, k)`, whose stiffness has `rigid` rigid motions.
-fn free_roots<D: SquareDim>(
-    m: &OMatrix<f64, D, D>,
-    k: &OMatrix<f64, D, D>,
-    rigid: usize,
-    tol: &Tolerances,
-) -> Result<RootList, AnalysisError>
+impl<D: SquareDim, D1: SquareDim> Part<'_, D, D1>
 where
-    DefaultAllocator: EigAlloc<D>,
+    DefaultAllocator: EigAlloc<D> + EigAlloc<D1>,
 {
-    Ok(RootList::from(&free_spectrum_with(m, k, rigid, tol)?))
+    /// The roots of task `t`.
+    fn solve(&self, t: usize, tol: &Tolerances) -> Result<RootList, AnalysisError> {
+        self.sys
+            .solve(&self.plan.tasks[t], self.rigid, self.dim, tol)
+    }
+
+    /// The roots of every task, in order.
+    fn solve_all(&self, tol: &Tolerances) -> Vec<Result<RootList, AnalysisError>> {
+        (0..self.plan.tasks.len())
+            .map(|t| self.solve(t, tol))
+            .collect()
+    }
 }
 
-/// A job of [`solve_parallel`]: `b`, `c` and the pencil of `(b, c)` if formed.
-type DynJob = (DVector<f64>, DVector<f64>, Option<ZeroPencil<Dyn>>);
+/// The rigid motions of a sheet's systems: the chain's (if needed) and each locked one's.
+type SheetRigid<D, D1> = (
+    Option<Result<RigidMotions<D>, AnalysisError>>,
+    Vec<Result<RigidMotions<D1>, AnalysisError>>,
+);
 
-/// The zeros of each job, in order, the jobs taken in turn by `threads` threads (this one
-/// and `threads − 1` more); each job's result does not depend on which thread solves it.
-fn solve_parallel(
-    m: &DMatrix<f64>,
-    k: &DMatrix<f64>,
-    rigid: Option<&RigidMotions<Dyn>>,
-    jobs: &[DynJob],
-    threads: usize,
-    tol: &Tolerances,
-) -> Vec<Result<RootList, AnalysisError>> {
+/// How a sheet's independent problems are solved, once all are planned: in order on this
+/// thread ([`InOrder`]), or on every core ([`Pool`]).
+trait Solver<D: Dim, D1: Dim, D2: Dim>
+where
+    DefaultAllocator: Allocator<D, D> + Allocator<D> + Allocator<D1, D1> + Allocator<D1>,
+    DefaultAllocator: Allocator<D2, D2>,
+{
+    /// The rigid motions of `main` (`None`: not needed) and of each of `locked`.
+    fn rigid(
+        &self,
+        main: Option<&ChainSystem<D>>,
+        locked: &[ChainSystem<D1>],
+        tol: &Tolerances,
+    ) -> SheetRigid<D, D1>;
+
+    /// The roots of every task of `main` (system 0) and of each of `locked` (systems 1, …).
+    fn solve(
+        &self,
+        main: Part<'_, D, D1>,
+        locked: &[Part<'_, D1, D2>],
+        tol: &Tolerances,
+    ) -> Vec<Vec<Result<RootList, AnalysisError>>>;
+}
+
+/// Every problem solved in order on this thread (a fixed-size system stays on its thread and
+/// off the heap, a small one does not pay for threads).
+struct InOrder;
+
+impl<D: SquareDim, D1: SquareDim, D2: SquareDim> Solver<D, D1, D2> for InOrder
+where
+    DefaultAllocator: EigAlloc<D> + EigAlloc<D1> + EigAlloc<D2>,
+{
+    fn rigid(
+        &self,
+        main: Option<&ChainSystem<D>>,
+        locked: &[ChainSystem<D1>],
+        tol: &Tolerances,
+    ) -> SheetRigid<D, D1> {
+        (
+            main.map(|m| rigid_motions(&m.stiffness, tol)),
+            locked
+                .iter()
+                .map(|l| rigid_motions(&l.stiffness, tol))
+                .collect(),
+        )
+    }
+
+    fn solve(
+        &self,
+        main: Part<'_, D, D1>,
+        locked: &[Part<'_, D1, D2>],
+        tol: &Tolerances,
+    ) -> Vec<Vec<Result<RootList, AnalysisError>>> {
+        std::iter::once(main.solve_all(tol))
+            .chain(locked.iter().map(|p| p.solve_all(tol)))
+            .collect()
+    }
+}
+
+/// Every problem of the sheet, of every system, taken in turn by this many threads (this one
+/// and the others), the longest first; each problem's result does not depend on which thread
+/// solves it. A `Dyn` system only (its matrices are shared between the threads).
+struct Pool(usize);
+
+impl Solver<Dyn, Dyn, Dyn> for Pool {
+    fn rigid(
+        &self,
+        main: Option<&ChainSystem>,
+        locked: &[ChainSystem],
+        tol: &Tolerances,
+    ) -> SheetRigid<Dyn, Dyn> {
+        let stiffness: Vec<&DMatrix<f64>> = main
+            .into_iter()
+            .chain(locked)
+            .map(|s| &s.stiffness)
+            .collect();
+        let mut all = pooled(&stiffness, self.0, |k| rigid_motions(k, tol)).into_iter();
+        let main = main.and_then(|_| all.next());
+        (main, all.collect())
+    }
+
+    fn solve(
+        &self,
+        main: Part<'_, Dyn, Dyn>,
+        locked: &[Part<'_, Dyn, Dyn>],
+        tol: &Tolerances,
+    ) -> Vec<Vec<Result<RootList, AnalysisError>>> {
+        let parts: Vec<&Part<'_, Dyn, Dyn>> = std::iter::once(&main).chain(locked).collect();
+        // Every task of every system, in the sheet's order, and the order they are handed out
+        // in: the longest first (a stable sort: equal ones in the sheet's order).
+        let all: Vec<Ref> = parts
+            .iter()
+            .enumerate()
+            .flat_map(|(s, p)| (0..p.plan.tasks.len()).map(move |t| (s, t)))
+            .collect();
+        let cost = |&(s, t): &Ref| {
+            let n = parts[s].dim.value();
+            parts[s].plan.tasks[t].weight() * n * n * n
+        };
+        let mut order: Vec<usize> = (0..all.len()).collect();
+        order.sort_by_key(|&i| std::cmp::Reverse(cost(&all[i])));
+        let solved = pooled(&order, self.0, |&i| {
+            let (s, t) = all[i];
+            parts[s].solve(t, tol)
+        });
+        let mut by_task: Vec<(usize, Result<RootList, AnalysisError>)> =
+            order.into_iter().zip(solved).collect();
+        by_task.sort_by_key(|(i, _)| *i);
+        let mut results = by_task.into_iter().map(|(_, r)| r);
+        parts
+            .iter()
+            .map(|p| results.by_ref().take(p.plan.tasks.len()).collect())
+            .collect()
+    }
+}
+
+/// `f` of each item, in order, the items taken in turn by `threads` threads (this one and
+/// `threads − 1` more); the solves the others make are counted on this thread.
+fn pooled<W: Sync, T: Send>(items: &[W], threads: usize, f: impl Fn(&W) -> T + Sync) -> Vec<T> {
     let next = AtomicUsize::new(0);
-    let d1 = Dyn(m.nrows().saturating_sub(1));
     let work = || {
         let mut mine = Vec::new();
         loop {
             let i = next.fetch_add(1, Ordering::Relaxed);
-            let Some((b, c, pencil)) = jobs.get(i) else {
+            let Some(item) = items.get(i) else {
                 return mine;
             };
-            mine.push((i, solve_job(m, k, rigid, b, c, pencil.as_ref(), d1, tol)));
+            mine.push((i, f(item)));
         }
     };
     let mut done = std::thread::scope(|scope| {
-        let helpers: Vec<_> = (1..threads)
+        let helpers: Vec<_> = (1..threads.min(items.len()))
             .map(|_| {
                 scope.spawn(|| {
                     let before = solves_on_this_thread();
@@ -228,9 +332,21 @@ fn solve_parallel(
         }
         done
     });
-    // Every job was taken once, by one thread: back in the jobs' order.
+    // Every item was taken once, by one thread: back in the items' order.
     done.sort_by_key(|(i, _)| *i);
     done.into_iter().map(|(_, r)| r).collect()
+}
+/// The flexible free modes of `(m, k)`, whose stiffness has `rigid` rigid motions.
+fn free_roots<D: SquareDim>(
+    m: &OMatrix<f64, D, D>,
+    k: &OMatrix<f64, D, D>,
+    rigid: usize,
+    tol: &Tolerances,
+) -> Result<RootList, AnalysisError>
+where
+    DefaultAllocator: EigAlloc<D>,
+{
+    Ok(RootList::from(&free_spectrum_with(m, k, rigid, tol)?))
 }
 
 /// One output of a chain: a sensor of the spec.
@@ -372,79 +488,194 @@ where
     where
         DefaultAllocator: EigAlloc<D1>,
     {
-        self.transfer_zeros_with(input, output, None, d1, tol, &mut Vec::new())
-    }
-
-    /// [`ChainSystem::transfer_zeros_in`] with the system's rigid motions, if known.
-    fn transfer_zeros_with<D1: SquareDim>(
-        &self,
-        input: usize,
-        output: usize,
-        rigid: Option<&RigidMotions<D>>,
-        d1: D1,
-        tol: &Tolerances,
-        solved: &mut Solved<D1>,
-    ) -> Result<RootList, AnalysisError>
-    where
-        DefaultAllocator: EigAlloc<D1>,
-    {
-        match self.transfer_pencil(input, output, rigid, d1, tol, solved)? {
-            Zeros::Known(z) => z,
-            Zeros::Queued(job) => {
-                let (b, c) = (&self.inputs[job.input], &self.outputs[job.output].row);
-                solve_job(
-                    &self.mass,
-                    &self.stiffness,
-                    rigid,
-                    b,
-                    c,
-                    job.pencil.as_ref(),
-                    d1,
-                    tol,
-                )
-            }
-        }
-    }
-
-    /// The zeros of transfer `input → output` when they are a colocated problem (from
-    /// `solved`, or solved now and added there), or its non-colocated pencil, to solve.
-    fn transfer_pencil<D1: SquareDim>(
-        &self,
-        input: usize,
-        output: usize,
-        rigid: Option<&RigidMotions<D>>,
-        d1: D1,
-        tol: &Tolerances,
-        solved: &mut Solved<D1>,
-    ) -> Result<Zeros<D1>, AnalysisError>
-    where
-        DefaultAllocator: EigAlloc<D1>,
-    {
         if self.n_dof() < 2 {
             return Err(AnalysisError::DimensionMismatch);
         }
         let (b, c) = (&self.inputs[input], &self.outputs[output].row);
+        let z = zeros_with(&self.mass, &self.stiffness, None, b, c, d1, tol)?;
+        Ok(RootList::from(&z))
+    }
+
+    /// This system's problems as system `system` of a sheet: its free modes (`free`, task 0),
+    /// every transfer's zeros (a colocated problem of `planned` is not planned again; the
+    /// others are added there), and the transposed checks that are not another transfer's
+    /// problem (on rigid joints, the transposed solve of Γ2 → θ1 is Γ1 → θ2).
+    fn plan<D1: SquareDim>(
+        &self,
+        system: usize,
+        free: bool,
+        d1: D1,
+        planned: &mut Planned<D1>,
+    ) -> Plan<D1>
+    where
+        DefaultAllocator: EigAlloc<D1>,
+    {
+        let mut tasks = Vec::new();
+        if free {
+            tasks.push(Task::Free);
+        }
         let (m, k) = (&self.mass, &self.stiffness);
-        let p = zero_pencil(m, k, b, c, d1)?;
-        if !p.colocated {
-            return Ok(Zeros::Queued(Job {
+        let n_out = self.outputs.len();
+        let mut slots = Vec::new();
+        for input in 0..self.inputs.len() {
+            for output in 0..n_out {
+                let (b, c) = (&self.inputs[input], &self.outputs[output].row);
+                let kind = if self.n_dof() < 2 {
+                    Err(AnalysisError::DimensionMismatch)
+                } else {
+                    pencil_is_colocated(m, k, b, c, d1)
+                };
+                let next = (system, tasks.len());
+                slots.push(
+                    match kind.and_then(|colocated| {
+                        colocated.then(|| zero_pencil(m, k, b, c, d1)).transpose()
+                    }) {
+                        Err(e) => Slot::Failed(e),
+                        Ok(None) => {
+                            tasks.push(Task::Transfer {
+                                input,
+                                output,
+                                transposed: false,
+                            });
+                            Slot::Solved(next)
+                        }
+                        Ok(Some(p)) => {
+                            let same = planned
+                                .iter()
+                                .find(|(pm, pk, _)| *pm == p.mass && *pk == p.stiffness);
+                            if let Some(&(.., r)) = same {
+                                Slot::Solved(r)
+                            } else {
+                                planned.push((p.mass.clone(), p.stiffness.clone(), next));
+                                tasks.push(Task::Colocated {
+                                    input,
+                                    output,
+                                    pencil: p,
+                                });
+                                Slot::Solved(next)
+                            }
+                        }
+                    },
+                );
+            }
+        }
+        let mut twins = Vec::new();
+        for j in 0..self.inputs.len() {
+            for o in 0..n_out {
+                let (b, c) = (&self.inputs[j], &self.outputs[o].row);
+                if parallel(b, c) {
+                    twins.push(Twin::Colocated);
+                    continue;
+                }
+                let twin = (0..self.inputs.len())
+                    .flat_map(|j2| (0..n_out).map(move |o2| (j2, o2)))
+                    .find(|&(j2, o2)| same(&self.inputs[j2], c) && same(&self.outputs[o2].row, b));
+                twins.push(match twin {
+                    Some((j2, o2)) => Twin::Transfer(j2 * n_out + o2),
+                    None => {
+                        tasks.push(Task::Transfer {
+                            input: j,
+                            output: o,
+                            transposed: true,
+                        });
+                        Twin::Solved((system, tasks.len() - 1))
+                    }
+                });
+            }
+        }
+        Plan {
+            tasks,
+            slots,
+            twins,
+        }
+    }
+
+    /// The roots of `task` of this system, with its rigid motions if known.
+    fn solve<D1: SquareDim>(
+        &self,
+        task: &Task<D1>,
+        rigid: Option<&RigidMotions<D>>,
+        d1: D1,
+        tol: &Tolerances,
+    ) -> Result<RootList, AnalysisError>
+    where
+        DefaultAllocator: EigAlloc<D1>,
+    {
+        let (m, k) = (&self.mass, &self.stiffness);
+        let s = match *task {
+            Task::Free => {
+                let r = match rigid {
+                    Some(r) => r.0,
+                    None => rigid_motions(k, tol)?.0,
+                };
+                return free_roots(m, k, r, tol);
+            }
+            Task::Colocated {
                 input,
                 output,
-                transposed: false,
-                pencil: Some(p),
-            }));
-        }
-        if let Some((.., z)) = solved
+                ref pencil,
+            } => {
+                let (b, c) = (&self.inputs[input], &self.outputs[output].row);
+                pencil_zeros(m, k, rigid, b, c, pencil, tol)?
+            }
+            Task::Transfer {
+                input,
+                output,
+                transposed,
+            } => {
+                let (b, c) = (&self.inputs[input], &self.outputs[output].row);
+                let (b, c) = if transposed { (c, b) } else { (b, c) };
+                zeros_with(m, k, rigid, b, c, d1, tol)?
+            }
+        };
+        Ok(RootList::from(&s))
+    }
+
+    /// This system's transfers from its `plan` and the sheet's `results` (by [`Ref`]): the
+    /// first transfer that failed is the error. A transposed solve that fails confirms
+    /// nothing: every zero is then listed.
+    fn assemble<D1: Dim>(
+        &self,
+        plan: &Plan<D1>,
+        results: &[Vec<Result<RootList, AnalysisError>>],
+    ) -> Result<Vec<TransferZeros>, AnalysisError>
+    where
+        DefaultAllocator: Allocator<D1, D1>,
+    {
+        let result = |(s, t): Ref| results[s][t].clone();
+        let zeros = plan
+            .slots
             .iter()
-            .find(|(m, k, _)| *m == p.mass && *k == p.stiffness)
-        {
-            return Ok(Zeros::Known(Ok(z.clone())));
-        }
-        let z = pencil_zeros(m, k, rigid, b, c, &p, tol).map(|s| RootList::from(&s));
-        if let Ok(z) = &z {
-            solved.push((p.mass, p.stiffness, z.clone()));
-        }
-        Ok(Zeros::Known(z))
+            .map(|slot| match slot {
+                Slot::Failed(e) => Err(e.clone()),
+                Slot::Solved(r) => result(*r),
+            })
+            .collect::<Result<Vec<RootList>, AnalysisError>>()?;
+        let n_out = self.outputs.len();
+        let none = || RootList {
+            roots: Vec::new(),
+            quoted: Vec::new(),
+            at_infinity: 0,
+        };
+        Ok(plan
+            .twins
+            .iter()
+            .enumerate()
+            .map(|(slot, twin)| {
+                let (j, o) = (slot / n_out, slot % n_out);
+                let other = match twin {
+                    Twin::Colocated => None,
+                    Twin::Transfer(t) => Some(zeros[*t].clone()),
+                    Twin::Solved(r) => Some(result(*r).unwrap_or_else(|_| none())),
+                };
+                TransferZeros {
+                    input: self.input_name(j),
+                    output: self.outputs[o].name.clone(),
+                    unsettled: Some(other.map_or_else(Vec::new, |z| unsettled(&zeros[slot], &z))),
+                    zeros: zeros[slot].clone(),
+                }
+            })
+            .collect())
     }
 
     /// Inertia seen from joint `j` with the rest of the chain rigid (see
@@ -464,160 +695,9 @@ where
     where
         DefaultAllocator: EigAlloc<D1>,
     {
-        let colocated = self
-            .inputs
-            .iter()
-            .all(|b| self.outputs.iter().all(|y| parallel(b, &y.row)));
-        if colocated || self.n_dof() < 2 {
-            return self.transfers_with(None, d1, tol, &mut Vec::new());
-        }
-        let rigid = rigid_motions(&self.stiffness, tol)?;
-        self.transfers_with(Some(&rigid), d1, tol, &mut Vec::new())
-    }
-
-    /// [`ChainSystem::transfers_in`] with the system's rigid motions (`None`: computed by
-    /// each transfer that needs them). The colocated problems are solved (or taken from
-    /// `solved`) in order; the non-colocated ones and the transposed checks are independent
-    /// problems, solved together ([`solve_jobs`]: on every core for a large `Dyn` system).
-    fn transfers_with<D1: SquareDim>(
-        &self,
-        rigid: Option<&RigidMotions<D>>,
-        d1: D1,
-        tol: &Tolerances,
-        solved: &mut Solved<D1>,
-    ) -> Result<Vec<TransferZeros>, AnalysisError>
-    where
-        DefaultAllocator: EigAlloc<D1>,
-    {
-        let n_out = self.outputs.len();
-        // Each transfer's zeros; a queued one's slot is filled from its job's result below.
-        let mut zeros = Vec::new();
-        let mut jobs = Vec::new();
-        for j in 0..self.inputs.len() {
-            for o in 0..n_out {
-                zeros.push(match self.transfer_pencil(j, o, rigid, d1, tol, solved) {
-                    Ok(Zeros::Known(z)) => z,
-                    Ok(Zeros::Queued(job)) => {
-                        jobs.push(job);
-                        Err(AnalysisError::DimensionMismatch)
-                    }
-                    Err(e) => Err(e),
-                });
-            }
-        }
-        // The transposed solve of `j → o` is the same problem as the transfer `j' → o'` whose
-        // input column is `o`'s row and output row `j`'s column, when there is one (on rigid
-        // joints, Γ2 → θ1 and Γ1 → θ2): its zeros are taken from there, solved once.
-        let mut twins = Vec::new();
-        for j in 0..self.inputs.len() {
-            for o in 0..n_out {
-                let (b, c) = (&self.inputs[j], &self.outputs[o].row);
-                if parallel(b, c) {
-                    twins.push(Twin::Colocated);
-                    continue;
-                }
-                let twin = (0..self.inputs.len())
-                    .flat_map(|j2| (0..n_out).map(move |o2| (j2, o2)))
-                    .find(|&(j2, o2)| same(&self.inputs[j2], c) && same(&self.outputs[o2].row, b));
-                twins.push(match twin {
-                    Some((j2, o2)) => Twin::Transfer(j2 * n_out + o2),
-                    None => {
-                        jobs.push(Job {
-                            input: j,
-                            output: o,
-                            transposed: true,
-                            pencil: None,
-                        });
-                        Twin::Solved
-                    }
-                });
-            }
-        }
-        // A transposed solve that fails confirms nothing: every zero is listed.
-        let none = RootList {
-            roots: Vec::new(),
-            quoted: Vec::new(),
-            at_infinity: 0,
-        };
-        let mut checks = vec![none.clone(); zeros.len()];
-        let slots: Vec<(usize, bool)> = jobs
-            .iter()
-            .map(|job| (job.input * n_out + job.output, job.transposed))
-            .collect();
-        let results = solve_jobs(self, rigid, jobs, d1, tol);
-        for ((slot, transposed), z) in slots.into_iter().zip(results) {
-            if transposed {
-                checks[slot] = z.unwrap_or_else(|_| none.clone());
-            } else {
-                zeros[slot] = z;
-            }
-        }
-        let zeros = zeros
-            .into_iter()
-            .collect::<Result<Vec<RootList>, AnalysisError>>()?;
-        let mut out = Vec::new();
-        for (slot, (twin, check)) in twins.into_iter().zip(checks).enumerate() {
-            let (j, o) = (slot / n_out, slot % n_out);
-            let other = match twin {
-                Twin::Colocated => None,
-                Twin::Transfer(t) => Some(zeros[t].clone()),
-                Twin::Solved => Some(check),
-            };
-            out.push(TransferZeros {
-                input: self.input_name(j),
-                output: self.outputs[o].name.clone(),
-                unsettled: Some(other.map_or_else(Vec::new, |z| unsettled(&zeros[slot], &z))),
-                zeros: zeros[slot].clone(),
-            });
-        }
-        Ok(out)
-    }
-
-    /// The free modes and every transfer of the system, its rigid motions computed once.
-    fn sets_in<D1: SquareDim>(
-        &self,
-        d1: D1,
-        tol: &Tolerances,
-        solved: &mut Solved<D1>,
-    ) -> Result<(RootList, Vec<TransferZeros>), AnalysisError>
-    where
-        DefaultAllocator: EigAlloc<D1>,
-    {
-        let rigid = rigid_motions(&self.stiffness, tol)?;
-        let with = (self.n_dof() >= 2).then_some(&rigid);
-        let (free, transfers) =
-            self.free_modes_beside(rigid.0, tol, || self.transfers_with(with, d1, tol, solved));
-        Ok((free?, transfers?))
-    }
-
-    /// The free modes of the system with `r` rigid motions and
-    /// `then()`: for a large `Dyn` system ([`PARALLEL_FROM`]) the free modes on another
-    /// thread meanwhile (on a `DMatrix` copy: the same values, the same bits), otherwise
-    /// one after the other.
-    fn free_modes_beside<T>(
-        &self,
-        r: usize,
-        tol: &Tolerances,
-        then: impl FnOnce() -> T,
-    ) -> (Result<RootList, AnalysisError>, T) {
-        if self.threads(2) < 2 {
-            let free = free_roots(&self.mass, &self.stiffness, r, tol);
-            return (free, then());
-        }
-        let (m, k) = (dmatrix(&self.mass), dmatrix(&self.stiffness));
-        std::thread::scope(|scope| {
-            let helper = scope.spawn(|| {
-                let before = solves_on_this_thread();
-                let free = free_roots::<Dyn>(&m, &k, r, tol);
-                (free, solves_on_this_thread() - before)
-            });
-            let t = then();
-            let (free, counted) = helper
-                .join()
-                .unwrap_or_else(|p| std::panic::resume_unwind(p));
-            add_solves(counted);
-            (free, t)
-        })
+        // (No locked system: the second dimension is not used.)
+        let (transfers, ..) = self.zero_sets_free(d1, d1, Sheet::Transfers, tol)?;
+        Ok(transfers)
     }
 
     /// The threads that `tasks` independent problems of this system are solved on: every
@@ -646,18 +726,20 @@ where
     where
         DefaultAllocator: EigAlloc<D1> + EigAlloc<D2>,
     {
-        let (transfers, locked, _) = self.zero_sets_free(d1, d2, false, tol)?;
+        let (transfers, locked, _) = self.zero_sets_free(d1, d2, Sheet::ZeroSets, tol)?;
         Ok((transfers, locked))
     }
 
-    /// [`ChainSystem::zero_sets_in`], and (`with_free`) the system's free modes, the
-    /// system's rigid motions computed once for all its transfers and its free modes.
+    /// What `sheet` asks for (see [`Sheet`]): every problem planned first (the rigid motions
+    /// of each system computed once for all its problems), then solved — a `Dyn` system of
+    /// [`PARALLEL_FROM`] coordinates or more on every core ([`Pool`], on a `Dyn` copy: the same
+    /// values, the same bits), otherwise in order ([`InOrder`]).
     #[allow(clippy::type_complexity)]
     fn zero_sets_free<D1: SquareDim, D2: SquareDim>(
         &self,
         d1: D1,
         d2: D2,
-        with_free: bool,
+        sheet: Sheet,
         tol: &Tolerances,
     ) -> Result<(Vec<TransferZeros>, Vec<LockedSheet>, Option<RootList>), AnalysisError>
     where
@@ -665,40 +747,108 @@ where
     {
         // (A chain of fewer than 2 coordinates has no transfer to solve: both dimensions 0.)
         let n = self.n_dof();
-        if d1.value() + 1 != n.max(1) || d2.value() + 2 != n.max(2) {
+        let d2_used = sheet == Sheet::Transfers || d2.value() + 2 == n.max(2);
+        if d1.value() + 1 != n.max(1) || !d2_used {
             return Err(AnalysisError::DimensionMismatch);
         }
-        // The system's free modes beside the rest (its rigid motions' error, if any, comes
-        // after the locked systems' errors, as they are computed first).
-        let rigid = rigid_motions(&self.stiffness, tol);
-        let sets = || {
-            // The locked systems' free modes are the colocated zeros of the joints they lock.
-            let mut solved: Solved<D1> = Vec::new();
-            let mut solved_locked: Solved<D2> = Vec::new();
-            let mut locked = Vec::new();
-            for j in 0..self.joints.len() {
-                let l = self.locked_in(&[j], d1);
-                let (free_modes, transfers) = l.sets_in(d2, tol, &mut solved_locked)?;
-                solved.push((l.mass, l.stiffness, free_modes.clone()));
-                locked.push(LockedSheet {
-                    joint: self.joint_names[j].clone(),
-                    free_modes,
-                    transfers,
-                });
-            }
-            let rigid = rigid.as_ref().map_err(Clone::clone)?;
-            let transfers = self.transfers_with((n >= 2).then_some(rigid), d1, tol, &mut solved)?;
-            Ok((transfers, locked))
+        let threads = self.threads(usize::MAX);
+        if threads < 2 {
+            return self.zero_sets_by(d1, d2, sheet, tol, &InOrder);
+        }
+        let copy: ChainSystem = self.locked_in(&[], Dyn(n));
+        let (e1, e2) = (Dyn(n - 1), Dyn(n.saturating_sub(2)));
+        copy.zero_sets_by(e1, e2, sheet, tol, &Pool(threads))
+    }
+
+    /// [`ChainSystem::zero_sets_free`] solved by `solver`. Errors come in the order of the
+    /// sheet: each locked system's (its rigid motions, its free modes, its transfers), then
+    /// the system's rigid motions, its transfers, its free modes.
+    #[allow(clippy::type_complexity)]
+    fn zero_sets_by<D1: SquareDim, D2: SquareDim, S: Solver<D, D1, D2>>(
+        &self,
+        d1: D1,
+        d2: D2,
+        sheet: Sheet,
+        tol: &Tolerances,
+        solver: &S,
+    ) -> Result<(Vec<TransferZeros>, Vec<LockedSheet>, Option<RootList>), AnalysisError>
+    where
+        DefaultAllocator: EigAlloc<D1> + EigAlloc<D2>,
+    {
+        let locked: Vec<ChainSystem<D1>> = match sheet {
+            Sheet::Transfers => Vec::new(),
+            _ => (0..self.joints.len())
+                .map(|j| self.locked_in(&[j], d1))
+                .collect(),
         };
-        let (free, sets) = match (&rigid, with_free) {
-            (Ok(r), true) => {
-                let (free, sets) = self.free_modes_beside(r.0, tol, sets);
-                (Some(free), sets)
-            }
-            _ => (None, sets()),
+        // The transfers alone use the rigid motions only for a non-colocated transfer.
+        let needed = sheet != Sheet::Transfers
+            || (self.n_dof() >= 2
+                && !self
+                    .inputs
+                    .iter()
+                    .all(|b| self.outputs.iter().all(|y| parallel(b, &y.row))));
+        let (rigid, locked_rigid) = solver.rigid(needed.then_some(self), &locked, tol);
+        let mut planned_locked: Planned<D2> = Vec::new();
+        let mut planned: Planned<D1> = Vec::new();
+        let mut locked_plans = Vec::new();
+        for (i, (l, r)) in locked.iter().zip(&locked_rigid).enumerate() {
+            locked_plans.push(match r {
+                Ok(_) => {
+                    // Its free modes (task 0) are the colocated zeros of the joint it locks.
+                    planned.push((l.mass.clone(), l.stiffness.clone(), (1 + i, 0)));
+                    l.plan(1 + i, true, d2, &mut planned_locked)
+                }
+                Err(_) => Plan::empty(),
+            });
+        }
+        let free = sheet == Sheet::All && matches!(rigid, Some(Ok(_)));
+        let plan = match rigid {
+            Some(Err(_)) => Plan::empty(),
+            _ => self.plan(0, free, d1, &mut planned),
         };
-        let (transfers, locked) = sets?;
-        Ok((transfers, locked, free.transpose()?))
+        let main_rigid = rigid.as_ref().and_then(|r| r.as_ref().ok());
+        let main = Part {
+            sys: self,
+            rigid: main_rigid,
+            plan: &plan,
+            dim: d1,
+        };
+        let parts: Vec<Part<'_, D1, D2>> = locked
+            .iter()
+            .zip(&locked_rigid)
+            .zip(&locked_plans)
+            .map(|((sys, r), plan)| Part {
+                sys,
+                rigid: r.as_ref().ok(),
+                plan,
+                dim: d2,
+            })
+            .collect();
+        let results = solver.solve(main, &parts, tol);
+        let mut sheets = Vec::new();
+        for (i, l) in locked.iter().enumerate() {
+            if let Err(e) = &locked_rigid[i] {
+                return Err(e.clone());
+            }
+            let free_modes = results[1 + i][0].clone()?;
+            let transfers = l.assemble(&locked_plans[i], &results)?;
+            sheets.push(LockedSheet {
+                joint: self.joint_names[i].clone(),
+                free_modes,
+                transfers,
+            });
+        }
+        if let Some(Err(e)) = &rigid {
+            return Err(e.clone());
+        }
+        let transfers = self.assemble(&plan, &results)?;
+        let free_modes = if free {
+            Some(results[0][0].clone()?)
+        } else {
+            None
+        };
+        Ok((transfers, sheets, free_modes))
     }
 
     /// The number of eigenproblems [`ChainSystem::sheet_in`] solves: the free modes, each
@@ -775,7 +925,7 @@ where
     where
         DefaultAllocator: EigAlloc<D1> + EigAlloc<D2>,
     {
-        let (transfers, locked, free_modes) = self.zero_sets_free(d1, d2, true, tol)?;
+        let (transfers, locked, free_modes) = self.zero_sets_free(d1, d2, Sheet::All, tol)?;
         Ok(ChainSheet {
             inputs: (0..self.inputs.len()).map(|j| self.input_name(j)).collect(),
             outputs: self.outputs.iter().map(|o| o.name.clone()).collect(),

@@ -596,6 +596,73 @@ where
     pub colocated: bool,
 }
 
+/// How [`zero_pencil`] reduces `(b, c)`: the row `j` (largest `|b|`) and column `kx` (largest
+/// `|c|`) it eliminates, `β = b / b_j`, `γ = c / c_kx`, and whether the pencil is the colocated
+/// (symmetric definite) one.
+struct Reduction<D: Dim>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    j: usize,
+    kx: usize,
+    beta: OVector<f64, D>,
+    gamma: OVector<f64, D>,
+    colocated: bool,
+}
+
+/// The [`Reduction`] of `(b, c)` for an `n`-square system, or why there is none.
+fn reduction<D: Dim>(
+    n: usize,
+    kn: usize,
+    b: &OVector<f64, D>,
+    c: &OVector<f64, D>,
+    d1: usize,
+) -> Result<Reduction<D>, AnalysisError>
+where
+    DefaultAllocator: Allocator<D>,
+{
+    finite(b)?;
+    finite(c)?;
+    if d1 + 1 != n || kn != n || b.len() != n || c.len() != n {
+        return Err(AnalysisError::DimensionMismatch);
+    }
+    let j = argmax_abs(b);
+    let kx = argmax_abs(c);
+    if b[j] == 0.0 {
+        return Err(AnalysisError::ZeroInput);
+    }
+    if c[kx] == 0.0 {
+        return Err(AnalysisError::ZeroOutput);
+    }
+    let beta = b / b[j];
+    let gamma = c / c[kx];
+    let colocated = j == kx && (&beta - &gamma).amax() <= 1e-14;
+    Ok(Reduction {
+        j,
+        kx,
+        beta,
+        gamma,
+        colocated,
+    })
+}
+
+/// Whether the reduced pencil of `(b, c)` is the colocated one ([`ZeroPencil::colocated`]),
+/// without forming it; the error [`zero_pencil`] gives otherwise.
+pub(crate) fn pencil_is_colocated<D, D1>(
+    m: &OMatrix<f64, D, D>,
+    k: &OMatrix<f64, D, D>,
+    b: &OVector<f64, D>,
+    c: &OVector<f64, D>,
+    d1: D1,
+) -> Result<bool, AnalysisError>
+where
+    D: SquareDim,
+    D1: SquareDim,
+    DefaultAllocator: EigAlloc<D>,
+{
+    Ok(reduction(m.nrows(), k.nrows(), b, c, d1.value())?.colocated)
+}
+
 /// The reduced pencil [`zeros`] solves for `(b, c)`; `d1` is the dimension `n − 1`.
 pub fn zero_pencil<D, D1>(
     m: &OMatrix<f64, D, D>,
@@ -609,22 +676,13 @@ where
     D1: SquareDim,
     DefaultAllocator: EigAlloc<D> + EigAlloc<D1>,
 {
-    finite(b)?;
-    finite(c)?;
-    let n = m.nrows();
-    if d1.value() + 1 != n || k.nrows() != n || b.len() != n || c.len() != n {
-        return Err(AnalysisError::DimensionMismatch);
-    }
-    let j = argmax_abs(b);
-    let kx = argmax_abs(c);
-    if b[j] == 0.0 {
-        return Err(AnalysisError::ZeroInput);
-    }
-    if c[kx] == 0.0 {
-        return Err(AnalysisError::ZeroOutput);
-    }
-    let beta = b / b[j];
-    let gamma = c / c[kx];
+    let Reduction {
+        j,
+        kx,
+        beta,
+        gamma,
+        colocated,
+    } = reduction(m.nrows(), k.nrows(), b, c, d1.value())?;
     let skip = |a: usize, s: usize| if a >= s { a + 1 } else { a };
     // Column by column, each entry `x_il − γ_l x_ik − β_i x_jl + β_i γ_l x_jk` (i, l the rows
     // and columns kept) evaluated in that order.
@@ -643,12 +701,9 @@ where
         }
         out
     };
-    let mr = reduce(m);
-    let kr = reduce(k);
-    let colocated = j == kx && (&beta - &gamma).amax() <= 1e-14;
     Ok(ZeroPencil {
-        mass: mr,
-        stiffness: kr,
+        mass: reduce(m),
+        stiffness: reduce(k),
         colocated,
     })
 }
