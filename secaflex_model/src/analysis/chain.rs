@@ -873,8 +873,9 @@ where
         count + self.transfer_count(&mut colocated)
     }
 
-    /// The eigenproblems [`ChainSystem::transfers_with`] solves, given the colocated problems
-    /// `solved` already solved (the ones it solves added).
+    /// The eigenproblems the system's transfers add to a sheet's plan (a transfer's zeros and
+    /// transposed check each one, a colocated problem once), given the colocated problems
+    /// `solved` already planned (the ones it plans added).
     fn transfer_count(&self, solved: &mut Vec<Pencil>) -> usize
     where
         DefaultAllocator: EigAlloc<Dyn>,
