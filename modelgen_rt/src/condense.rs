@@ -4,7 +4,7 @@
 //! model and the assumed modes: `K_f` diagonal; the polynomial superelements: a full block per
 //! link; in every case the real joints carry no stiffness), a pencil `det(E λ + K') = 0` whose
 //! stiffness `K'` is `K` restricted to the same rows and columns has, with `R`, `C` the rigid
-//! rows and columns (`|R| = |C| = p ≤ 2`) and `f` the flexible ones,
+//! rows and columns (`|R| = |C| = p ≤` [`MAX_RIGID`]) and `f` the flexible ones,
 //!
 //! `det(E λ + K') = λ^p det(E_RC) det(λ G + K_f)`, `G = E_ff − E_fC E_RC⁻¹ E_Rf`,
 //!
@@ -90,14 +90,14 @@ pub const STIFFNESS_PIVOT: f64 = 1e-12;
 /// `W` of [`Scaling`] if `k` has the structure `s` — every entry on a rigid row or column
 /// exactly zero, the flexible block exactly symmetric and positive definite (diagonal, or with
 /// Cholesky pivots above [`STIFFNESS_PIVOT`] of their diagonal entries), finite — and every
-/// entry of `m` is finite; at most 2 rigid coordinates.
+/// entry of `m` is finite; at most [`MAX_RIGID`] rigid coordinates.
 pub fn scaling<const N: usize, const NF: usize>(
     m: &SMatrix<f64, N, N>,
     k: &SMatrix<f64, N, N>,
     s: &Structure<'_, NF>,
 ) -> Option<Scaling<NF>> {
     // (A sum is finite only if every term is: one pass, no branch per entry.)
-    if s.rigid.len() + NF != N || s.rigid.len() > 2 || !m.iter().sum::<f64>().is_finite() {
+    if s.rigid.len() + NF != N || s.rigid.len() > MAX_RIGID || !m.iter().sum::<f64>().is_finite() {
         return None;
     }
     let mut flexible = [false; N];
@@ -164,24 +164,28 @@ pub fn scaling<const N: usize, const NF: usize>(
     Some(Scaling::Lower(w))
 }
 
-/// Up to two rigid coordinates left in a problem.
+/// The most rigid coordinates a condensed problem keeps (the real joints of a chain of up
+/// to three links; [`block_inverse`] has a closed form for each size).
+pub const MAX_RIGID: usize = 3;
+
+/// Up to [`MAX_RIGID`] rigid coordinates left in a problem.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Rigid {
     /// The coordinates, the first `len` meaningful.
-    pub idx: [usize; 2],
+    pub idx: [usize; MAX_RIGID],
     /// How many.
     pub len: usize,
 }
 
 impl Rigid {
-    /// The coordinates of `all` except `drop` (at most the first two kept).
+    /// The coordinates of `all` except `drop` (at most the first [`MAX_RIGID`] kept).
     pub fn without(all: &[usize], drop: [Option<usize>; 2]) -> Rigid {
         let mut r = Rigid {
-            idx: [0; 2],
+            idx: [0; MAX_RIGID],
             len: 0,
         };
         for &i in all {
-            if Some(i) != drop[0] && Some(i) != drop[1] && r.len < 2 {
+            if Some(i) != drop[0] && Some(i) != drop[1] && r.len < MAX_RIGID {
                 r.idx[r.len] = i;
                 r.len += 1;
             }
@@ -195,26 +199,35 @@ impl Rigid {
     }
 }
 
-/// `E_RC⁻¹` (`p ≤ 2`; zero-padded to 2 × 2); `None` if it is singular relative to `singular`
-/// (the pivot against the largest entry of its rows and columns).
+/// A `MAX_RIGID × MAX_RIGID` block, zero-padded beyond its size.
+pub type Block = [[f64; MAX_RIGID]; MAX_RIGID];
+
+/// `E_RC⁻¹` (`p ≤` [`MAX_RIGID`]; zero-padded to [`Block`]); `None` if it is singular
+/// relative to `singular`: for `p = 1` the pivot against the largest entry of its rows and
+/// columns, for `p ≥ 2` the determinant against the sum of the moduli of its terms (the
+/// products of the Leibniz formula), by the adjugate.
 pub fn block_inverse(
     e: &impl Fn(usize, usize) -> f64,
     r: &Rigid,
     c: &Rigid,
     flex: &[usize],
     singular: f64,
-) -> Option<[[f64; 2]; 2]> {
+) -> Option<Block> {
+    let mut out = [[0.0; MAX_RIGID]; MAX_RIGID];
     match r.len {
-        0 => Some([[0.0; 2]; 2]),
+        0 => {}
         1 => {
             let (r0, c0) = (r.idx[0], c.idx[0]);
             let piv = e(r0, c0);
             let scale = flex
                 .iter()
                 .fold(piv.abs(), |a, &f| a.max(e(r0, f).abs()).max(e(f, c0).abs()));
-            (piv.abs() > singular * scale).then(|| [[1.0 / piv, 0.0], [0.0, 0.0]])
+            if !(piv.abs() > singular * scale) {
+                return None;
+            }
+            out[0][0] = 1.0 / piv;
         }
-        _ => {
+        2 => {
             let (a, b) = (e(r.idx[0], c.idx[0]), e(r.idx[0], c.idx[1]));
             let (cc, d) = (e(r.idx[1], c.idx[0]), e(r.idx[1], c.idx[1]));
             let det = a * d - b * cc;
@@ -223,9 +236,39 @@ pub fn block_inverse(
                 return None;
             }
             let inv = 1.0 / det;
-            Some([[d * inv, -b * inv], [-cc * inv, a * inv]])
+            out[0] = [d * inv, -b * inv, 0.0];
+            out[1] = [-cc * inv, a * inv, 0.0];
+        }
+        _ => {
+            let x: [[f64; 3]; 3] =
+                core::array::from_fn(|i| core::array::from_fn(|l| e(r.idx[i], c.idx[l])));
+            // Cofactors of the first row, the determinant by its expansion, and the six
+            // Leibniz terms' moduli.
+            let cof = |i: usize, l: usize| {
+                let (i1, i2) = ((i + 1) % 3, (i + 2) % 3);
+                let (l1, l2) = ((l + 1) % 3, (l + 2) % 3);
+                x[i1][l1] * x[i2][l2] - x[i1][l2] * x[i2][l1]
+            };
+            let det = x[0][0] * cof(0, 0) + x[0][1] * cof(0, 1) + x[0][2] * cof(0, 2);
+            let size: f64 = (0..3)
+                .map(|l| {
+                    let (l1, l2) = ((l + 1) % 3, (l + 2) % 3);
+                    (x[0][l] * x[1][l1] * x[2][l2]).abs() + (x[0][l] * x[1][l2] * x[2][l1]).abs()
+                })
+                .sum();
+            if !(det.abs() > singular * size) {
+                return None;
+            }
+            let inv = 1.0 / det;
+            // (E_RC⁻¹)[l][i] = cofactor(i, l) / det.
+            for (l, row) in out.iter_mut().enumerate() {
+                for (i, v) in row.iter_mut().enumerate() {
+                    *v = cof(i, l) * inv;
+                }
+            }
         }
     }
+    Some(out)
 }
 
 /// `A = W (E_ff − E_fC E_RC⁻¹ E_Rf) Wᵀ` for the entries `e(row, column)` of the reduced
@@ -242,13 +285,13 @@ pub fn condensed_matrix<const NF: usize>(
     let x = block_inverse(e, r, c, flex, singular)?;
     let p = r.len;
     // Y = E_RC⁻¹ E_Rf (p × NF).
-    let mut erf = [[0.0; NF]; 2];
+    let mut erf = [[0.0; NF]; MAX_RIGID];
     for (a, row) in erf.iter_mut().enumerate().take(p) {
         for (v, &f) in row.iter_mut().zip(flex) {
             *v = e(r.idx[a], f);
         }
     }
-    let mut y = [[0.0; NF]; 2];
+    let mut y = [[0.0; NF]; MAX_RIGID];
     for (a, row) in y.iter_mut().enumerate().take(p) {
         for (l, v) in row.iter_mut().enumerate() {
             *v = (0..p).map(|bb| x[a][bb] * erf[bb][l]).sum();
@@ -257,7 +300,7 @@ pub fn condensed_matrix<const NF: usize>(
     let mut out = [[0.0; NF]; NF];
     for (i, row) in out.iter_mut().enumerate() {
         let fi = flex[i];
-        let mut efc = [0.0; 2];
+        let mut efc = [0.0; MAX_RIGID];
         for (a, v) in efc.iter_mut().enumerate().take(p) {
             *v = e(fi, c.idx[a]);
         }
@@ -378,7 +421,37 @@ pub fn modes<const N: usize, const NF: usize>(
             shapes[(i0, 1)] = -l10 / (l00 * l11);
             shapes[(i1, 1)] = 1.0 / l11;
         }
-        _ => {}
+        0 => {}
+        _ => {
+            // M_rr = L Lᵀ, the rigid modes the columns of L⁻ᵀ: column `a` is row `a` of
+            // W = L⁻¹ (forward substitution on the identity).
+            let mrr = |a: usize, b: usize| m[(r.idx[a], r.idx[b])];
+            let mut l = [[0.0; MAX_RIGID]; MAX_RIGID];
+            for i in 0..p {
+                for j in 0..=i {
+                    let sum = mrr(i, j) - (0..j).map(|q| l[i][q] * l[j][q]).sum::<f64>();
+                    if i == j {
+                        if !(sum > 0.0) {
+                            return None;
+                        }
+                        l[i][i] = libm::sqrt(sum);
+                    } else {
+                        l[i][j] = sum / l[j][j];
+                    }
+                }
+            }
+            let mut w = [[0.0; MAX_RIGID]; MAX_RIGID];
+            for a in 0..p {
+                w[a][a] = 1.0 / l[a][a];
+                for j in 0..a {
+                    let sum: f64 = (j..a).map(|q| l[a][q] * w[q][j]).sum();
+                    w[a][j] = -sum * w[a][a];
+                }
+                for (j, &v) in w[a].iter().enumerate().take(a + 1) {
+                    shapes[(r.idx[j], a)] = v;
+                }
+            }
+        }
     }
     for (col, &o) in order.iter().enumerate() {
         let c = p + col;
@@ -388,7 +461,7 @@ pub fn modes<const N: usize, const NF: usize>(
             shapes[(f, c)] = w.back(&v, o, i) * wo;
         }
         // φ_r = −M_rr⁻¹ M_rf φ_f.
-        let mut mrf = [0.0; 2];
+        let mut mrf = [0.0; MAX_RIGID];
         for (a, t) in mrf.iter_mut().enumerate().take(p) {
             *t = s
                 .flexible
@@ -597,5 +670,132 @@ mod tests {
         k2[(0, 1)] = 1.0;
         k2[(1, 0)] = 1.0;
         assert!(scaling(&m, &k2, &s).is_none());
+    }
+
+    #[test]
+    fn block_inverse_of_three_rigid_coordinates() {
+        // Independent reference: nalgebra's LU inverse of the same 3 × 3 block, E_RC with
+        // R = (4, 0, 2), C = (2, 4, 0) of a non-symmetric 5 × 5 E.
+        let e5 = SMatrix::<f64, 5, 5>::from_fn(|i, j| {
+            if i == j {
+                3.0 + i as f64
+            } else {
+                0.7 / (1.0 + i as f64 + 2.0 * j as f64) - 0.2 * (i as f64 - j as f64)
+            }
+        });
+        let e = |i: usize, l: usize| e5[(i, l)];
+        let r = Rigid::without(&[4, 0, 2], [None, None]);
+        let c = Rigid::without(&[2, 4, 0], [None, None]);
+        assert_eq!((r.len, c.len), (3, 3));
+        let x = block_inverse(&e, &r, &c, &[1, 3], 1e-11).unwrap();
+        let block = SMatrix::<f64, 3, 3>::from_fn(|a, b| e(r.idx[a], c.idx[b]));
+        let want = block.try_inverse().unwrap();
+        for a in 0..3 {
+            for b in 0..3 {
+                let d = (x[a][b] - want[(a, b)]).abs();
+                assert!(
+                    d < 1e-14 * want.amax(),
+                    "{a},{b}: {} vs {}",
+                    x[a][b],
+                    want[(a, b)]
+                );
+            }
+        }
+        // Singular (a row the sum of the other two, to round-off): refused.
+        let mut s5 = e5;
+        for l in 0..5 {
+            s5[(2, l)] = s5[(4, l)] + s5[(0, l)];
+        }
+        let es = |i: usize, l: usize| s5[(i, l)];
+        assert!(block_inverse(&es, &r, &c, &[1, 3], 1e-11).is_none());
+        // Two coordinates left: the 2 × 2 closed form, zero-padded.
+        let r2 = Rigid::without(&[4, 0, 2], [Some(0), None]);
+        let c2 = Rigid::without(&[2, 4, 0], [Some(0), None]);
+        let x2 = block_inverse(&e, &r2, &c2, &[1, 3], 1e-11).unwrap();
+        let want2 = SMatrix::<f64, 2, 2>::from_fn(|a, b| e(r2.idx[a], c2.idx[b]))
+            .try_inverse()
+            .unwrap();
+        for a in 0..3 {
+            for b in 0..3 {
+                let w = if a < 2 && b < 2 { want2[(a, b)] } else { 0.0 };
+                assert!((x2[a][b] - w).abs() < 1e-14 * want2.amax());
+            }
+        }
+    }
+
+    #[test]
+    fn modes_of_three_rigid_coordinates() {
+        // A 7-coordinate chain: three rigid coordinates (0, 3, 5) and a full 4 × 4 stiffness
+        // on (1, 2, 4, 6). Independent reference: nalgebra's Cholesky M = L Lᵀ and its
+        // SymmetricEigen of L⁻¹ K L⁻ᵀ on the whole 7 × 7 problem.
+        let m = SMatrix::<f64, 7, 7>::from_fn(|i, j| {
+            if i == j {
+                4.0 + 0.5 * i as f64
+            } else {
+                0.6 / (1.0 + (i + j) as f64) + 0.1 * ((i * j) % 3) as f64
+            }
+        });
+        let f = [1usize, 2, 4, 6];
+        let kf = [
+            [50.0, -10.0, 2.0, 0.5],
+            [-10.0, 30.0, -5.0, 1.0],
+            [2.0, -5.0, 20.0, -4.0],
+            [0.5, 1.0, -4.0, 9.0],
+        ];
+        let mut k = SMatrix::<f64, 7, 7>::zeros();
+        for a in 0..4 {
+            for b in 0..4 {
+                k[(f[a], f[b])] = kf[a][b];
+            }
+        }
+        let s = Structure {
+            rigid: &[0, 3, 5],
+            flexible: &f,
+        };
+        let md = modes(&m, &k, &s, f64::EPSILON).unwrap();
+        assert_eq!(md.rigid, 3);
+        let l = m.cholesky().unwrap().unpack();
+        let x = l.solve_lower_triangular(&k).unwrap();
+        let a = l.solve_lower_triangular(&x.transpose()).unwrap();
+        let a = (a + a.transpose()) * 0.5;
+        let mut want: std::vec::Vec<f64> =
+            a.symmetric_eigen().eigenvalues.iter().copied().collect();
+        want.sort_by(f64::total_cmp);
+        let top = want[6];
+        for i in 0..7 {
+            // The three rigid ω² are exactly 0 here, round-off (~ε top) in the reference.
+            assert!(
+                (md.omega2[i] - want[i]).abs() < 1e-12 * top,
+                "ω² {i}: {} vs {}",
+                md.omega2[i],
+                want[i]
+            );
+        }
+        let phi = md.shapes;
+        let gram = phi.transpose() * m * phi;
+        let kk = phi.transpose() * k * phi;
+        for i in 0..7 {
+            for j in 0..7 {
+                let w = if i == j { 1.0 } else { 0.0 };
+                assert!((gram[(i, j)] - w).abs() < 1e-13, "{gram}");
+                let w = if i == j { md.omega2[i] } else { 0.0 };
+                assert!((kk[(i, j)] - w).abs() < 1e-12 * top, "{kk}");
+            }
+        }
+        // The rigid shapes are zero on the flexible coordinates.
+        for c in 0..3 {
+            assert!(f.iter().all(|&i| phi[(i, c)] == 0.0));
+        }
+        // Four rigid coordinates: more than the condensation keeps.
+        let s4 = Structure {
+            rigid: &[0, 3, 5, 1],
+            flexible: &[2, 4, 6],
+        };
+        let mut k4 = k;
+        for i in 0..7 {
+            k4[(1, i)] = 0.0;
+            k4[(i, 1)] = 0.0;
+        }
+        assert!(scaling(&m, &k4, &s4).is_none());
     }
 }
