@@ -252,8 +252,15 @@ fn flexible_joints_general_path_equals_the_paper_sets() {
 
 /// Asserts `a` equal to the reference `b` root by root: each root of `a` within `rel` of the
 /// set's largest modulus of its nearest in `b`, or within 10 times its own conditioning — its
-/// distance to the nearest root of `other`, the same transfer solved the other way
-/// (`bᵀ (M s² + K)⁻¹ c`, which rounds differently: [`secaflex_model::analysis::conditioning`]).
+/// distance, or that of its nearest in `b`, to the nearest root of `other`, the same transfer
+/// solved the other way (`bᵀ (M s² + K)⁻¹ c`, which rounds differently:
+/// [`secaflex_model::analysis::conditioning`]): the reference known to no better than its two
+/// solves agree. (The generic solve is the less accurate one where they disagree: the 3-link
+/// polynomial model's wrist → q2 zero 1742.6347548367 + 568.7245036927i at the spec's angles —
+/// 50-digit eigenvalues of the generated matrices' reduced pencil, mpmath — comes out
+/// 5.2e-7 off on the generic pencil, its transposed solve 5.6e-8 off, the condensed one
+/// 4.5e-8; with the shoulder locked, 1742.6354089157 + 568.7241131875i, the evaluator's generic
+/// solve is 2.5e-6 off, the condensed one on the generated matrices 9e-9.)
 fn same_within(a: &RootList, b: &RootList, other: &RootList, rel: f64, what: &str) {
     assert_eq!(a.roots.len(), b.roots.len(), "{what}: counts {a:?} {b:?}");
     assert_eq!(a.at_infinity, b.at_infinity, "{what}: at infinity");
@@ -265,7 +272,12 @@ fn same_within(a: &RootList, b: &RootList, other: &RootList, rel: f64, what: &st
             .fold(f64::INFINITY, f64::min)
     };
     for x in &a.roots {
-        let (d, spread) = (nearest(x, b), nearest(x, other));
+        let y = b
+            .roots
+            .iter()
+            .min_by(|y, z| (x - *y).norm().total_cmp(&(x - *z).norm()))
+            .unwrap();
+        let (d, spread) = (nearest(x, b), nearest(x, other).max(nearest(y, other)));
         assert!(
             d <= (rel * scale).max(10.0 * spread),
             "{what}: {x} is {d:e} from the reference, its two solves {spread:e} apart ({b:?})"
@@ -462,6 +474,147 @@ fn problem_count_is_the_number_of_problems_the_sheet_solves() {
         assert_eq!(chain.problem_count(), solved, "{req:?}");
         if i != 2 {
             assert_eq!(solved, [55, 14][i], "{req:?}");
+        }
+    }
+}
+
+/// `sys` on `DMatrix`: the same values.
+fn to_dyn<D: nalgebra::Dim>(sys: &ChainSystem<D>) -> ChainSystem
+where
+    nalgebra::DefaultAllocator:
+        nalgebra::allocator::Allocator<D, D> + nalgebra::allocator::Allocator<D>,
+{
+    use secaflex_model::analysis::chain::ChainOutput;
+    let n = sys.mass.nrows();
+    let v = |x: &nalgebra::OVector<f64, D>| nalgebra::DVector::from_fn(n, |i, _| x[i]);
+    ChainSystem::<nalgebra::Dyn> {
+        mass: nalgebra::DMatrix::from_fn(n, n, |i, j| sys.mass[(i, j)]),
+        stiffness: nalgebra::DMatrix::from_fn(n, n, |i, j| sys.stiffness[(i, j)]),
+        joint_names: sys.joint_names.clone(),
+        inputs: sys.inputs.iter().map(v).collect(),
+        joints: sys.joints.clone(),
+        angles: sys.angles.clone(),
+        outputs: sys
+            .outputs
+            .iter()
+            .map(|o| ChainOutput::<nalgebra::Dyn> {
+                name: o.name.clone(),
+                row: v(&o.row),
+                rate: o.rate,
+                joint: o.joint,
+            })
+            .collect(),
+    }
+}
+
+/// The condensed general data sheet of each generated 3-link model (three rigid joints
+/// condensed out: `model::chain_condensed`, every problem an NF × NF one) against the
+/// generic algorithm on the same fixed-size matrices (`ChainSystem<Const<N>>::sheet_in`: the
+/// Cholesky of M and the full symmetric problems, the (N − 1)- and (N − 2)-square pencils
+/// shifted and inverted — an independent algorithm), at the spec's angles and at four other
+/// configurations (extended, folded back, bent both ways). The same number of finite zeros
+/// and of zeros at infinity in every set (the sizes are fixed, so the same number at the
+/// origin too), each root within 1e-10 of its set's largest modulus of the generic one —
+/// both are backward stable on matrices whose entries spread over ~1e5 (the rotor inertias
+/// against the links'), so a well-conditioned root agrees to ~1e5 ε — or, for an
+/// ill-conditioned zero, within 10 times the distance between the generic's two equivalent
+/// solves (`bᵀ (M s² + K)⁻¹ c`, its own pivots), the measure of what the data settle.
+#[test]
+fn three_link_condensed_sheet_equals_the_generic_one() {
+    use secaflex_model::analysis::chain::ChainSheet;
+    use secaflex_model::model::fixed::{chain_sheet, chain_sheet_generic, FixedDef};
+    use secaflex_model::model::generated::{ChainVisitor, GeneratedParams};
+    use secaflex_model::three_link::{self, Params};
+
+    struct Sheets {
+        angles: Option<(f64, f64)>,
+        out: Vec<(&'static str, ChainSheet, ChainSheet, ChainSystem, bool)>,
+    }
+    impl ChainVisitor<Params> for Sheets {
+        secaflex_model::fixed_size_fn! {
+            fn visit[
+                const N: usize,
+                const N1: usize,
+                const N2: usize,
+                const NU: usize,
+                const NY: usize,
+                const NF: usize,
+            ](
+                &mut self,
+                def: &FixedDef<N, NU, NY, NF, Params>,
+            ) {
+                let mut p = Params::default();
+                if let Some((t2, t3)) = self.angles {
+                    assert!(p.set_param("theta2", t2) && p.set_param("theta3", t3));
+                }
+                let tol = Tolerances::default();
+                let c = chain_sheet::<N, N1, N2, NU, NY, NF, Params>(def, &p, &tol).unwrap();
+                let g = chain_sheet_generic::<N, N1, N2, NU, NY, NF, Params>(def, &p, &tol).unwrap();
+                let structured = def.structure().is_some();
+                self.out.push((def.meta.name, c, g, to_dyn(&def.chain(&p)), structured));
+            }
+        }
+    }
+    let tol = Tolerances::default();
+    let deg = f64::to_radians;
+    for angles in [
+        None,
+        Some((0.0, 0.0)),
+        Some((deg(75.0), deg(10.0))),
+        Some((deg(-150.0), deg(120.0))),
+        Some((deg(100.0), deg(-170.0))),
+    ] {
+        let mut sheets = Sheets {
+            angles,
+            out: Vec::new(),
+        };
+        three_link::visit_models(&mut sheets);
+        assert!(
+            sheets.out.len() >= 2,
+            "the 3-link spec generates two models"
+        );
+        for (name, cond, generic, sys, structured) in &sheets.out {
+            let what = format!("three_link.{name} at {angles:?}");
+            assert!(structured, "{what}: three rigid joints condense");
+            assert_eq!(cond.inputs, generic.inputs, "{what}");
+            assert_eq!(cond.outputs, generic.outputs, "{what}");
+            assert_eq!(cond.n_dof, generic.n_dof, "{what}");
+            same(
+                &cond.free_modes,
+                &generic.free_modes,
+                1e-10,
+                &format!("{what} free modes"),
+            );
+            let pairs =
+                |sys: &ChainSystem, a: &[TransferZeros], b: &[TransferZeros], what: &str| {
+                    assert_eq!(a.len(), b.len(), "{what}: transfers");
+                    for (x, y) in a.iter().zip(b) {
+                        assert_eq!((&x.input, &x.output), (&y.input, &y.output), "{what}");
+                        assert!(x.unsettled.is_some(), "{what}: every transfer is checked");
+                        same_within(
+                            &x.zeros,
+                            &y.zeros,
+                            &transposed(sys, y, &tol),
+                            1e-10,
+                            &format!("{what} {} → {}", x.input, x.output),
+                        );
+                    }
+                };
+            assert_eq!(cond.transfers.len(), 15, "{what}");
+            pairs(sys, &cond.transfers, &generic.transfers, &what);
+            assert_eq!(cond.locked.len(), 3, "{what}");
+            for (j, (x, y)) in cond.locked.iter().zip(&generic.locked).enumerate() {
+                assert_eq!(x.joint, y.joint, "{what}");
+                let w = format!("{what}, {} locked", x.joint);
+                same(
+                    &x.free_modes,
+                    &y.free_modes,
+                    1e-10,
+                    &format!("{w} free modes"),
+                );
+                pairs(&sys.locked(&[j]), &x.transfers, &y.transfers, &w);
+            }
+            assert_eq!(cond.rigid_inertia, generic.rigid_inertia, "{what}");
         }
     }
 }

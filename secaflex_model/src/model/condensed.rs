@@ -14,8 +14,9 @@
 //! and column `k` (largest `|c|`) chosen among the **rigid** coordinates, so that
 //! `K'[i, l] = K[i, l]` exactly (the terms `γ_l K[i, k]` and `β_i K[j, l]` vanish).
 //!
-//! **Condensation.** With `R`, `C` the rigid rows and columns left (`|R| = |C| = p ≤ 2`) and `f`
-//! the flexible ones, `det(E λ + K') = λ^p det(E_RC) det(λ G + K_f)` with the Schur complement
+//! **Condensation.** With `R`, `C` the rigid rows and columns left (`|R| = |C| = p ≤ 3`,
+//! [`modelgen_rt::condense::MAX_RIGID`]: the 2-joint data sheet has at most 2, a 3-link
+//! chain's sheet, [`crate::model::chain_condensed`], 3) and `f` the flexible ones, `det(E λ + K') = λ^p det(E_RC) det(λ G + K_f)` with the Schur complement
 //! `G = E_ff − E_fC E_RC⁻¹ E_Rf`. So `λ = s²` has `p` roots at the origin and the others are
 //! `λ = −1/μ`, `μ` the eigenvalues of `A = W G Wᵀ`, `W K_f Wᵀ = I` (`K_f^{-1/2}`, or the inverse
 //! Cholesky factor of a non-diagonal `K_f`: [`modelgen_rt::condense::Scaling`]; for the non-colocated
@@ -132,8 +133,9 @@ where
     Spectrum::from_sorted_real(d, p, &s2, tol)
 }
 
-/// The data-sheet problems of one system on the condensed path.
-struct Problems<'a, const N: usize, const NF: usize> {
+/// The data-sheet problems of one system on the condensed path (of the 2-joint data sheet
+/// here, of any chain's in [`crate::model::chain_condensed`]).
+pub(crate) struct Problems<'a, const N: usize, const NF: usize> {
     m: &'a SMatrix<f64, N, N>,
     s: &'a Structure<'a, NF>,
     w: Scaling<NF>,
@@ -164,8 +166,13 @@ pub fn isolated_motor<const N: usize>(
 }
 
 impl<const N: usize, const NF: usize> Problems<'_, N, NF> {
+    /// The rigid coordinates of the structure.
+    pub(crate) fn rigid(&self) -> &[usize] {
+        self.s.rigid
+    }
+
     /// Free modes of the system with `locked` (up to two coordinates) deleted.
-    fn free<D: Dim>(&self, locked: [Option<usize>; 2], d: D) -> Option<Spectrum<D>>
+    pub(crate) fn free<D: Dim>(&self, locked: [Option<usize>; 2], d: D) -> Option<Spectrum<D>>
     where
         DefaultAllocator: nalgebra::allocator::Allocator<D>,
     {
@@ -231,7 +238,7 @@ impl<const N: usize, const NF: usize> Problems<'_, N, NF> {
     }
 
     /// Zeros of `cᵀ (M s² + K)⁻¹ b` with `locked` deleted (its entries of `b`, `c` ignored).
-    fn zeros<D: Dim>(
+    pub(crate) fn zeros<D: Dim>(
         &self,
         locked: Option<usize>,
         b: &SVector<f64, N>,
@@ -372,7 +379,7 @@ fn sort_by_modulus<const NF: usize>(z: &mut [Complex<f64>; NF]) {
 }
 
 /// True if `v` is exactly a multiple of the unit vector on coordinate `i`.
-fn unit_on<const N: usize>(v: &SVector<f64, N>, i: usize) -> bool {
+pub(crate) fn unit_on<const N: usize>(v: &SVector<f64, N>, i: usize) -> bool {
     v[i] != 0.0 && v.iter().enumerate().all(|(k, x)| k == i || *x == 0.0)
 }
 
@@ -400,11 +407,24 @@ impl<'a, const N: usize, const NF: usize> Problems<'a, N, NF> {
         tol: &'a Tolerances,
     ) -> Option<Self> {
         Some(Problems {
-            m: &sys.mass,
-            s,
-            w: scaling(&sys.mass, &sys.stiffness, s)?,
-            tol,
             moved,
+            ..Self::of(&sys.mass, &sys.stiffness, s, tol)?
+        })
+    }
+
+    /// The problems of `(m, k)` with structure `s` (no motor moved); `None` if `k` lacks it.
+    pub(crate) fn of(
+        m: &'a SMatrix<f64, N, N>,
+        k: &SMatrix<f64, N, N>,
+        s: &'a Structure<'a, NF>,
+        tol: &'a Tolerances,
+    ) -> Option<Self> {
+        Some(Problems {
+            m,
+            s,
+            w: scaling(m, k, s)?,
+            tol,
+            moved: [None, None],
         })
     }
 }

@@ -1,5 +1,5 @@
 //! The fixed-size path: data sheets of the generated models on `SMatrix`, no heap until the
-//! owned [`Report`] is built. When the generator says that K is zero on one or two rigid
+//! owned [`Report`] is built. When the generator says that K is zero on one to three rigid
 //! coordinates (the real joints, [`FixedDef::structure`]), or the joints are flexible (their
 //! motors rigid in the coordinates of the joint deflections), the analysis runs on the
 //! condensed problems of [`crate::model::condensed`] ([`FixedDef::condensation`]); otherwise
@@ -14,6 +14,7 @@ use crate::analysis::datasheet::{DataSheet, Report, TwoJointSystem, ZeroSets};
 use crate::analysis::roots::Tolerances;
 use crate::analysis::{free_modes, EigAlloc, FreeModes, SquareDim};
 use crate::generated::Params;
+use crate::model::chain_condensed;
 use crate::model::condensed::{self, Structure};
 use crate::model::sheet::chain_from_layout;
 use crate::model::{datasheet_rows, ModelLayout};
@@ -101,15 +102,18 @@ impl<const N: usize, const NU: usize, const NY: usize, const NF: usize, P: 'stat
         }
     }
 
-    /// The structure that lets the rigid coordinates condense out, if the model has it: one or
-    /// two coordinates without stiffness (the real joints; K's flexible block diagonal or not,
-    /// see [`modelgen_rt::condense::Scaling`]). Flexible joints have none (their rigid mode
-    /// turns motor and link together): [`FixedDef::condensation`] changes their coordinates.
+    /// The structure that lets the rigid coordinates condense out, if the model has it: one to
+    /// [`modelgen_rt::condense::MAX_RIGID`] coordinates without stiffness (the real joints; K's
+    /// flexible block diagonal or not, see [`modelgen_rt::condense::Scaling`]). Flexible joints
+    /// have none (their rigid mode turns motor and link together): [`FixedDef::condensation`]
+    /// changes their coordinates.
     pub fn structure(&self) -> Option<Structure<'static, NF>> {
-        (!self.rigid.is_empty() && self.rigid.len() <= 2).then_some(Structure {
-            rigid: self.rigid,
-            flexible: self.flexible,
-        })
+        (!self.rigid.is_empty() && self.rigid.len() <= modelgen_rt::condense::MAX_RIGID).then_some(
+            Structure {
+                rigid: self.rigid,
+                flexible: self.flexible,
+            },
+        )
     }
 
     /// How the data sheet condenses: the structure of [`FixedDef::structure`] (rigid joints),
@@ -142,9 +146,31 @@ impl<const N: usize, const NU: usize, const NY: usize, const NF: usize, P: 'stat
 crate::fixed_size_fn! {
     /// The general data sheet of a generated model at `p` on fixed-size matrices (`N1 = N − 1`,
     /// `N2 = N − 2`): assembly, the chain system, its free modes, every transfer and each joint
-    /// locked in turn (the generic algorithm: the condensation covers one or two rigid
-    /// coordinates, see [`FixedDef::structure`]).
+    /// locked in turn, on the condensed problems of [`crate::model::chain_condensed`] where the
+    /// structure applies ([`FixedDef::structure`]: rigid joints), the generic algorithm
+    /// otherwise.
     pub fn chain_sheet[
+        const N: usize,
+        const N1: usize,
+        const N2: usize,
+        const NU: usize,
+        const NY: usize,
+        const NF: usize,
+        P: 'static,
+    ](
+        def: &FixedDef<N, NU, NY, NF, P>,
+        p: &P,
+        tol: &Tolerances,
+    ) -> Result<ChainSheet, Error> {
+        let s = def.structure();
+        Ok(chain_condensed::sheet::<N, N1, N2, NF>(&def.chain(p), s.as_ref(), tol)?)
+    }
+}
+
+crate::fixed_size_fn! {
+    /// [`chain_sheet`] on the generic algorithm alone (what the condensed path is measured
+    /// and tested against).
+    pub fn chain_sheet_generic[
         const N: usize,
         const N1: usize,
         const N2: usize,

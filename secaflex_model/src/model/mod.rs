@@ -12,6 +12,7 @@
 #[macro_use]
 pub mod generated;
 pub mod band;
+pub mod chain_condensed;
 pub mod colocated;
 pub mod condensed;
 pub mod dynamic;
