@@ -20,9 +20,10 @@
 //! are measured on the general data sheet of any chain ([`ChainSystem`]): `zeros` is every
 //! input → output transfer (with its transposed check) and each joint locked in turn (free
 //! modes and transfers), `datasheet` assembly and the owned [`ChainSheet`], `sweep` the same
-//! over θ2 (the other angles at the spec's values). Their fixed path is the generic algorithm
-//! on `SMatrix` (the condensation covers one or two rigid coordinates), so `fixed_generic`
-//! is `fixed`; the targets are the 6-DOF model's scaled to the size ([`scaled_target`]).
+//! over θ2 (the other angles at the spec's values). Their fixed path condenses the rigid joints
+//! out ([`crate::model::chain_condensed`], up to three: every problem an `NF × NF` one), their
+//! `fixed_generic` path is the generic algorithm on `SMatrix`; the targets are the 6-DOF
+//! model's scaled to the size ([`scaled_target`]).
 
 use std::hint::black_box;
 use std::time::{Duration, Instant};
@@ -33,9 +34,11 @@ use crate::analysis::chain::ChainSystem;
 use crate::analysis::free_modes;
 use crate::analysis::roots::Tolerances;
 use crate::generated::Params;
+use crate::model::chain_condensed::zero_sets as chain_zero_sets;
 use crate::model::dynamic::DynamicModel;
 use crate::model::fixed::{
-    chain_sheet, condensed_zero_sets, def_report, free_modes_in, owned, report, FixedDef,
+    chain_sheet, chain_sheet_generic, condensed_zero_sets, def_report, fixed_free_modes,
+    free_modes_in, owned, report, FixedDef,
 };
 use crate::model::generated::{ChainVisitor, GeneratedParams};
 use crate::Error;
@@ -478,44 +481,106 @@ crate::fixed_size_fn! {
         }
         let mut dm = dynamic_model_of(spec, def.meta.name, opts.theta2)?;
         let chain: ChainSystem<Const<N>> = def.chain(&p);
+        let s = def.structure();
+        let s = s.as_ref();
         // Check once that the path works (so the timed closures can ignore their results).
         chain_sheet::<N, N1, N2, NU, NY, NF, P>(def, &p, &tol)?;
         let dynamic = chain_dynamic_ns(&mut dm, opts, &tol)?;
         let problems = chain.problem_count();
-        let (m, k) = (&chain.mass, &chain.stiffness);
+        let fm = def.model(&p);
+        let (m, k) = (&fm.mass, &fm.stiffness);
+        let (mo, ko) = (owned(m), owned(k));
         let points = opts.sweep_points;
-        let sweep = || {
+        let sweep = |condense: bool| {
             let mut q = p;
             for th in sweep_angles(points) {
                 q.set_param("theta2", th);
-                drop(black_box(chain_sheet::<N, N1, N2, NU, NY, NF, P>(def, black_box(&q), &tol)));
+                let q = black_box(&q);
+                if condense {
+                    drop(black_box(chain_sheet::<N, N1, N2, NU, NY, NF, P>(def, q, &tol)));
+                } else {
+                    drop(black_box(chain_sheet_generic::<N, N1, N2, NU, NY, NF, P>(
+                        def, q, &tol,
+                    )));
+                }
             }
         };
+        let asm = median_ns(
+            || {
+                black_box(def.model(black_box(&p)));
+            },
+            budget,
+        );
         let fixed = [
+            asm,
             median_ns(
                 || {
-                    black_box(def.model(black_box(&p)));
+                    drop(black_box(fixed_free_modes(
+                        black_box(m),
+                        black_box(k),
+                        s,
+                        &tol,
+                    )))
                 },
                 budget,
             ),
-            median_ns(|| drop(black_box(free_modes(black_box(m), black_box(k), &tol))), budget),
             median_ns(
-                || drop(black_box(black_box(&chain).zero_sets_in(Const::<N1>, Const::<N2>, &tol))),
+                || {
+                    drop(black_box(chain_zero_sets::<N, N1, N2, NF>(
+                        black_box(&chain),
+                        s,
+                        &tol,
+                    )))
+                },
                 budget,
             ),
             median_ns(
-                || drop(black_box(chain_sheet::<N, N1, N2, NU, NY, NF, P>(def, black_box(&p), &tol))),
+                || {
+                    drop(black_box(chain_sheet::<N, N1, N2, NU, NY, NF, P>(
+                        def,
+                        black_box(&p),
+                        &tol,
+                    )))
+                },
                 budget,
             ),
-            median_ns(sweep, budget),
+            median_ns(|| sweep(true), budget),
+        ];
+        let generic = [
+            asm,
+            median_ns(
+                || drop(black_box(free_modes(black_box(&mo), black_box(&ko), &tol))),
+                budget,
+            ),
+            median_ns(
+                || {
+                    drop(black_box(black_box(&chain).zero_sets_in(
+                        Const::<N1>,
+                        Const::<N2>,
+                        &tol,
+                    )))
+                },
+                budget,
+            ),
+            median_ns(
+                || {
+                    drop(black_box(chain_sheet_generic::<N, N1, N2, NU, NY, NF, P>(
+                        def,
+                        black_box(&p),
+                        &tol,
+                    )))
+                },
+                budget,
+            ),
+            median_ns(|| sweep(false), budget),
         ];
         let timings = TARGETS_NS
             .iter()
-            .zip(fixed.iter().zip(dynamic))
-            .map(|(&(op, _), (&f, d))| Timing {
+            .zip(fixed.iter().zip(generic).zip(dynamic))
+            .map(|(&(op, _), ((&f, g), d))| Timing {
                 op,
                 fixed_ns: f,
-                fixed_generic_ns: f,
+                fixed_generic_ns: g,
                 dynamic_ns: d,
                 target_ns: scaled_target(op, N, problems),
             })
@@ -597,8 +662,8 @@ impl ModelBench {
         );
         if self.chain {
             o.push_str(
-                "The general data sheet of the chain (every transfer, each joint locked); its fixed path is the \
-                 generic analysis on SMatrix (fixed-generic = fixed); targets scaled from the 6-DOF ones.\n",
+                "The general data sheet of the chain (every transfer, each joint locked); its fixed path condenses \
+                 the rigid joints out where the structure applies; targets scaled from the 6-DOF ones.\n",
             );
         }
         o.push('\n');
