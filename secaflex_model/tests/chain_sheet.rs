@@ -618,3 +618,86 @@ fn three_link_condensed_sheet_equals_the_generic_one() {
         }
     }
 }
+
+/// The condensed 3-link sheet runs on the condensed problems, not on its fallback: at the
+/// configurations of [`three_link_condensed_sheet_equals_the_generic_one`] the solves of
+/// the generic algorithm it makes (`analysis::solves_on_this_thread`, counted where the
+/// generic solvers run) are at most a fifth of its problems per sheet and a twentieth over
+/// all, while the generic sheet of the same model makes its `problem_count` (so the counter
+/// sees this path). Without this the comparison above could pass with every problem refused
+/// and solved by the generic algorithm on both sides. (Measured when written: 1, 0 | 0, 1 |
+/// 0, 0 | 0, 0 | 0, 7 of 55 for fictitious2, polynomial at the five configurations, 9 of
+/// 550; each of them, traced by hand, a transposed check to the tip position or rate whose
+/// own reduced pencil the condensed path refuses, never a transfer's zeros or free modes.)
+#[test]
+fn three_link_condensed_sheet_runs_on_the_condensed_problems() {
+    use secaflex_model::model::fixed::{chain_sheet, chain_sheet_generic, FixedDef};
+    use secaflex_model::model::generated::{ChainVisitor, GeneratedParams};
+    use secaflex_model::three_link::{self, Params};
+
+    struct Count {
+        angles: Option<(f64, f64)>,
+        /// Model, generic solves of the condensed sheet, of the generic sheet, problem count.
+        out: Vec<(&'static str, usize, usize, usize)>,
+    }
+    impl ChainVisitor<Params> for Count {
+        secaflex_model::fixed_size_fn! {
+            fn visit[
+                const N: usize,
+                const N1: usize,
+                const N2: usize,
+                const NU: usize,
+                const NY: usize,
+                const NF: usize,
+            ](
+                &mut self,
+                def: &FixedDef<N, NU, NY, NF, Params>,
+            ) {
+                let mut p = Params::default();
+                if let Some((t2, t3)) = self.angles {
+                    assert!(p.set_param("theta2", t2) && p.set_param("theta3", t3));
+                }
+                let tol = Tolerances::default();
+                let before = solves_on_this_thread();
+                chain_sheet::<N, N1, N2, NU, NY, NF, Params>(def, &p, &tol).unwrap();
+                let condensed = solves_on_this_thread() - before;
+                let before = solves_on_this_thread();
+                chain_sheet_generic::<N, N1, N2, NU, NY, NF, Params>(def, &p, &tol).unwrap();
+                let generic = solves_on_this_thread() - before;
+                let problems = def.chain(&p).problem_count();
+                self.out.push((def.meta.name, condensed, generic, problems));
+            }
+        }
+    }
+    let deg = f64::to_radians;
+    let (mut fallbacks, mut total) = (0, 0);
+    for angles in [
+        None,
+        Some((0.0, 0.0)),
+        Some((deg(75.0), deg(10.0))),
+        Some((deg(-150.0), deg(120.0))),
+        Some((deg(100.0), deg(-170.0))),
+    ] {
+        let mut count = Count {
+            angles,
+            out: Vec::new(),
+        };
+        three_link::visit_models(&mut count);
+        assert_eq!(count.out.len(), three_link::MODELS.len());
+        for (name, condensed, generic, problems) in count.out {
+            let what = format!("three_link.{name} at {angles:?}");
+            assert!(problems > 0, "{what}");
+            assert_eq!(generic, problems, "{what}: the generic sheet's solves");
+            assert!(
+                5 * condensed <= problems,
+                "{what}: {condensed} of {problems} problems on the generic fallback"
+            );
+            fallbacks += condensed;
+            total += problems;
+        }
+    }
+    assert!(
+        20 * fallbacks <= total,
+        "{fallbacks} of {total} problems on the generic fallback"
+    );
+}
