@@ -191,6 +191,15 @@ fn target(op: &str) -> f64 {
         .map_or(f64::NAN, |(_, t)| *t)
 }
 
+/// The 6-DOF target of `op` for a sweep of `points` points: the sweep's 1000-point target
+/// in proportion (a run with `--points 100` is held to a tenth of it), the others as they are.
+fn target_at(op: &str, points: usize) -> f64 {
+    match op {
+        "sweep" => target(op) * points as f64 / 1000.0,
+        _ => target(op),
+    }
+}
+
 /// The θ2 values of a sweep of `n` points over [−π, π).
 pub fn sweep_angles(n: usize) -> impl Iterator<Item = f64> {
     (0..n).map(move |i| -std::f64::consts::PI + 2.0 * std::f64::consts::PI * i as f64 / n as f64)
@@ -218,10 +227,10 @@ fn dynamic_model_of(spec: (&str, &str), name: &str, theta2: f64) -> Result<Dynam
 /// solves `problems` eigenproblems (ns): the assembly by the entries (`(n/6)²`), the free
 /// modes by the cost of one dense eigenproblem (`(n/6)³`), the zeros, the data sheet and the
 /// sweep by that and the number of problems against the 2-joint data sheet's 12 (free modes,
-/// five zero sets, two locked cases of three sets).
-pub fn scaled_target(op: &str, n: usize, problems: usize) -> f64 {
+/// five zero sets, two locked cases of three sets); the sweep's for `points` points.
+pub fn scaled_target(op: &str, n: usize, problems: usize, points: usize) -> f64 {
     let r = n as f64 / 6.0;
-    target(op)
+    target_at(op, points)
         * match op {
             "assembly" => r * r,
             "free_modes" => r * r * r,
@@ -311,7 +320,7 @@ crate::fixed_size_fn! {
                 fixed_ns: f,
                 fixed_generic_ns: g,
                 dynamic_ns: d,
-                target_ns: target(op),
+                target_ns: target_at(op, opts.sweep_points),
             });
         };
 
@@ -582,7 +591,7 @@ crate::fixed_size_fn! {
                 fixed_ns: f,
                 fixed_generic_ns: g,
                 dynamic_ns: d,
-                target_ns: scaled_target(op, N, problems),
+                target_ns: scaled_target(op, N, problems, points),
             })
             .collect();
         let other_angles_deg = (3..=def.joints.len())

@@ -21,6 +21,23 @@ fn bench_json_lists_every_operation_with_both_paths() {
         &["fixed_ns", "fixed_generic_ns", "dynamic_ns", "ratio"],
         6,
     );
+    // The targets are the for the 6-DOF model, the sweep's 30 ms for 1000 points
+    // held in proportion to the 3 points swept here: 90 µs.
+    let target = |op: &str| {
+        v["operations"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|o| o["op"] == op)
+            .and_then(|o| o["target_ns"].as_f64())
+            .unwrap()
+    };
+    assert_eq!(target("datasheet"), 30_000.0);
+    assert!(
+        (target("sweep") - 90_000.0).abs() < 1e-6,
+        "{}",
+        target("sweep")
+    );
 }
 
 #[test]
