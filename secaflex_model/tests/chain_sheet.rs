@@ -298,7 +298,7 @@ fn three_link_generated_equals_evaluated(angles: Option<(f64, f64)>) {
     use secaflex_model::analysis::chain::ChainSheet;
     use secaflex_model::model::dynamic::DynamicModel;
     use secaflex_model::model::fixed::{chain_sheet, FixedDef};
-    use secaflex_model::model::generated::{ChainVisitor, GeneratedParams};
+    use secaflex_model::model::generated::ChainVisitor;
     use secaflex_model::three_link::{self, Params};
 
     struct Sheets {
@@ -318,10 +318,7 @@ fn three_link_generated_equals_evaluated(angles: Option<(f64, f64)>) {
                 &mut self,
                 def: &FixedDef<N, NU, NY, NF, Params>,
             ) {
-                let mut p = Params::default();
-                if let Some((t2, t3)) = self.angles {
-                    assert!(p.set_param("theta2", t2) && p.set_param("theta3", t3));
-                }
+                let p = three_link_params(self.angles);
                 let tol = Tolerances::default();
                 let s = chain_sheet::<N, N1, N2, NU, NY, NF, Params>(def, &p, &tol).unwrap();
                 self.out.push((def.meta.name, s));
@@ -478,6 +475,29 @@ fn problem_count_is_the_number_of_problems_the_sheet_solves() {
     }
 }
 
+/// The 3-link spec's parameters with (θ2, θ3) set where `angles` gives them.
+fn three_link_params(angles: Option<(f64, f64)>) -> secaflex_model::three_link::Params {
+    use secaflex_model::model::generated::GeneratedParams;
+    let mut p = secaflex_model::three_link::Params::default();
+    if let Some((t2, t3)) = angles {
+        assert!(p.set_param("theta2", t2) && p.set_param("theta3", t3));
+    }
+    p
+}
+
+/// The configurations the condensed 3-link sheet is checked at: the spec's angles, extended,
+/// folded back, bent both ways.
+fn three_link_configurations() -> [Option<(f64, f64)>; 5] {
+    let deg = f64::to_radians;
+    [
+        None,
+        Some((0.0, 0.0)),
+        Some((deg(75.0), deg(10.0))),
+        Some((deg(-150.0), deg(120.0))),
+        Some((deg(100.0), deg(-170.0))),
+    ]
+}
+
 /// `sys` on `DMatrix`: the same values.
 fn to_dyn<D: nalgebra::Dim>(sys: &ChainSystem<D>) -> ChainSystem
 where
@@ -523,7 +543,7 @@ where
 fn three_link_condensed_sheet_equals_the_generic_one() {
     use secaflex_model::analysis::chain::ChainSheet;
     use secaflex_model::model::fixed::{chain_sheet, chain_sheet_generic, FixedDef};
-    use secaflex_model::model::generated::{ChainVisitor, GeneratedParams};
+    use secaflex_model::model::generated::ChainVisitor;
     use secaflex_model::three_link::{self, Params};
 
     struct Sheets {
@@ -543,10 +563,7 @@ fn three_link_condensed_sheet_equals_the_generic_one() {
                 &mut self,
                 def: &FixedDef<N, NU, NY, NF, Params>,
             ) {
-                let mut p = Params::default();
-                if let Some((t2, t3)) = self.angles {
-                    assert!(p.set_param("theta2", t2) && p.set_param("theta3", t3));
-                }
+                let p = three_link_params(self.angles);
                 let tol = Tolerances::default();
                 let c = chain_sheet::<N, N1, N2, NU, NY, NF, Params>(def, &p, &tol).unwrap();
                 let g = chain_sheet_generic::<N, N1, N2, NU, NY, NF, Params>(def, &p, &tol).unwrap();
@@ -556,14 +573,7 @@ fn three_link_condensed_sheet_equals_the_generic_one() {
         }
     }
     let tol = Tolerances::default();
-    let deg = f64::to_radians;
-    for angles in [
-        None,
-        Some((0.0, 0.0)),
-        Some((deg(75.0), deg(10.0))),
-        Some((deg(-150.0), deg(120.0))),
-        Some((deg(100.0), deg(-170.0))),
-    ] {
+    for angles in three_link_configurations() {
         let mut sheets = Sheets {
             angles,
             out: Vec::new(),
@@ -632,7 +642,7 @@ fn three_link_condensed_sheet_equals_the_generic_one() {
 #[test]
 fn three_link_condensed_sheet_runs_on_the_condensed_problems() {
     use secaflex_model::model::fixed::{chain_sheet, chain_sheet_generic, FixedDef};
-    use secaflex_model::model::generated::{ChainVisitor, GeneratedParams};
+    use secaflex_model::model::generated::ChainVisitor;
     use secaflex_model::three_link::{self, Params};
 
     struct Count {
@@ -653,10 +663,7 @@ fn three_link_condensed_sheet_runs_on_the_condensed_problems() {
                 &mut self,
                 def: &FixedDef<N, NU, NY, NF, Params>,
             ) {
-                let mut p = Params::default();
-                if let Some((t2, t3)) = self.angles {
-                    assert!(p.set_param("theta2", t2) && p.set_param("theta3", t3));
-                }
+                let p = three_link_params(self.angles);
                 let tol = Tolerances::default();
                 let before = solves_on_this_thread();
                 chain_sheet::<N, N1, N2, NU, NY, NF, Params>(def, &p, &tol).unwrap();
@@ -669,15 +676,8 @@ fn three_link_condensed_sheet_runs_on_the_condensed_problems() {
             }
         }
     }
-    let deg = f64::to_radians;
     let (mut fallbacks, mut total) = (0, 0);
-    for angles in [
-        None,
-        Some((0.0, 0.0)),
-        Some((deg(75.0), deg(10.0))),
-        Some((deg(-150.0), deg(120.0))),
-        Some((deg(100.0), deg(-170.0))),
-    ] {
+    for angles in three_link_configurations() {
         let mut count = Count {
             angles,
             out: Vec::new(),
