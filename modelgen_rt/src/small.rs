@@ -66,13 +66,7 @@ pub fn jacobi<const N: usize>(
                 continue;
             }
             rotated = true;
-            // t = tan φ, the smaller root of t² + 2θt − 1 = 0 with θ = (a_qq − a_pp)/(2 a_pq),
-            // written without the division by a_pq.
-            let d = aqq - app;
-            let r = libm::sqrt(d * d + 4.0 * apq * apq);
-            let t = 2.0 * apq / (d.abs() + r) * if d < 0.0 { -1.0 } else { 1.0 };
-            let h = libm::sqrt(t * t + 1.0);
-            let (c, s) = (1.0 / h, t / h);
+            let (t, c, s) = rotation(app, aqq, apq);
             a[p][p] = app - t * apq;
             a[q][q] = aqq + t * apq;
             a[p][q] = 0.0;
@@ -107,6 +101,38 @@ pub fn jacobi<const N: usize>(
     None
 }
 
+/// Below this `|2 a_pq / (a_qq − a_pp)|` (= |tan 2φ|), [`rotation`] takes `t` and `c` from
+/// their series: the first neglected terms, `5x⁷/128` of `t` and `5t⁶/16` of `c`, are below
+/// 1e-19 relative, far under the rounding of the closed form.
+const SMALL_ANGLE: f64 = 1e-3;
+
+/// The Jacobi rotation that zeroes `a_pq`: `(t, c, s)`, `t = tan φ` the smaller root of
+/// `t² + 2θt − 1 = 0` with `θ = (a_qq − a_pp)/(2 a_pq)`, `c = cos φ`, `s = sin φ`.
+///
+/// Written for a short dependency chain, since a sweep's rotations wait on each other: with
+/// `d = a_qq − a_pp`, `r = √(d² + 4a_pq²)` and `u = |d| + r`, `t = ±2a_pq/u` and, since
+/// `1 + t² = 2r/u`, `c = √(2ur)/(2r)` (one square root, the division beside it, against two
+/// square roots and two divisions in a row for `c = 1/√(1 + t²)`). Once the sweeps converge
+/// (`|x| = |2a_pq/d| ≤` [`SMALL_ANGLE`], about a third of the rotations of a 4 × 4 problem),
+/// `t = x/2 − x³/8 + x⁵/16` and `c = 1 − t²/2 + 3t⁴/8`: one division and no square root.
+#[inline(always)]
+fn rotation(app: f64, aqq: f64, apq: f64) -> (f64, f64, f64) {
+    let d = aqq - app;
+    let (t, c) = if (2.0 * apq).abs() <= SMALL_ANGLE * d.abs() {
+        let x = 2.0 * apq / d;
+        let y = x * x;
+        let t = 0.5 * x * (1.0 - y * (0.25 - 0.125 * y));
+        let t2 = t * t;
+        (t, 1.0 - t2 * (0.5 - 0.375 * t2))
+    } else {
+        let r = libm::sqrt(d * d + 4.0 * apq * apq);
+        let u = d.abs() + r;
+        let t = 2.0 * apq / u * if d < 0.0 { -1.0 } else { 1.0 };
+        (t, libm::sqrt(2.0 * u * r) * (0.5 / r))
+    };
+    (t, c, t * c)
+}
+
 /// `(i, j)` ordered so that `i ≤ j`: the upper-triangle position of an entry.
 #[inline(always)]
 const fn upper(i: usize, j: usize) -> (usize, usize) {
@@ -127,12 +153,7 @@ macro_rules! rot4 {
             $a[$p][$q] = 0.0;
         } else {
             $rotated = true;
-            let d = aqq - app;
-            let r = libm::sqrt(d * d + 4.0 * apq * apq);
-            let t = 2.0 * apq / (d.abs() + r) * if d < 0.0 { -1.0 } else { 1.0 };
-            let h = libm::sqrt(t * t + 1.0);
-            let c = 1.0 / h;
-            let s = t * c;
+            let (t, c, s) = rotation(app, aqq, apq);
             $a[$p][$p] = app - t * apq;
             $a[$q][$q] = aqq + t * apq;
             $a[$p][$q] = 0.0;
