@@ -274,6 +274,7 @@ pub fn block_inverse(
 /// `A = W (E_ff − E_fC E_RC⁻¹ E_Rf) Wᵀ` for the entries `e(row, column)` of the reduced
 /// pencil (`W` of [`Scaling`], `K_f^{-1/2}` for a diagonal `K_f`); `None` if `E_RC` is
 /// singular.
+#[inline]
 pub fn condensed_matrix<const NF: usize>(
     e: &impl Fn(usize, usize) -> f64,
     r: &Rigid,
@@ -282,37 +283,56 @@ pub fn condensed_matrix<const NF: usize>(
     w: &Scaling<NF>,
     singular: f64,
 ) -> Option<[[f64; NF]; NF]> {
+    condensed_with_inverse(e, r, c, flex, w, singular).map(|(a, _)| a)
+}
+
+/// [`condensed_matrix`] and the `E_RC⁻¹` it used ([`block_inverse`]).
+#[inline]
+fn condensed_with_inverse<const NF: usize>(
+    e: &impl Fn(usize, usize) -> f64,
+    r: &Rigid,
+    c: &Rigid,
+    flex: &[usize; NF],
+    w: &Scaling<NF>,
+    singular: f64,
+) -> Option<([[f64; NF]; NF], Block)> {
     let x = block_inverse(e, r, c, flex, singular)?;
-    let p = r.len;
-    // Y = E_RC⁻¹ E_Rf (p × NF).
-    let mut erf = [[0.0; NF]; MAX_RIGID];
-    for (a, row) in erf.iter_mut().enumerate().take(p) {
-        for (v, &f) in row.iter_mut().zip(flex) {
-            *v = e(r.idx[a], f);
-        }
-    }
-    let mut y = [[0.0; NF]; MAX_RIGID];
-    for (a, row) in y.iter_mut().enumerate().take(p) {
-        for (l, v) in row.iter_mut().enumerate() {
-            *v = (0..p).map(|bb| x[a][bb] * erf[bb][l]).sum();
-        }
-    }
-    let mut out = [[0.0; NF]; NF];
-    for (i, row) in out.iter_mut().enumerate() {
+    // The number of rigid rows as a constant, so that the loops over them unroll.
+    let g = match r.len {
+        0 => schur_complement::<NF, 0>(e, r, c, flex, &x),
+        1 => schur_complement::<NF, 1>(e, r, c, flex, &x),
+        2 => schur_complement::<NF, 2>(e, r, c, flex, &x),
+        _ => schur_complement::<NF, MAX_RIGID>(e, r, c, flex, &x),
+    };
+    Some((w.apply(&g), x))
+}
+
+/// `G = E_ff − E_fC X E_Rf` for `X = E_RC⁻¹` of `P` rigid rows and columns.
+#[inline(always)]
+fn schur_complement<const NF: usize, const P: usize>(
+    e: &impl Fn(usize, usize) -> f64,
+    r: &Rigid,
+    c: &Rigid,
+    flex: &[usize; NF],
+    x: &Block,
+) -> [[f64; NF]; NF] {
+    // Y = E_RC⁻¹ E_Rf (P × NF).
+    let erf: [[f64; NF]; P] =
+        core::array::from_fn(|a| core::array::from_fn(|l| e(r.idx[a], flex[l])));
+    let y: [[f64; NF]; P] = core::array::from_fn(|a| {
+        core::array::from_fn(|l| (0..P).map(|bb| x[a][bb] * erf[bb][l]).sum())
+    });
+    core::array::from_fn(|i| {
         let fi = flex[i];
-        let mut efc = [0.0; MAX_RIGID];
-        for (a, v) in efc.iter_mut().enumerate().take(p) {
-            *v = e(fi, c.idx[a]);
-        }
-        for (l, v) in row.iter_mut().enumerate() {
+        let efc: [f64; P] = core::array::from_fn(|a| e(fi, c.idx[a]));
+        core::array::from_fn(|l| {
             let mut g = e(fi, flex[l]);
-            for a in 0..p {
+            for a in 0..P {
                 g -= efc[a] * y[a][l];
             }
-            *v = g;
-        }
-    }
-    Some(w.apply(&out))
+            g
+        })
+    })
 }
 
 /// Makes `a` exactly symmetric (the condensation of a symmetric `E` is, up to round-off).
@@ -374,8 +394,7 @@ pub fn modes<const N: usize, const NF: usize>(
     let w = scaling(m, k, s)?;
     let r = Rigid::without(s.rigid, [None, None]);
     let e = |i: usize, l: usize| m[(i, l)];
-    let x = block_inverse(&e, &r, &r, s.flexible, 1e-11)?;
-    let mut a = condensed_matrix(&e, &r, &r, s.flexible, &w, 1e-11)?;
+    let (mut a, x) = condensed_with_inverse(&e, &r, &r, s.flexible, &w, 1e-11)?;
     symmetrise(&mut a);
     let (mu, v) = jacobi(a, true, eps, SWEEPS)?;
     if !mu.iter().all(|&x| x > 0.0) {
