@@ -96,8 +96,9 @@ pub fn scaling<const N: usize, const NF: usize>(
     k: &SMatrix<f64, N, N>,
     s: &Structure<'_, NF>,
 ) -> Option<Scaling<NF>> {
-    // (A sum is finite only if every term is: one pass, no branch per entry.)
-    if s.rigid.len() + NF != N || s.rigid.len() > MAX_RIGID || !m.iter().sum::<f64>().is_finite() {
+    // (A sum is finite only if every term is: one pass, no branch per entry; the columns
+    // added together first, so that the chain of additions is N + N long rather than N².)
+    if s.rigid.len() + NF != N || s.rigid.len() > MAX_RIGID || !m.column_sum().sum().is_finite() {
         return None;
     }
     let mut flexible = [false; N];
