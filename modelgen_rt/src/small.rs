@@ -41,11 +41,12 @@ pub fn jacobi<const N: usize>(
             ))
         };
     }
+    let back = normalise(&mut a);
     if N == 4 {
         // The common case (two springs per link), unrolled with constant indices.
         let a4: [[f64; 4]; 4] = core::array::from_fn(|i| core::array::from_fn(|j| a[i][j]));
         let (d4, v4) = jacobi4(a4, vectors, eps, max_sweeps)?;
-        let d = core::array::from_fn(|i| d4[i]);
+        let d = core::array::from_fn(|i| d4[i] * back);
         let v = core::array::from_fn(|i| core::array::from_fn(|j| v4[i][j]));
         return Some((d, v));
     }
@@ -93,12 +94,49 @@ pub fn jacobi<const N: usize>(
         if !rotated {
             let mut d = [0.0; N];
             for (i, x) in d.iter_mut().enumerate() {
-                *x = a[i][i];
+                *x = a[i][i] * back;
             }
             return Some((d, v));
         }
     }
     None
+}
+
+/// Scales `a`, if its largest entry is beyond 2^±300, by the power of two that brings that
+/// entry to `[½, 1)` and returns the factor that brings the eigenvalues back (1, and `a` left
+/// alone, for a zero, non-finite or moderate matrix). Exact: the sweeps then run the same
+/// arithmetic bit for bit as on the matrix itself wherever that stays in the normal range,
+/// but their products (the pivot test's `a_pq²`, `a_pp a_qq`) can no longer under- or
+/// overflow on the matrix's own scale, e.g. for entries near 1e-160, where `a_pq²` underflows
+/// to zero and the test would stop the sweeps at a few per cent of the diagonal.
+fn normalise<const N: usize>(a: &mut [[f64; N]; N]) -> f64 {
+    // The largest |entry| by its bits (a float without its sign orders as its bits do), and
+    // its exponent `e` as `frexp` gives it: `|entry| = f 2^e`, `f` in [½, 1).
+    let mut big = 0u64;
+    for row in a.iter() {
+        for x in row {
+            let b = x.to_bits() & !(1 << 63);
+            if b > big {
+                big = b;
+            }
+        }
+    }
+    let e = (big >> 52) as i32 - 1022;
+    // Within 2^±300 the products stay normal (`ε² a_pp a_qq` ≥ 2^-704 on the matrix's scale):
+    // left as it is, which is what scaling it would compute anyway. Zero and subnormal
+    // (e = −1022), infinite or NaN (e = 1025) and the largest binade left alone too, so that
+    // both powers of two below are normal numbers.
+    if (-300..=300).contains(&e) || !(-1021..=1022).contains(&e) {
+        return 1.0;
+    }
+    let pow2 = |k: i32| f64::from_bits(((k + 1023) as u64) << 52);
+    let down = pow2(-e);
+    for row in a.iter_mut() {
+        for x in row.iter_mut() {
+            *x *= down;
+        }
+    }
+    pow2(e)
 }
 
 /// Below this `|2 a_pq / (a_qq − a_pp)|` (= |tan 2φ|), [`rotation`] takes `t` and `c` from
@@ -126,9 +164,21 @@ fn rotation(app: f64, aqq: f64, apq: f64) -> (f64, f64, f64) {
         (t, 1.0 - t2 * (0.5 - 0.375 * t2))
     } else {
         let r = libm::sqrt(d * d + 4.0 * apq * apq);
-        let u = d.abs() + r;
-        let t = 2.0 * apq / u * if d < 0.0 { -1.0 } else { 1.0 };
-        (t, libm::sqrt(2.0 * u * r) * (0.5 / r))
+        if r > 1e-150 && r < 1e150 {
+            let u = d.abs() + r;
+            let t = 2.0 * apq / u * if d < 0.0 { -1.0 } else { 1.0 };
+            // (`2ur` is between `2r²` and `4r²`: in the normal range for these `r`.)
+            (t, libm::sqrt(2.0 * u * r) * (0.5 / r))
+        } else {
+            // The same on `d/m` and `2a_pq/m`, whose squares stay in range (a pivot far
+            // below the matrix's scale: `jacobi` brings the largest entry to [½, 1)).
+            let m = d.abs().max((2.0 * apq).abs());
+            let (dn, an) = (d / m, 2.0 * apq / m);
+            let rn = libm::sqrt(dn * dn + an * an);
+            let un = dn.abs() + rn;
+            let t = an / un * if d < 0.0 { -1.0 } else { 1.0 };
+            (t, libm::sqrt(un / (2.0 * rn)))
+        }
     };
     (t, c, t * c)
 }
@@ -224,6 +274,7 @@ pub fn jacobi_values<const N: usize, const B: usize>(
     }
     let mut m: [[[f64; 4]; 4]; B] =
         core::array::from_fn(|b| core::array::from_fn(|i| core::array::from_fn(|j| a[b][i][j])));
+    let back: [f64; B] = core::array::from_fn(|b| normalise(&mut m[b]));
     let mut out = [None; B];
     let mut done = [false; B];
     // (No vectors: the macro's `v` is never touched.)
@@ -254,7 +305,7 @@ pub fn jacobi_values<const N: usize, const B: usize>(
             if !done[b] && !rotated[b] {
                 done[b] = true;
                 let x = &m[b];
-                let d = [x[0][0], x[1][1], x[2][2], x[3][3]];
+                let d = [x[0][0], x[1][1], x[2][2], x[3][3]].map(|v| v * back[b]);
                 out[b] = Some(core::array::from_fn(|i| d[i]));
             }
         }
@@ -725,6 +776,39 @@ pub(crate) mod tests {
             check_jacobi::<5>(&mut seed);
             check_jacobi::<2>(&mut seed);
             check_jacobi::<7>(&mut seed);
+        }
+    }
+
+    #[test]
+    fn jacobi_scales_with_its_matrix() {
+        // Independent reference: the eigenvalues of `σA` are `σ` times those of `A`, so a
+        // matrix scaled far from 1 (where the squares of its entries leave the normal range:
+        // before `normalise`, 1e±160 gave wrong values or no convergence) gives the same
+        // values scaled.
+        let mut seed = 11;
+        for _ in 0..50 {
+            let a = random_symmetric::<4>(&mut seed);
+            let b = random_symmetric::<3>(&mut seed);
+            let mut want4 = jacobi(a, false, f64::EPSILON, 60).unwrap().0;
+            let mut want3 = jacobi(b, false, f64::EPSILON, 60).unwrap().0;
+            want4.sort_by(f64::total_cmp);
+            want3.sort_by(f64::total_cmp);
+            for sigma in [1e-140, 1e140, 1e-160, 1e160, 1e-300, 1e300] {
+                let sa = a.map(|row| row.map(|x| x * sigma));
+                let sb = b.map(|row| row.map(|x| x * sigma));
+                let mut got4 = jacobi(sa, false, f64::EPSILON, 60).unwrap().0;
+                let mut got3 = jacobi(sb, false, f64::EPSILON, 60).unwrap().0;
+                got4.sort_by(f64::total_cmp);
+                got3.sort_by(f64::total_cmp);
+                let close = |g: &[f64], w: &[f64]| {
+                    let scale = w.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+                    g.iter()
+                        .zip(w)
+                        .all(|(g, w)| (g / sigma - w).abs() <= 1e-13 * scale)
+                };
+                assert!(close(&got4, &want4), "{sigma}: {got4:?} {want4:?}");
+                assert!(close(&got3, &want3), "{sigma}: {got3:?} {want3:?}");
+            }
         }
     }
 
