@@ -783,7 +783,7 @@ pub(crate) mod tests {
     fn jacobi_scales_with_its_matrix() {
         // Independent reference: the eigenvalues of `σA` are `σ` times those of `A`, so a
         // matrix scaled far from 1 (where the squares of its entries leave the normal range:
-        // before `normalise`, 1e±160 gave wrong values or no convergence) gives the same
+        // before `normalise`, 1e±160 gave wrong values) gives the same
         // values scaled.
         let mut seed = 11;
         for _ in 0..50 {
