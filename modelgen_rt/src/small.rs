@@ -109,12 +109,13 @@ pub fn jacobi<const N: usize>(
 /// but their products (the pivot test's `a_pq²`, `a_pp a_qq`) can no longer under- or
 /// overflow on the matrix's own scale, e.g. for entries near 1e-160, where `a_pq²` underflows
 /// to zero and the test would stop the sweeps at a few per cent of the diagonal.
-fn normalise<const N: usize>(a: &mut [[f64; N]; N]) -> f64 {
+pub(crate) fn normalise<const N: usize>(a: &mut [[f64; N]; N]) -> f64 {
     // The largest |entry| by its bits (a float without its sign orders as its bits do), and
     // its exponent `e` as `frexp` gives it: `|entry| = f 2^e`, `f` in [½, 1).
+    // (On the lower triangle, the one every caller reads; of a symmetric matrix, the whole.)
     let mut big = 0u64;
-    for row in a.iter() {
-        for x in row {
+    for (i, row) in a.iter().enumerate() {
+        for x in &row[..=i] {
             let b = x.to_bits() & !(1 << 63);
             if b > big {
                 big = b;

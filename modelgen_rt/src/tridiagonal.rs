@@ -22,8 +22,11 @@ pub fn symmetric_values<const N: usize>(mut a: [[f64; N]; N], max_iter: usize) -
     if !a.iter().flatten().sum::<f64>().is_finite() {
         return None;
     }
+    // (A power of two, exact: see `small::normalise`.)
+    let back = crate::small::normalise(&mut a);
     tridiagonalise::<N, false>(&mut a, &mut d, &mut e);
     ql::<N, false>(&mut d, &mut e, &mut a, max_iter)?;
+    let d = d.map(|x| x * back);
     d.iter().all(|x| x.is_finite()).then_some(d)
 }
 
@@ -43,8 +46,10 @@ pub fn symmetric_eigen<const N: usize>(
     if !a.iter().flatten().sum::<f64>().is_finite() {
         return None;
     }
+    let back = crate::small::normalise(&mut a);
     tridiagonalise::<N, true>(&mut a, &mut d, &mut e);
     ql::<N, true>(&mut d, &mut e, &mut a, max_iter)?;
+    let d = d.map(|x| x * back);
     (d.iter().chain(a.iter().flatten()).sum::<f64>().is_finite()).then_some((d, a))
 }
 
@@ -305,6 +310,45 @@ mod tests {
                 r.amax()
             );
         }};
+    }
+
+    #[test]
+    fn values_and_vectors_scale_with_the_matrix() {
+        // Independent reference: the eigenvalues of `σA` are `σ` times those of `A` (its
+        // eigenvectors the same), for scales where the squares of the entries leave the
+        // normal range.
+        let mut seed = 5;
+        for _ in 0..30 {
+            let lam: [f64; 6] =
+                core::array::from_fn(|_| libm::pow(1e4, 0.5 * (lcg(&mut seed) + 1.0)));
+            let a = with_eigenvalues!(6, lam, &mut seed);
+            let want = sorted(symmetric_values(a, 180).unwrap().to_vec());
+            let scale = want[5];
+            for sigma in [1e-160, 1e160, 1e-300, 1e300] {
+                let sa = a.map(|row| row.map(|x| x * sigma));
+                let got = sorted(symmetric_values(sa, 180).unwrap().to_vec());
+                let (gv, v) = symmetric_eigen(sa, 180).unwrap();
+                let gv = sorted(gv.to_vec());
+                for ((g, h), w) in got.iter().zip(&gv).zip(&want) {
+                    assert!(
+                        (g / sigma - w).abs() <= 1e-12 * scale,
+                        "{sigma}: {got:?} {want:?}"
+                    );
+                    assert!(
+                        (h / sigma - w).abs() <= 1e-12 * scale,
+                        "{sigma}: {gv:?} {want:?}"
+                    );
+                }
+                // The vectors stay orthonormal.
+                for i in 0..6 {
+                    for j in 0..6 {
+                        let dot: f64 = (0..6).map(|k| v[k][i] * v[k][j]).sum();
+                        let want = if i == j { 1.0 } else { 0.0 };
+                        assert!((dot - want).abs() <= 1e-12, "{sigma}: {i} {j} {dot}");
+                    }
+                }
+            }
+        }
     }
 
     #[test]
