@@ -104,9 +104,10 @@ pub fn jacobi<const N: usize>(
 
 /// Scales `a`, if its largest entry is beyond 2^±300, by the power of two that brings that
 /// entry to `[½, 1)` and returns the factor that brings the eigenvalues back (1, and `a` left
-/// alone, for a zero, non-finite or moderate matrix). Exact: the sweeps then run the same
-/// arithmetic bit for bit as on the matrix itself wherever that stays in the normal range,
-/// but their products (the pivot test's `a_pq²`, `a_pp a_qq`) can no longer under- or
+/// alone, for a zero, non-finite or moderate matrix); for the Jacobi sweeps here and the QL
+/// of [`crate::tridiagonal`]. Exact: the iterations then run the same arithmetic bit for bit
+/// as on the matrix itself wherever that stays in the normal range, but their products (the
+/// pivot test's `a_pq²`, `a_pp a_qq`, the rotations' `f² + g²`) can no longer under- or
 /// overflow on the matrix's own scale, e.g. for entries near 1e-160, where `a_pq²` underflows
 /// to zero and the test would stop the sweeps at a few per cent of the diagonal.
 pub(crate) fn normalise<const N: usize>(a: &mut [[f64; N]; N]) -> f64 {
