@@ -261,7 +261,7 @@ fn jacobi4(
 /// The eigenvalues (unsorted) of `B` symmetric matrices. For `N = 4`, each exactly as
 /// [`jacobi`] without vectors gives them (the same rotations in the same order on each matrix,
 /// bit for bit), the sweeps run in lockstep: the rotations of different matrices are
-/// independent, so their latency chains (two square roots and a division each) overlap. A
+/// independent, so their latency chains (each rotation's square roots and divisions) overlap. A
 /// matrix leaves the lockstep at the end of its first sweep without rotation; `None` for one
 /// whose `max_sweeps` sweeps do not converge. For any other `N`, by [`jacobi`] one by one
 /// (from 5 × 5 on, the tridiagonal QL).
